@@ -1,0 +1,1 @@
+"""Objective, metrics, batched rollouts, recording, benchmark and bag analysis."""

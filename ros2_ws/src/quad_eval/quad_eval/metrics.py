@@ -1,0 +1,90 @@
+"""Per-episode metrics from per-step errors (pure torch): average reward, position RMSE,
+yaw RMSE, failure; and summaries over episodes (mean, std, median, IQR)."""
+
+from dataclasses import dataclass
+
+import torch
+
+from quad_eval.objective import FAILURE_STEP_REWARD, ObjectiveConfig, StepErrors, diverged, reward_rate
+
+
+class EpisodeAccumulator:
+    """Accumulates, step by step, the metrics of N episodes of the same length.
+
+    A step on or after divergence scores FAILURE_STEP_REWARD and no longer counts in the RMSEs.
+    With keep_history, the per-step position error norm (m) and |yaw error| (rad) are kept."""
+
+    def __init__(self, num: int, config: ObjectiveConfig, keep_history: bool = False,
+                 device=None, dtype=torch.float64):
+        self.config = config
+        kw = dict(device=device, dtype=dtype)
+        self.reward_sum = torch.zeros(num, **kw)
+        self.pos_sq_sum = torch.zeros(num, **kw)
+        self.yaw_sq_sum = torch.zeros(num, **kw)
+        self.flown = torch.zeros(num, **kw)
+        self.steps = 0
+        self.failed = torch.zeros(num, dtype=torch.bool, device=device)
+        self.failed_step = torch.full((num,), -1, dtype=torch.long, device=device)
+        self.history = [] if keep_history else None
+
+    def add(self, errors: StepErrors, failed_state: torch.Tensor | None = None) -> torch.Tensor:
+        """Add one control step; returns the (N,) reward rate r/dt that step scored."""
+        now_failed = diverged(errors)
+        if failed_state is not None:
+            now_failed |= failed_state
+        new = now_failed & ~self.failed
+        self.failed_step = torch.where(new, torch.full_like(self.failed_step, self.steps), self.failed_step)
+        self.failed |= now_failed
+        ok = ~self.failed
+        reward = torch.where(ok, reward_rate(errors, self.config).to(self.reward_sum.dtype),
+                             torch.full_like(self.reward_sum, FAILURE_STEP_REWARD))
+        pos_err = errors.position.norm(dim=1).to(self.reward_sum.dtype)
+        yaw_err = errors.yaw.abs().to(self.reward_sum.dtype)
+        self.reward_sum += reward
+        zero = torch.zeros_like(pos_err)
+        self.pos_sq_sum += torch.where(ok, pos_err.square(), zero)
+        self.yaw_sq_sum += torch.where(ok, yaw_err.square(), zero)
+        self.flown += ok.to(self.flown.dtype)
+        self.steps += 1
+        if self.history is not None:
+            nan = torch.full_like(pos_err, float("nan"))
+            self.history.append(torch.stack((torch.where(ok, pos_err, nan), torch.where(ok, yaw_err, nan)), 1))
+        return reward
+
+    def result(self) -> "EpisodeMetrics":
+        flown = self.flown.clamp(min=1)
+        history = torch.stack(self.history, 1) if self.history else None
+        return EpisodeMetrics(
+            reward=self.reward_sum / max(self.steps, 1),
+            pos_rmse=(self.pos_sq_sum / flown).sqrt(),
+            yaw_rmse=(self.yaw_sq_sum / flown).sqrt(),
+            failed=self.failed.clone(),
+            error_history=history,
+        )
+
+
+@dataclass(frozen=True)
+class EpisodeMetrics:
+    reward: torch.Tensor
+    """(N,) average reward (mean of r/dt over control steps; max 15)."""
+    pos_rmse: torch.Tensor
+    """(N,) position RMSE of the tracked point over the flown steps, m."""
+    yaw_rmse: torch.Tensor
+    """(N,) yaw RMSE over the flown steps, rad."""
+    failed: torch.Tensor
+    """(N,) bool, diverged."""
+    error_history: torch.Tensor | None = None
+    """(N, T, 2) per-step |position error| (m) and |yaw error| (rad); NaN after failure."""
+
+
+def summarize(metrics: EpisodeMetrics) -> dict:
+    """Summary over episodes: mean/std of reward and RMSEs, medians and IQRs, failures."""
+    out = {"episodes": int(metrics.reward.numel()), "failures": int(metrics.failed.sum())}
+    for name in ("reward", "pos_rmse", "yaw_rmse"):
+        x = getattr(metrics, name).double().cpu()
+        q = torch.quantile(x, torch.tensor([0.25, 0.5, 0.75], dtype=torch.float64))
+        out[f"{name}_mean"] = float(x.mean())
+        out[f"{name}_std"] = float(x.std(unbiased=False))
+        out[f"{name}_median"] = float(q[1])
+        out[f"{name}_iqr"] = [float(q[0]), float(q[2])]
+    return out

@@ -1,0 +1,78 @@
+"""Batched closed-loop rollouts: any controller, task, vehicle, dynamics and DR level.
+
+Physics at 100 Hz, control at 50 Hz (each command held for two physics steps). At control step
+k (t_k = k * 0.02 s) the controller observes the state and the reference window at t_k; the
+step is scored on the state after the command has acted, at t_{k+1}, against g(t_{k+1})."""
+
+from dataclasses import dataclass, field
+
+import torch
+
+from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics
+from quad_eval.objective import ObjectiveConfig, tracking_errors
+from quad_sim.controller import Controller, observe
+from quad_sim.dynamics import DynamicsConfig, step
+from quad_sim.episodes import EpisodeBatch
+from quad_sim.state import State, point_state
+from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON
+from quad_sim.vehicles import VehicleParams
+
+
+@dataclass(frozen=True)
+class RolloutConfig:
+    vehicle: VehicleParams
+    dynamics: DynamicsConfig = field(default_factory=DynamicsConfig)
+    dr_level: float = 0.0
+    """Domain randomisation level p (mass, inertia, T/W scaled by U[1-p, 1+p])."""
+    objective: ObjectiveConfig = field(default_factory=ObjectiveConfig)
+    steps: int = EPISODE_STEPS
+    """Control steps per episode."""
+    control_dt: float = CONTROL_DT
+    horizon: int = HORIZON
+    track: str | None = None
+    """Tracked point: 'ee' or 'com'; None = end-effector for a manipulator, else COM."""
+    keep_history: bool = False
+    """Keep per-step errors (for error-over-time figures)."""
+
+    @property
+    def physics_per_control(self) -> int:
+        n = round(self.control_dt / self.dynamics.dt)
+        if n < 1 or abs(n * self.dynamics.dt - self.control_dt) > 1e-9:
+            raise ValueError("control_dt must be a whole multiple of the physics dt")
+        return n
+
+    def tracked_offset(self, plant_offset: torch.Tensor) -> torch.Tensor:
+        track = self.track or ("ee" if self.vehicle.is_manipulator else "com")
+        if track not in ("ee", "com"):
+            raise ValueError(f"track must be 'ee' or 'com', got '{track}'")
+        return plant_offset if track == "ee" else torch.zeros_like(plant_offset)
+
+
+@dataclass(frozen=True)
+class RolloutResult:
+    metrics: EpisodeMetrics
+    final_state: State
+
+
+def rollout(controller: Controller, episodes: EpisodeBatch, config: RolloutConfig,
+            progress=None) -> RolloutResult:
+    """Run N episodes in closed loop; `progress` is an optional callable(step, steps)."""
+    plant = episodes.plant(config.vehicle, config.dr_level)
+    offset = config.tracked_offset(plant.ee_offset_b)
+    state = episodes.initial_state(plant, track_ee=bool(offset.abs().sum() > 0))
+    traj = episodes.trajectory
+    n, dtype, device = episodes.num, state.position_w.dtype, state.position_w.device
+    controller.reset(torch.ones(n, dtype=torch.bool, device=device))
+    acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device)
+    substeps = config.physics_per_control
+    for k in range(config.steps):
+        t = torch.full((n,), k * config.control_dt, dtype=dtype, device=device)
+        reference = traj.window(t, config.horizon, config.control_dt)
+        command = controller.act(observe(state, plant.ee_offset_b, reference, t))
+        for _ in range(substeps):
+            state = step(plant, state, command, config.dynamics)
+        after = traj.window(t + config.control_dt, 0, config.control_dt)
+        acc.add(tracking_errors(point_state(state, offset), after), state.failed)
+        if progress is not None:
+            progress(k + 1, config.steps)
+    return RolloutResult(acc.result(), state)

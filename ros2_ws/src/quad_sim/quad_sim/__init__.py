@@ -1,0 +1,1 @@
+"""Quadrotor and aerial-manipulator simulation core: vehicles, batched dynamics, tasks, episodes."""

@@ -1,0 +1,144 @@
+"""Episodes as a pure function of (task, seed, episode index, purpose).
+
+Every random number of an episode is a counter-based hash of (purpose, task, seed, index,
+slot), computed in numpy float64 on the CPU and only then cast and moved. So episode k is
+bit-identical whether drawn alone or in a batch of 4096, on CPU or CUDA, in the batched
+simulator, in a ROS node or in the analysis of a bag. Different purposes ('eval', 'tune',
+'train') hash differently, so evaluation episodes never coincide with tuning or training ones.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from quad_sim.rotation import yaw_to_quat
+from quad_sim.state import Plant, State, make_plant, make_state, point_state
+from quad_sim.tasks import TaskSpec, Trajectory, get_task
+from quad_sim.vehicles import VehicleParams
+
+PURPOSES = {"eval": 1, "tune": 2, "train": 3}
+_TASK_IDS = {"hover": 11, "lissajous": 12}
+_MASK64 = np.uint64(0xFFFFFFFFFFFFFFFF)
+
+# Slots of the per-episode random stream (each a uniform in [0, 1)).
+_AMP, _FREQ, _PHASE, _OFFSET = 0, 4, 8, 12
+_POS0, _VEL0, _YAW0, _OMEGA0, _DR = 16, 19, 22, 23, 26
+NUM_SLOTS = 29
+
+
+def _splitmix64(x: np.ndarray) -> np.ndarray:
+    """The splitmix64 finaliser on uint64 arrays (wrapping arithmetic)."""
+    with np.errstate(over="ignore"):
+        x = (x + np.uint64(0x9E3779B97F4A7C15)) & _MASK64
+        x = ((x ^ (x >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)) & _MASK64
+        x = ((x ^ (x >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)) & _MASK64
+        return x ^ (x >> np.uint64(31))
+
+
+def episode_uniforms(task: str, seed: int, indices, purpose: str = "eval") -> np.ndarray:
+    """(len(indices), NUM_SLOTS) float64 uniforms in [0, 1) of the given episodes."""
+    if purpose not in PURPOSES:
+        raise ValueError(f"episode purpose must be one of {sorted(PURPOSES)}, got '{purpose}'")
+    if int(seed) < 0:
+        raise ValueError(f"seed must be non-negative, got {seed}")
+    idx = np.asarray(indices, dtype=np.int64)
+    if (idx < 0).any():
+        raise ValueError("episode indices must be non-negative")
+    key = _splitmix64(np.array([PURPOSES[purpose] * 1_000_003 + _TASK_IDS[task]], dtype=np.uint64))
+    key = _splitmix64(key ^ np.uint64(int(seed)))
+    ep = _splitmix64(key ^ _splitmix64(idx.astype(np.uint64)))
+    with np.errstate(over="ignore"):
+        counters = (ep[:, None] + np.arange(NUM_SLOTS, dtype=np.uint64)[None] * np.uint64(0x632BE59BD9B4E019)) & _MASK64
+    bits = _splitmix64(counters) >> np.uint64(11)
+    return bits.astype(np.float64) * (1.0 / 2**53)
+
+
+@dataclass(frozen=True)
+class EpisodeBatch:
+    """N episodes: the reference and the initial conditions (tracked point offset etc.)."""
+
+    task: str
+    seed: int
+    purpose: str
+    indices: torch.Tensor
+    """(N,) int64 episode indices."""
+    trajectory: Trajectory
+    position_offset: torch.Tensor
+    """(N, 3) initial offset of the tracked point from g(0), m."""
+    velocity_w: torch.Tensor
+    """(N, 3) initial COM velocity, m/s."""
+    yaw: torch.Tensor
+    """(N,) initial heading, rad (the vehicle starts level)."""
+    omega_b: torch.Tensor
+    """(N, 3) initial body angular velocity, rad/s."""
+    dr_unit: torch.Tensor
+    """(N, 3) uniforms in [-1, 1] for (mass, inertia, thrust-to-weight); scale = 1 + p u."""
+
+    @property
+    def num(self) -> int:
+        return self.indices.shape[0]
+
+    def dr_scale(self, level: float) -> torch.Tensor:
+        """(N, 3) domain-randomisation factors at level p (0, 0.2, 0.4): U[1-p, 1+p]."""
+        if not 0.0 <= level < 1.0:
+            raise ValueError(f"domain randomisation level must be in [0, 1), got {level}")
+        return 1.0 + level * self.dr_unit
+
+    def plant(self, vehicle: VehicleParams, dr_level: float = 0.0) -> Plant:
+        return make_plant(vehicle, self.num, self.dr_scale(dr_level),
+                          device=self.indices.device, dtype=self.velocity_w.dtype)
+
+    def initial_state(self, plant: Plant, track_ee: bool | None = None) -> State:
+        """Initial COM state. The position offset applies to the tracked point: the end-effector
+        for a manipulator (unless track_ee is False), else the COM. Rotors start at hover speed."""
+        g0 = self.trajectory.at(0.0)
+        quat = yaw_to_quat(self.yaw)
+        track_ee = bool(plant.ee_offset_b.abs().sum() > 0) if track_ee is None else track_ee
+        target = g0[:, :3] + self.position_offset
+        probe = make_state(target, self.velocity_w, quat, self.omega_b)
+        ee_from_com = point_state(probe, plant.ee_offset_b).position_w - target if track_ee else 0.0
+        return make_state(target - ee_from_com, self.velocity_w, quat, self.omega_b,
+                          plant.hover_rotor_speed())
+
+    def index(self, idx) -> "EpisodeBatch":
+        return EpisodeBatch(self.task, self.seed, self.purpose, self.indices[idx],
+                            self.trajectory.index(idx), self.position_offset[idx],
+                            self.velocity_w[idx], self.yaw[idx], self.omega_b[idx], self.dr_unit[idx])
+
+
+def _scale(u: np.ndarray, lo_hi) -> np.ndarray:
+    lo, hi = lo_hi
+    return lo + (hi - lo) * u
+
+
+def make_episodes(task: str | TaskSpec, seed: int, indices, purpose: str = "eval",
+                  device=None, dtype=torch.float32) -> EpisodeBatch:
+    """Episodes `indices` of (task, seed, purpose); the same numbers on every device and batch."""
+    spec = get_task(task) if isinstance(task, str) else task
+    idx = np.atleast_1d(np.asarray(indices, dtype=np.int64))
+    u = episode_uniforms(spec.name, seed, idx, purpose)
+
+    def per_component(slot, ranges):
+        pos, yaw = ranges
+        return np.concatenate((_scale(u[:, slot:slot + 3], pos), _scale(u[:, slot + 3:slot + 4], yaw)), 1)
+
+    def t(a):
+        return torch.as_tensor(a, dtype=torch.float64).to(device=device, dtype=dtype)
+
+    traj = Trajectory(
+        amplitude=t(per_component(_AMP, spec.amplitude)),
+        frequency=t(per_component(_FREQ, spec.frequency)),
+        phase=t(_scale(u[:, _PHASE:_PHASE + 4], spec.phase)),
+        offset=t(per_component(_OFFSET, spec.offset)),
+    )
+    return EpisodeBatch(
+        task=spec.name, seed=int(seed), purpose=purpose,
+        indices=torch.as_tensor(idx, device=device),
+        trajectory=traj,
+        position_offset=t(_scale(u[:, _POS0:_POS0 + 3], spec.init_position_offset)),
+        velocity_w=t(_scale(u[:, _VEL0:_VEL0 + 3], spec.init_velocity)),
+        yaw=t(_scale(u[:, _YAW0], spec.init_yaw)),
+        omega_b=t(_scale(u[:, _OMEGA0:_OMEGA0 + 3], spec.init_angular_velocity)),
+        dr_unit=t(_scale(u[:, _DR:_DR + 3], (-1.0, 1.0))),
+    )

@@ -1,0 +1,165 @@
+"""Batched vehicle state and the per-vehicle physical constants the dynamics use."""
+
+from dataclasses import dataclass, fields
+
+import torch
+
+from quad_sim.rotation import quat_to_matrix, yaw_of
+from quad_sim.vehicles import GRAVITY, VehicleParams
+
+
+@dataclass(frozen=True)
+class State:
+    """State of N vehicles (COM). Leading dimension N everywhere."""
+
+    position_w: torch.Tensor
+    """COM position in the world frame (N, 3), m."""
+    velocity_w: torch.Tensor
+    """COM velocity in the world frame (N, 3), m/s."""
+    quaternion_wb: torch.Tensor
+    """Attitude body -> world (N, 4), (x, y, z, w), unit norm."""
+    omega_b: torch.Tensor
+    """Angular velocity in the body frame (N, 3), rad/s."""
+    rotor_speed: torch.Tensor
+    """Actual rotor speeds (N, 4), rad/s (Realistic dynamics; Simple carries them unchanged)."""
+    failed: torch.Tensor
+    """(N,) bool: the vehicle received a non-finite command or reached a non-finite state;
+    its state is frozen from then on."""
+
+    @property
+    def rotation_wb(self) -> torch.Tensor:
+        """R_wb (N, 3, 3)."""
+        return quat_to_matrix(self.quaternion_wb)
+
+    @property
+    def num(self) -> int:
+        return self.position_w.shape[0]
+
+    def where(self, mask: torch.Tensor, other: "State") -> "State":
+        """Per-vehicle select: `other` where mask (N,) is True, else self."""
+        return State(**{
+            f.name: torch.where(mask.view(-1, *([1] * (getattr(self, f.name).dim() - 1))),
+                                getattr(other, f.name), getattr(self, f.name))
+            for f in fields(self)
+        })
+
+    def with_failed(self, failed: torch.Tensor) -> "State":
+        return State(self.position_w, self.velocity_w, self.quaternion_wb, self.omega_b,
+                     self.rotor_speed, failed)
+
+    def index(self, idx) -> "State":
+        """Sub-batch (any torch index along the leading dimension)."""
+        return State(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
+
+    def to(self, device=None, dtype=None) -> "State":
+        return State(**{
+            f.name: (getattr(self, f.name).to(device=device) if f.name == "failed"
+                     else getattr(self, f.name).to(device=device, dtype=dtype))
+            for f in fields(self)
+        })
+
+
+def make_state(position_w, velocity_w, quaternion_wb, omega_b, rotor_speed=None) -> State:
+    """A State from tensors of shape (N, .); rotor speeds default to zero."""
+    n = position_w.shape[0]
+    if rotor_speed is None:
+        rotor_speed = position_w.new_zeros(n, 4)
+    failed = torch.zeros(n, dtype=torch.bool, device=position_w.device)
+    return State(position_w, velocity_w, quaternion_wb / quaternion_wb.norm(dim=-1, keepdim=True),
+                 omega_b, rotor_speed, failed)
+
+
+@dataclass(frozen=True)
+class Plant:
+    """Physical constants of N vehicles as tensors (possibly domain-randomised)."""
+
+    mass: torch.Tensor
+    """(N,) kg."""
+    inertia: torch.Tensor
+    """(N, 3) principal moments, kg m^2."""
+    max_thrust: torch.Tensor
+    """(N,) maximum collective thrust, N."""
+    thrust_coefficient: torch.Tensor
+    """(N,) k_t, N s^2/rad^2."""
+    moment_limits: torch.Tensor
+    """(3,) symmetric body-moment limits, N m."""
+    allocation_unit: torch.Tensor
+    """(4, 4) allocation matrix divided by k_t: [f, Mx, My, Mz] = k_t * A_unit @ Omega^2."""
+    allocation_unit_inv: torch.Tensor
+    """(4, 4) inverse of allocation_unit."""
+    max_rotor_speed: float
+    """Omega_max, rad/s."""
+    motor_time_constant: float
+    """tau_m, s."""
+    ee_offset_b: torch.Tensor
+    """(3,) end-effector offset from the COM in the body frame, m."""
+
+    @property
+    def num(self) -> int:
+        return self.mass.shape[0]
+
+    def hover_rotor_speed(self) -> torch.Tensor:
+        """(N, 4) rotor speeds that hold the weight (rad/s)."""
+        w = torch.sqrt(self.mass * GRAVITY / (4 * self.thrust_coefficient))
+        return w[:, None].expand(-1, 4).clone()
+
+
+def make_plant(vehicle: VehicleParams, num: int, scale: torch.Tensor | None = None,
+               device=None, dtype=torch.float32) -> Plant:
+    """Plant tensors for `num` copies of `vehicle`.
+
+    scale: optional (num, 3) multiplicative factors for (mass, inertia, thrust-to-weight), as
+    drawn by domain randomisation. k_t follows the randomised maximum thrust; the rotor geometry
+    (arm length, k_m/k_t) stays nominal."""
+    kw = dict(device=device, dtype=dtype)
+    if scale is None:
+        scale = torch.ones(num, 3, **kw)
+    scale = scale.to(**kw)
+    mass = vehicle.mass * scale[:, 0]
+    inertia = torch.tensor(vehicle.inertia, **kw) * scale[:, 1:2]
+    max_thrust = vehicle.thrust_to_weight * scale[:, 2] * mass * GRAVITY
+    k_t = max_thrust / (4 * vehicle.max_rotor_speed**2)
+    arm, c = vehicle.arm_length, vehicle.drag_ratio
+    unit = torch.tensor(
+        [[1.0, 1.0, 1.0, 1.0], [0.0, -arm, 0.0, arm], [arm, 0.0, -arm, 0.0], [-c, c, -c, c]],
+        dtype=torch.float64,
+    )
+    return Plant(
+        mass=mass,
+        inertia=inertia,
+        max_thrust=max_thrust,
+        thrust_coefficient=k_t,
+        moment_limits=torch.tensor(vehicle.moment_limits, **kw),
+        allocation_unit=unit.to(**kw),
+        allocation_unit_inv=torch.linalg.inv(unit).to(**kw),
+        max_rotor_speed=vehicle.max_rotor_speed,
+        motor_time_constant=vehicle.motor_time_constant,
+        ee_offset_b=torch.tensor(vehicle.ee_offset, **kw),
+    )
+
+
+@dataclass(frozen=True)
+class PointState:
+    """Kinematics of a tracked point (COM or end-effector) of N vehicles, world frame."""
+
+    position_w: torch.Tensor
+    """(N, 3) m."""
+    velocity_w: torch.Tensor
+    """(N, 3) m/s."""
+    yaw: torch.Tensor
+    """(N,) heading of the body x axis, rad."""
+    omega_w: torch.Tensor
+    """(N, 3) angular velocity in the world frame, rad/s."""
+    rotation_wb: torch.Tensor
+    """(N, 3, 3) body attitude."""
+
+
+def point_state(state: State, offset_b: torch.Tensor) -> PointState:
+    """Kinematics of the point at `offset_b` (3,) (body frame, m) from the COM:
+    p = p_com + R r, v = v_com + R (omega_b x r)."""
+    rot = state.rotation_wb
+    offset = offset_b.expand_as(state.omega_b)
+    position = state.position_w + (rot @ offset.unsqueeze(-1)).squeeze(-1)
+    velocity = state.velocity_w + (rot @ torch.linalg.cross(state.omega_b, offset).unsqueeze(-1)).squeeze(-1)
+    omega_w = (rot @ state.omega_b.unsqueeze(-1)).squeeze(-1)
+    return PointState(position, velocity, yaw_of(rot), omega_w, rot)

@@ -1,0 +1,147 @@
+"""Reference trajectories: each goal component (x, y, z, yaw) is A sin(w t + phi) + delta.
+
+Hover is the special case A = 0. Ranges are those of SPEC.md; a task draws amplitude A,
+frequency w (rad/s), phase phi (rad) and offset delta (m or rad) uniformly and independently
+per component, plus the initial conditions of the vehicle relative to the reference."""
+
+import math
+from dataclasses import dataclass
+
+import torch
+
+HORIZON = 10
+"""Number of future reference waypoints (H) every controller sees in 'ff' mode."""
+CONTROL_DT = 0.02
+"""Control period (s), 50 Hz; the horizon is spaced by it."""
+EPISODE_STEPS = 500
+"""Control steps per episode (10 s)."""
+
+Range = tuple[float, float]
+
+
+@dataclass(frozen=True)
+class TaskSpec:
+    """Uniform ranges of one task; the first three entries are x, y, z (m), the last is yaw (rad)."""
+
+    name: str
+    amplitude: tuple[Range, Range]
+    """(position range, yaw range) of A."""
+    frequency: tuple[Range, Range]
+    """(position range, yaw range) of w, rad/s."""
+    phase: Range
+    offset: tuple[Range, Range]
+    """(position range, yaw range) of delta."""
+    init_position_offset: Range
+    """Per-axis offset of the tracked point from g(0) at t = 0, m."""
+    init_velocity: Range
+    """Per-axis initial COM velocity (world), m/s."""
+    init_yaw: Range
+    init_angular_velocity: Range
+    """Per-axis initial body angular velocity, rad/s."""
+
+
+PI = math.pi
+HOVER = TaskSpec(
+    name="hover",
+    amplitude=((0.0, 0.0), (0.0, 0.0)),
+    frequency=((-2.0, 2.0), (-2.0, 2.0)),
+    phase=(-PI, PI),
+    offset=((-2.0, 2.0), (-PI, PI)),
+    init_position_offset=(-2.0, 2.0),
+    init_velocity=(0.0, 0.0),
+    init_yaw=(-PI, PI),
+    init_angular_velocity=(0.0, 0.0),
+)
+LISSAJOUS = TaskSpec(
+    name="lissajous",
+    amplitude=((-2.0, 2.0), (-2.0, 2.0)),
+    frequency=((-3.0, 3.0), (-2.0, 2.0)),
+    phase=(-PI, PI),
+    offset=((-2.0, 2.0), (-PI, PI)),
+    init_position_offset=(-0.5, 0.5),
+    init_velocity=(-0.1, 0.1),
+    init_yaw=(-PI, PI),
+    init_angular_velocity=(-0.1, 0.1),
+)
+TASKS = {t.name: t for t in (HOVER, LISSAJOUS)}
+
+
+def get_task(name: str) -> TaskSpec:
+    if name not in TASKS:
+        raise ValueError(f"unknown task '{name}': use one of {sorted(TASKS)}")
+    return TASKS[name]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Sinusoidal goals of N episodes; each tensor is (N, 4) over (x, y, z, yaw)."""
+
+    amplitude: torch.Tensor
+    frequency: torch.Tensor
+    phase: torch.Tensor
+    offset: torch.Tensor
+
+    def times(self, t: torch.Tensor | float) -> torch.Tensor:
+        """Times t (scalar or (N,)) as an (N,) tensor of this trajectory's dtype and device."""
+        t = torch.as_tensor(t, dtype=self.amplitude.dtype, device=self.amplitude.device)
+        return t.expand(self.amplitude.shape[0]) if t.dim() == 0 else t
+
+    def derivatives(self, t: torch.Tensor | float, order: int = 0) -> torch.Tensor:
+        """g and its time derivatives up to `order` at times t (scalar or (N,)): (N, order+1, 4).
+
+        d^n/dt^n [A sin(w t + phi)] = A w^n sin(w t + phi + n pi/2)."""
+        t = self.times(t).view(-1, 1, 1)
+        n = torch.arange(order + 1, dtype=t.dtype, device=t.device).view(1, -1, 1)
+        w = self.frequency[:, None, :]
+        out = self.amplitude[:, None, :] * w.pow(n) * torch.sin(w * t + self.phase[:, None, :] + n * (PI / 2))
+        return torch.cat((out[:, :1] + self.offset[:, None, :], out[:, 1:]), 1)
+
+    def at(self, t: torch.Tensor | float) -> torch.Tensor:
+        """g(t) (N, 4)."""
+        return self.derivatives(t, 0)[:, 0]
+
+    def window(self, t: torch.Tensor | float, horizon: int = HORIZON,
+               dt: float = CONTROL_DT) -> "ReferenceWindow":
+        """What a controller sees at time t: g(t + k dt) for k = 0..horizon, and g'(t)."""
+        t = self.times(t)
+        times = t[:, None] + torch.arange(horizon + 1, dtype=t.dtype, device=t.device) * dt
+        goals = self.amplitude[:, None] * torch.sin(
+            self.frequency[:, None] * times[..., None] + self.phase[:, None]) + self.offset[:, None]
+        return ReferenceWindow(goals, self.derivatives(t, 1)[:, 1])
+
+    def index(self, idx) -> "Trajectory":
+        return Trajectory(self.amplitude[idx], self.frequency[idx], self.phase[idx], self.offset[idx])
+
+
+@dataclass(frozen=True)
+class ReferenceWindow:
+    """The reference information given to every controller at one control step."""
+
+    goals: torch.Tensor
+    """(N, H+1, 4): g(t + k dt) for k = 0..H; (x, y, z) in m (world), yaw in rad."""
+    rate: torch.Tensor
+    """(N, 4): g'(t) = (v_d in m/s, world; yaw rate in rad/s)."""
+
+    @property
+    def position(self) -> torch.Tensor:
+        """(N, 3) p_d(t)."""
+        return self.goals[:, 0, :3]
+
+    @property
+    def yaw(self) -> torch.Tensor:
+        """(N,) psi_d(t)."""
+        return self.goals[:, 0, 3]
+
+    @property
+    def velocity(self) -> torch.Tensor:
+        """(N, 3) v_d(t)."""
+        return self.rate[:, :3]
+
+    @property
+    def yaw_rate(self) -> torch.Tensor:
+        """(N,) psi_d'(t)."""
+        return self.rate[:, 3]
+
+    @property
+    def horizon(self) -> int:
+        return self.goals.shape[1] - 1

@@ -1,0 +1,141 @@
+"""Vehicle parameters: the reference quadrotor and the aerial manipulator (SPEC.md).
+
+Every value is SI. The published values (mass, inertia, thrust-to-weight, moment limits,
+end-effector offset) come from the authors' released code of the reference platform. The rotor
+constants are not published; they are *derived* here so that the rotor model reproduces the
+published limits exactly (see ``VehicleParams`` properties):
+
+* per-rotor maximum thrust  f_max = T/W * m * g / 4             (5.886 N)
+* arm length                l     = M_xy_max / f_max             (0.0849 m: one rotor at full
+                                                                  thrust, its opposite at zero,
+                                                                  gives the roll/pitch limit)
+* drag/thrust ratio         c     = k_m / k_t = M_z_max / (2 f_max)  (2.12e-3 m)
+* maximum rotor speed       Omega_max = 1000 rad/s (chosen, typical for a 0.8 kg frame with
+                                                    5-inch props), so k_t = f_max / Omega_max^2
+* motor time constant       tau_m = 0.03 s (chosen, typical brushless motor + prop)
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import yaml
+
+GRAVITY = 9.81
+"""Gravitational acceleration (m/s^2), along -z of the ENU world frame."""
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """Constants of one vehicle (SI units; body frame FLU)."""
+
+    name: str
+    mass: float = 0.8
+    """Total mass (kg)."""
+    inertia: tuple[float, float, float] = (0.003063, 0.001720, 0.004585)
+    """Principal moments of inertia about body x, y, z at the COM (kg m^2)."""
+    thrust_to_weight: float = 3.0
+    """Maximum collective thrust over weight (-)."""
+    moment_limits: tuple[float, float, float] = (0.5, 0.5, 0.025)
+    """Symmetric limits of the body moments about x, y, z (N m)."""
+    max_rotor_speed: float = 1000.0
+    """Omega_max (rad/s), chosen (not published)."""
+    motor_time_constant: float = 0.03
+    """tau_m of the first-order motor lag (s), chosen (not published)."""
+    ee_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    """End-effector position relative to the COM in the body frame (m); zero for a plain quadrotor."""
+
+    def __post_init__(self):
+        def fail(field: str, why: str):
+            raise ValueError(f"vehicle '{self.name}': field '{field}' {why}")
+
+        for field in ("mass", "thrust_to_weight", "max_rotor_speed", "motor_time_constant"):
+            value = getattr(self, field)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                fail(field, f"must be a positive finite number, got {value!r}")
+        for field in ("inertia", "moment_limits", "ee_offset"):
+            value = getattr(self, field)
+            if len(value) != 3 or not all(math.isfinite(float(v)) for v in value):
+                fail(field, f"must be 3 finite numbers, got {value!r}")
+        ixx, iyy, izz = self.inertia
+        if min(self.inertia) <= 0:
+            fail("inertia", f"must be positive definite (all principal moments > 0), got {self.inertia}")
+        if ixx + iyy < izz or iyy + izz < ixx or izz + ixx < iyy:
+            fail("inertia", f"violates the triangle inequality of a rigid body: {self.inertia}")
+        if min(self.moment_limits) <= 0:
+            fail("moment_limits", f"must be positive, got {self.moment_limits}")
+        if self.thrust_to_weight <= 1:
+            fail("thrust_to_weight", f"must exceed 1 for the vehicle to hover, got {self.thrust_to_weight}")
+
+    @property
+    def max_thrust(self) -> float:
+        """Maximum collective thrust (N)."""
+        return self.thrust_to_weight * self.mass * GRAVITY
+
+    @property
+    def rotor_max_thrust(self) -> float:
+        """Maximum thrust of one rotor (N)."""
+        return self.max_thrust / 4
+
+    @property
+    def arm_length(self) -> float:
+        """Rotor distance from the COM (m), so that one full rotor gives the roll/pitch limit."""
+        return self.moment_limits[0] / self.rotor_max_thrust
+
+    @property
+    def thrust_coefficient(self) -> float:
+        """k_t (N s^2 / rad^2): rotor thrust = k_t Omega^2."""
+        return self.rotor_max_thrust / self.max_rotor_speed**2
+
+    @property
+    def drag_ratio(self) -> float:
+        """k_m / k_t (m): rotor reaction torque per unit thrust, so two full rotors give the yaw limit."""
+        return self.moment_limits[2] / (2 * self.rotor_max_thrust)
+
+    @property
+    def is_manipulator(self) -> bool:
+        return any(v != 0.0 for v in self.ee_offset)
+
+
+QUADROTOR = VehicleParams(name="quadrotor")
+AERIAL_MANIPULATOR = VehicleParams(name="aerial_manipulator", ee_offset=(0.0, 0.16, 0.0))
+"""Reference quadrotor with a massless rigid arm; end-effector 0.16 m along body +y."""
+
+BUILTIN_VEHICLES = {v.name: v for v in (QUADROTOR, AERIAL_MANIPULATOR)}
+
+
+def load_vehicle(name_or_path: str | Path) -> VehicleParams:
+    """A built-in vehicle by name, or one read from a YAML file of VehicleParams fields.
+
+    A YAML file may give `base: quadrotor|aerial_manipulator` and override any field."""
+    key = str(name_or_path)
+    if key in BUILTIN_VEHICLES:
+        return BUILTIN_VEHICLES[key]
+    path = Path(key)
+    if not path.suffix.lower() in (".yaml", ".yml"):
+        raise ValueError(
+            f"unknown vehicle '{key}': use one of {sorted(BUILTIN_VEHICLES)} or a .yaml file"
+        )
+    if not path.is_file():
+        raise FileNotFoundError(f"vehicle file '{path}' does not exist")
+    data = yaml.safe_load(path.read_text()) or {}
+    if not isinstance(data, dict):
+        raise ValueError(f"vehicle file '{path}': expected a mapping of fields")
+    base = BUILTIN_VEHICLES.get(data.pop("base", "quadrotor"))
+    if base is None:
+        raise ValueError(f"vehicle file '{path}': 'base' must be one of {sorted(BUILTIN_VEHICLES)}")
+    known = {f.name for f in dataclasses.fields(VehicleParams)}
+    unknown = set(data) - known
+    if unknown:
+        raise ValueError(f"vehicle file '{path}': unknown field(s) {sorted(unknown)}")
+    for field in ("inertia", "moment_limits", "ee_offset"):
+        if field in data:
+            data[field] = tuple(float(v) for v in data[field])
+    data.setdefault("name", path.stem)
+    return dataclasses.replace(base, **data)
+
+
+def vehicle_to_dict(vehicle: VehicleParams) -> dict:
+    """Plain-data form of a vehicle (for metadata and YAML)."""
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(vehicle).items()}
