@@ -5,7 +5,13 @@ from dataclasses import dataclass
 
 import torch
 
-from quad_eval.objective import FAILURE_STEP_REWARD, ObjectiveConfig, StepErrors, diverged, reward_rate
+from quad_eval.objective import (
+    FAILURE_STEP_REWARD,
+    ObjectiveConfig,
+    StepErrors,
+    diverged,
+    reward_rate,
+)
 
 
 class EpisodeAccumulator:
@@ -14,8 +20,14 @@ class EpisodeAccumulator:
     A step on or after divergence scores FAILURE_STEP_REWARD and no longer counts in the RMSEs.
     With keep_history, the per-step position error norm (m) and |yaw error| (rad) are kept."""
 
-    def __init__(self, num: int, config: ObjectiveConfig, keep_history: bool = False,
-                 device=None, dtype=torch.float64):
+    def __init__(
+        self,
+        num: int,
+        config: ObjectiveConfig,
+        keep_history: bool = False,
+        device=None,
+        dtype=torch.float64,
+    ):
         self.config = config
         kw = dict(device=device, dtype=dtype)
         self.reward_sum = torch.zeros(num, **kw)
@@ -33,11 +45,16 @@ class EpisodeAccumulator:
         if failed_state is not None:
             now_failed |= failed_state
         new = now_failed & ~self.failed
-        self.failed_step = torch.where(new, torch.full_like(self.failed_step, self.steps), self.failed_step)
+        self.failed_step = torch.where(
+            new, torch.full_like(self.failed_step, self.steps), self.failed_step
+        )
         self.failed |= now_failed
         ok = ~self.failed
-        reward = torch.where(ok, reward_rate(errors, self.config).to(self.reward_sum.dtype),
-                             torch.full_like(self.reward_sum, FAILURE_STEP_REWARD))
+        reward = torch.where(
+            ok,
+            reward_rate(errors, self.config).to(self.reward_sum.dtype),
+            torch.full_like(self.reward_sum, FAILURE_STEP_REWARD),
+        )
         pos_err = errors.position.norm(dim=1).to(self.reward_sum.dtype)
         yaw_err = errors.yaw.abs().to(self.reward_sum.dtype)
         self.reward_sum += reward
@@ -48,7 +65,9 @@ class EpisodeAccumulator:
         self.steps += 1
         if self.history is not None:
             nan = torch.full_like(pos_err, float("nan"))
-            self.history.append(torch.stack((torch.where(ok, pos_err, nan), torch.where(ok, yaw_err, nan)), 1))
+            self.history.append(
+                torch.stack((torch.where(ok, pos_err, nan), torch.where(ok, yaw_err, nan)), 1)
+            )
         return reward
 
     def result(self) -> "EpisodeMetrics":

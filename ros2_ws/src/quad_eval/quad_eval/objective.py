@@ -69,8 +69,12 @@ def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     """r/dt (N,) of SPEC.md for the given errors."""
     sq = errors.position.square().sum(1)
     kernel = sq if config.kernel == "squared" else sq.sqrt()
-    return (MAX_REWARD * torch.exp(-kernel / config.delta_p) - 4.0 * errors.yaw.abs()
-            - 0.05 * errors.velocity.norm(dim=1) - 0.01 * errors.omega.norm(dim=1))
+    return (
+        MAX_REWARD * torch.exp(-kernel / config.delta_p)
+        - 4.0 * errors.yaw.abs()
+        - 0.05 * errors.velocity.norm(dim=1)
+        - 0.01 * errors.omega.norm(dim=1)
+    )
 
 
 def diverged(errors: StepErrors) -> torch.Tensor:

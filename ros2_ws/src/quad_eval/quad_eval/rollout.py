@@ -54,8 +54,9 @@ class RolloutResult:
     final_state: State
 
 
-def rollout(controller: Controller, episodes: EpisodeBatch, config: RolloutConfig,
-            progress=None) -> RolloutResult:
+def rollout(
+    controller: Controller, episodes: EpisodeBatch, config: RolloutConfig, progress=None
+) -> RolloutResult:
     """Run N episodes in closed loop; `progress` is an optional callable(step, steps)."""
     plant = episodes.plant(config.vehicle, config.dr_level)
     offset = config.tracked_offset(plant.ee_offset_b)
@@ -69,8 +70,7 @@ def rollout(controller: Controller, episodes: EpisodeBatch, config: RolloutConfi
         t = torch.full((n,), k * config.control_dt, dtype=dtype, device=device)
         reference = traj.window(t, config.horizon, config.control_dt)
         command = controller.act(observe(state, plant.ee_offset_b, reference, t))
-        for _ in range(substeps):
-            state = step(plant, state, command, config.dynamics)
+        state = step(plant, state, command, config.dynamics, substeps)
         after = traj.window(t + config.control_dt, 0, config.control_dt)
         acc.add(tracking_errors(point_state(state, offset), after), state.failed)
         if progress is not None:

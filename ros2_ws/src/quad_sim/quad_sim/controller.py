@@ -26,8 +26,9 @@ class Observation:
     """(N,) time since the episode start, s."""
 
 
-def observe(state: State, ee_offset_b: torch.Tensor, reference: ReferenceWindow,
-            time: torch.Tensor) -> Observation:
+def observe(
+    state: State, ee_offset_b: torch.Tensor, reference: ReferenceWindow, time: torch.Tensor
+) -> Observation:
     com = point_state(state, torch.zeros_like(ee_offset_b))
     ee = point_state(state, ee_offset_b) if bool(ee_offset_b.abs().sum() > 0) else com
     return Observation(state, com, ee, reference, time)

@@ -66,11 +66,15 @@ def _derivative(plant: Plant, x: torch.Tensor, wrench: torch.Tensor) -> torch.Te
     """Time derivative of the packed state x = [p(3), v(3), q(4), omega_b(3)] (N, 13)."""
     v, q, w = x[:, 3:6], x[:, 6:10], x[:, 10:13]
     qx, qy, qz, qw = q.unbind(1)
-    body_z = torch.stack((2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)), 1)
+    body_z = torch.stack(
+        (2 * (qx * qz + qw * qy), 2 * (qy * qz - qw * qx), 1 - 2 * (qx * qx + qy * qy)), 1
+    )
     acc = body_z * (wrench[:, :1] / plant.mass[:, None])
     acc = torch.cat((acc[:, :2], acc[:, 2:] - GRAVITY), 1)
     qv = q[:, :3]
-    q_dot = 0.5 * torch.cat((qw[:, None] * w + torch.linalg.cross(qv, w), -(qv * w).sum(1, keepdim=True)), 1)
+    q_dot = 0.5 * torch.cat(
+        (qw[:, None] * w + torch.linalg.cross(qv, w), -(qv * w).sum(1, keepdim=True)), 1
+    )
     jw = plant.inertia * w
     w_dot = (wrench[:, 1:] - torch.linalg.cross(w, jw)) / plant.inertia
     return torch.cat((v, acc, q_dot, w_dot), 1)
@@ -90,27 +94,40 @@ def rk4(plant: Plant, x: torch.Tensor, wrenches: tuple, dt: float) -> torch.Tens
     return x + (dt / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
 
 
-def _advance(plant: Plant, x: torch.Tensor, rotor: torch.Tensor, failed: torch.Tensor,
-             command: torch.Tensor, model: str, dt: float):
+def _advance(
+    plant: Plant,
+    x: torch.Tensor,
+    rotor: torch.Tensor,
+    failed: torch.Tensor,
+    command: torch.Tensor,
+    model: str,
+    dt: float,
+    substeps: int,
+):
     """Pure-tensor core of `step` (no data-dependent Python branches, so it compiles)."""
     bad_command = ~torch.isfinite(command).all(1)
     command = torch.where(bad_command[:, None], torch.zeros_like(command), command)
+    bad = bad_command | failed
     if model == "simple":
         w = clip_wrench(plant, command)
         wrenches = (w, w, w)
-        new_rotor = rotor
     else:
         target = rotor_speeds_for(plant, command)
-        speeds = [target + (rotor - target) * math.exp(-s / plant.motor_time_constant)
-                  for s in (0.0, dt / 2, dt)]
-        wrenches = tuple(wrench_from_rotors(plant, s) for s in speeds)
-        new_rotor = speeds[2]
-    x_new = rk4(plant, x, wrenches, dt)
-    q = x_new[:, 6:10]
-    x_new = torch.cat((x_new[:, :6], q / q.norm(dim=1, keepdim=True), x_new[:, 10:]), 1)
-    bad = bad_command | ~torch.isfinite(x_new).all(1) | ~torch.isfinite(new_rotor).all(1) | failed
-    keep = bad[:, None]
-    return torch.where(keep, x, x_new), torch.where(keep, rotor, new_rotor), bad
+        lags = [math.exp(-s / plant.motor_time_constant) for s in (0.0, dt / 2, dt)]
+    for _ in range(substeps):
+        if model != "simple":
+            speeds = [target + (rotor - target) * a for a in lags]
+            wrenches = tuple(wrench_from_rotors(plant, s) for s in speeds)
+            rotor_new = speeds[2]
+        else:
+            rotor_new = rotor
+        x_new = rk4(plant, x, wrenches, dt)
+        q = x_new[:, 6:10]
+        x_new = torch.cat((x_new[:, :6], q / q.norm(dim=1, keepdim=True), x_new[:, 10:]), 1)
+        bad = bad | ~torch.isfinite(x_new).all(1) | ~torch.isfinite(rotor_new).all(1)
+        keep = bad[:, None]
+        x, rotor = torch.where(keep, x, x_new), torch.where(keep, rotor, rotor_new)
+    return x, rotor, bad
 
 
 _COMPILED = {}
@@ -124,18 +141,31 @@ def _advance_fn(compiled: bool):
     return _COMPILED["advance"]
 
 
-def step(plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig) -> State:
-    """Advance N vehicles by one physics step under the commanded wrench (N, 4).
+def step(
+    plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig, substeps: int = 1
+) -> State:
+    """Advance N vehicles by `substeps` physics steps under the commanded wrench (N, 4),
+    held constant (zero-order hold).
 
     A vehicle whose command or resulting state is non-finite is flagged in `failed` and its
-    state is left as it was (never propagated)."""
+    state is left as it was before the offending step (never propagated)."""
     x, rotor, failed = _advance_fn(config.compiled)(
-        plant, pack(state), state.rotor_speed, state.failed, command, config.model, config.dt)
+        plant,
+        pack(state),
+        state.rotor_speed,
+        state.failed,
+        command,
+        config.model,
+        config.dt,
+        substeps,
+    )
     return State(x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13], rotor, failed)
 
 
-def acting_wrench(plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig) -> torch.Tensor:
-    """The wrench (N, 4) that acts at the start of a step (clipped command, or from rotor speeds)."""
+def acting_wrench(
+    plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig
+) -> torch.Tensor:
+    """Wrench (N, 4) acting at the start of a step (clipped command, or from rotor speeds)."""
     if config.model == "simple":
         return clip_wrench(plant, command)
     return wrench_from_rotors(plant, state.rotor_speed)

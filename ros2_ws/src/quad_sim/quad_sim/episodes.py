@@ -12,8 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from quad_sim.rotation import yaw_to_quat
-from quad_sim.state import Plant, State, make_plant, make_state, point_state
+from quad_sim.rotation import quat_to_matrix, yaw_to_quat
+from quad_sim.state import Plant, State, make_plant, make_state
 from quad_sim.tasks import TaskSpec, Trajectory, get_task
 from quad_sim.vehicles import VehicleParams
 
@@ -49,7 +49,10 @@ def episode_uniforms(task: str, seed: int, indices, purpose: str = "eval") -> np
     key = _splitmix64(key ^ np.uint64(int(seed)))
     ep = _splitmix64(key ^ _splitmix64(idx.astype(np.uint64)))
     with np.errstate(over="ignore"):
-        counters = (ep[:, None] + np.arange(NUM_SLOTS, dtype=np.uint64)[None] * np.uint64(0x632BE59BD9B4E019)) & _MASK64
+        counters = (
+            ep[:, None]
+            + np.arange(NUM_SLOTS, dtype=np.uint64)[None] * np.uint64(0x632BE59BD9B4E019)
+        ) & _MASK64
     bits = _splitmix64(counters) >> np.uint64(11)
     return bits.astype(np.float64) * (1.0 / 2**53)
 
@@ -86,25 +89,36 @@ class EpisodeBatch:
         return 1.0 + level * self.dr_unit
 
     def plant(self, vehicle: VehicleParams, dr_level: float = 0.0) -> Plant:
-        return make_plant(vehicle, self.num, self.dr_scale(dr_level),
-                          device=self.indices.device, dtype=self.velocity_w.dtype)
+        return make_plant(
+            vehicle,
+            self.num,
+            self.dr_scale(dr_level),
+            device=self.indices.device,
+            dtype=self.velocity_w.dtype,
+        )
 
     def initial_state(self, plant: Plant, track_ee: bool | None = None) -> State:
         """Initial COM state. The position offset applies to the tracked point: the end-effector
         for a manipulator (unless track_ee is False), else the COM. Rotors start at hover speed."""
-        g0 = self.trajectory.at(0.0)
         quat = yaw_to_quat(self.yaw)
         track_ee = bool(plant.ee_offset_b.abs().sum() > 0) if track_ee is None else track_ee
-        target = g0[:, :3] + self.position_offset
-        probe = make_state(target, self.velocity_w, quat, self.omega_b)
-        ee_from_com = point_state(probe, plant.ee_offset_b).position_w - target if track_ee else 0.0
-        return make_state(target - ee_from_com, self.velocity_w, quat, self.omega_b,
-                          plant.hover_rotor_speed())
+        target = self.trajectory.at(0.0)[:, :3] + self.position_offset
+        com = target - quat_to_matrix(quat) @ plant.ee_offset_b if track_ee else target
+        return make_state(com, self.velocity_w, quat, self.omega_b, plant.hover_rotor_speed())
 
     def index(self, idx) -> "EpisodeBatch":
-        return EpisodeBatch(self.task, self.seed, self.purpose, self.indices[idx],
-                            self.trajectory.index(idx), self.position_offset[idx],
-                            self.velocity_w[idx], self.yaw[idx], self.omega_b[idx], self.dr_unit[idx])
+        return EpisodeBatch(
+            self.task,
+            self.seed,
+            self.purpose,
+            self.indices[idx],
+            self.trajectory.index(idx),
+            self.position_offset[idx],
+            self.velocity_w[idx],
+            self.yaw[idx],
+            self.omega_b[idx],
+            self.dr_unit[idx],
+        )
 
 
 def _scale(u: np.ndarray, lo_hi) -> np.ndarray:
@@ -112,8 +126,14 @@ def _scale(u: np.ndarray, lo_hi) -> np.ndarray:
     return lo + (hi - lo) * u
 
 
-def make_episodes(task: str | TaskSpec, seed: int, indices, purpose: str = "eval",
-                  device=None, dtype=torch.float32) -> EpisodeBatch:
+def make_episodes(
+    task: str | TaskSpec,
+    seed: int,
+    indices,
+    purpose: str = "eval",
+    device=None,
+    dtype=torch.float32,
+) -> EpisodeBatch:
     """Episodes `indices` of (task, seed, purpose); the same numbers on every device and batch."""
     spec = get_task(task) if isinstance(task, str) else task
     idx = np.atleast_1d(np.asarray(indices, dtype=np.int64))
@@ -121,7 +141,9 @@ def make_episodes(task: str | TaskSpec, seed: int, indices, purpose: str = "eval
 
     def per_component(slot, ranges):
         pos, yaw = ranges
-        return np.concatenate((_scale(u[:, slot:slot + 3], pos), _scale(u[:, slot + 3:slot + 4], yaw)), 1)
+        return np.concatenate(
+            (_scale(u[:, slot : slot + 3], pos), _scale(u[:, slot + 3 : slot + 4], yaw)), 1
+        )
 
     def t(a):
         return torch.as_tensor(a, dtype=torch.float64).to(device=device, dtype=dtype)
@@ -129,16 +151,18 @@ def make_episodes(task: str | TaskSpec, seed: int, indices, purpose: str = "eval
     traj = Trajectory(
         amplitude=t(per_component(_AMP, spec.amplitude)),
         frequency=t(per_component(_FREQ, spec.frequency)),
-        phase=t(_scale(u[:, _PHASE:_PHASE + 4], spec.phase)),
+        phase=t(_scale(u[:, _PHASE : _PHASE + 4], spec.phase)),
         offset=t(per_component(_OFFSET, spec.offset)),
     )
     return EpisodeBatch(
-        task=spec.name, seed=int(seed), purpose=purpose,
+        task=spec.name,
+        seed=int(seed),
+        purpose=purpose,
         indices=torch.as_tensor(idx, device=device),
         trajectory=traj,
-        position_offset=t(_scale(u[:, _POS0:_POS0 + 3], spec.init_position_offset)),
-        velocity_w=t(_scale(u[:, _VEL0:_VEL0 + 3], spec.init_velocity)),
+        position_offset=t(_scale(u[:, _POS0 : _POS0 + 3], spec.init_position_offset)),
+        velocity_w=t(_scale(u[:, _VEL0 : _VEL0 + 3], spec.init_velocity)),
         yaw=t(_scale(u[:, _YAW0], spec.init_yaw)),
-        omega_b=t(_scale(u[:, _OMEGA0:_OMEGA0 + 3], spec.init_angular_velocity)),
-        dr_unit=t(_scale(u[:, _DR:_DR + 3], (-1.0, 1.0))),
+        omega_b=t(_scale(u[:, _OMEGA0 : _OMEGA0 + 3], spec.init_angular_velocity)),
+        dr_unit=t(_scale(u[:, _DR : _DR + 3], (-1.0, 1.0))),
     )

@@ -44,14 +44,42 @@ def matrix_to_quat(r: torch.Tensor) -> torch.Tensor:
     trace = m00 + m11 + m22
     cands = torch.stack(
         (
-            torch.stack((r[..., 2, 1] - r[..., 1, 2], r[..., 0, 2] - r[..., 2, 0],
-                         r[..., 1, 0] - r[..., 0, 1], 1 + trace), -1),
-            torch.stack((1 + m00 - m11 - m22, r[..., 0, 1] + r[..., 1, 0],
-                         r[..., 0, 2] + r[..., 2, 0], r[..., 2, 1] - r[..., 1, 2]), -1),
-            torch.stack((r[..., 0, 1] + r[..., 1, 0], 1 - m00 + m11 - m22,
-                         r[..., 1, 2] + r[..., 2, 1], r[..., 0, 2] - r[..., 2, 0]), -1),
-            torch.stack((r[..., 0, 2] + r[..., 2, 0], r[..., 1, 2] + r[..., 2, 1],
-                         1 - m00 - m11 + m22, r[..., 1, 0] - r[..., 0, 1]), -1),
+            torch.stack(
+                (
+                    r[..., 2, 1] - r[..., 1, 2],
+                    r[..., 0, 2] - r[..., 2, 0],
+                    r[..., 1, 0] - r[..., 0, 1],
+                    1 + trace,
+                ),
+                -1,
+            ),
+            torch.stack(
+                (
+                    1 + m00 - m11 - m22,
+                    r[..., 0, 1] + r[..., 1, 0],
+                    r[..., 0, 2] + r[..., 2, 0],
+                    r[..., 2, 1] - r[..., 1, 2],
+                ),
+                -1,
+            ),
+            torch.stack(
+                (
+                    r[..., 0, 1] + r[..., 1, 0],
+                    1 - m00 + m11 - m22,
+                    r[..., 1, 2] + r[..., 2, 1],
+                    r[..., 0, 2] - r[..., 2, 0],
+                ),
+                -1,
+            ),
+            torch.stack(
+                (
+                    r[..., 0, 2] + r[..., 2, 0],
+                    r[..., 1, 2] + r[..., 2, 1],
+                    1 - m00 - m11 + m22,
+                    r[..., 1, 0] - r[..., 0, 1],
+                ),
+                -1,
+            ),
         ),
         -2,
     )
@@ -78,7 +106,7 @@ def rot_z(yaw: torch.Tensor) -> torch.Tensor:
 
 
 def yaw_of(r: torch.Tensor) -> torch.Tensor:
-    """Heading (rad) of rotation matrices (..., 3, 3): angle of the body x axis in the world xy plane."""
+    """Heading (rad) of rotations (..., 3, 3): angle of the body x axis in the world xy plane."""
     return torch.atan2(r[..., 1, 0], r[..., 0, 0])
 
 

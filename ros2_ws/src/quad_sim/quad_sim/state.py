@@ -37,26 +37,42 @@ class State:
 
     def where(self, mask: torch.Tensor, other: "State") -> "State":
         """Per-vehicle select: `other` where mask (N,) is True, else self."""
-        return State(**{
-            f.name: torch.where(mask.view(-1, *([1] * (getattr(self, f.name).dim() - 1))),
-                                getattr(other, f.name), getattr(self, f.name))
-            for f in fields(self)
-        })
+        return State(
+            **{
+                f.name: torch.where(
+                    mask.view(-1, *([1] * (getattr(self, f.name).dim() - 1))),
+                    getattr(other, f.name),
+                    getattr(self, f.name),
+                )
+                for f in fields(self)
+            }
+        )
 
     def with_failed(self, failed: torch.Tensor) -> "State":
-        return State(self.position_w, self.velocity_w, self.quaternion_wb, self.omega_b,
-                     self.rotor_speed, failed)
+        return State(
+            self.position_w,
+            self.velocity_w,
+            self.quaternion_wb,
+            self.omega_b,
+            self.rotor_speed,
+            failed,
+        )
 
     def index(self, idx) -> "State":
         """Sub-batch (any torch index along the leading dimension)."""
         return State(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
 
     def to(self, device=None, dtype=None) -> "State":
-        return State(**{
-            f.name: (getattr(self, f.name).to(device=device) if f.name == "failed"
-                     else getattr(self, f.name).to(device=device, dtype=dtype))
-            for f in fields(self)
-        })
+        return State(
+            **{
+                f.name: (
+                    getattr(self, f.name).to(device=device)
+                    if f.name == "failed"
+                    else getattr(self, f.name).to(device=device, dtype=dtype)
+                )
+                for f in fields(self)
+            }
+        )
 
 
 def make_state(position_w, velocity_w, quaternion_wb, omega_b, rotor_speed=None) -> State:
@@ -65,8 +81,14 @@ def make_state(position_w, velocity_w, quaternion_wb, omega_b, rotor_speed=None)
     if rotor_speed is None:
         rotor_speed = position_w.new_zeros(n, 4)
     failed = torch.zeros(n, dtype=torch.bool, device=position_w.device)
-    return State(position_w, velocity_w, quaternion_wb / quaternion_wb.norm(dim=-1, keepdim=True),
-                 omega_b, rotor_speed, failed)
+    return State(
+        position_w,
+        velocity_w,
+        quaternion_wb / quaternion_wb.norm(dim=-1, keepdim=True),
+        omega_b,
+        rotor_speed,
+        failed,
+    )
 
 
 @dataclass(frozen=True)
@@ -104,8 +126,13 @@ class Plant:
         return w[:, None].expand(-1, 4).clone()
 
 
-def make_plant(vehicle: VehicleParams, num: int, scale: torch.Tensor | None = None,
-               device=None, dtype=torch.float32) -> Plant:
+def make_plant(
+    vehicle: VehicleParams,
+    num: int,
+    scale: torch.Tensor | None = None,
+    device=None,
+    dtype=torch.float32,
+) -> Plant:
     """Plant tensors for `num` copies of `vehicle`.
 
     scale: optional (num, 3) multiplicative factors for (mass, inertia, thrust-to-weight), as
@@ -160,6 +187,8 @@ def point_state(state: State, offset_b: torch.Tensor) -> PointState:
     rot = state.rotation_wb
     offset = offset_b.expand_as(state.omega_b)
     position = state.position_w + (rot @ offset.unsqueeze(-1)).squeeze(-1)
-    velocity = state.velocity_w + (rot @ torch.linalg.cross(state.omega_b, offset).unsqueeze(-1)).squeeze(-1)
+    velocity = state.velocity_w + (
+        rot @ torch.linalg.cross(state.omega_b, offset).unsqueeze(-1)
+    ).squeeze(-1)
     omega_w = (rot @ state.omega_b.unsqueeze(-1)).squeeze(-1)
     return PointState(position, velocity, yaw_of(rot), omega_w, rot)

@@ -21,7 +21,7 @@ Range = tuple[float, float]
 
 @dataclass(frozen=True)
 class TaskSpec:
-    """Uniform ranges of one task; the first three entries are x, y, z (m), the last is yaw (rad)."""
+    """Uniform ranges of one task; entries are x, y, z (m), then yaw (rad)."""
 
     name: str
     amplitude: tuple[Range, Range]
@@ -93,24 +93,34 @@ class Trajectory:
         t = self.times(t).view(-1, 1, 1)
         n = torch.arange(order + 1, dtype=t.dtype, device=t.device).view(1, -1, 1)
         w = self.frequency[:, None, :]
-        out = self.amplitude[:, None, :] * w.pow(n) * torch.sin(w * t + self.phase[:, None, :] + n * (PI / 2))
+        out = (
+            self.amplitude[:, None, :]
+            * w.pow(n)
+            * torch.sin(w * t + self.phase[:, None, :] + n * (PI / 2))
+        )
         return torch.cat((out[:, :1] + self.offset[:, None, :], out[:, 1:]), 1)
 
     def at(self, t: torch.Tensor | float) -> torch.Tensor:
         """g(t) (N, 4)."""
         return self.derivatives(t, 0)[:, 0]
 
-    def window(self, t: torch.Tensor | float, horizon: int = HORIZON,
-               dt: float = CONTROL_DT) -> "ReferenceWindow":
+    def window(
+        self, t: torch.Tensor | float, horizon: int = HORIZON, dt: float = CONTROL_DT
+    ) -> "ReferenceWindow":
         """What a controller sees at time t: g(t + k dt) for k = 0..horizon, and g'(t)."""
         t = self.times(t)
         times = t[:, None] + torch.arange(horizon + 1, dtype=t.dtype, device=t.device) * dt
-        goals = self.amplitude[:, None] * torch.sin(
-            self.frequency[:, None] * times[..., None] + self.phase[:, None]) + self.offset[:, None]
+        goals = (
+            self.amplitude[:, None]
+            * torch.sin(self.frequency[:, None] * times[..., None] + self.phase[:, None])
+            + self.offset[:, None]
+        )
         return ReferenceWindow(goals, self.derivatives(t, 1)[:, 1])
 
     def index(self, idx) -> "Trajectory":
-        return Trajectory(self.amplitude[idx], self.frequency[idx], self.phase[idx], self.offset[idx])
+        return Trajectory(
+            self.amplitude[idx], self.frequency[idx], self.phase[idx], self.offset[idx]
+        )
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ class VehicleParams:
     motor_time_constant: float = 0.03
     """tau_m of the first-order motor lag (s), chosen (not published)."""
     ee_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    """End-effector position relative to the COM in the body frame (m); zero for a plain quadrotor."""
+    """End-effector position from the COM in the body frame (m); zero for a plain quadrotor."""
 
     def __post_init__(self):
         def fail(field: str, why: str):
@@ -60,13 +60,19 @@ class VehicleParams:
                 fail(field, f"must be 3 finite numbers, got {value!r}")
         ixx, iyy, izz = self.inertia
         if min(self.inertia) <= 0:
-            fail("inertia", f"must be positive definite (all principal moments > 0), got {self.inertia}")
+            fail(
+                "inertia",
+                f"must be positive definite (all principal moments > 0), got {self.inertia}",
+            )
         if ixx + iyy < izz or iyy + izz < ixx or izz + ixx < iyy:
             fail("inertia", f"violates the triangle inequality of a rigid body: {self.inertia}")
         if min(self.moment_limits) <= 0:
             fail("moment_limits", f"must be positive, got {self.moment_limits}")
         if self.thrust_to_weight <= 1:
-            fail("thrust_to_weight", f"must exceed 1 for the vehicle to hover, got {self.thrust_to_weight}")
+            fail(
+                "thrust_to_weight",
+                f"must exceed 1 for the vehicle to hover, got {self.thrust_to_weight}",
+            )
 
     @property
     def max_thrust(self) -> float:
@@ -90,7 +96,7 @@ class VehicleParams:
 
     @property
     def drag_ratio(self) -> float:
-        """k_m / k_t (m): rotor reaction torque per unit thrust, so two full rotors give the yaw limit."""
+        """k_m / k_t (m): reaction torque per unit thrust; two full rotors give the yaw limit."""
         return self.moment_limits[2] / (2 * self.rotor_max_thrust)
 
     @property
@@ -113,7 +119,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
     if key in BUILTIN_VEHICLES:
         return BUILTIN_VEHICLES[key]
     path = Path(key)
-    if not path.suffix.lower() in (".yaml", ".yml"):
+    if path.suffix.lower() not in (".yaml", ".yml"):
         raise ValueError(
             f"unknown vehicle '{key}': use one of {sorted(BUILTIN_VEHICLES)} or a .yaml file"
         )
@@ -138,4 +144,6 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
 
 def vehicle_to_dict(vehicle: VehicleParams) -> dict:
     """Plain-data form of a vehicle (for metadata and YAML)."""
-    return {k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(vehicle).items()}
+    return {
+        k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(vehicle).items()
+    }
