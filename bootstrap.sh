@@ -1,0 +1,180 @@
+#!/usr/bin/env bash
+# quad-bench bootstrap: one command from a fresh clone to a working workspace.
+#
+#   ./bootstrap.sh setup              create .venv, install requirements.lock, colcon build
+#   ./bootstrap.sh test [PYTEST ARGS] setup, then python -m pytest from the repository root
+#   ./bootstrap.sh benchmark [ARGS]   setup, then ros2 run quad_eval benchmark ARGS
+#
+# Idempotent: requirements.lock is installed only when it changed since the last install
+# (stamp in .venv/), and ros2_ws is rebuilt only when a package's metadata or config changed
+# (stamp in ros2_ws/install/). Environment: PYTHON=/path/to/python3.11 overrides the search.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
+VENV="$ROOT/.venv"
+LOCK="$ROOT/requirements.lock"
+WS="$ROOT/ros2_ws"
+REQ_STAMP="$VENV/.requirements.sha256"
+BUILD_STAMP="$WS/install/.bootstrap-build.sha256"
+
+log() { printf '[bootstrap] %s\n' "$*" >&2; }
+die() { printf '[bootstrap] ERROR: %s\n' "$*" >&2; exit 1; }
+
+usage() {
+    sed -n '2,7s/^# \{0,1\}//p' "${BASH_SOURCE[0]}" >&2
+    exit 2
+}
+
+is_py311() { "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' 2>/dev/null; }
+
+find_python() {
+    local cand
+    if [ -n "${PYTHON:-}" ]; then
+        is_py311 "$PYTHON" || die "PYTHON=$PYTHON is not a working Python 3.11 interpreter"
+        command -v "$PYTHON"
+        return 0
+    fi
+    for cand in python3.11 python3; do
+        if command -v "$cand" >/dev/null 2>&1 && is_py311 "$cand"; then
+            command -v "$cand"
+            return 0
+        fi
+    done
+    die "Python 3.11 not found on PATH. Install it (Debian 12: apt-get install python3.11 \
+python3.11-venv; Ubuntu 24.04: the deadsnakes PPA) or set PYTHON=/path/to/python3.11."
+}
+
+ensure_venv() {
+    if [ -x "$VENV/bin/python" ]; then
+        # The ros_wheels_bootstrapper .pth re-execs python; a broken venv fails here too.
+        is_py311 "$VENV/bin/python" || die "$VENV exists but is not a working Python 3.11 \
+venv; remove it (rm -rf .venv) and run ./bootstrap.sh setup again."
+        return 0
+    fi
+    local py
+    py="$(find_python)"
+    log "creating virtual environment .venv with $py"
+    if ! "$py" -m venv "$VENV"; then
+        rm -rf "$VENV"
+        if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+            log "python3.11 -m venv failed; installing python3.11-venv with apt-get"
+            DEBIAN_FRONTEND=noninteractive apt-get update -qq
+            DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3.11-venv
+            "$py" -m venv "$VENV" || { rm -rf "$VENV"; die "could not create $VENV"; }
+        else
+            die "'$py -m venv' failed. Install the venv module (sudo apt-get install \
+python3.11-venv) and run ./bootstrap.sh setup again."
+        fi
+    fi
+    rm -f "$REQ_STAMP"
+}
+
+ensure_requirements() {
+    [ -f "$LOCK" ] || die "requirements.lock not found in $ROOT"
+    local want
+    want="$(cat "$LOCK" <("$VENV/bin/python" -VV) | sha256sum | cut -d' ' -f1)"
+    if [ -f "$REQ_STAMP" ] && [ "$(cat "$REQ_STAMP")" = "$want" ]; then
+        log "python requirements up to date (requirements.lock unchanged)"
+        return 0
+    fi
+    log "installing requirements.lock into .venv (changed or not yet installed; first time: minutes)"
+    rm -f "$REQ_STAMP"
+    PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INPUT=1 \
+        "$VENV/bin/python" -m pip install --quiet -r "$LOCK" \
+        || die "pip install -r requirements.lock failed (see the pip output above)"
+    echo "$want" > "$REQ_STAMP"
+}
+
+# Hash of what colcon turns into the install space: package metadata, resource markers and
+# config/ trees (with --symlink-install, Python sources are linked, so edits need no rebuild),
+# plus the interpreter the console scripts are bound to and the build mode.
+workspace_hash() {
+    local mode="$1"
+    (
+        cd "$WS/src"
+        echo "mode=$mode root=$ROOT python=$(readlink -f "$VENV/bin/python")"
+        echo "requirements=$(cat "$REQ_STAMP" 2>/dev/null || true)"
+        if [ "$mode" = symlink ]; then
+            find . -name build -prune -o -name install -prune -o -name log -prune \
+                -o -name __pycache__ -prune -o -type f \( -name package.xml -o -name setup.py \
+                -o -name setup.cfg -o -name COLCON_IGNORE -o -path '*/resource/*' \
+                -o -path '*/config/*' \) -print
+        else
+            find . -name __pycache__ -prune -o -type f ! -name '*.pyc' -print
+        fi | LC_ALL=C sort | tr '\n' '\0' | xargs -0 -r sha256sum
+    ) | sha256sum | cut -d' ' -f1
+}
+
+colcon_build() {
+    # A clean environment for colcon: no underlay from a previously sourced env.sh.
+    (cd "$WS" && env -u AMENT_PREFIX_PATH -u COLCON_PREFIX_PATH -u CMAKE_PREFIX_PATH \
+        PATH="$VENV/bin:$PATH" "$VENV/bin/colcon" build "$@")
+}
+
+ensure_workspace() {
+    [ -d "$WS/src" ] || die "ros2_ws/src not found in $ROOT"
+    local mode=symlink want
+    if [ -f "$BUILD_STAMP" ]; then
+        mode="$(sed -n 's/^mode=//p' "$BUILD_STAMP")"
+        [ -n "$mode" ] || mode=symlink
+    fi
+    want="$(workspace_hash "$mode")"
+    if [ -f "$BUILD_STAMP" ] && [ "$(sed -n 's/^hash=//p' "$BUILD_STAMP")" = "$want" ]; then
+        log "ros2_ws up to date (no package.xml/setup.py/setup.cfg/config changes)"
+        return 0
+    fi
+    rm -f "$BUILD_STAMP"
+    log "building ros2_ws with colcon (--symlink-install)"
+    mode=symlink
+    if ! colcon_build --symlink-install; then
+        log "colcon build --symlink-install failed; retrying with a clean, plain (copying) build"
+        rm -rf "$WS/build" "$WS/install"
+        mode=copy
+        colcon_build || die "colcon build failed (logs in ros2_ws/log/latest_build)"
+        log "NOTE: plain install: ros2_ws is rebuilt whenever any source file changes"
+    fi
+    printf 'mode=%s\nhash=%s\n' "$mode" "$(workspace_hash "$mode")" > "$BUILD_STAMP"
+}
+
+setup() {
+    # One setup at a time per checkout (concurrent pip installs or colcon builds corrupt).
+    if command -v flock >/dev/null 2>&1; then
+        exec 9>"$ROOT/.bootstrap.lock"
+        flock -n 9 || { log "waiting for another ./bootstrap.sh in this checkout"; flock 9; }
+    fi
+    ensure_venv
+    ensure_requirements
+    ensure_workspace
+    if command -v flock >/dev/null 2>&1; then exec 9>&-; fi
+    log "setup complete; 'source env.sh' to use the workspace in a shell"
+}
+
+cmd="${1:-}"
+if [ $# -gt 0 ]; then shift; fi
+case "$cmd" in
+    setup)
+        [ $# -eq 0 ] || die "'setup' takes no arguments"
+        setup
+        ;;
+    test)
+        setup
+        # shellcheck source=env.sh
+        source "$ROOT/env.sh"
+        cd "$ROOT"
+        rc=0
+        python -m pytest "$@" || rc=$?
+        if [ "$rc" -eq 5 ]; then
+            log "ERROR: pytest collected no tests (exit code 5); that counts as a failure"
+        fi
+        exit "$rc"
+        ;;
+    benchmark)
+        setup
+        # shellcheck source=env.sh
+        source "$ROOT/env.sh"
+        exec ros2 run quad_eval benchmark "$@"
+        ;;
+    -h | --help | help) usage ;;
+    "") usage ;;
+    *) log "unknown command '$cmd'"; usage ;;
+esac
