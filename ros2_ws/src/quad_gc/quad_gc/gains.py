@@ -1,0 +1,208 @@
+"""Gain sets of the geometric controller: a frozen dataclass, YAML files with metadata.
+
+A gains file is YAML:
+
+```yaml
+name: GC-Opt-Liss-FF
+vehicle: quadrotor          # the vehicle the gains were tuned for (checked on load)
+mode: ff                    # reference information: ff | none | pid
+gains: {kp_xy: .., kp_z: .., kv_xy: .., kv_z: .., kR_xy: .., kR_z: .., kw_xy: .., kw_z: ..,
+        ki_xy: .., ki_z: ..}   # ki_* only required for mode pid (default 0)
+metadata: {task: .., dynamics: .., dr: .., study: .., trial: .., objective: .., command: ..,
+           commit: .., date: .., ...}
+```
+
+Shipped sets live in `quad_gc/config/gains/<vehicle>/<NAME>.yaml` and are found by NAME (see
+`find_gains`): the installed share directory (ament index) first, then the source tree.
+"""
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import yaml
+
+MODES = ("ff", "none", "pid")
+"""Reference information: 'ff' (horizon feedforward), 'none' (g, g' only), 'pid' (integral)."""
+
+GAIN_NAMES = ("kp_xy", "kp_z", "kv_xy", "kv_z", "kR_xy", "kR_z", "kw_xy", "kw_z")
+"""The 8 tuned gains of every mode."""
+INTEGRAL_GAIN_NAMES = ("ki_xy", "ki_z")
+"""Integral gains (mode 'pid' only)."""
+
+SEARCH_RANGES = {
+    "kp_xy": (0.0, 50.0), "kp_z": (0.0, 50.0),
+    "kv_xy": (0.0, 20.0), "kv_z": (0.0, 20.0),
+    "kR_xy": (0.0, 1000.0), "kR_z": (0.0, 20.0),
+    "kw_xy": (0.0, 200.0), "kw_z": (0.0, 10.0),
+}
+"""Optuna search ranges of SPEC.md."""
+INTEGRAL_SEARCH_RANGES = {"ki_xy": (0.0, 50.0), "ki_z": (0.0, 50.0)}
+"""Search ranges of the integral gains (not in SPEC.md; chosen as the kp range)."""
+
+
+@dataclass(frozen=True)
+class GainSet:
+    """Diagonal gains, x = y matched. Position gains are in acceleration units (multiplied by the
+    nominal mass in the law), attitude gains in angular-acceleration units (multiplied by J)."""
+
+    kp_xy: float
+    """Position gain, 1/s^2."""
+    kp_z: float
+    kv_xy: float
+    """Velocity gain, 1/s."""
+    kv_z: float
+    kR_xy: float
+    """Attitude gain, 1/s^2 (angular acceleration per rad of e_R)."""
+    kR_z: float
+    kw_xy: float
+    """Angular-rate gain, 1/s."""
+    kw_z: float
+    ki_xy: float = 0.0
+    """Integral gain on the position error, 1/s^3 (mode 'pid')."""
+    ki_z: float = 0.0
+    mode: str = "ff"
+    """Reference information the controller uses: 'ff', 'none' or 'pid'."""
+    vehicle: str = "quadrotor"
+    """Vehicle the set was tuned for."""
+    name: str = "unnamed"
+    metadata: dict = field(default_factory=dict, compare=False, hash=False)
+    """Provenance: task, dynamics, dr, study, trial, objective, command, commit, date, ..."""
+
+    def __post_init__(self):
+        check_gains(self, source=f"gain set '{self.name}'")
+
+    def values(self) -> dict:
+        """The gains as {name: value} (8 gains, plus the integral gains for 'pid')."""
+        names = GAIN_NAMES + (INTEGRAL_GAIN_NAMES if self.mode == "pid" else ())
+        return {k: float(getattr(self, k)) for k in names}
+
+    def with_values(self, **values) -> "GainSet":
+        return dataclasses.replace(self, **values)
+
+
+def _is_number(value) -> bool:
+    return (not isinstance(value, bool) and isinstance(value, (int, float))
+            and math.isfinite(value))
+
+
+def check_gains(gains: GainSet, source: str) -> None:
+    for key in GAIN_NAMES + INTEGRAL_GAIN_NAMES:
+        value = getattr(gains, key)
+        if not _is_number(value):
+            raise ValueError(f"{source}: gain '{key}' must be a finite number, got {value!r}")
+        if value < 0:
+            raise ValueError(f"{source}: gain '{key}' must be non-negative, got {value}")
+    if gains.mode not in MODES:
+        raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {gains.mode!r}")
+
+
+def gains_to_dict(gains: GainSet) -> dict:
+    return {
+        "name": gains.name,
+        "vehicle": gains.vehicle,
+        "mode": gains.mode,
+        "gains": gains.values(),
+        "metadata": dict(gains.metadata),
+    }
+
+
+def save_gains(gains: GainSet, path: str | Path, header: str | None = None) -> Path:
+    """Write a gains YAML (with an optional comment header)."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = yaml.safe_dump(gains_to_dict(gains), sort_keys=False, width=100)
+    if header:
+        text = "".join(f"# {line}\n" for line in header.splitlines()) + text
+    path.write_text(text)
+    return path
+
+
+def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainSet:
+    """A GainSet from the parsed YAML mapping; errors name `source` and the offending key."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{source}: expected a mapping with keys 'vehicle', 'mode', 'gains'")
+    for key in ("vehicle", "mode", "gains"):
+        if key not in data:
+            raise ValueError(f"{source}: missing key '{key}'")
+    vehicle, mode, values = data["vehicle"], data["mode"], data["gains"]
+    if mode not in MODES:
+        raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {mode!r}")
+    if vehicle_name is not None and vehicle != vehicle_name:
+        raise ValueError(f"{source}: key 'vehicle' is '{vehicle}' but the controller is for "
+                         f"'{vehicle_name}' (gains are tuned per vehicle)")
+    if not isinstance(values, dict):
+        raise ValueError(f"{source}: key 'gains' must be a mapping of gain names to numbers")
+    required = GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())
+    for key in required:
+        if key not in values:
+            raise ValueError(f"{source}: missing key 'gains.{key}'")
+    unknown = set(values) - set(GAIN_NAMES + INTEGRAL_GAIN_NAMES)
+    if unknown:
+        raise ValueError(f"{source}: unknown key(s) {sorted('gains.' + k for k in unknown)}")
+    for key, value in values.items():
+        if not _is_number(value):
+            raise ValueError(f"{source}: key 'gains.{key}' must be a finite number, got {value!r}")
+        if value < 0:
+            raise ValueError(f"{source}: key 'gains.{key}' must be non-negative, got {value}")
+    metadata = data.get("metadata") or {}
+    if not isinstance(metadata, dict):
+        raise ValueError(f"{source}: key 'metadata' must be a mapping")
+    return GainSet(**{k: float(v) for k, v in values.items()}, mode=mode, vehicle=vehicle,
+                   name=str(data.get("name", Path(source).stem)), metadata=metadata)
+
+
+def source_gains_dir() -> Path:
+    """config/gains of the source tree (next to this package)."""
+    return Path(__file__).resolve().parent.parent / "config" / "gains"
+
+
+def gains_dirs() -> list[Path]:
+    """Where shipped gain sets are looked up: installed share dir (ament index), then source."""
+    dirs = []
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+        try:
+            dirs.append(Path(get_package_share_directory("quad_gc")) / "config" / "gains")
+        except (PackageNotFoundError, ValueError, LookupError):
+            pass
+    except ImportError:
+        pass
+    dirs.append(source_gains_dir())
+    return dirs
+
+
+def find_gains(name: str, vehicle_name: str) -> Path:
+    """Path of the shipped gain set NAME for a vehicle: <dir>/<vehicle>/<NAME>.yaml."""
+    tried = []
+    for d in gains_dirs():
+        for candidate in (d / vehicle_name / f"{name}.yaml", d / f"{name}.yaml"):
+            tried.append(str(candidate))
+            if candidate.is_file():
+                return candidate
+    raise FileNotFoundError(f"no gain set named '{name}' for vehicle '{vehicle_name}'; "
+                            f"looked in: {', '.join(tried)}")
+
+
+def list_gains(vehicle_name: str | None = None) -> list[str]:
+    names = set()
+    for d in gains_dirs():
+        sub = d / vehicle_name if vehicle_name else d
+        names |= {p.stem for p in sub.rglob("*.yaml")} if sub.is_dir() else set()
+    return sorted(names)
+
+
+def load_gains(name_or_path: str | Path, vehicle_name: str) -> GainSet:
+    """Load a gain set by shipped NAME or from a YAML file, checked against the vehicle."""
+    key = str(name_or_path)
+    path = Path(key)
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        path = find_gains(key, vehicle_name)
+    elif not path.is_file():
+        raise FileNotFoundError(f"gains file '{path}' does not exist")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ValueError(f"gains file '{path}': not valid YAML ({exc})") from exc
+    return gains_from_dict(data, source=f"gains file '{path}'", vehicle_name=vehicle_name)

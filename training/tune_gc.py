@@ -1,0 +1,294 @@
+"""Tune the geometric controller's gains with Optuna TPE on the task objective (SPEC.md).
+
+    python -m training.tune_gc --task lissajous --vehicle quadrotor --mode ff \
+        --trials 250 --episodes 256 --seed 0 --out runs/tuning/GC-Opt-Liss-FF.yaml
+
+Every trial is scored by the mean average reward (the RL training reward, delta_p = 0.1) over a
+fixed, seeded set of *tuning* episodes (purpose 'tune': never an evaluation episode) of the chosen
+task, vehicle, dynamics, DR level and reference mode. The study lives in an Optuna RDB storage
+(SQLite by default: sqlite:///runs/tuning/<study>.db), so it resumes, and several processes
+(`--workers`) or machines (a shared database URL) add trials to one study; `--trials` is the total
+number of trials the study should reach.
+
+Speed: trials are asked in batches of `--batch` and evaluated in ONE batched rollout (each
+vehicle carries the gains of its trial), which amortises the per-step overhead of the simulator.
+With one worker and a fixed --seed the study is reproducible (TPESampler(seed), asks in order).
+The best gains are written as YAML with the study, trial, objective value, command line, commit.
+"""
+
+import argparse
+import dataclasses
+import datetime as _dt
+import math
+import multiprocessing as mp
+import os
+import shlex
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import optuna
+import torch
+
+from quad_eval.objective import ObjectiveConfig
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_gc.controller import GeometricController, gain_tensors
+from quad_gc.gains import (
+    GAIN_NAMES,
+    INTEGRAL_GAIN_NAMES,
+    INTEGRAL_SEARCH_RANGES,
+    MODES,
+    SEARCH_RANGES,
+    GainSet,
+    save_gains,
+)
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.tasks import EPISODE_STEPS
+from quad_sim.vehicles import load_vehicle
+
+TASK_LABELS = {"lissajous": "Liss", "hover": "Hover"}
+MODE_LABELS = {"ff": "FF", "none": "None", "pid": "PID"}
+
+
+@dataclass(frozen=True)
+class TuneConfig:
+    task: str = "lissajous"
+    vehicle: str = "quadrotor"
+    dynamics: str = "simple"
+    dr: float = 0.0
+    """Domain randomisation level of the tuning episodes."""
+    mode: str = "ff"
+    trials: int = 250
+    """Total trials the study should reach (a resumed study runs only the remainder)."""
+    episodes: int = 256
+    seed: int = 0
+    """Seed of the tuning episodes and of the TPE sampler."""
+    batch: int = 10
+    """Trials asked and evaluated together in one batched rollout."""
+    steps: int = EPISODE_STEPS
+    storage: str | None = None
+    study: str | None = None
+    device: str = "cpu"
+    dtype: str = "float32"
+    compiled: bool = False
+    threads: int = 1
+
+    def study_name(self) -> str:
+        if self.study:
+            return self.study
+        return default_name(self) + f"-{self.vehicle}-s{self.seed}-n{self.episodes}"
+
+    def storage_url(self) -> str:
+        if self.storage:
+            return self.storage
+        Path("runs/tuning").mkdir(parents=True, exist_ok=True)
+        return f"sqlite:///runs/tuning/{self.study_name()}.db"
+
+
+def default_name(cfg: TuneConfig) -> str:
+    """Gain-set name: GC-Opt-<Liss|Hover>-<FF|None|PID>[-DR20][-Realistic]."""
+    name = f"GC-Opt-{TASK_LABELS[cfg.task]}-{MODE_LABELS[cfg.mode]}"
+    if cfg.dr > 0:
+        name += f"-DR{round(cfg.dr * 100)}"
+    if cfg.dynamics == "realistic":
+        name += "-Realistic"
+    return name
+
+
+def gain_names(mode: str) -> tuple[str, ...]:
+    return GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())
+
+
+def suggest(trial: optuna.Trial, mode: str) -> dict:
+    ranges = {**SEARCH_RANGES, **INTEGRAL_SEARCH_RANGES}
+    return {k: trial.suggest_float(k, *ranges[k]) for k in gain_names(mode)}
+
+
+class Evaluator:
+    """Scores batches of gain sets on the fixed tuning episodes (one batched rollout each)."""
+
+    def __init__(self, cfg: TuneConfig):
+        self.cfg = cfg
+        self.dtype = getattr(torch, cfg.dtype)
+        self.vehicle = load_vehicle(cfg.vehicle)
+        self.episodes = make_episodes(cfg.task, cfg.seed, range(cfg.episodes), purpose="tune",
+                                      device=cfg.device, dtype=self.dtype)
+        self.rollout_cfg = RolloutConfig(
+            vehicle=self.vehicle,
+            dynamics=DynamicsConfig(model=cfg.dynamics, compiled=cfg.compiled),
+            dr_level=cfg.dr, objective=ObjectiveConfig(), steps=cfg.steps)
+
+    def gain_set(self, values: dict, **kw) -> GainSet:
+        return GainSet(**values, mode=self.cfg.mode, vehicle=self.vehicle.name, **kw)
+
+    def score(self, sets: list[GainSet]) -> list[float]:
+        """Mean average reward of each set over the tuning episodes."""
+        k, e = len(sets), self.cfg.episodes
+        eps = self.episodes.index(torch.arange(e, device=self.episodes.indices.device).repeat(k))
+        gains = gain_tensors(sets, repeat=e, device=self.cfg.device, dtype=self.dtype)
+        ctrl = GeometricController(gains, self.vehicle, mode=self.cfg.mode, device=self.cfg.device,
+                                   dtype=self.dtype, compiled=self.cfg.compiled)
+        reward = rollout(ctrl, eps, self.rollout_cfg).metrics.reward.view(k, e)
+        values = reward.double().mean(1).cpu().tolist()
+        return [v if math.isfinite(v) else -1e3 for v in values]
+
+
+def _sampler(seed: int) -> optuna.samplers.TPESampler:
+    return optuna.samplers.TPESampler(seed=seed, constant_liar=True)
+
+
+def open_study(cfg: TuneConfig, seed_offset: int = 0) -> optuna.Study:
+    return optuna.create_study(study_name=cfg.study_name(), storage=cfg.storage_url(),
+                               direction="maximize", load_if_exists=True,
+                               sampler=_sampler(cfg.seed + seed_offset))
+
+
+def _counted(study: optuna.Study) -> int:
+    states = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING,
+              optuna.trial.TrialState.WAITING)
+    return len(study.get_trials(deepcopy=False, states=states))
+
+
+def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
+    """Add trials to the study until it holds cfg.trials; returns the trials this worker ran.
+    Worker w > 0 seeds its sampler with seed + w (workers must not propose identical points)."""
+    torch.set_num_threads(cfg.threads)
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    study = open_study(cfg, seed_offset=worker)
+    evaluator = Evaluator(cfg)
+    bar = None
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=cfg.trials, initial=min(_counted(study), cfg.trials), unit="trial",
+                   desc=f"tune {cfg.study_name()}" + (f" [w{worker}]" if worker else ""))
+    ran = 0
+    while True:
+        todo = min(cfg.batch, cfg.trials - _counted(study))
+        if todo <= 0:
+            break
+        trials = [study.ask() for _ in range(todo)]
+        sets = [evaluator.gain_set(suggest(t, cfg.mode)) for t in trials]
+        for trial, value in zip(trials, evaluator.score(sets), strict=True):
+            trial.set_user_attr("worker", worker)
+            study.tell(trial, value)
+        ran += todo
+        if bar is not None:
+            bar.update(todo)
+            bar.set_postfix(best=f"{study.best_value:.3f}")
+    if bar is not None:
+        bar.close()
+    return ran
+
+
+def _worker_main(cfg: TuneConfig, worker: int, progress: bool):
+    run_worker(cfg, worker, progress)
+
+
+def git_commit() -> str:
+    try:
+        root = Path(__file__).resolve().parent.parent
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
+                               capture_output=True, text=True, check=True).stdout.strip()
+        return sha + ("-dirty" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str | None = None,
+                  elapsed_s: float | None = None) -> GainSet:
+    best = study.best_trial
+    complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    metadata = {
+        "task": cfg.task, "vehicle": cfg.vehicle, "dynamics": cfg.dynamics, "dr": cfg.dr,
+        "mode": cfg.mode, "optimisation": "Opt (Optuna TPE)",
+        "study": cfg.study_name(), "storage": cfg.storage_url(), "trial": best.number,
+        "objective": float(best.value),
+        "objective_name": "mean average reward (r/dt, delta_p = 0.1, squared kernel)",
+        "trials_completed": len(complete), "episodes": cfg.episodes, "episode_seed": cfg.seed,
+        "episode_purpose": "tune", "steps": cfg.steps, "batch": cfg.batch,
+        "sampler": f"TPESampler(seed={cfg.seed}, constant_liar=True)",
+        "dtype": cfg.dtype, "device": cfg.device,
+        "command": command, "commit": git_commit(),
+        "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    }
+    if elapsed_s is not None:
+        metadata["wall_time_s"] = round(elapsed_s, 1)
+    values = {k: float(best.params[k]) for k in gain_names(cfg.mode)}
+    return GainSet(**values, mode=cfg.mode, vehicle=cfg.vehicle, name=name or default_name(cfg),
+                   metadata=metadata)
+
+
+def tune(cfg: TuneConfig, workers: int = 1, progress: bool = True) -> optuna.Study:
+    """Run (or resume) the study with `workers` processes; returns the study."""
+    if cfg.mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got '{cfg.mode}'")
+    open_study(cfg)                                   # create once before the workers race
+    if workers <= 1:
+        run_worker(cfg, 0, progress)
+    else:
+        ctx = mp.get_context("spawn")
+        procs = [ctx.Process(target=_worker_main, args=(cfg, w, progress and w == 0))
+                 for w in range(workers)]
+        for p in procs:
+            p.start()
+        for p in procs:
+            p.join()
+        bad = [p.exitcode for p in procs if p.exitcode != 0]
+        if bad:
+            raise RuntimeError(f"tuning worker(s) failed with exit code(s) {bad}")
+    return open_study(cfg)
+
+
+def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--task", choices=("lissajous", "hover"), default="lissajous")
+    p.add_argument("--vehicle", default="quadrotor", help="quadrotor | aerial_manipulator | YAML")
+    p.add_argument("--dynamics", choices=("simple", "realistic"), default="simple")
+    p.add_argument("--dr", type=float, default=0.0,
+                   help="DR level of the tuning episodes (0, 0.2, 0.4)")
+    p.add_argument("--mode", choices=MODES, default="ff", help="reference information")
+    p.add_argument("--trials", type=int, default=250, help="total trials of the study")
+    p.add_argument("--episodes", type=int, default=256, help="tuning episodes per trial")
+    p.add_argument("--seed", type=int, default=0, help="episode and sampler seed")
+    p.add_argument("--workers", type=int, default=1, help="processes sharing the study")
+    p.add_argument("--batch", type=int, default=10, help="trials evaluated per batched rollout")
+    p.add_argument("--steps", type=int, default=EPISODE_STEPS, help="control steps per episode")
+    p.add_argument("--storage", default=None,
+                   help="Optuna RDB URL (default sqlite:///runs/tuning/<study>.db)")
+    p.add_argument("--study", default=None, help="study name (default from the options)")
+    p.add_argument("--name", default=None, help="gain-set name (default GC-Opt-<task>-<mode>...)")
+    p.add_argument("--out", default=None, help="best-gains YAML (default runs/tuning/<name>.yaml)")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
+    p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
+    p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    if args.trials < 1 or args.episodes < 1 or args.batch < 1 or args.workers < 1:
+        p.error("--trials, --episodes, --batch and --workers must be >= 1")
+    fields = {f.name for f in dataclasses.fields(TuneConfig)}
+    cfg = TuneConfig(**{k: v for k, v in vars(args).items() if k in fields})
+    return cfg, args
+
+
+def main(argv=None) -> int:
+    cfg, args = parse_args(argv)
+    command = "python -m training.tune_gc " + shlex.join(sys.argv[1:] if argv is None else argv)
+    start = time.monotonic()
+    study = tune(cfg, workers=args.workers, progress=not args.no_progress)
+    gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start)
+    out = Path(args.out or f"runs/tuning/{gains.name}.yaml")
+    save_gains(gains, out, header=f"{gains.name}: produced by\n  {command}")
+    print(f"best trial {study.best_trial.number}: objective {study.best_value:.4f} -> {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    sys.exit(main())
