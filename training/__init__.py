@@ -1,0 +1,1 @@
+"""Offline optimisation: PPO training and Optuna GC tuning on the batched simulator."""
