@@ -56,7 +56,11 @@ class VehicleParams:
                 fail(field, f"must be a positive finite number, got {value!r}")
         for field in ("inertia", "moment_limits", "ee_offset"):
             value = getattr(self, field)
-            if len(value) != 3 or not all(math.isfinite(float(v)) for v in value):
+            try:
+                ok = len(value) == 3 and all(math.isfinite(float(v)) for v in value)
+            except (TypeError, ValueError):
+                ok = False
+            if not ok:
                 fail(field, f"must be 3 finite numbers, got {value!r}")
         ixx, iyy, izz = self.inertia
         if min(self.inertia) <= 0:
@@ -137,7 +141,11 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         raise ValueError(f"vehicle file '{path}': unknown field(s) {sorted(unknown)}")
     for field in ("inertia", "moment_limits", "ee_offset"):
         if field in data:
-            data[field] = tuple(float(v) for v in data[field])
+            try:
+                data[field] = tuple(float(v) for v in data[field])
+            except (TypeError, ValueError):
+                raise ValueError(f"vehicle file '{path}': field '{field}' must be 3 numbers, "
+                                 f"got {data[field]!r}") from None
     data.setdefault("name", path.stem)
     return dataclasses.replace(base, **data)
 

@@ -1,0 +1,136 @@
+"""Vehicle parameters (quad_sim.vehicles): the reference platform of SPEC.md, derived rotor
+constants, YAML loading and validation."""
+
+import dataclasses
+
+import pytest
+
+from quad_sim.vehicles import (
+    AERIAL_MANIPULATOR,
+    GRAVITY,
+    QUADROTOR,
+    VehicleParams,
+    load_vehicle,
+    vehicle_to_dict,
+)
+
+
+def test_reference_platform_values():
+    for v in (QUADROTOR, AERIAL_MANIPULATOR):
+        assert v.mass == 0.8
+        assert v.inertia == (0.003063, 0.001720, 0.004585)
+        assert v.thrust_to_weight == 3.0
+        assert v.moment_limits == (0.5, 0.5, 0.025)
+    assert QUADROTOR.ee_offset == (0.0, 0.0, 0.0) and not QUADROTOR.is_manipulator
+    assert AERIAL_MANIPULATOR.ee_offset == (0.0, 0.16, 0.0) and AERIAL_MANIPULATOR.is_manipulator
+    assert GRAVITY == 9.81
+
+
+def test_derived_rotor_constants_are_consistent():
+    v = QUADROTOR
+    assert v.max_thrust == pytest.approx(3.0 * 0.8 * 9.81)
+    assert v.rotor_max_thrust == pytest.approx(5.886)
+    assert v.arm_length == pytest.approx(0.5 / 5.886)  # 0.0849 m
+    assert v.thrust_coefficient * v.max_rotor_speed**2 == pytest.approx(v.rotor_max_thrust)
+    assert 2 * v.drag_ratio * v.rotor_max_thrust == pytest.approx(0.025)
+
+
+def test_builtin_names_load():
+    assert load_vehicle("quadrotor") is QUADROTOR
+    assert load_vehicle("aerial_manipulator") is AERIAL_MANIPULATOR
+
+
+def test_yaml_overrides_a_base_vehicle(tmp_path):
+    path = tmp_path / "heavy_arm.yaml"
+    path.write_text("base: aerial_manipulator\nmass: 1.2\ninertia: [0.004, 0.003, 0.006]\n"
+                    "ee_offset: [0.0, 0.2, -0.05]\nmotor_time_constant: 0.05\n")
+    v = load_vehicle(path)
+    assert v.name == "heavy_arm"
+    assert v.mass == 1.2
+    assert v.inertia == (0.004, 0.003, 0.006)
+    assert v.ee_offset == (0.0, 0.2, -0.05)
+    assert v.motor_time_constant == 0.05
+    assert v.moment_limits == AERIAL_MANIPULATOR.moment_limits  # inherited
+    # vehicle_to_dict round-trips through YAML
+    again = tmp_path / "again.yaml"
+    import yaml
+
+    again.write_text(yaml.safe_dump(vehicle_to_dict(v)))
+    assert dataclasses.replace(load_vehicle(again), name=v.name) == v
+
+
+def test_yaml_default_base_is_the_quadrotor(tmp_path):
+    path = tmp_path / "light.yml"
+    path.write_text("name: light\nmass: 0.5\n")
+    v = load_vehicle(str(path))
+    assert v.name == "light" and v.mass == 0.5 and v.ee_offset == (0.0, 0.0, 0.0)
+
+
+@pytest.mark.parametrize("text,message", [
+    ("mass: 1.0\nwings: 2\n", "unknown field(s) ['wings']"),
+    ("base: helicopter\n", "'base' must be one of"),
+    ("- 1\n- 2\n", "expected a mapping"),
+    ("mass: -1.0\n", "field 'mass'"),
+])
+def test_bad_yaml_files_raise_naming_the_problem(tmp_path, text, message):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ValueError) as err:
+        load_vehicle(path)
+    assert message in str(err.value)
+
+
+def test_unknown_name_and_missing_file():
+    with pytest.raises(ValueError, match="unknown vehicle 'hexacopter'"):
+        load_vehicle("hexacopter")
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        load_vehicle("/nonexistent/vehicle.yaml")
+
+
+@pytest.mark.parametrize("field,value", [
+    ("mass", 0.0),
+    ("mass", -0.8),
+    ("mass", float("nan")),
+    ("inertia", (0.003, 0.0, 0.004)),
+    ("inertia", (0.003, -0.001, 0.004)),
+    ("inertia", (0.001, 0.001, 0.004)),  # violates J_xx + J_yy >= J_zz
+    ("inertia", (0.003, 0.002)),
+    ("thrust_to_weight", 0.9),
+    ("thrust_to_weight", -3.0),
+    ("moment_limits", (0.5, -0.5, 0.025)),
+    ("moment_limits", (0.5, 0.5, 0.0)),
+    ("max_rotor_speed", -1000.0),
+    ("motor_time_constant", 0.0),
+    ("ee_offset", (0.0, float("inf"), 0.0)),
+])
+def test_invalid_parameters_raise_naming_the_field(field, value):
+    with pytest.raises(ValueError) as err:
+        dataclasses.replace(QUADROTOR, **{field: value})
+    assert f"field '{field}'" in str(err.value)
+    assert "quadrotor" in str(err.value)
+
+
+def test_vehicle_params_are_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        QUADROTOR.mass = 2.0
+    assert isinstance(QUADROTOR, VehicleParams)
+
+
+@pytest.mark.parametrize("text,field", [
+    ("inertia: [a, 0.002, 0.004]\n", "inertia"),
+    ("inertia: 5\n", "inertia"),
+    ("ee_offset: [0, 0.16]\n", "ee_offset"),
+    ("moment_limits: null\n", "moment_limits"),
+    ("mass: '0.8'\n", "mass"),
+])
+def test_malformed_yaml_values_name_the_field(tmp_path, text, field):
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ValueError) as err:
+        load_vehicle(path)
+    assert f"field '{field}'" in str(err.value)
+
+
+def test_non_sequence_vector_field_raises_naming_the_field():
+    with pytest.raises(ValueError, match="field 'inertia'"):
+        dataclasses.replace(QUADROTOR, inertia=5.0)
