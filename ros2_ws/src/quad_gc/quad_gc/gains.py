@@ -165,8 +165,8 @@ def gains_dirs() -> list[Path]:
         from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
         try:
             dirs.append(Path(get_package_share_directory("quad_gc")) / "config" / "gains")
-        except (PackageNotFoundError, ValueError, LookupError):
-            pass
+        except (PackageNotFoundError, ValueError, LookupError, OSError):
+            pass   # not installed, or no AMENT_PREFIX_PATH: source tree only
     except ImportError:
         pass
     dirs.append(source_gains_dir())

@@ -21,8 +21,9 @@ df_d/dt = m j_d and d2f_d/dt2 = m s_d (jerk and snap of the reference; the deriv
 feedback terms are not propagated, as in most implementations): along a perfectly tracked
 reference they are exact, which tests/quad_gc checks against finite differences of R_d(t).
 
-Singularities are guarded arithmetically (clamps, not branches): |f_d| >= F_EPS and
-1 + n_z >= TILT_EPS (desired thrust pointing straight down).
+Singularities are guarded arithmetically (clamps and masks, not branches): the z component of
+f_d / m is clamped to >= MIN_THRUST_ACC (faster-than-free-fall descents of the SPEC Lissajous
+are infeasible; a downward f_d would flip R_d), |f_d| >= F_EPS and 1 + n_z >= TILT_EPS.
 
 Gain tensors broadcast: shape (3,) for one set, or (N, 3) for one set per vehicle (batched
 tuning evaluates several Optuna trials in one rollout).
@@ -42,6 +43,9 @@ F_EPS = 1e-3
 """Smallest desired-force norm used for the thrust direction (N)."""
 TILT_EPS = 1e-3
 """Smallest 1 + n_z in the tilt (desired thrust within ~177 deg of up)."""
+MIN_THRUST_ACC = 0.1 * GRAVITY
+"""Lower bound of the z component of the desired force per unit mass (m/s^2): keeps the desired
+thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m g)."""
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
 
@@ -143,7 +147,14 @@ def geometric_wrench(rotation_wb, position_w, velocity_w, omega_b, ref: FlatRefe
     e_v = velocity_w - ref.velocity
     i_acc = (gains.ki * integral).clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
     acc = ref.acceleration + e3 - gains.kp * e_p - gains.kv * e_v - i_acc
-    force = (mass * acc, mass * ref.jerk, mass * ref.snap)
+    # Upper hemisphere only: a desired vertical acceleration below MIN_THRUST_ACC - g = -0.9 g
+    # is infeasible with thrust >= 0 and would flip R_d upside down; where clamped, the
+    # feedforward derivatives of f_z are dropped.
+    low = acc[:, 2:3] < MIN_THRUST_ACC
+    acc = torch.cat((acc[:, :2], acc[:, 2:3].clamp(min=MIN_THRUST_ACC)), -1)
+    ones = torch.ones_like(acc[:, :2])
+    keep = torch.cat((ones, (~low).to(acc.dtype)), -1)
+    force = (mass * acc, mass * ref.jerk * keep, mass * ref.snap * keep)
     r_d, omega_d, domega_d = desired_attitude(force, (ref.yaw, ref.yaw_rate, ref.yaw_acc))
     thrust = (force[0] * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
     rt_rd = rotation_wb.transpose(-1, -2) @ r_d
