@@ -30,8 +30,11 @@ import torch
 from quad_sim.rotation import wrap_angle
 from quad_sim.tasks import CONTROL_DT, HORIZON, ReferenceWindow, Trajectory
 
-FIT_DEGREE = 6
-"""Degree of the local polynomial fit of the horizon (see tests/quad_gc for the error budget)."""
+FIT_DEGREE = 5
+"""Degree of the local polynomial fit of the horizon. Measured on 1000 SPEC Lissajous references
+(median |error| of the snap estimate, m/s^4; float64 / float32): degree 4: 0.19 / 0.21,
+5: 0.011 / 0.32, 6: 5e-4 / 1.5, 7: 1e-5 / 5.7. Above degree 5 the float32 rounding of the
+samples (~1e-7 relative) dominates, so 5 is the default (tests/quad_gc states the tolerances)."""
 
 
 @dataclass(frozen=True)
