@@ -1,0 +1,115 @@
+"""`ros2 run quad_eval evaluate`: evaluate one controller on held-out episodes (batched).
+
+    ros2 run quad_eval evaluate --controller gc --gains GC-Opt-Liss-FF --task lissajous \
+        --vehicle quadrotor --dynamics simple --dr 0 --episodes 1000 --seed 0 --out runs/eval
+
+Episodes are (task, seed, index) with purpose 'eval', which never coincide with the 'tune' or
+'train' episodes used for optimisation. Writes into --out:
+  metrics.csv    episode, reward, pos_rmse, yaw_rmse, failed
+  summary.json   episodes, reward_mean, reward_std, pos_rmse_mean, pos_rmse_std, yaw_rmse_mean,
+                 yaw_rmse_std, failures (+ a 'run' block with the options, for provenance)
+  errors.png     position and yaw error over time (median, inter-quartile band)
+"""
+
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import torch
+
+from quad_eval.controllers import build_controller
+from quad_eval.metrics import summarize
+from quad_eval.objective import ObjectiveConfig
+from quad_eval.plots import plot_error_over_time
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS
+from quad_sim.vehicles import load_vehicle
+
+SUMMARY_KEYS = ("episodes", "reward_mean", "reward_std", "pos_rmse_mean", "pos_rmse_std",
+                "yaw_rmse_mean", "yaw_rmse_std", "failures")
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="evaluate", description=__doc__.split("\n\n")[0])
+    p.add_argument("--controller", choices=("gc", "rl"), required=True)
+    p.add_argument("--gains", help="GC gain-set NAME or YAML file (--controller gc)")
+    p.add_argument("--policy", help="RL policy NAME or file (--controller rl)")
+    p.add_argument("--task", choices=("lissajous", "hover"), default="lissajous")
+    p.add_argument("--vehicle", default="quadrotor", help="quadrotor | aerial_manipulator | YAML")
+    p.add_argument("--dynamics", choices=("simple", "realistic"), default="simple")
+    p.add_argument("--dr", type=float, default=0.0, help="domain randomisation level (0, 0.2, 0.4)")
+    p.add_argument("--episodes", type=int, default=1000)
+    p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
+    p.add_argument("--out", required=True, help="output directory")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
+    p.add_argument("--steps", type=int, default=EPISODE_STEPS, help="control steps per episode")
+    p.add_argument("--no-progress", action="store_true")
+    args = p.parse_args(argv)
+    source = args.gains if args.controller == "gc" else args.policy
+    if source is None:
+        need = "gains" if args.controller == "gc" else "policy"
+        p.error(f"--controller {args.controller} needs --{need}")
+    if args.episodes < 1:
+        p.error("--episodes must be >= 1")
+    args.source = source
+    return args
+
+
+def evaluate(args: argparse.Namespace) -> dict:
+    dtype = getattr(torch, args.dtype)
+    vehicle = load_vehicle(args.vehicle)
+    controller = build_controller(args.controller, args.source, vehicle, device=args.device,
+                                  dtype=dtype)
+    episodes = make_episodes(args.task, args.seed, range(args.episodes), purpose="eval",
+                             device=args.device, dtype=dtype)
+    cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=args.dynamics),
+                        dr_level=args.dr, objective=ObjectiveConfig(), steps=args.steps,
+                        keep_history=True)
+    bar = None
+    if not args.no_progress:
+        from tqdm import tqdm
+        bar = tqdm(total=args.steps, unit="step", desc=f"evaluate {args.source}")
+    with torch.inference_mode():
+        result = rollout(controller, episodes, cfg,
+                         progress=(lambda k, n: bar.update(1)) if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    m = result.metrics
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "metrics.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(("episode", "reward", "pos_rmse", "yaw_rmse", "failed"))
+        for i, r, p, y, fl in zip(episodes.indices.tolist(), m.reward.tolist(),
+                                  m.pos_rmse.tolist(), m.yaw_rmse.tolist(), m.failed.tolist(),
+                                  strict=True):
+            w.writerow((i, f"{r:.6f}", f"{p:.6f}", f"{y:.6f}", int(fl)))
+    full = summarize(m)
+    summary = {k: full[k] for k in SUMMARY_KEYS}
+    summary["run"] = {
+        "controller": args.controller, "source": args.source, "task": args.task,
+        "vehicle": vehicle.name, "dynamics": args.dynamics, "dr": args.dr, "seed": args.seed,
+        "purpose": "eval", "steps": args.steps, "dtype": args.dtype, "device": args.device,
+        "reward_median": full["reward_median"], "reward_iqr": full["reward_iqr"],
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    plot_error_over_time(m.error_history.cpu().numpy(), CONTROL_DT, out / "errors.png",
+                         title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
+                               f" · DR {args.dr:g}", label=args.source)
+    return summary
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    summary = evaluate(args)
+    print(json.dumps({k: summary[k] for k in SUMMARY_KEYS}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

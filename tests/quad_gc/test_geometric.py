@@ -1,0 +1,217 @@
+"""The geometric law: R_d derivatives, closed-loop tracking, hover convergence, modes."""
+
+import math
+
+import pytest
+import torch
+
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_gc.controller import GeometricController
+from quad_gc.gains import GainSet, load_gains
+from quad_gc.geometric import MIN_THRUST_ACC, desired_attitude
+from quad_gc.reference_derivatives import reference_from_trajectory
+from quad_sim.controller import observe
+from quad_sim.dynamics import DynamicsConfig, step
+from quad_sim.episodes import EpisodeBatch, make_episodes
+from quad_sim.rotation import matrix_to_quat, vee, yaw_of
+from quad_sim.state import make_plant, make_state, point_state
+from quad_sim.tasks import CONTROL_DT, Trajectory
+from quad_sim.vehicles import AERIAL_MANIPULATOR, GRAVITY, QUADROTOR
+
+MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
+           kw_z=6.0)
+
+
+def smooth_lissajous(n=4, dtype=torch.float64, scale=1.0):
+    """Feasible Lissajous goals (no saturation): A <= 1 m, w <= 1.5 rad/s, yaw A 0.5 rad."""
+    g = torch.Generator().manual_seed(3)
+    u = torch.rand(n, 4, 4, generator=g, dtype=torch.float64)
+    amp = scale * torch.cat((0.5 + 0.5 * u[:, 0, :3], 0.5 * u[:, 0, 3:]), 1)
+    freq = torch.cat((0.8 + 0.7 * u[:, 1, :3], 0.5 + 0.5 * u[:, 1, 3:]), 1)
+    phase = (u[:, 2] - 0.5) * 2 * math.pi
+    offset = (u[:, 3] - 0.5) * 2
+    return Trajectory(*(x.to(dtype) for x in (amp, freq, phase, offset)))
+
+
+def episodes_for(traj, position_offset=None, yaw=None, task="lissajous"):
+    n = traj.amplitude.shape[0]
+    z = torch.zeros(n, 3, dtype=traj.amplitude.dtype)
+    return EpisodeBatch(
+        task=task, seed=0, purpose="eval", indices=torch.arange(n), trajectory=traj,
+        position_offset=z if position_offset is None else position_offset,
+        velocity_w=traj.derivatives(0.0, 1)[:, 1, :3].clone() if position_offset is None else z,
+        yaw=traj.at(0.0)[:, 3].clone() if yaw is None else yaw, omega_b=z.clone(),
+        dr_unit=z.clone())
+
+
+def rd_of(traj, t, ee=None):
+    ref = reference_from_trajectory(traj, t, ee)
+    e3 = torch.tensor([0.0, 0.0, GRAVITY], dtype=ref.position.dtype)
+    force = (QUADROTOR.mass * (ref.acceleration + e3), QUADROTOR.mass * ref.jerk,
+             QUADROTOR.mass * ref.snap)
+    return desired_attitude(force, (ref.yaw, ref.yaw_rate, ref.yaw_acc))
+
+
+EE = torch.tensor(AERIAL_MANIPULATOR.ee_offset, dtype=torch.float64)
+
+
+@pytest.mark.parametrize("ee", [None, EE])
+def test_omega_d_and_its_rate_match_finite_differences_of_r_d(ee):
+    """SPEC check: hat(w_d) = R_d^T dR_d/dt and dw_d = d/dt w_d, along 64 SPEC Lissajous
+    references at 3 times (central differences, h = 1e-5 s, float64), where the desired thrust
+    is in the upper hemisphere (steeper descents are clamped, see MIN_THRUST_ACC)."""
+    traj = make_episodes("lissajous", 5, range(64), dtype=torch.float64).trajectory
+    h = 1e-5
+    for t in (0.0, 1.37, 6.1):
+        rot, omega, domega = rd_of(traj, t, ee)
+        rp, wp, _ = rd_of(traj, t + h, ee)
+        rm, wm, _ = rd_of(traj, t - h, ee)
+        ok = reference_from_trajectory(traj, t, ee).acceleration[:, 2] > MIN_THRUST_ACC - GRAVITY
+        assert ok.sum() > 40
+        omega_fd = vee(rot.transpose(1, 2) @ ((rp - rm) / (2 * h)))[ok]
+        domega_fd = ((wp - wm) / (2 * h))[ok]
+        omega, domega, rot = omega[ok], domega[ok], rot[ok]
+        assert torch.allclose(rot.transpose(1, 2) @ rot, torch.eye(3, dtype=rot.dtype), atol=1e-12)
+        assert (omega_fd - omega).abs().max() < 1e-6 * (1 + omega.abs().max())
+        assert (domega_fd - domega).abs().max() < 1e-5 * (1 + domega.abs().max())
+
+
+def test_r_d_is_yaw_then_tilt():
+    """Body z of R_d is the thrust direction; with no tilt its heading is psi_d exactly."""
+    traj = smooth_lissajous(8)
+    rot, _, _ = rd_of(traj, 0.7)
+    ref = reference_from_trajectory(traj, 0.7)
+    f = ref.acceleration + torch.tensor([0.0, 0.0, GRAVITY], dtype=torch.float64)
+    assert torch.allclose(rot[:, :, 2], f / f.norm(dim=1, keepdim=True), atol=1e-12)
+    z = torch.zeros(3, 4, dtype=torch.float64)
+    hover = Trajectory(z, torch.ones_like(z), z,
+                       torch.tensor([[0, 0, 1, 0.3], [1, 2, 3, -2.0], [0, 0, 0, 3.1]],
+                                    dtype=torch.float64))
+    rot, omega, domega = rd_of(hover, 0.0)
+    assert torch.allclose(yaw_of(rot), hover.offset[:, 3], atol=1e-12)
+    assert omega.abs().max() < 1e-12 and domega.abs().max() < 1e-12
+
+
+def closed_loop_from_perfect_state(vehicle, traj, mode="ff", analytic=True, steps=500):
+    """Start exactly on the reference (R = R_d, w = w_d); return max |pos err| of the tracked
+    point and max |e_R| against R_d(t) over the run. Float64, GC-Man gains, no saturation."""
+    dtype = torch.float64
+    plant = make_plant(vehicle, traj.amplitude.shape[0], dtype=dtype)
+    ee = torch.tensor(vehicle.ee_offset, dtype=dtype)
+    ee_arg = ee if vehicle.is_manipulator else None
+    ref = reference_from_trajectory(traj, 0.0, ee_arg)
+    rot, omega, _ = rd_of(traj, 0.0, ee_arg)
+    state = make_state(ref.position, ref.velocity, matrix_to_quat(rot), omega,
+                       plant.hover_rotor_speed())
+    ctrl = GeometricController(GainSet(**MAN, mode=mode, vehicle=vehicle.name), vehicle,
+                               dtype=dtype, trajectory=traj if analytic else None)
+    ctrl.reset(torch.ones(plant.num, dtype=torch.bool))
+    cfg = DynamicsConfig()
+    worst_p, worst_y = 0.0, 0.0
+    for k in range(steps):
+        t = torch.full((plant.num,), k * CONTROL_DT, dtype=dtype)
+        cmd = ctrl.act(observe(state, plant.ee_offset_b, traj.window(t), t))
+        assert cmd[:, 1:3].abs().max() < 0.5 and cmd[:, 3].abs().max() < 0.025  # unsaturated
+        for _ in range(2):
+            state = step(plant, state, cmd, cfg)
+        after = traj.window(t + CONTROL_DT, 0)
+        point = point_state(state, ee)
+        worst_p = max(worst_p, float((point.position_w - after.position).norm(dim=1).max()))
+        # Attitude error against R_d(t): the yaw-then-tilt heading of R_d itself differs from
+        # psi_d by O(tilt^2) (yaw is applied before the tilt), which is not a tracking error.
+        r_d, _, _ = rd_of(traj, t + CONTROL_DT, ee_arg)
+        e_r = 0.5 * vee(r_d.transpose(1, 2) @ state.rotation_wb
+                        - state.rotation_wb.transpose(1, 2) @ r_d)
+        worst_y = max(worst_y, float(e_r.norm(dim=1).max()))
+    return worst_p, worst_y
+
+
+def test_perfect_initial_conditions_track_a_smooth_lissajous_with_near_zero_error():
+    """Catches a wrong sign or a missing feedforward term: from the exact reference state the
+    only error source is the 50 Hz zero-order hold of the command. Bound: 2 mm and
+    |e_R| < 2 mrad."""
+    worst_p, worst_y = closed_loop_from_perfect_state(QUADROTOR, smooth_lissajous(4))
+    assert worst_p < 2e-3, worst_p
+    assert worst_y < 2e-3, worst_y
+
+
+def test_ff_tracks_feasible_lissajous_and_beats_none():
+    """Horizon feedforward (the 11 samples) vs none, from perfect initial conditions, float64:
+    ff stays within 5 mm; none lags by centimetres."""
+    traj = smooth_lissajous(4)
+    ff_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "ff", analytic=False, steps=300)
+    none_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "none", analytic=False, steps=300)
+    assert ff_p < 5e-3, ff_p
+    assert none_p > 5 * ff_p, (ff_p, none_p)
+
+
+def test_manipulator_ee_tracks_via_com_reference():
+    """The EE reference converted to a COM reference (yaw-only rotation): from perfect initial
+    conditions the EE error is set by the ignored tilt (|r| (1 - cos), |r| sin) only."""
+    worst_p, _ = closed_loop_from_perfect_state(AERIAL_MANIPULATOR, smooth_lissajous(4, scale=0.3),
+                                                steps=250)
+    assert worst_p < 0.03, worst_p
+
+
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_hover_from_2m_offset_converges_below_1mm_and_1mrad(dtype):
+    goal = torch.tensor([[0.5, -1.0, 1.0, 0.4], [0.0, 0.0, 0.0, -2.5]], dtype=dtype)
+    traj = Trajectory(torch.zeros_like(goal), torch.ones_like(goal), torch.zeros_like(goal), goal)
+    offset = torch.tensor([[2.0, 0.0, 0.0], [-1.2, 1.2, -1.2]], dtype=dtype)
+    eps = episodes_for(traj, position_offset=offset, yaw=torch.tensor([-2.0, 0.6], dtype=dtype),
+                       task="hover")
+    gains = GainSet(**MAN, mode="ff", vehicle="quadrotor")
+    res = rollout(GeometricController(gains, QUADROTOR, dtype=dtype), eps,
+                  RolloutConfig(vehicle=QUADROTOR, keep_history=True))
+    final = res.metrics.error_history[:, -1]
+    assert not res.metrics.failed.any()
+    assert final[:, 0].max() < 1e-3, final
+    assert final[:, 1].max() < 1e-3, final
+
+
+def test_pid_removes_the_steady_state_error_of_a_mass_mismatch_that_none_leaves():
+    goal = torch.tensor([[0.0, 0.0, 1.0, 0.0]] * 2)
+    traj = Trajectory(torch.zeros_like(goal), torch.ones_like(goal), torch.zeros_like(goal), goal)
+    eps = episodes_for(traj, position_offset=torch.zeros(2, 3), yaw=torch.zeros(2), task="hover")
+    eps = EpisodeBatch(**{**eps.__dict__, "dr_unit": torch.tensor([[1.0, 0, 0], [-1.0, 0, 0]])})
+    cfg = RolloutConfig(vehicle=QUADROTOR, dr_level=0.2, keep_history=True)   # mass x1.2, x0.8
+    none = GainSet(**MAN, mode="none", vehicle="quadrotor")
+    pid = GainSet(**MAN, ki_xy=10.0, ki_z=20.0, mode="pid", vehicle="quadrotor")
+    e_none = rollout(GeometricController(none, QUADROTOR), eps, cfg).metrics.error_history[:, -1, 0]
+    e_pid = rollout(GeometricController(pid, QUADROTOR), eps, cfg).metrics.error_history[:, -1, 0]
+    expected = 0.2 * GRAVITY / MAN["kp_z"]          # (m / m_nom - 1) g / kp_z, about 78 mm
+    assert torch.allclose(e_none, torch.full_like(e_none, expected), rtol=0.3), e_none
+    assert e_pid.max() < 1e-3, e_pid
+
+
+def test_float32_and_float64_agree():
+    traj64 = smooth_lissajous(16)
+    traj32 = Trajectory(*(x.float() for x in (traj64.amplitude, traj64.frequency, traj64.phase,
+                                              traj64.offset)))
+    gains = load_gains("GC-Man", "quadrotor")
+    out = []
+    for traj, dtype in ((traj32, torch.float32), (traj64, torch.float64)):
+        eps = episodes_for(traj, position_offset=torch.full((16, 3), 0.3, dtype=dtype))
+        res = rollout(GeometricController(gains, QUADROTOR, dtype=dtype), eps,
+                      RolloutConfig(vehicle=QUADROTOR, steps=100))
+        out.append(res.metrics.reward.double())
+    assert torch.allclose(out[0], out[1], atol=1e-2)
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
+def test_cuda_matches_cpu():
+    traj = smooth_lissajous(8)
+    gains = load_gains("GC-Man", "quadrotor")
+    rewards = []
+    for device in ("cpu", "cuda"):
+        t = Trajectory(*(x.to(device) for x in (traj.amplitude, traj.frequency, traj.phase,
+                                                traj.offset)))
+        eps = episodes_for(t, position_offset=torch.full((8, 3), 0.3, dtype=torch.float64,
+                                                         device=device))
+        eps = EpisodeBatch(**{**eps.__dict__, **{k: getattr(eps, k).to(device) for k in
+                                                 ("indices", "velocity_w", "yaw", "omega_b",
+                                                  "dr_unit")}})
+        ctrl = GeometricController(gains, QUADROTOR, device=device, dtype=torch.float64)
+        rewards.append(rollout(ctrl, eps, RolloutConfig(vehicle=QUADROTOR, steps=100))
+                       .metrics.reward.cpu())
+    assert torch.allclose(rewards[0], rewards[1], atol=1e-6)
