@@ -1,0 +1,107 @@
+"""PolicyController: a trained policy behind the shared Controller interface (batched; batch 1
+in the policy node). Observation -> network -> clipped, scaled wrench, with the same code as
+training (quad_rl.observation, quad_rl.action)."""
+
+import math
+
+import torch
+
+from quad_rl.action import ActionScaling
+from quad_rl.observation import ObservationLayout, build_observation
+from quad_rl.policy import Policy, load_policy
+from quad_sim.controller import Observation
+from quad_sim.vehicles import VehicleParams, vehicle_to_dict
+
+# Vehicle fields that must match between the policy's training vehicle and the one it flies.
+_VEHICLE_FIELDS = ("mass", "inertia", "thrust_to_weight", "moment_limits", "ee_offset")
+
+
+def check_vehicle(policy: Policy, vehicle: VehicleParams) -> None:
+    """Refuse a policy trained for another vehicle (clear error naming the differing fields)."""
+    trained = policy.metadata.get("vehicle", {})
+    here = vehicle_to_dict(vehicle)
+    diff = []
+    for f in _VEHICLE_FIELDS:
+        a, b = trained.get(f), here[f]
+        a_list = a if isinstance(a, list) else [a]
+        b_list = b if isinstance(b, list) else [b]
+        if (
+            a is None
+            or len(a_list) != len(b_list)
+            or not all(
+                math.isclose(float(x), float(y), rel_tol=1e-6, abs_tol=1e-9)
+                for x, y in zip(a_list, b_list, strict=True)
+            )
+        ):
+            diff.append(f"{f}: policy {a} vs requested {b}")
+    if diff:
+        raise ValueError(
+            f"policy '{policy.name}' was trained for vehicle '{trained.get('name')}', "
+            f"not '{vehicle.name}': " + "; ".join(diff)
+        )
+
+
+class PolicyController:
+    """Batched RL controller. Stateless (an MLP), so reset() is a no-op."""
+
+    def __init__(
+        self,
+        policy: Policy | str,
+        vehicle: VehicleParams,
+        *,
+        device="cpu",
+        dtype=torch.float32,
+        mode: str | None = None,
+        point: str | None = None,
+    ):
+        """policy: a loaded Policy, a NAME or a file. mode/point: optional expectations
+        ('ff'|'none', 'ee'|'com'); a policy that was trained otherwise is refused."""
+        self.policy = load_policy(policy, device) if not isinstance(policy, Policy) else policy
+        self.layout: ObservationLayout = self.policy.layout
+        if mode is not None and mode != self.layout.mode:
+            raise ValueError(
+                f"policy '{self.policy.name}' observes reference mode '{self.layout.mode}', "
+                f"but mode '{mode}' was requested"
+            )
+        if point is not None and point != self.layout.point:
+            raise ValueError(
+                f"policy '{self.policy.name}' observes the '{self.layout.point}', "
+                f"but '{point}' was requested"
+            )
+        check_vehicle(self.policy, vehicle)
+        self.vehicle = vehicle
+        self.device, self.dtype = torch.device(device), dtype
+        self.network = self.policy.network.to(device=self.device, dtype=dtype)
+        self.scaling = ActionScaling.for_vehicle(vehicle)
+        self.ee_offset_b = torch.tensor(vehicle.ee_offset, device=self.device, dtype=dtype)
+        if self.network.obs_size != self.layout.size:
+            raise ValueError(
+                f"policy network input {self.network.obs_size} != "
+                f"observation size {self.layout.size}"
+            )
+
+    @property
+    def horizon(self) -> int:
+        """Future goals the reference window must contain (0 in mode 'none')."""
+        return self.layout.horizon if self.layout.mode == "ff" else 0
+
+    def reset(self, mask: torch.Tensor) -> None:
+        return None
+
+    def observe(self, observation: Observation) -> torch.Tensor:
+        obs = build_observation(observation, self.layout, self.ee_offset_b)
+        if obs.shape[1] != self.network.obs_size:
+            raise ValueError(
+                f"observation of size {obs.shape[1]} does not fit the policy input "
+                f"{self.network.obs_size}"
+            )
+        return obs
+
+    @torch.inference_mode()
+    def act_raw(self, obs: torch.Tensor) -> torch.Tensor:
+        """Network output (N, 4), unclipped, for a prepared observation batch."""
+        return self.network(obs)
+
+    @torch.inference_mode()
+    def act(self, observation: Observation) -> torch.Tensor:
+        return self.scaling.to_wrench(self.network(self.observe(observation)))

@@ -1,0 +1,194 @@
+"""Policy network and its file format (no rsl_rl or rclpy needed to run a policy).
+
+A policy file is a `torch.save`d dict (loaded with weights_only=True):
+
+    {"format": "quad_rl.policy", "version": 1,
+     "network": {"hidden_dims": [...], "activation": "elu", "obs_size": 61, "num_actions": 4},
+     "state_dict": {...},          # PolicyNetwork: obs normaliser + MLP (rsl_rl layout)
+     "metadata": {...}}            # observation layout, action scaling, vehicle, task, ...
+
+`metadata` holds at least: "observation" (ObservationLayout.to_dict()), "action"
+(ActionScaling.to_dict()), "vehicle" (vehicle_to_dict), "task", "dynamics", "dr_level",
+"config" (the training config), "command", "commit", "eval" (held-out metrics).
+"""
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from quad_rl.action import NUM_ACTIONS
+from quad_rl.observation import ObservationLayout
+
+FORMAT = "quad_rl.policy"
+VERSION = 1
+SUFFIX = ".pt"
+ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
+
+
+class PolicyNetwork(nn.Module):
+    """Deterministic actor: a = MLP((obs - mean) / (std + eps)).
+
+    The parameter names match rsl_rl's MLPModel ("obs_normalizer._mean", "mlp.0.weight", ...),
+    so an actor state dict from training loads directly."""
+
+    def __init__(
+        self,
+        obs_size: int,
+        hidden_dims,
+        activation: str = "elu",
+        num_actions: int = NUM_ACTIONS,
+        norm_eps: float = 1e-2,
+    ):
+        super().__init__()
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"activation must be one of {sorted(ACTIVATIONS)}, got '{activation}'")
+        self.obs_size, self.num_actions = int(obs_size), int(num_actions)
+        self.hidden_dims, self.activation = [int(h) for h in hidden_dims], activation
+        self.norm_eps = norm_eps
+        self.obs_normalizer = _Normalizer(self.obs_size)
+        layers, width = [], self.obs_size
+        for h in self.hidden_dims:
+            layers += [nn.Linear(width, h), ACTIVATIONS[activation]()]
+            width = h
+        layers.append(nn.Linear(width, self.num_actions))
+        self.mlp = nn.Sequential(*layers)
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        n = self.obs_normalizer
+        return self.mlp((obs - n._mean) / (n._std + self.norm_eps))
+
+
+class _Normalizer(nn.Module):
+    """Buffers of rsl_rl's EmpiricalNormalization (identity when never updated)."""
+
+    def __init__(self, size: int):
+        super().__init__()
+        self.register_buffer("_mean", torch.zeros(1, size))
+        self.register_buffer("_var", torch.ones(1, size))
+        self.register_buffer("_std", torch.ones(1, size))
+        self.register_buffer("count", torch.tensor(0, dtype=torch.long))
+
+
+@dataclass
+class Policy:
+    """A loaded policy: the network plus its metadata."""
+
+    network: PolicyNetwork
+    metadata: dict
+    path: Path | None = None
+
+    @property
+    def layout(self) -> ObservationLayout:
+        return ObservationLayout.from_dict(self.metadata["observation"])
+
+    @property
+    def name(self) -> str:
+        return self.metadata.get("name") or (self.path.stem if self.path else "policy")
+
+
+def actor_state_to_network(
+    actor_state: dict, obs_size: int, hidden_dims, activation: str
+) -> PolicyNetwork:
+    """A PolicyNetwork from an rsl_rl MLPModel state dict (keeps the normaliser when present)."""
+    net = PolicyNetwork(obs_size, hidden_dims, activation)
+    wanted = {k: v for k, v in actor_state.items() if k.startswith(("mlp.", "obs_normalizer."))}
+    missing, unexpected = net.load_state_dict(wanted, strict=False)
+    if [m for m in missing if not m.startswith("obs_normalizer.")] or unexpected:
+        raise ValueError(
+            f"actor state dict does not fit the network: missing {missing}, unexpected {unexpected}"
+        )
+    return net.eval()
+
+
+def save_policy(path: str | Path, network: PolicyNetwork, metadata: dict) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    layout = ObservationLayout.from_dict(metadata["observation"])
+    if layout.size != network.obs_size:
+        raise ValueError(
+            f"metadata observation size {layout.size} != network input {network.obs_size}"
+        )
+    blob = {
+        "format": FORMAT,
+        "version": VERSION,
+        "network": {
+            "hidden_dims": network.hidden_dims,
+            "activation": network.activation,
+            "obs_size": network.obs_size,
+            "num_actions": network.num_actions,
+            "norm_eps": network.norm_eps,
+        },
+        "state_dict": {k: v.detach().cpu().clone() for k, v in network.state_dict().items()},
+        "metadata": metadata,
+    }
+    torch.save(blob, path)
+    return path
+
+
+def policy_search_dirs() -> list[Path]:
+    """Where policies are looked up by name: the installed share dir, then the source tree."""
+    dirs = []
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        dirs.append(Path(get_package_share_directory("quad_rl")) / "config" / "policies")
+    except Exception:  # not installed / no ament index: fall back to the source tree
+        pass
+    dirs.append(Path(__file__).resolve().parents[1] / "config" / "policies")
+    return dirs
+
+
+def resolve_policy_path(name_or_path: str | Path) -> Path:
+    key = str(name_or_path)
+    path = Path(key)
+    if path.suffix == SUFFIX or path.parent != Path("."):
+        if not path.is_file():
+            raise FileNotFoundError(f"policy file '{path}' does not exist")
+        return path
+    for d in policy_search_dirs():
+        candidate = d / f"{key}{SUFFIX}"
+        if candidate.is_file():
+            return candidate
+    known = sorted(
+        {p.stem for d in policy_search_dirs() if d.is_dir() for p in d.glob(f"*{SUFFIX}")}
+    )
+    raise FileNotFoundError(
+        f"no policy named '{key}' (searched {[str(d) for d in policy_search_dirs()]}); "
+        f"shipped policies: {known}"
+    )
+
+
+def load_policy(name_or_path: str | Path, device="cpu") -> Policy:
+    """A shipped policy by NAME (e.g. 'RL-Opt-Liss-FF_quadrotor') or a policy file path."""
+    path = resolve_policy_path(name_or_path)
+    blob = torch.load(path, map_location=device, weights_only=True)
+    if not isinstance(blob, dict) or blob.get("format") != FORMAT:
+        raise ValueError(f"'{path}' is not a quad_rl policy file (format tag missing)")
+    if int(blob.get("version", 0)) > VERSION:
+        raise ValueError(
+            f"'{path}' has policy format version {blob['version']}; this code reads <= {VERSION}"
+        )
+    spec = blob["network"]
+    net = PolicyNetwork(
+        spec["obs_size"],
+        spec["hidden_dims"],
+        spec["activation"],
+        spec["num_actions"],
+        spec.get("norm_eps", 1e-2),
+    )
+    net.load_state_dict(blob["state_dict"])
+    net.to(device).eval()
+    for p in net.parameters():
+        p.requires_grad_(False)
+    meta = blob["metadata"]
+    layout = ObservationLayout.from_dict(meta["observation"])
+    if layout.size != net.obs_size:
+        raise ValueError(
+            f"'{path}': observation layout size {layout.size} != network input {net.obs_size}"
+        )
+    if not all(math.isfinite(float(v)) for v in meta["action"]["scale"]):
+        raise ValueError(f"'{path}': non-finite action scaling")
+    return Policy(net, meta, path)

@@ -1,0 +1,136 @@
+"""A tiny PPO run finishes, exports a policy that loads and acts the same in batch 1 as in a
+batch, refuses mismatching setups, and is reproducible from its seed."""
+
+import pytest
+import torch
+
+from quad_rl.controller import PolicyController
+from quad_rl.policy import load_policy, save_policy
+from quad_sim.controller import observe
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
+from training import train_rl
+from training.rl_configs import example_names, get_config, parse_model_name
+
+TINY = [
+    "--num-envs",
+    "16",
+    "--num-steps-per-env",
+    "8",
+    "--hidden-dims",
+    "32,32",
+    "--iterations",
+    "2",
+    "--no-tensorboard",
+]
+
+
+def _observation(n, horizon=10):
+    eps = make_episodes("lissajous", 0, range(n), purpose="eval")
+    plant = eps.plant(QUADROTOR)
+    state = eps.initial_state(plant)
+    t = torch.full((n,), 0.3)
+    return observe(state, plant.ee_offset_b, eps.trajectory.window(t, horizon), t)
+
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("rl")
+    out = tmp / "policy_copy.pt"
+    argv = [
+        "--config",
+        "RL-Opt-Liss-FF_quadrotor",
+        *TINY,
+        "--eval-episodes",
+        "4",
+        "--run-dir",
+        str(tmp / "run"),
+        "--export",
+        str(out),
+    ]
+    assert train_rl.main(argv) == 0
+    return tmp, out
+
+
+def test_two_iterations_export_and_load(exported):
+    tmp, out = exported
+    assert (tmp / "run" / "policy.pt").is_file() and (tmp / "run" / "model_2.pt").is_file()
+    assert (tmp / "run" / "progress.jsonl").read_text().count("\n") == 2
+    policy = load_policy(out)
+    meta = policy.metadata
+    for key in ("observation", "action", "vehicle", "task", "config", "command", "commit", "eval"):
+        assert key in meta, key
+    assert meta["observation"]["size"] == 61 and meta["vehicle"]["name"] == "quadrotor"
+    assert meta["eval"]["episodes"] == 4 and meta["eval"]["purpose"] == "eval"
+    assert "--config RL-Opt-Liss-FF_quadrotor" in meta["command"]
+    assert [f[0] for f in meta["observation"]["fields"]][-1] == "horizon"
+
+
+def test_batch_one_equals_batch(exported):
+    controller = PolicyController(str(exported[1]), QUADROTOR)
+    ob = _observation(6)
+    batch = controller.act(ob)
+    assert batch.shape == (6, 4)
+    for i in range(6):
+        one = _observation(6)
+        single = type(one)(
+            one.state.index([i]),
+            _point(one.com, i),
+            _point(one.ee, i),
+            type(one.reference)(one.reference.goals[i : i + 1], one.reference.rate[i : i + 1]),
+            one.time[i : i + 1],
+        )
+        torch.testing.assert_close(controller.act(single), batch[i : i + 1], atol=1e-5, rtol=1e-6)
+
+
+def _point(p, i):
+    return type(p)(
+        p.position_w[i : i + 1],
+        p.velocity_w[i : i + 1],
+        p.yaw[i : i + 1],
+        p.omega_w[i : i + 1],
+        p.rotation_wb[i : i + 1],
+    )
+
+
+def test_mismatches_are_refused(exported, tmp_path):
+    policy = load_policy(exported[1])
+    with pytest.raises(ValueError, match="vehicle"):
+        PolicyController(policy, AERIAL_MANIPULATOR)
+    with pytest.raises(ValueError, match="mode 'none'"):
+        PolicyController(policy, QUADROTOR, mode="none")
+    controller = PolicyController(policy, QUADROTOR)
+    with pytest.raises(ValueError, match="future goals"):
+        controller.act(_observation(2, horizon=0))
+    meta = dict(policy.metadata)
+    meta["observation"] = {**meta["observation"], "mode": "none", "size": 21, "fields": []}
+    with pytest.raises(ValueError, match="observation size"):
+        save_policy(tmp_path / "bad.pt", policy.network, meta)
+    with pytest.raises(FileNotFoundError, match="no policy named"):
+        load_policy("RL-Does-Not-Exist")
+
+
+def test_seeded_training_is_reproducible(tmp_path):
+    cfg = get_config(
+        "RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4, hidden_dims=(16,)
+    )
+    states = []
+    for k in range(2):
+        trainer = train_rl.Trainer(cfg, tmp_path / f"r{k}", seed=5, tensorboard=False, quiet=True)
+        trainer.train(2)
+        states.append(trainer.alg.get_policy().state_dict())
+    for name, value in states[0].items():
+        assert torch.equal(value, states[1][name]), name
+    resumed = train_rl.Trainer(cfg, tmp_path / "r2", seed=5, tensorboard=False, quiet=True)
+    resumed.load_checkpoint(tmp_path / "r1" / "model_2.pt")
+    assert resumed.iteration == 2 and resumed.env.total_env_steps == 2 * 8 * 4
+
+
+def test_every_named_config_parses():
+    for name in example_names():
+        cfg = get_config(name, "paper")
+        assert cfg.ppo.hidden_dims == (256, 256, 256) and cfg.steps_per_iteration == 4096 * 64
+    assert parse_model_name("RL-Opt-Hover-None-COM_aerial_manipulator").layout.point == "com"
+    assert parse_model_name("RL-Opt-Liss-FF-DR20-Realistic_quadrotor").dr_level == 0.2
+    with pytest.raises(ValueError, match="only applies"):
+        parse_model_name("RL-Opt-Liss-FF-COM_quadrotor")

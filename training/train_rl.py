@@ -1,0 +1,438 @@
+"""Train an RL tracking policy with rsl_rl's PPO on the batched simulator, then export it.
+
+    python training/train_rl.py --config RL-Opt-Liss-FF_quadrotor --schedule cpu \\
+        --export ros2_ws/src/quad_rl/config/policies/RL-Opt-Liss-FF_quadrotor.pt
+
+Writes runs/rl/<config>-<schedule>-s<seed>/ (or --run-dir): TensorBoard events, progress.jsonl
+(one line per iteration: env steps, wall-clock, reward, δ_p, ...), checkpoints model_<it>.pt
+(rsl_rl format + env counters), policy.pt (quad_rl policy file, with metadata and the held-out
+evaluation on purpose='eval' episodes). --resume CKPT continues a run (same config).
+"""
+
+import argparse
+import contextlib
+import copy
+import io
+import json
+import math
+import os
+import shlex
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+REPO = Path(__file__).resolve().parents[1]
+for _pkg in ("quad_sim", "quad_gc", "quad_rl", "quad_eval"):
+    _p = str(REPO / "ros2_ws" / "src" / _pkg)
+    if _p not in sys.path:
+        sys.path.insert(0, _p)
+if str(REPO) not in sys.path:
+    sys.path.insert(0, str(REPO))
+
+from quad_eval.metrics import summarize  # noqa: E402
+from quad_eval.objective import ObjectiveConfig  # noqa: E402
+from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
+from quad_rl.action import ActionScaling  # noqa: E402
+from quad_rl.controller import PolicyController  # noqa: E402
+from quad_rl.policy import Policy, actor_state_to_network, save_policy  # noqa: E402
+from quad_sim.dynamics import DynamicsConfig  # noqa: E402
+from quad_sim.episodes import make_episodes  # noqa: E402
+from quad_sim.vehicles import vehicle_to_dict  # noqa: E402
+from training.rl_configs import TrainConfig, get_config  # noqa: E402
+from training.vec_env import QuadTrackingEnv  # noqa: E402
+
+
+def rsl_cfg(cfg: TrainConfig) -> dict:
+    """The rsl_rl runner/algorithm dict for a TrainConfig (a fresh dict each call)."""
+    p = cfg.ppo
+    model = {
+        "class_name": "MLPModel",
+        "hidden_dims": list(p.hidden_dims),
+        "activation": p.activation,
+        "obs_normalization": p.obs_normalization,
+    }
+    return {
+        "num_steps_per_env": cfg.schedule.num_steps_per_env,
+        "multi_gpu": None,
+        "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+        "algorithm": {
+            "class_name": "PPO",
+            "learning_rate": p.learning_rate,
+            "schedule": p.schedule,
+            "desired_kl": p.desired_kl,
+            "clip_param": p.clip_param,
+            "num_learning_epochs": p.num_learning_epochs,
+            "num_mini_batches": p.num_mini_batches,
+            "gamma": p.gamma,
+            "lam": p.lam,
+            "entropy_coef": p.entropy_coef,
+            "value_loss_coef": p.value_loss_coef,
+            "max_grad_norm": p.max_grad_norm,
+            "use_clipped_value_loss": p.use_clipped_value_loss,
+        },
+        "actor": {
+            **model,
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": p.init_std},
+        },
+        "critic": dict(model),
+    }
+
+
+def build_ppo(env: QuadTrackingEnv, cfg: TrainConfig, device: str):
+    from rsl_rl.algorithms import PPO
+
+    with contextlib.redirect_stdout(io.StringIO()):  # rsl_rl prints the models
+        alg = PPO.construct_algorithm(
+            env.get_observations(), env, copy.deepcopy(rsl_cfg(cfg)), device
+        )
+    if cfg.ppo.hover_init:
+        last = alg.get_policy().mlp[-1]
+        with torch.no_grad():
+            last.weight.mul_(0.01)
+            last.bias.zero_()
+            last.bias[0] = 2.0 / env.vehicle.thrust_to_weight - 1.0
+    return alg
+
+
+def policy_metadata(cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> dict:
+    return {
+        "name": cfg.name,
+        "observation": env.layout.to_dict(),
+        "action": ActionScaling.for_vehicle(env.vehicle).to_dict(),
+        "vehicle": vehicle_to_dict(env.vehicle),
+        "task": cfg.env.task,
+        "dynamics": cfg.env.dynamics,
+        "dr_level": cfg.env.dr_level,
+        "config": cfg.to_dict(),
+        **extra,
+    }
+
+
+def current_policy(alg, cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> Policy:
+    net = actor_state_to_network(
+        alg.get_policy().state_dict(), env.obs_size, cfg.ppo.hidden_dims, cfg.ppo.activation
+    )
+    return Policy(net.cpu(), policy_metadata(cfg, env, **extra))
+
+
+def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu") -> dict:
+    """Held-out metrics (δ_p = 0.1) on episodes 0..episodes-1 of (task, seed, purpose='eval')."""
+    from quad_sim.vehicles import load_vehicle
+
+    vehicle = load_vehicle(cfg.env.vehicle)
+    controller = PolicyController(policy, vehicle, device=device)
+    eps = make_episodes(cfg.env.task, seed, range(episodes), purpose="eval", device=device)
+    rc = RolloutConfig(
+        vehicle=vehicle,
+        dynamics=DynamicsConfig(model=cfg.env.dynamics),
+        dr_level=cfg.env.dr_level,
+        objective=ObjectiveConfig(delta_p=0.1, kernel=cfg.env.kernel),
+    )
+    with torch.inference_mode():
+        result = rollout(controller, eps, rc)
+    out = summarize(result.metrics)
+    out.update(
+        {
+            "task": cfg.env.task,
+            "seed": seed,
+            "purpose": "eval",
+            "delta_p": 0.1,
+            "dynamics": cfg.env.dynamics,
+            "dr_level": cfg.env.dr_level,
+        }
+    )
+    return out
+
+
+def git_commit() -> str:
+    try:
+        sha = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--", "training", "ros2_ws/src"],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        return sha + ("+dirty" if dirty else "")
+    except Exception:
+        return "unknown"
+
+
+class Trainer:
+    """The PPO loop of rsl_rl's OnPolicyRunner.learn, plus the curriculum-aware env, a wall-clock
+    budget, a one-line progress print, JSONL/TensorBoard logs and our checkpoint/export format."""
+
+    def __init__(
+        self,
+        cfg: TrainConfig,
+        run_dir: Path,
+        seed: int = 0,
+        device: str = "cpu",
+        tensorboard: bool = True,
+        quiet: bool = False,
+    ):
+        self.cfg, self.run_dir, self.seed, self.device, self.quiet = (
+            cfg,
+            Path(run_dir),
+            seed,
+            device,
+            quiet,
+        )
+        self.run_dir.mkdir(parents=True, exist_ok=True)
+        torch.manual_seed(seed)
+        self.env = QuadTrackingEnv(cfg.env, cfg.schedule.num_envs, seed=seed, device=device)
+        self.alg = build_ppo(self.env, cfg, device)
+        self.iteration = 0
+        self.train_time = 0.0
+        self.writer = None
+        if tensorboard:
+            from torch.utils.tensorboard import SummaryWriter
+
+            self.writer = SummaryWriter(log_dir=str(self.run_dir), flush_secs=10)
+        self.progress_path = self.run_dir / "progress.jsonl"
+        self._ep_rewards: list[float] = []
+
+    # --- checkpoints --------------------------------------------------------------------------
+    def save_checkpoint(self) -> Path:
+        path = self.run_dir / f"model_{self.iteration}.pt"
+        blob = self.alg.save()
+        blob.update(
+            {
+                "iter": self.iteration,
+                "infos": {
+                    "env": self.env.state_dict(),
+                    "train_time": self.train_time,
+                    "config": self.cfg.to_dict(),
+                    "seed": self.seed,
+                    "rng": torch.get_rng_state(),
+                },
+            }
+        )
+        torch.save(blob, path)
+        return path
+
+    def load_checkpoint(self, path: str | Path) -> None:
+        blob = torch.load(path, map_location=self.device, weights_only=False)
+        if blob["infos"]["config"] != self.cfg.to_dict():
+            raise ValueError(
+                f"checkpoint '{path}' was trained with another config; resume needs the same one"
+            )
+        self.alg.load(blob, None, True)
+        self.iteration = int(blob["iter"])
+        self.train_time = float(blob["infos"]["train_time"])
+        self.env.load_state_dict(blob["infos"]["env"])
+        torch.set_rng_state(blob["infos"]["rng"])
+
+    # --- loop ---------------------------------------------------------------------------------
+    def train(self, iterations: int | None = None, time_budget_s: float | None = None) -> None:
+        sched = self.cfg.schedule
+        iterations = sched.max_iterations if iterations is None else iterations
+        budget = sched.time_budget_s if time_budget_s is None else time_budget_s
+        obs = self.env.get_observations().to(self.device)
+        self.alg.train_mode()
+        last_save_time = self.train_time
+        end_it = self.iteration + iterations
+        while self.iteration < end_it and (budget is None or self.train_time < budget):
+            t0 = time.perf_counter()
+            with torch.inference_mode():
+                for _ in range(sched.num_steps_per_env):
+                    actions = self.alg.act(obs)
+                    obs, rewards, dones, extras = self.env.step(actions)
+                    self.alg.process_env_step(obs, rewards, dones, extras)
+                    if extras.get("episode"):
+                        self._ep_rewards.extend(extras["episode"]["avg_reward"].tolist())
+                self.alg.compute_returns(obs)
+            t1 = time.perf_counter()
+            losses = self.alg.update()
+            t2 = time.perf_counter()
+            self.iteration += 1
+            self.train_time += t2 - t0
+            self._log(losses, t1 - t0, t2 - t1, extras)
+            due_it = self.iteration % sched.save_every == 0
+            due_time = (
+                sched.save_every_s is not None
+                and self.train_time - last_save_time >= sched.save_every_s
+            )
+            if due_it or due_time:
+                self.save_checkpoint()
+                last_save_time = self.train_time
+        self.save_checkpoint()
+
+    def _log(self, losses: dict, collect: float, learn: float, extras: dict) -> None:
+        steps = self.env.total_env_steps
+        n = self.cfg.steps_per_iteration
+        ep = self._ep_rewards[-2000:]
+        mean_ep = sum(ep) / len(ep) if ep else float("nan")
+        self._ep_rewards = ep[-500:]
+        std = float(self.alg.get_policy().output_std.detach().mean())
+        row = {
+            "iteration": self.iteration,
+            "env_steps": steps,
+            "train_time_s": round(self.train_time, 3),
+            "collect_s": round(collect, 3),
+            "learn_s": round(learn, 3),
+            "steps_per_s": round(n / (collect + learn), 1),
+            "delta_p": self.env.delta_p,
+            "train_episode_avg_reward": mean_ep,
+            "lr": self.alg.learning_rate,
+            "action_std": std,
+            **{f"loss_{k}": v for k, v in losses.items()},
+        }
+        with self.progress_path.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        if self.writer is not None:
+            for k, v in row.items():
+                if k != "iteration" and isinstance(v, (int, float)) and math.isfinite(v):
+                    self.writer.add_scalar(f"train/{k}", v, self.iteration)
+            self.writer.add_scalar(
+                "train/episode_avg_reward_vs_time", mean_ep if ep else 0.0, int(self.train_time)
+            )
+        if not self.quiet:
+            print(
+                f"[{self.cfg.name}] it {self.iteration:5d}  steps {steps / 1e6:7.2f}M  "
+                f"t {self.train_time / 60:6.2f} min  reward {mean_ep:7.3f}  "
+                f"δp {self.env.delta_p:.3f}  "
+                f"{row['steps_per_s']:8.0f} steps/s (collect {collect:.2f}s learn {learn:.2f}s)  "
+                f"lr {self.alg.learning_rate:.1e} std {std:.3f}",
+                flush=True,
+            )
+
+    def export(self, path: Path, eval_episodes: int, command: str) -> Policy:
+        meta = {
+            "command": command,
+            "commit": git_commit(),
+            "seed": self.seed,
+            "training": {
+                "iterations": self.iteration,
+                "env_steps": self.env.total_env_steps,
+                "train_time_s": round(self.train_time, 1),
+                "device": self.device,
+                "final_delta_p": self.env.delta_p,
+                "torch_threads": torch.get_num_threads(),
+            },
+        }
+        policy = current_policy(self.alg, self.cfg, self.env, **meta)
+        if eval_episodes > 0:
+            policy.metadata["eval"] = evaluate(policy, self.cfg, eval_episodes)
+        save_policy(path, policy.network, policy.metadata)
+        return policy
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--config", required=True, help="model name, e.g. RL-Opt-Liss-FF_quadrotor")
+    ap.add_argument("--schedule", default="cpu", choices=["cpu", "paper"])
+    ap.add_argument("--device", default="cpu", help="cpu | cuda | cuda:N")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--iterations", type=int, help="number of PPO updates (default: the schedule's)"
+    )
+    ap.add_argument("--time-budget-min", type=float, help="training wall-clock budget, minutes")
+    ap.add_argument("--num-envs", type=int)
+    ap.add_argument("--num-steps-per-env", type=int)
+    ap.add_argument(
+        "--hidden-dims", type=lambda s: tuple(int(x) for x in s.split(",")), help="e.g. 128,128"
+    )
+    ap.add_argument("--num-learning-epochs", type=int)
+    ap.add_argument("--learning-rate", type=float)
+    ap.add_argument("--init-std", type=float)
+    ap.add_argument("--entropy-coef", type=float)
+    ap.add_argument(
+        "--hover-init", type=int, choices=[0, 1], help="override the hover initialisation"
+    )
+    ap.add_argument(
+        "--clipped-value-loss", type=int, choices=[0, 1], help="override the value clipping"
+    )
+    ap.add_argument("--compile-env", action="store_true", help="torch.compile the physics step")
+    ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
+    ap.add_argument("--run-dir", type=Path)
+    ap.add_argument("--resume", type=Path, help="checkpoint model_<it>.pt to continue from")
+    ap.add_argument("--export", type=Path, help="also write the policy file here")
+    ap.add_argument(
+        "--eval-episodes", type=int, default=1000, help="held-out episodes for the metadata"
+    )
+    ap.add_argument("--no-tensorboard", action="store_true")
+    return ap.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    cfg = get_config(
+        args.config,
+        args.schedule,
+        num_envs=args.num_envs,
+        num_steps_per_env=args.num_steps_per_env,
+        hidden_dims=args.hidden_dims,
+        num_learning_epochs=args.num_learning_epochs,
+        learning_rate=args.learning_rate,
+        init_std=args.init_std,
+        entropy_coef=args.entropy_coef,
+        hover_init=None if args.hover_init is None else bool(args.hover_init),
+        use_clipped_value_loss=None
+        if args.clipped_value_loss is None
+        else bool(args.clipped_value_loss),
+        time_budget_s=None if args.time_budget_min is None else args.time_budget_min * 60,
+    )
+    if args.compile_env:
+        import dataclasses
+
+        cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, compiled=True))
+    run_dir = args.run_dir or REPO / "runs" / "rl" / f"{cfg.name}-{cfg.schedule_name}-s{args.seed}"
+    trainer = Trainer(
+        cfg, run_dir, seed=args.seed, device=args.device, tensorboard=not args.no_tensorboard
+    )
+    if args.resume:
+        trainer.load_checkpoint(args.resume)
+        print(
+            f"resumed {args.resume} at iteration {trainer.iteration} "
+            f"({trainer.train_time / 60:.1f} min)"
+        )
+    argv_list = sys.argv[1:] if argv is None else list(argv)
+    command = "python training/train_rl.py " + " ".join(shlex.quote(a) for a in argv_list)
+    (run_dir / "config.json").write_text(
+        json.dumps(
+            {
+                "config": cfg.to_dict(),
+                "command": command,
+                "commit": git_commit(),
+                "pid": os.getpid(),
+            },
+            indent=1,
+        )
+    )
+    print(
+        f"training {cfg.name} ({cfg.schedule_name}): {cfg.schedule.num_envs} envs x "
+        f"{cfg.schedule.num_steps_per_env} steps, net {list(cfg.ppo.hidden_dims)}, "
+        f"run dir {run_dir}",
+        flush=True,
+    )
+    trainer.train(args.iterations)
+    policy = trainer.export(run_dir / "policy.pt", args.eval_episodes, command)
+    if args.export:
+        save_policy(args.export, policy.network, policy.metadata)
+    ev = policy.metadata.get("eval")
+    if ev:
+        print(
+            f"held-out eval ({ev['episodes']} episodes, seed 0): reward {ev['reward_mean']:.3f} "
+            f"± {ev['reward_std']:.3f}, pos RMSE {ev['pos_rmse_mean']:.3f} m, "
+            f"yaw RMSE {ev['yaw_rmse_mean']:.3f} rad, "
+            f"failures {ev['failures']}",
+            flush=True,
+        )
+    print(
+        f"policy written to {run_dir / 'policy.pt'}"
+        + (f" and {args.export}" if args.export else "")
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
