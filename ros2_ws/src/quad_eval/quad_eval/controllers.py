@@ -2,6 +2,7 @@
 
     build_controller('gc', 'GC-Opt-Liss-FF', vehicle)        # shipped gain set by NAME
     build_controller('gc', 'path/to/gains.yaml', vehicle)    # or a gains file
+    build_controller('rl', 'RL-Opt-Liss-FF_quadrotor', vehicle)  # shipped policy NAME or .pt file
 
 The GC's reference mode (ff | none | pid) comes from the gains file. Shipped names are looked up
 in the installed share directory of quad_gc (ament index) and then in the source tree
@@ -27,9 +28,8 @@ def build_controller(kind: str, source: str, vehicle: VehicleParams, *, device="
         gains = load_gains(source, vehicle.name)
         return GeometricController(gains, vehicle, device=device, dtype=dtype, **options)
     if kind == "rl":
-        # --- RL branch: added by the RL helper (quad_rl.policy.load_policy,
-        # quad_rl.controller.PolicyController). Until then: a clear error. ---------------------
-        raise NotImplementedError(
-            "controller kind 'rl' is not available yet: quad_eval.controllers.build_controller "
-            "needs the quad_rl branch (quad_rl.policy.load_policy + PolicyController)")
+        # options: mode ('ff'|'none') / point ('ee'|'com') to assert what the policy observes
+        from quad_rl.controller import PolicyController
+
+        return PolicyController(source, vehicle, device=device, dtype=dtype, **options)
     raise ValueError(f"unknown controller kind '{kind}': use one of {KINDS}")
