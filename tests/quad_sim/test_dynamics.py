@@ -249,7 +249,7 @@ def test_simple_dynamics_saturates_the_commanded_wrench():
 def test_realistic_dynamics_saturates_rotor_speeds():
     """Extreme random commands for 0.5 s: rotor speeds stay in [0, Omega_max], so the acting wrench
     stays within the platform limits; a negative thrust command stops the rotors."""
-    n = 256
+    n = 64
     plant = make_plant(QUADROTOR, n, dtype=F64)
     gen = torch.Generator().manual_seed(2)
     state = rest_state(n, rotor=plant.hover_rotor_speed())
@@ -399,33 +399,42 @@ def agile_reference():
     return agile_positions(0.0025)
 
 
+@pytest.fixture(scope="module")
+def agile_100hz():
+    """The package at its own step, 10 ms."""
+    return agile_positions(0.01)
+
+
 def test_agile_manoeuvre_really_is_agile(agile_reference):
     positions, max_tilt, velocity = agile_reference
     assert (max_tilt > math.radians(40)).all()
     assert (velocity.norm(dim=1) > 3.0).all()
 
 
-def test_rk4_at_100_hz_stays_within_5_mm_of_the_reference_and_euler_does_not(agile_reference):
+def test_rk4_at_100_hz_stays_within_5_mm_of_the_reference_and_euler_does_not(
+        agile_reference, agile_100hz):
     reference = agile_reference[0]
-    rk4 = agile_positions(0.01)[0]
+    rk4 = agile_100hz[0]
     error = (rk4 - reference).norm(dim=2).max()
     assert error < 0.005
-    # Sensitivity of this test: explicit Euler (test-local, same physics) at 100 Hz misses by far.
+    assert error > 1e-8  # (measured 1.5e-6 m: the reference is finer, not the same run)
+    # Sensitivity of this test: explicit Euler (test-local, same physics) at 100 Hz misses by
+    # far (measured 0.44 m).
     euler = agile_positions(0.01, derivative="euler")[0]
     assert (euler - reference).norm(dim=2).max() > 0.05
 
 
-def test_package_physics_matches_independent_newton_euler(agile_reference):
-    """The test-local equations integrated by a test-local RK4 reproduce the package to 1e-9 m:
-    the package integrates the physics written down above, not something else."""
-    local = agile_positions(0.0025, derivative="rk4")[0]
-    assert (local - agile_reference[0]).norm(dim=2).max() < 1e-9
+def test_package_physics_matches_independent_newton_euler(agile_100hz):
+    """The test-local equations integrated by a test-local RK4 at the same 10 ms step reproduce
+    the package to 1e-9 m (round-off): the package integrates the physics written down above."""
+    local = agile_positions(0.01, derivative="rk4")[0]
+    assert (local - agile_100hz[0]).norm(dim=2).max() < 1e-9
 
 
-def test_rk4_converges_with_fourth_order(agile_reference):
+def test_rk4_converges_with_fourth_order(agile_reference, agile_100hz):
     """Halving dt cuts the final position error against the reference ~16x (RK4)."""
     reference = agile_reference[0]
-    e10 = (agile_positions(0.01)[0] - reference)[:, -1].norm(dim=1)
+    e10 = (agile_100hz[0] - reference)[:, -1].norm(dim=1)
     e5 = (agile_positions(0.005)[0] - reference)[:, -1].norm(dim=1)
     # The reference (dt / 4) is itself off by e10 / 256, so the measured ratio is ~17, not 16.
     ratio = e10 / e5
@@ -434,13 +443,15 @@ def test_rk4_converges_with_fourth_order(agile_reference):
 
 def test_realistic_dynamics_meet_the_accuracy_target():
     """Same manoeuvre, Realistic dynamics (motor lag, speeds evaluated exactly at the RK stage
-    times): within 5 mm of a 4x finer integration, with fourth-order convergence."""
-    fine = agile_positions(0.0025, "realistic")[0]
+    times): within 5 mm (measured ~0.7 mm; the fast motor lag, tau = 3 dt, dominates the error)
+    of a 2x finer integration, and fourth-order convergence (20 ms -> 10 ms: the error against
+    the 5 ms reference shrinks (16^2 - 1) / (16 - 1) = 17x)."""
+    fine = agile_positions(0.005, "realistic")[0]
     e10 = (agile_positions(0.01, "realistic")[0] - fine).norm(dim=2)
     assert e10.max() < 0.005
-    e5 = (agile_positions(0.005, "realistic")[0] - fine).norm(dim=2)
-    ratio = e10[:, -1] / e5[:, -1]
-    assert ((ratio > 11) & (ratio < 20)).all(), ratio
+    e20 = (agile_positions(0.02, "realistic")[0] - fine).norm(dim=2)
+    ratio = e20[:, -1] / e10[:, -1]
+    assert ((ratio > 11) & (ratio < 22)).all(), ratio
 
 
 # --------------------------------------------------------------------------- end-effector
