@@ -488,3 +488,21 @@ def test_end_effector_pose_and_twist_match_finite_differences():
     com = point_state(states[50], torch.zeros(3, dtype=F64))
     assert torch.equal(com.position_w, states[50].position_w)
     assert torch.equal(com.velocity_w, states[50].velocity_w)
+
+
+@pytest.mark.parametrize("config", [SIMPLE, REALISTIC], ids=["simple", "realistic"])
+def test_substeps_equal_repeated_single_steps(config):
+    """step(..., substeps=k) holds the command for k physics steps: the same as k calls, also
+    when a vehicle's state turns non-finite half-way (frozen before the offending step)."""
+    n = 3
+    plant = make_plant(QUADROTOR, n, dtype=F64)
+    velocity = torch.tensor([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [1e308, 0.0, 0.0]])
+    state = rest_state(n, velocity=velocity, omega=torch.tensor([[0.1, -0.2, 0.3]] * n),
+                       rotor=plant.hover_rotor_speed())
+    command = torch.tensor([[9.0, 0.01, -0.02, 0.003]], dtype=F64).expand(n, 4)
+    once = step(plant, state, command, config, substeps=2)
+    twice = step(plant, step(plant, state, command, config), command, config)
+    for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed", "failed"):
+        assert torch.allclose(getattr(once, name).double(), getattr(twice, name).double(),
+                              atol=1e-13, rtol=1e-13), name
+    assert once.failed.tolist() == [False, False, True]
