@@ -285,3 +285,15 @@ def test_cli_as_a_process_reports_malformed_input_without_traceback(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr == f"simulate: error: {c}: row 3, column 'my': not finite: 'nan'\n"
     assert not (tmp_path / "o.csv").exists()
+
+
+def test_vehicle_from_a_yaml_file(tmp_path):
+    """A 1.6 kg vehicle under the 0.8 kg hover thrust sinks at g / 2."""
+    vehicle = tmp_path / "heavy.yaml"
+    vehicle.write_text("mass: 1.6\n")
+    s, c = write_inputs(tmp_path)
+    out = tmp_path / "states.csv"
+    assert main(["--vehicle", str(vehicle), "--dynamics", "simple", "--initial", str(s),
+                 "--commands", str(c), "--out", str(out), "--duration", "1"]) == 0
+    _, table = read_states(out)
+    assert table[-1, 10] == pytest.approx(7.848 / 1.6 - GRAVITY, abs=1e-12)
