@@ -96,7 +96,7 @@ CPU_PPO = PPOConfig(
     hidden_dims=(128, 128),
     num_learning_epochs=4,
     num_mini_batches=4,
-    init_std=0.5,
+    init_std=0.3,
     entropy_coef=0.0,
     hover_init=True,
     use_clipped_value_loss=False,
@@ -109,7 +109,7 @@ CPU_SCHEDULE = ScheduleConfig(
     save_every=10_000,
     save_every_s=60.0,
 )
-CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=2e6)
+CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=1.5e6)
 SCHEDULES = {
     "paper": (PAPER_PPO, PAPER_SCHEDULE, None),
     "cpu": (CPU_PPO, CPU_SCHEDULE, CPU_CURRICULUM),
@@ -158,6 +158,21 @@ def get_config(name: str, schedule: str = "cpu", **overrides) -> TrainConfig:
         ppo=dataclasses.replace(ppo, **ppo_over),
         schedule=dataclasses.replace(sched, **sched_over),
         schedule_name=schedule,
+    )
+
+
+def config_from_dict(data: dict) -> TrainConfig:
+    """Inverse of TrainConfig.to_dict (e.g. from a checkpoint)."""
+    env = dict(data["env"])
+    env["curriculum"] = CurriculumConfig(**env["curriculum"])
+    ppo = dict(data["ppo"])
+    ppo["hidden_dims"] = tuple(ppo["hidden_dims"])
+    return TrainConfig(
+        name=data["name"],
+        env=EnvConfig(**env),
+        ppo=PPOConfig(**ppo),
+        schedule=ScheduleConfig(**data["schedule"]),
+        schedule_name=data["schedule_name"],
     )
 
 

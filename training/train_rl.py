@@ -41,7 +41,7 @@ from quad_rl.policy import Policy, actor_state_to_network, save_policy  # noqa: 
 from quad_sim.dynamics import DynamicsConfig  # noqa: E402
 from quad_sim.episodes import make_episodes  # noqa: E402
 from quad_sim.vehicles import vehicle_to_dict  # noqa: E402
-from training.rl_configs import TrainConfig, get_config  # noqa: E402
+from training.rl_configs import TrainConfig, config_from_dict, get_config  # noqa: E402
 from training.vec_env import QuadTrackingEnv  # noqa: E402
 
 
@@ -116,6 +116,32 @@ def current_policy(alg, cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> Poli
         alg.get_policy().state_dict(), env.obs_size, cfg.ppo.hidden_dims, cfg.ppo.activation
     )
     return Policy(net.cpu(), policy_metadata(cfg, env, **extra))
+
+
+def policy_from_checkpoint(path: str | Path) -> tuple[Policy, dict]:
+    """The deterministic actor of a training checkpoint, and the checkpoint's infos
+    (train_time, env counters, config)."""
+    blob = torch.load(path, map_location="cpu", weights_only=False)
+    infos = blob["infos"]
+    cfg = config_from_dict(infos["config"])
+    layout = cfg.env.layout
+    net = actor_state_to_network(
+        blob["actor_state_dict"], layout.size, cfg.ppo.hidden_dims, cfg.ppo.activation
+    )
+    from quad_sim.vehicles import load_vehicle
+
+    vehicle = load_vehicle(cfg.env.vehicle)
+    meta = {
+        "name": cfg.name,
+        "observation": layout.to_dict(),
+        "action": ActionScaling.for_vehicle(vehicle).to_dict(),
+        "vehicle": vehicle_to_dict(vehicle),
+        "task": cfg.env.task,
+        "config": cfg.to_dict(),
+        "checkpoint": str(path),
+        "iteration": int(blob["iter"]),
+    }
+    return Policy(net, meta, Path(path)), {**infos, "cfg": cfg, "iteration": int(blob["iter"])}
 
 
 def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu") -> dict:

@@ -8,7 +8,7 @@ import torch
 
 from quad_rl.action import ActionScaling
 from quad_rl.observation import ObservationLayout, build_observation
-from quad_rl.policy import Policy, load_policy
+from quad_rl.policy import NumpyMLP, Policy, load_policy
 from quad_sim.controller import Observation
 from quad_sim.vehicles import VehicleParams, vehicle_to_dict
 
@@ -53,9 +53,12 @@ class PolicyController:
         dtype=torch.float32,
         mode: str | None = None,
         point: str | None = None,
+        fast_batch1: bool = True,
     ):
         """policy: a loaded Policy, a NAME or a file. mode/point: optional expectations
-        ('ff'|'none', 'ee'|'com'); a policy that was trained otherwise is refused."""
+        ('ff'|'none', 'ee'|'com'); a policy that was trained otherwise is refused.
+        fast_batch1: run batch-1 calls on CPU through the numpy copy of the network (same
+        weights, float32; ~5x lower latency than eager torch for the policy node)."""
         self.policy = load_policy(policy, device) if not isinstance(policy, Policy) else policy
         self.layout: ObservationLayout = self.policy.layout
         if mode is not None and mode != self.layout.mode:
@@ -74,6 +77,8 @@ class PolicyController:
         self.network = self.policy.network.to(device=self.device, dtype=dtype)
         self.scaling = ActionScaling.for_vehicle(vehicle)
         self.ee_offset_b = torch.tensor(vehicle.ee_offset, device=self.device, dtype=dtype)
+        cpu = self.device.type == "cpu" and self.policy.network.activation == "elu"
+        self._numpy = NumpyMLP(self.network) if fast_batch1 and cpu else None
         if self.network.obs_size != self.layout.size:
             raise ValueError(
                 f"policy network input {self.network.obs_size} != "
@@ -104,4 +109,9 @@ class PolicyController:
 
     @torch.inference_mode()
     def act(self, observation: Observation) -> torch.Tensor:
-        return self.scaling.to_wrench(self.network(self.observe(observation)))
+        obs = self.observe(observation)
+        if self._numpy is not None and obs.shape[0] == 1:
+            out = torch.from_numpy(self._numpy(obs.numpy())).to(self.dtype)
+        else:
+            out = self.network(obs)
+        return self.scaling.to_wrench(out)

@@ -16,6 +16,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -59,6 +60,31 @@ class PolicyNetwork(nn.Module):
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         n = self.obs_normalizer
         return self.mlp((obs - n._mean) / (n._std + self.norm_eps))
+
+
+class NumpyMLP:
+    """The same deterministic actor in plain numpy (float32), for low-latency batch-1 calls:
+    eager torch costs ~10 µs per op, numpy matmuls of this size ~1-2 µs."""
+
+    def __init__(self, network: PolicyNetwork):
+        sd = {k: v.detach().cpu().float().numpy() for k, v in network.state_dict().items()}
+        self.mean = sd["obs_normalizer._mean"][0]
+        self.inv_std = (1.0 / (sd["obs_normalizer._std"][0] + network.norm_eps)).astype(np.float32)
+        linears = [m for m in network.mlp if isinstance(m, nn.Linear)]
+        self.layers = [
+            (lin.weight.detach().cpu().numpy().T.copy(), lin.bias.detach().cpu().numpy().copy())
+            for lin in linears
+        ]
+        if network.activation != "elu":
+            raise ValueError("NumpyMLP implements the ELU network only")
+
+    def __call__(self, obs: np.ndarray) -> np.ndarray:
+        x = (obs.astype(np.float32, copy=False) - self.mean) * self.inv_std
+        for w, b in self.layers[:-1]:
+            x = x @ w + b
+            x = np.where(x > 0, x, np.expm1(np.minimum(x, 0)))
+        w, b = self.layers[-1]
+        return x @ w + b
 
 
 class _Normalizer(nn.Module):

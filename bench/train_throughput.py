@@ -1,0 +1,291 @@
+"""Training throughput of the RL pipeline, and the reward-vs-wall-clock curve of the CPU recipe.
+
+    python bench/train_throughput.py --run-dir runs/rl/<headline run> --out bench/results
+
+Measures (each printed and written to <out>/train_throughput.json):
+  env        VecEnv env-steps/s alone (hover actions, no policy), per config and size
+  update     one PPO update (collection excluded), CPU recipe and paper configuration
+  e2e        end-to-end training steps/s (collection + update) of a few live iterations; the
+             paper configuration (4096 x 64, 3x256) runs only --paper-iterations iterations
+             and the 750-iteration time is EXTRAPOLATED from them (labelled so)
+  curve      held-out reward (purpose='eval', δ_p = 0.1) of every checkpoint of --run-dir
+             against its training wall-clock time, plus the training-episode reward from
+             progress.jsonl -> <out>/reward_vs_wallclock.{json,png}
+  latency    batch-1 inference latency of the exported policy: network only and the full
+             PolicyController.act (observation + network + scaling), p50/p99 in µs
+Never asserts on time; the machine is shared, so every figure records the load average.
+"""
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+REPO = Path(__file__).resolve().parents[1]
+for _pkg in ("quad_sim", "quad_gc", "quad_rl", "quad_eval"):
+    sys.path.insert(0, str(REPO / "ros2_ws" / "src" / _pkg))
+sys.path.insert(0, str(REPO))
+
+from quad_rl.controller import PolicyController  # noqa: E402
+from quad_rl.policy import load_policy  # noqa: E402
+from quad_sim.controller import observe  # noqa: E402
+from quad_sim.episodes import make_episodes  # noqa: E402
+from quad_sim.vehicles import load_vehicle  # noqa: E402
+from training.rl_configs import get_config  # noqa: E402
+from training.train_rl import Trainer, evaluate, policy_from_checkpoint  # noqa: E402
+from training.vec_env import QuadTrackingEnv  # noqa: E402
+
+CONFIG = "RL-Opt-Liss-FF_quadrotor"
+
+
+def machine() -> dict:
+    return {
+        "cpu": platform.processor() or platform.machine(),
+        "cores": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+        "torch": torch.__version__,
+        "loadavg_1min": os.getloadavg()[0],
+    }
+
+
+def bench_env(num_envs: int, compiled: bool, steps: int = 50) -> dict:
+    cfg = get_config(CONFIG, "cpu")
+    import dataclasses
+
+    env = QuadTrackingEnv(dataclasses.replace(cfg.env, compiled=compiled), num_envs)
+    a = torch.zeros(num_envs, 4)
+    a[:, 0] = 2.0 / 3.0 - 1.0
+    with torch.inference_mode():
+        t0 = time.perf_counter()
+        for _ in range(3):  # warm-up (compiles when compiled=True)
+            env.step(a)
+        warm = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.step(a)
+        dt = time.perf_counter() - t0
+    return {
+        "num_envs": num_envs,
+        "compiled": compiled,
+        "env_steps_per_s": num_envs * steps / dt,
+        "ms_per_step": 1e3 * dt / steps,
+        "warmup_s": warm,
+        "loadavg_1min": os.getloadavg()[0],
+    }
+
+
+def bench_training(schedule: str, iterations: int, tmp: Path) -> dict:
+    """Live iterations of the real Trainer: collection and update times per iteration."""
+    cfg = get_config(CONFIG, schedule, time_budget_s=None)
+    trainer = Trainer(cfg, tmp / f"bench-{schedule}", tensorboard=False, quiet=True)
+    trainer.train(iterations)
+    rows = [json.loads(line) for line in (trainer.progress_path).read_text().splitlines()]
+    collect = [r["collect_s"] for r in rows]
+    learn = [r["learn_s"] for r in rows]
+    per_it = [c + u for c, u in zip(collect, learn, strict=True)]
+    out = {
+        "schedule": schedule,
+        "num_envs": cfg.schedule.num_envs,
+        "num_steps_per_env": cfg.schedule.num_steps_per_env,
+        "hidden_dims": list(cfg.ppo.hidden_dims),
+        "epochs": cfg.ppo.num_learning_epochs,
+        "mini_batches": cfg.ppo.num_mini_batches,
+        "iterations_measured": iterations,
+        "collect_s": collect,
+        "update_s": learn,
+        "steps_per_s": cfg.steps_per_iteration * len(per_it) / sum(per_it),
+        "loadavg_1min": os.getloadavg()[0],
+    }
+    if schedule == "paper":
+        total = statistics.mean(per_it) * cfg.schedule.max_iterations
+        out["extrapolated_750_iterations_h"] = total / 3600
+        out["note"] = (
+            f"EXTRAPOLATED from {iterations} measured iteration(s) to {cfg.schedule.max_iterations}"
+        )
+    return out
+
+
+def reward_curve(run_dir: Path, episodes: int, out: Path) -> dict:
+    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    points = []
+    for path in ckpts:
+        policy, infos = policy_from_checkpoint(path)
+        ev = evaluate(policy, infos["cfg"], episodes)
+        points.append(
+            {
+                "checkpoint": path.name,
+                "iteration": infos["iteration"],
+                "train_time_min": infos["train_time"] / 60,
+                "env_steps": infos["env"]["total_env_steps"],
+                "eval_reward_mean": ev["reward_mean"],
+                "eval_reward_std": ev["reward_std"],
+                "eval_pos_rmse_mean": ev["pos_rmse_mean"],
+                "failures": ev["failures"],
+            }
+        )
+        print(
+            f"  {path.name}: {points[-1]['train_time_min']:.1f} min -> {ev['reward_mean']:.3f}",
+            flush=True,
+        )
+    progress = [json.loads(line) for line in (run_dir / "progress.jsonl").read_text().splitlines()]
+    train = [
+        {
+            "train_time_min": r["train_time_s"] / 60,
+            "env_steps": r["env_steps"],
+            "train_episode_avg_reward": r["train_episode_avg_reward"],
+            "delta_p": r["delta_p"],
+        }
+        for r in progress
+    ]
+    curve = {"run_dir": str(run_dir), "eval_episodes": episodes, "eval": points, "train": train}
+    (out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))
+    _plot(curve, out / "reward_vs_wallclock.png")
+    return curve
+
+
+def _plot(curve: dict, path: Path, gc_reward: float | None = None) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 4))
+    tr = curve["train"]
+    ax.plot(
+        [r["train_time_min"] for r in tr],
+        [r["train_episode_avg_reward"] for r in tr],
+        color="0.6",
+        lw=1,
+        label="training episodes (current δ_p)",
+    )
+    ev = curve["eval"]
+    ax.plot(
+        [p["train_time_min"] for p in ev],
+        [p["eval_reward_mean"] for p in ev],
+        "o-",
+        color="C0",
+        label=f"held-out eval ({curve['eval_episodes']} episodes, δ_p = 0.1)",
+    )
+    gc = curve.get("gc_reward")
+    if gc is not None:
+        ax.axhline(gc, color="C3", ls="--", label=f"GC-Opt-Liss-FF ({gc:.2f})")
+    ax.set_xlabel("training wall-clock (min, shared 2-core CPU)")
+    ax.set_ylabel("average reward (max 15)")
+    ax.set_ylim(bottom=max(-20.0, ax.get_ylim()[0]))
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right", fontsize=8)
+    ax.set_title(Path(curve["run_dir"]).name)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def latency(policy_path: str, calls: int) -> dict:
+    policy = load_policy(policy_path)
+    vehicle = load_vehicle(policy.metadata["vehicle"]["name"])
+    controller = PolicyController(policy, vehicle)
+    eps = make_episodes(policy.metadata["task"], 0, [0], purpose="eval")
+    plant = eps.plant(vehicle)
+    state = eps.initial_state(plant)
+    t = torch.zeros(1)
+    ob = observe(state, plant.ee_offset_b, eps.trajectory.window(t, 10), t)
+    x = controller.observe(ob)
+
+    def timeit(fn):
+        for _ in range(50):
+            fn()
+        samples = []
+        for _ in range(calls):
+            t0 = time.perf_counter_ns()
+            fn()
+            samples.append((time.perf_counter_ns() - t0) / 1e3)
+        samples.sort()
+        return {
+            "p50_us": samples[len(samples) // 2],
+            "p99_us": samples[int(0.99 * len(samples))],
+            "mean_us": statistics.mean(samples),
+        }
+
+    xn = x.numpy()
+    with torch.inference_mode():
+        net = timeit(lambda: controller.network(x))
+        net_np = timeit(lambda: controller._numpy(xn))
+        full = timeit(lambda: controller.act(ob))
+    return {
+        "policy": str(policy_path),
+        "hidden_dims": policy.network.hidden_dims,
+        "calls": calls,
+        "network_torch_eager": net,
+        "network_numpy": net_np,
+        "controller_act": full,
+        "target_p99_us": 100,
+        "loadavg_1min": os.getloadavg()[0],
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
+    ap.add_argument("--run-dir", type=Path, help="training run of the CPU recipe (for the curve)")
+    ap.add_argument("--policy", default=CONFIG, help="policy NAME or file for the latency test")
+    ap.add_argument("--curve-episodes", type=int, default=200)
+    ap.add_argument("--recipe-iterations", type=int, default=3)
+    ap.add_argument("--paper-iterations", type=int, default=1)
+    ap.add_argument("--latency-calls", type=int, default=5000)
+    ap.add_argument("--gc-reward", type=float, help="GC-Opt-Liss-FF held-out reward to draw")
+    ap.add_argument("--skip", nargs="*", default=[], choices=["env", "e2e", "curve", "latency"])
+    ap.add_argument("--threads", type=int, default=1)
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    args.out.mkdir(parents=True, exist_ok=True)
+    result_path = args.out / "train_throughput.json"
+    result = json.loads(result_path.read_text()) if result_path.is_file() else {}
+    result["machine"] = machine()
+
+    def save():
+        result_path.write_text(json.dumps(result, indent=1))
+
+    if "latency" not in args.skip:
+        result["latency"] = latency(args.policy, args.latency_calls)
+        print("latency", json.dumps(result["latency"]), flush=True)
+        save()
+    if "env" not in args.skip:
+        result["env"] = [bench_env(n, c) for n, c in ((1024, False), (4096, False), (1024, True))]
+        for r in result["env"]:
+            print("env", json.dumps(r), flush=True)
+        save()
+    if "e2e" not in args.skip:
+        import tempfile
+
+        with tempfile.TemporaryDirectory() as tmp:
+            result["e2e_cpu_recipe"] = bench_training("cpu", args.recipe_iterations, Path(tmp))
+            print("e2e cpu", json.dumps(result["e2e_cpu_recipe"]), flush=True)
+            save()
+            result["e2e_paper"] = bench_training("paper", args.paper_iterations, Path(tmp))
+            print("e2e paper", json.dumps(result["e2e_paper"]), flush=True)
+            save()
+    if "curve" not in args.skip and args.run_dir:
+        curve = reward_curve(args.run_dir, args.curve_episodes, args.out)
+        if args.gc_reward is not None:
+            curve["gc_reward"] = args.gc_reward
+            (args.out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))
+            _plot(curve, args.out / "reward_vs_wallclock.png")
+        result["curve"] = {
+            "json": "reward_vs_wallclock.json",
+            "png": "reward_vs_wallclock.png",
+            "points": len(curve["eval"]),
+        }
+        save()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
