@@ -59,7 +59,9 @@ class PolicyController:
         ('ff'|'none', 'ee'|'com'); a policy that was trained otherwise is refused.
         fast_batch1: run batch-1 calls on CPU through the numpy copy of the network (same
         weights, float32; ~5x lower latency than eager torch for the policy node)."""
-        self.policy = load_policy(policy, device) if not isinstance(policy, Policy) else policy
+        if not isinstance(policy, Policy):
+            policy = load_policy(policy, device, vehicle_name=vehicle.name)
+        self.policy = policy
         self.layout: ObservationLayout = self.policy.layout
         if mode is not None and mode != self.layout.mode:
             raise ValueError(

@@ -167,29 +167,46 @@ def policy_search_dirs() -> list[Path]:
     return dirs
 
 
-def resolve_policy_path(name_or_path: str | Path) -> Path:
+def resolve_policy_path(name_or_path: str | Path, vehicle_name: str | None = None) -> Path:
+    """A policy file path, or a shipped NAME looked up as <dir>/<vehicle>/<NAME>.pt (like the GC
+    gain sets), then <dir>/<NAME>.pt. NAME may carry its vehicle: 'RL-Opt-Liss-FF_quadrotor'."""
     key = str(name_or_path)
     path = Path(key)
     if path.suffix == SUFFIX or path.parent != Path("."):
         if not path.is_file():
             raise FileNotFoundError(f"policy file '{path}' does not exist")
         return path
+    candidates = []
     for d in policy_search_dirs():
-        candidate = d / f"{key}{SUFFIX}"
+        if vehicle_name:
+            candidates.append(d / vehicle_name / f"{key}{SUFFIX}")
+        for sub in sorted(p for p in d.iterdir() if p.is_dir()) if d.is_dir() else ():
+            if key.endswith("_" + sub.name):
+                candidates.append(sub / f"{key[: -len(sub.name) - 1]}{SUFFIX}")
+        candidates.append(d / f"{key}{SUFFIX}")
+    for candidate in candidates:
         if candidate.is_file():
             return candidate
-    known = sorted(
-        {p.stem for d in policy_search_dirs() if d.is_dir() for p in d.glob(f"*{SUFFIX}")}
-    )
     raise FileNotFoundError(
-        f"no policy named '{key}' (searched {[str(d) for d in policy_search_dirs()]}); "
-        f"shipped policies: {known}"
+        f"no policy named '{key}'"
+        + (f" for vehicle '{vehicle_name}'" if vehicle_name else "")
+        + f"; looked in: {', '.join(str(c) for c in candidates)}; shipped: {list_policies()}"
     )
 
 
-def load_policy(name_or_path: str | Path, device="cpu") -> Policy:
-    """A shipped policy by NAME (e.g. 'RL-Opt-Liss-FF_quadrotor') or a policy file path."""
-    path = resolve_policy_path(name_or_path)
+def list_policies() -> list[str]:
+    """Shipped policies as '<vehicle>/<NAME>'."""
+    names = set()
+    for d in policy_search_dirs():
+        if d.is_dir():
+            names |= {str(p.relative_to(d).with_suffix("")) for p in d.rglob(f"*{SUFFIX}")}
+    return sorted(names)
+
+
+def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None = None) -> Policy:
+    """A shipped policy by NAME ('RL-Opt-Liss-FF' with vehicle_name, or
+    'RL-Opt-Liss-FF_quadrotor') or a policy file path."""
+    path = resolve_policy_path(name_or_path, vehicle_name)
     blob = torch.load(path, map_location=device, weights_only=True)
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"'{path}' is not a quad_rl policy file (format tag missing)")
