@@ -152,6 +152,17 @@ def _counted(study: optuna.Study) -> int:
     return len(study.get_trials(deepcopy=False, states=states))
 
 
+def fail_stale_trials(cfg: TuneConfig) -> int:
+    """Mark the study's RUNNING/WAITING trials FAIL (left by a killed run). Only safe while no
+    other worker is running on the study. Returns how many were marked."""
+    study = open_study(cfg)
+    stale = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,
+                                                     optuna.trial.TrialState.WAITING))
+    for t in stale:
+        study.tell(t.number, state=optuna.trial.TrialState.FAIL)
+    return len(stale)
+
+
 def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
     """Add trials to the study until it holds cfg.trials; returns the trials this worker ran.
     Worker w > 0 seeds its sampler with seed + w (workers must not propose identical points)."""
@@ -269,6 +280,9 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
     p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
     p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--fail-stale", action="store_true",
+                   help="before starting, mark RUNNING trials left by a killed run as FAIL "
+                        "(only when no other worker is using the study)")
     args = p.parse_args(argv)
     if args.trials < 1 or args.episodes < 1 or args.batch < 1 or args.workers < 1:
         p.error("--trials, --episodes, --batch and --workers must be >= 1")
@@ -281,6 +295,8 @@ def main(argv=None) -> int:
     cfg, args = parse_args(argv)
     command = "python -m training.tune_gc " + shlex.join(sys.argv[1:] if argv is None else argv)
     start = time.monotonic()
+    if args.fail_stale:
+        print(f"marked {fail_stale_trials(cfg)} stale trial(s) FAIL")
     study = tune(cfg, workers=args.workers, progress=not args.no_progress)
     gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start)
     out = Path(args.out or f"runs/tuning/{gains.name}.yaml")

@@ -1,0 +1,109 @@
+"""Optuna tuning of the GC: reproducible, resumable, several workers on one SQLite study."""
+
+import optuna
+import pytest
+
+from quad_gc.gains import load_gains
+from training import tune_gc
+from training.tune_gc import TuneConfig, tune
+
+SMALL = dict(episodes=3, steps=20, batch=2)
+
+
+def _params(study):
+    return [(t.params, t.value) for t in sorted(study.trials, key=lambda t: t.number)]
+
+
+def test_fixed_seed_is_reproducible(tmp_path):
+    runs = []
+    for i in range(2):
+        cfg = TuneConfig(trials=6, seed=3, storage=f"sqlite:///{tmp_path}/r{i}.db", **SMALL)
+        runs.append(_params(tune(cfg, progress=False)))
+    assert runs[0] == runs[1]
+    assert len(runs[0]) == 6 and len({str(p) for p, _ in runs[0]}) == 6
+    other = TuneConfig(trials=6, seed=4, storage=f"sqlite:///{tmp_path}/r2.db", **SMALL)
+    assert _params(tune(other, progress=False)) != runs[0]
+
+
+def test_study_resumes_to_the_requested_total(tmp_path):
+    cfg = TuneConfig(trials=3, storage=f"sqlite:///{tmp_path}/s.db", **SMALL)
+    tune(cfg, progress=False)
+    study = tune(TuneConfig(**{**cfg.__dict__, "trials": 5}), progress=False)
+    assert len(study.trials) == 5
+    assert all(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
+    # a killed run leaves RUNNING trials; --fail-stale marks them FAIL so the resume completes
+    tune_gc.open_study(cfg).ask()
+    assert tune_gc.fail_stale_trials(cfg) == 1
+    study = tune(TuneConfig(**{**cfg.__dict__, "trials": 6}), progress=False)
+    states = [t.state for t in study.trials]
+    assert states.count(optuna.trial.TrialState.COMPLETE) == 6
+    assert states.count(optuna.trial.TrialState.FAIL) == 1
+
+
+def test_two_workers_share_one_sqlite_study(tmp_path):
+    cfg = TuneConfig(trials=16, storage=f"sqlite:///{tmp_path}/w.db", episodes=2, steps=40,
+                     batch=2)
+    study = tune(cfg, workers=2, progress=False)
+    done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+    assert 16 <= len(done) <= 18  # workers may overshoot by one batch at the end
+    assert {t.user_attrs["worker"] for t in done} == {0, 1}
+
+
+def test_cli_writes_best_gains_yaml_with_metadata(tmp_path):
+    out = tmp_path / "best.yaml"
+    rc = tune_gc.main(
+        [
+            "--trials",
+            "4",
+            "--episodes",
+            "3",
+            "--steps",
+            "20",
+            "--batch",
+            "2",
+            "--mode",
+            "pid",
+            "--task",
+            "hover",
+            "--vehicle",
+            "aerial_manipulator",
+            "--dr",
+            "0.2",
+            "--storage",
+            f"sqlite:///{tmp_path}/c.db",
+            "--out",
+            str(out),
+            "--no-progress",
+        ]
+    )
+    assert rc == 0
+    g = load_gains(out, "aerial_manipulator")
+    assert g.name == "GC-Opt-Hover-PID-DR20" and g.mode == "pid" and g.ki_xy >= 0
+    md = g.metadata
+    for key in (
+        "task",
+        "vehicle",
+        "dynamics",
+        "dr",
+        "study",
+        "trial",
+        "objective",
+        "command",
+        "commit",
+        "date",
+        "episodes",
+        "episode_seed",
+        "trials_completed",
+    ):
+        assert key in md, key
+    assert md["episode_purpose"] == "tune" and md["trials_completed"] == 4
+    assert "--mode pid" in md["command"]
+    study = optuna.load_study(study_name=md["study"], storage=md["storage"])
+    assert study.best_value == pytest.approx(md["objective"])
+
+
+def test_default_names():
+    assert tune_gc.default_name(TuneConfig()) == "GC-Opt-Liss-FF"
+    assert tune_gc.default_name(TuneConfig(dr=0.4)) == "GC-Opt-Liss-FF-DR40"
+    assert tune_gc.default_name(TuneConfig(dynamics="realistic")) == "GC-Opt-Liss-FF-Realistic"
+    assert tune_gc.default_name(TuneConfig(task="hover", mode="none")) == "GC-Opt-Hover-None"
