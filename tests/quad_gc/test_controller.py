@@ -73,6 +73,8 @@ def test_vehicle_mismatch_and_bad_options_fail():
         GeometricController(load_gains("GC-Man", "quadrotor"), AERIAL_MANIPULATOR)
     with pytest.raises(ValueError, match="mode is required"):
         GeometricController(gain_tensors(GainSet(**MAN)), QUADROTOR)
+    with pytest.raises(ValueError, match="mode 'pid' needs integral gains"):
+        GeometricController(GainSet(**MAN), QUADROTOR, mode="pid")
     with pytest.raises(ValueError, match="reference_point"):
         GeometricController(GainSet(**MAN), QUADROTOR, reference_point="tip")
 
@@ -83,3 +85,13 @@ def test_manipulator_controller_converts_the_ee_reference():
     w_ee = GeometricController(g, AERIAL_MANIPULATOR).act(obs)
     w_com = GeometricController(g, AERIAL_MANIPULATOR, reference_point="com").act(obs)
     assert not torch.allclose(w_ee, w_com)
+
+
+@pytest.mark.slow
+def test_compiled_control_step_matches_eager():
+    """torch.compile of the whole control step (no graph breaks) gives the eager wrench."""
+    g = load_gains("GC-Man", "quadrotor")
+    obs = _obs(16)
+    eager = GeometricController(g, QUADROTOR).act(obs)
+    compiled = GeometricController(g, QUADROTOR, compiled=True).act(obs)
+    assert torch.allclose(eager, compiled, atol=1e-5, rtol=1e-5)

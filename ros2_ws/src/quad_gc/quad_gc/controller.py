@@ -81,6 +81,9 @@ class GeometricController:
         if isinstance(gains, GainSet):
             self.gain_set = gains
             mode = mode or gains.mode
+            if mode == "pid" and gains.mode != "pid":
+                raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
+                                 f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
             if gains.vehicle != vehicle.name:
                 raise ValueError(f"gain set '{gains.name}' is for vehicle '{gains.vehicle}', "
                                  f"not '{vehicle.name}'")
