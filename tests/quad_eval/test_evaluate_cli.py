@@ -24,8 +24,10 @@ def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):
     assert [r["episode"] for r in rows] == ["0", "1", "2"]
     assert set(rows[0]) == {"episode", "reward", "pos_rmse", "yaw_rmse", "failed"}
     summary = json.loads((out / "summary.json").read_text())
-    assert SUMMARY_KEYS <= set(summary) and summary["episodes"] == 3
-    assert summary["run"]["purpose"] == "eval" and summary["run"]["dynamics"] == "realistic"
+    assert set(summary) == SUMMARY_KEYS and summary["episodes"] == 3
+    run = json.loads((out / "run.json").read_text())
+    assert run["purpose"] == "eval" and run["dynamics"] == "realistic" and run["seed"] == 7
+    assert "--dr 0.2" in run["command"]
     png = (out / "errors.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
     printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])

@@ -6,14 +6,16 @@
 Episodes are (task, seed, index) with purpose 'eval', which never coincide with the 'tune' or
 'train' episodes used for optimisation. Writes into --out:
   metrics.csv    episode, reward, pos_rmse, yaw_rmse, failed
-  summary.json   episodes, reward_mean, reward_std, pos_rmse_mean, pos_rmse_std, yaw_rmse_mean,
-                 yaw_rmse_std, failures (+ a 'run' block with the options, for provenance)
+  summary.json   exactly: episodes, reward_mean, reward_std, pos_rmse_mean, pos_rmse_std,
+                 yaw_rmse_mean, yaw_rmse_std, failures
+  run.json       provenance (options, command) and the full summary (medians, IQRs)
   errors.png     position and yaw error over time (median, inter-quartile band)
 """
 
 import argparse
 import csv
 import json
+import shlex
 import sys
 from pathlib import Path
 
@@ -57,7 +59,12 @@ def parse_args(argv=None) -> argparse.Namespace:
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
     args.source = source
+    args.argv = list(sys.argv[1:] if argv is None else argv)
     return args
+
+
+def argv_list(args: argparse.Namespace) -> list[str]:
+    return list(getattr(args, "argv", []))
 
 
 def evaluate(args: argparse.Namespace) -> dict:
@@ -91,13 +98,15 @@ def evaluate(args: argparse.Namespace) -> dict:
             w.writerow((i, f"{r:.6f}", f"{p:.6f}", f"{y:.6f}", int(fl)))
     full = summarize(m)
     summary = {k: full[k] for k in SUMMARY_KEYS}
-    summary["run"] = {
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    run = {
         "controller": args.controller, "source": args.source, "task": args.task,
         "vehicle": vehicle.name, "dynamics": args.dynamics, "dr": args.dr, "seed": args.seed,
-        "purpose": "eval", "steps": args.steps, "dtype": args.dtype, "device": args.device,
-        "reward_median": full["reward_median"], "reward_iqr": full["reward_iqr"],
+        "episodes": args.episodes, "purpose": "eval", "steps": args.steps, "dtype": args.dtype,
+        "device": args.device, "command": "evaluate " + shlex.join(argv_list(args)),
+        "summary": full,
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "run.json").write_text(json.dumps(run, indent=2) + "\n")
     plot_error_over_time(m.error_history.cpu().numpy(), CONTROL_DT, out / "errors.png",
                          title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
                                f" · DR {args.dr:g}", label=args.source)
