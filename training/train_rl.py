@@ -222,6 +222,8 @@ class Trainer:
             self.writer = SummaryWriter(log_dir=str(self.run_dir), flush_secs=10)
         self.progress_path = self.run_dir / "progress.jsonl"
         self._ep_rewards: list[float] = []
+        self.commands: list[str] = []
+        """Command lines that trained this policy (the first run, then every --resume)."""
 
     # --- checkpoints --------------------------------------------------------------------------
     def save_checkpoint(self) -> Path:
@@ -235,6 +237,7 @@ class Trainer:
                     "train_time": self.train_time,
                     "config": self.cfg.to_dict(),
                     "seed": self.seed,
+                    "commands": self.commands,
                     "rng": torch.get_rng_state(),
                 },
             }
@@ -253,6 +256,10 @@ class Trainer:
         self.train_time = float(blob["infos"]["train_time"])
         self.env.load_state_dict(blob["infos"]["env"])
         torch.set_rng_state(blob["infos"]["rng"])
+        self.commands = list(blob["infos"].get("commands", []))
+        first = Path(path).parent / "config.json"
+        if not self.commands and first.is_file():  # checkpoints written before the history
+            self.commands = [json.loads(first.read_text())["command"]]
 
     # --- loop ---------------------------------------------------------------------------------
     def train(self, iterations: int | None = None, time_budget_s: float | None = None) -> None:
@@ -331,6 +338,7 @@ class Trainer:
     def export(self, path: Path, eval_episodes: int, command: str) -> Policy:
         meta = {
             "command": command,
+            "command_history": list(self.commands) or [command],
             "commit": git_commit(),
             "seed": self.seed,
             "training": {
@@ -423,7 +431,8 @@ def main(argv=None) -> int:
         )
     argv_list = sys.argv[1:] if argv is None else list(argv)
     command = "python training/train_rl.py " + " ".join(shlex.quote(a) for a in argv_list)
-    (run_dir / "config.json").write_text(
+    trainer.commands.append(command)
+    (run_dir / ("config-resume.json" if args.resume else "config.json")).write_text(
         json.dumps(
             {
                 "config": cfg.to_dict(),
