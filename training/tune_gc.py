@@ -229,6 +229,9 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
     }
     if elapsed_s is not None:
         metadata["wall_time_s"] = round(elapsed_s, 1)
+    history = study.user_attrs.get("commands")
+    if history and history != [command]:
+        metadata["command_history"] = list(history)   # a resumed study: every invocation
     values = {k: float(best.params[k]) for k in gain_names(cfg.mode)}
     return GainSet(**values, mode=cfg.mode, vehicle=cfg.vehicle, name=name or default_name(cfg),
                    metadata=metadata)
@@ -297,6 +300,8 @@ def main(argv=None) -> int:
     start = time.monotonic()
     if args.fail_stale:
         print(f"marked {fail_stale_trials(cfg)} stale trial(s) FAIL")
+    log = open_study(cfg)
+    log.set_user_attr("commands", list(log.user_attrs.get("commands", [])) + [command])
     study = tune(cfg, workers=args.workers, progress=not args.no_progress)
     gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start)
     out = Path(args.out or f"runs/tuning/{gains.name}.yaml")
