@@ -1,0 +1,294 @@
+"""Metrics, tables and figures of run bags alone (no ROS graph).
+
+The metrics are computed with the same code as the batched offline rollouts
+(quad_eval.metrics.EpisodeAccumulator over quad_eval.objective.tracking_errors) and the same
+timing convention as quad_eval.rollout: control step k is scored on the state at t_{k+1}
+(the odometry stamped start + (k+1) dt) against g(t_{k+1}), the reference regenerated from the
+episode (task, seed, index) recorded in the bag by the same pure function (quad_sim.episodes).
+"""
+
+import csv
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from quad_eval.bag import BagError, BagMessages, read_bag, resolve
+from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics, summarize
+from quad_eval.objective import ObjectiveConfig, tracking_errors
+from quad_sim.episodes import make_episodes
+from quad_sim.ros_conversions import odometry_arrays, stamp_to_ns, state_from_arrays
+from quad_sim.state import point_state
+from quad_sim.tasks import Trajectory
+from quad_sim.vehicles import VehicleParams
+
+DEFAULT_NAMESPACE = "/quad"
+
+
+@dataclass
+class EpisodeRecord:
+    start: dict
+    end: dict | None
+    odom: dict
+    """control step k -> (position, quaternion, velocity_w, omega_b) at t_k."""
+
+    @property
+    def status(self) -> str:
+        return self.end["status"] if self.end else "incomplete"
+
+    @property
+    def label(self) -> str:
+        return self.start.get("label") or "?"
+
+
+@dataclass
+class BagResult:
+    path: Path
+    run: dict
+    episodes: list
+    """EpisodeRecord in order."""
+    rows: list
+    """per-episode metric rows (dicts) of the scored episodes + unscored ones (status)."""
+    metrics: dict
+    """label -> EpisodeMetrics (with error_history) of the scored episodes."""
+    warnings: list
+
+
+def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[EpisodeRecord]:
+    starts, ends = {}, {}
+    for _, msg in bag.get(resolve(namespace, "episode")):
+        data = json.loads(msg.data)
+        (starts if data.get("event") == "start" else ends)[data["episode_id"]] = data
+    records = []
+    odoms = bag.get(resolve(namespace, "odom"))
+    # group the odometry by episode (stamps are monotonic across episodes)
+    spans = sorted((s["start_ns"], eid) for eid, s in starts.items())
+    by_episode = {eid: {} for eid in starts}
+    j = 0
+    for stamp, msg in sorted(((stamp_to_ns(m.header.stamp), m) for _, m in odoms),
+                             key=lambda x: x[0]):
+        while j + 1 < len(spans) and stamp >= spans[j + 1][0]:
+            j += 1
+        if not spans or stamp < spans[j][0]:
+            continue
+        eid = spans[j][1]
+        s = starts[eid]
+        dt = int(round(s["control_dt"] * 1e9))
+        k, rem = divmod(stamp - s["start_ns"], dt)
+        if rem == 0 and k <= s["steps"]:
+            by_episode[eid][int(k)] = odometry_arrays(msg)
+    for _, eid in spans:
+        records.append(EpisodeRecord(starts[eid], ends.get(eid), by_episode[eid]))
+    return records
+
+
+def _vehicle(params: dict) -> VehicleParams:
+    return VehicleParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()})
+
+
+def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None,
+          keep_history: bool = True) -> EpisodeMetrics:
+    """Metrics of episodes of equal length and vehicle/track (batched like a rollout)."""
+    objective = objective or ObjectiveConfig()
+    first = records[0].start
+    steps, dt = first["steps"], float(first["control_dt"])
+    vehicle = _vehicle(first["vehicle_params"])
+    n = len(records)
+    offset = torch.tensor(vehicle.ee_offset if first["track"] == "ee" else (0.0, 0.0, 0.0),
+                          dtype=torch.float64)
+    nan_row = ((math.nan,) * 3, (0.0, 0.0, 0.0, 1.0), (math.nan,) * 3, (math.nan,) * 3)
+    rows, failed_from = [], []
+    for rec in records:
+        for k in range(1, steps + 1):
+            rows.append(rec.odom.get(k, nan_row))
+        failed_from.append(rec.end["failed_step"] if rec.status == "failed" else steps + 1)
+    state = state_from_arrays(rows)
+    points = point_state(state, offset)
+    parts = [make_episodes(r.start["task"], r.start["seed"], [r.start["index"]],
+                           r.start["purpose"], dtype=torch.float64).trajectory for r in records]
+    traj = Trajectory(*(torch.cat([getattr(p, f.name) for p in parts])
+                        for f in dataclasses.fields(Trajectory)))
+    acc = EpisodeAccumulator(n, objective, keep_history, dtype=torch.float64)
+    failed_from = torch.tensor(failed_from)
+    for k in range(steps):
+        t = torch.full((n,), k * dt, dtype=torch.float64) + dt
+        idx = torch.arange(n) * steps + k
+        point = dataclasses.replace(
+            points, **{f.name: getattr(points, f.name)[idx] for f in dataclasses.fields(points)})
+        acc.add(tracking_errors(point, traj.window(t, 0, dt)), failed_from <= k)
+    return acc.result()
+
+
+def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
+                objective: ObjectiveConfig | None = None) -> BagResult:
+    """Per-episode metrics of every completed (or failed) episode of a bag, by label."""
+    bag = read_bag(path, topics=[resolve(namespace, t) for t in ("odom", "episode")]
+                   + [resolve(namespace, "run_metadata")])
+    run_msgs = bag.get(resolve(namespace, "run_metadata"))
+    run = json.loads(run_msgs[0][1].data) if run_msgs else json.loads(
+        bag.custom_data.get("quad_bench_run", "{}"))
+    records = episodes_of(bag, namespace)
+    if not records:
+        raise BagError(f"bag '{bag.path}' holds no episode (no '{resolve(namespace, 'episode')}' "
+                       "start event)")
+    warnings = list(bag.warnings)
+    rows, metrics = [], {}
+    groups = {}
+    for rec in records:
+        if rec.status in ("completed", "failed"):
+            key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"])
+            groups.setdefault(key, []).append(rec)
+        else:
+            warnings.append(f"bag '{bag.path}': episode {rec.start['episode_id']} "
+                            f"({rec.label}, index {rec.start['index']}) {rec.status}"
+                            + (f": {rec.end.get('error')}" if rec.end else "") + " — not scored")
+            rows.append(_row(rec, None, None))
+    for (label, *_), recs in groups.items():
+        m = score(recs, objective)
+        metrics[label] = m if label not in metrics else _concat(metrics[label], m)
+        for i, rec in enumerate(recs):
+            rows.append(_row(rec, m, i))
+    rows.sort(key=lambda r: r["episode_id"])
+    return BagResult(bag.path, run, records, rows, metrics, warnings)
+
+
+def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
+    cat = lambda x, y: None if x is None or y is None else torch.cat((x, y))  # noqa: E731
+    return EpisodeMetrics(*(cat(getattr(a, f.name), getattr(b, f.name))
+                            for f in dataclasses.fields(EpisodeMetrics)))
+
+
+def _row(rec: EpisodeRecord, m: EpisodeMetrics | None, i: int | None) -> dict:
+    s = rec.start
+    row = {"episode_id": s["episode_id"], "label": rec.label, "task": s["task"], "seed": s["seed"],
+           "index": s["index"], "vehicle": s["vehicle"], "status": rec.status,
+           "reward": "", "pos_rmse": "", "yaw_rmse": "", "failed": ""}
+    if m is not None:
+        row |= {"reward": float(m.reward[i]), "pos_rmse": float(m.pos_rmse[i]),
+                "yaw_rmse": float(m.yaw_rmse[i]), "failed": bool(m.failed[i])}
+    faults = (rec.end or {}).get("faults", {})
+    row |= {f"faults_{k}": v for k, v in sorted(faults.items())}
+    return row
+
+
+# ----------------------------------------------------------------------------- reports
+def summary_rows(metrics: dict) -> list[dict]:
+    return [{"label": label, **summarize(m)} for label, m in metrics.items()]
+
+
+def format_table(summaries: list[dict]) -> str:
+    """Markdown table: mean ± std, median [IQR] of reward, position and yaw RMSE."""
+    head = ("| controller | episodes | failures | reward mean ± std | reward median [IQR] | "
+            "pos RMSE (m) mean ± std | pos RMSE median [IQR] | yaw RMSE (rad) mean ± std | "
+            "yaw RMSE median [IQR] |")
+    lines = [head, "|" + "---|" * 9]
+    for s in summaries:
+        cells = [s["label"], str(s["episodes"]), str(s["failures"])]
+        for name, fmt in (("reward", "{:.3f}"), ("pos_rmse", "{:.4f}"), ("yaw_rmse", "{:.4f}")):
+            lo, hi = s[f"{name}_iqr"]
+            cells.append(f"{fmt.format(s[name + '_mean'])} ± {fmt.format(s[name + '_std'])}")
+            cells.append(f"{fmt.format(s[name + '_median'])} [{fmt.format(lo)}, "
+                         f"{fmt.format(hi)}]")
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def write_csv(rows: list[dict], path: Path):
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+
+
+def plot_error_over_time(metrics: dict, dt: float, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for label, m in metrics.items():
+        h = m.error_history.double()
+        t = (torch.arange(h.shape[1]) + 1) * dt
+        for ax, j in zip(axes, (0, 1), strict=True):
+            x = h[:, :, j]
+            q = torch.nanquantile(x, torch.tensor([0.25, 0.5, 0.75], dtype=torch.float64), dim=0)
+            line, = ax.plot(t, q[1], label=f"{label} (median)")
+            ax.fill_between(t, q[0], q[2], alpha=0.25, color=line.get_color())
+    axes[0].set_ylabel("position error (m)")
+    axes[1].set_ylabel("|yaw error| (rad)")
+    axes[1].set_xlabel("time (s)")
+    axes[0].legend()
+    axes[0].set_title("tracking error over time: median and IQR over episodes")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_path_3d(rec: EpisodeRecord, path: Path):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    s = rec.start
+    steps, dt = s["steps"], float(s["control_dt"])
+    traj = make_episodes(s["task"], s["seed"], [s["index"]], s["purpose"],
+                         dtype=torch.float64).trajectory
+    t = torch.arange(steps + 1, dtype=torch.float64) * dt
+    goal = (traj.amplitude * torch.sin(traj.frequency * t[:, None] + traj.phase) + traj.offset)
+    ks = sorted(rec.odom)
+    com = torch.tensor([rec.odom[k][0] for k in ks])
+    fig = plt.figure(figsize=(6, 5))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(goal[:, 0], goal[:, 1], goal[:, 2], "--", label="reference g(t)")
+    ax.plot(com[:, 0], com[:, 1], com[:, 2], label="vehicle (COM)")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_zlabel("z (m)")
+    ax.set_title(f"{rec.label}: {s['task']} seed {s['seed']} episode {s['index']}")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def write_report(results: list[BagResult], out: Path, title: str = "Run summary") -> str:
+    """metrics.csv, summary.md and figures/ for one or several bags; returns the table."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "figures").mkdir(exist_ok=True)
+    several = len(results) > 1
+    rows, metrics = [], {}
+    for res in results:
+        prefix = f"{res.path.name}: " if several else ""
+        for r in res.rows:
+            rows.append(({"bag": res.path.name} if several else {}) | r)
+        for label, m in res.metrics.items():
+            metrics[prefix + label] = m
+    write_csv(rows, out / "metrics.csv")
+    table = format_table(summary_rows(metrics))
+    lines = [f"# {title}", "", table, ""]
+    for res in results:
+        run = res.run
+        lines += [f"- bag `{res.path}`: task {run.get('task', '?')}, vehicle "
+                  f"{run.get('vehicle', '?')}, dynamics {run.get('dynamics', '?')}, clock "
+                  f"{run.get('clock_mode', '?')}, commit {run.get('commit', '?')}"]
+        lines += [f"  - warning: {w}" for w in res.warnings]
+    if metrics:
+        dt = float(results[0].episodes[0].start["control_dt"])
+        plot_error_over_time(metrics, dt, out / "figures" / "error_over_time.png")
+        lines += ["", "![error over time](figures/error_over_time.png)"]
+    for res in results:
+        scored = [e for e in res.episodes if e.status in ("completed", "failed")]
+        if scored:
+            name = f"path_3d_{res.path.name}.png" if several else "path_3d.png"
+            plot_path_3d(scored[0], out / "figures" / name)
+            lines += [f"![3-D path](figures/{name})"]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    return table

@@ -1,0 +1,469 @@
+"""`ros2 run quad_eval benchmark`: run N episodes per controller through the ROS node stack and
+compare them.
+
+Starts the recorder, sim_node, trajectory_node and, one after the other, each controller node —
+as separate processes (default) or all in this process on one executor (--single-process) —
+runs the episodes (task, seed, indices) in lockstep (default) or real time, records everything
+into one bag and writes runs/<name>/: bag/, metrics.csv, summary.md, figures/, logs/. The table
+it prints is computed from the bag (quad_eval.analysis), like `analyze` would.
+
+    ros2 run quad_eval benchmark                       # GC-Opt-Liss-FF vs RL-Opt-Liss-FF, 20 eps
+    ros2 run quad_eval benchmark --controllers gc:GC-Man-Liss-FF,gc,rl --episodes 5
+    ros2 run quad_eval benchmark --controllers factory:my_module:make   # any Controller
+"""
+
+import argparse
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+DEFAULT_GAINS = "GC-Opt-Liss-FF"
+DEFAULT_POLICY = "RL-Opt-Liss-FF"
+NODE_MODULES = {
+    "sim_node": "quad_sim.sim_node",
+    "trajectory_node": "quad_sim.trajectory_node",
+    "recorder_node": "quad_eval.recorder_node",
+    "gc_node": "quad_gc.gc_node",
+    "policy_node": "quad_rl.policy_node",
+    "controller_node": "quad_sim.controller_node",
+}
+
+
+class BenchmarkError(Exception):
+    pass
+
+
+@dataclass
+class ControllerSpec:
+    kind: str
+    """'gc', 'rl' or 'factory'."""
+    source: str
+    label: str
+
+    @property
+    def node(self) -> str:
+        return {"gc": "gc_node", "rl": "policy_node", "factory": "controller_node"}[self.kind]
+
+    def params(self) -> dict:
+        key = {"gc": "gains", "rl": "policy", "factory": "factory"}[self.kind]
+        return {key: self.source}
+
+
+def parse_controllers(text: str, gains: str, policy: str) -> list[ControllerSpec]:
+    specs = []
+    for item in [s.strip() for s in text.split(",") if s.strip()]:
+        kind, _, source = item.partition(":")
+        if kind not in ("gc", "rl", "factory"):
+            raise BenchmarkError(f"unknown controller kind '{kind}' in --controllers "
+                                 f"'{text}': use gc[:GAINS], rl[:POLICY] or factory:MODULE:FUNC")
+        if kind == "factory" and ":" not in source:
+            raise BenchmarkError(
+                f"factory controller needs 'factory:MODULE:FUNCTION', got '{item}'")
+        source = source or (gains if kind == "gc" else policy)
+        label = source if kind != "factory" else source.split(":")[-1]
+        base, n = label, 2
+        while any(s.label == label for s in specs):
+            label, n = f"{base}#{n}", n + 1
+        specs.append(ControllerSpec(kind, source, label))
+    if not specs:
+        raise BenchmarkError("--controllers names no controller")
+    return specs
+
+
+def validate(args, specs: list[ControllerSpec]):
+    """Fail before starting anything: unknown vehicle, missing gains / policy."""
+    from quad_sim.vehicles import load_vehicle
+
+    try:
+        vehicle = load_vehicle(args.vehicle)
+    except (ValueError, FileNotFoundError) as exc:
+        raise BenchmarkError(str(exc)) from None
+    import torch
+
+    for spec in specs:
+        if spec.kind == "factory":
+            continue
+        try:
+            from quad_eval.controllers import build_controller
+
+            build_controller(spec.kind, spec.source, vehicle, dtype=torch.float64)
+        except (ValueError, FileNotFoundError, KeyError, NotImplementedError) as exc:
+            raise BenchmarkError(f"controller {spec.kind}:{spec.source}: {exc}") from None
+    return vehicle
+
+
+# ----------------------------------------------------------------------------- node hosting
+def _default_signals():
+    """Children get the default SIGINT handling even when this process was started with SIGINT
+    ignored (a background job of a non-interactive shell), so SIGINT stops them like Ctrl-C."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+class ProcessHost:
+    """Each node a child process (python -m MODULE --ros-args ...), logs in runs/<name>/logs."""
+
+    def __init__(self, run_dir: Path, namespace: str):
+        self.run_dir, self.namespace = run_dir, namespace
+        (run_dir / "logs").mkdir(parents=True, exist_ok=True)
+        (run_dir / "params").mkdir(parents=True, exist_ok=True)
+        self.procs: dict[str, subprocess.Popen] = {}
+
+    def start(self, name: str, params: dict):
+        import yaml
+
+        pfile = self.run_dir / "params" / f"{name}.yaml"
+        pfile.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
+        log = open(self.run_dir / "logs" / f"{name}.log", "w")
+        cmd = [sys.executable, "-m", NODE_MODULES[name], "--ros-args", "-r",
+               f"__ns:={self.namespace}", "--params-file", str(pfile)]
+        self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
+                                            env=os.environ.copy(), start_new_session=True,
+                                            preexec_fn=_default_signals)
+
+    def check(self, during: str):
+        for name, p in self.procs.items():
+            code = p.poll()
+            if code is not None:
+                raise BenchmarkError(f"node '{name}' (pid {p.pid}) exited with code {code} "
+                                     f"{during}; last log lines:\n{self.tail(name)}")
+
+    def tail(self, name: str, n: int = 8) -> str:
+        path = self.run_dir / "logs" / f"{name}.log"
+        try:
+            lines = path.read_text(errors="replace").strip().splitlines()
+        except OSError:
+            return "  (no log)"
+        return "\n".join("  " + x for x in lines[-n:])
+
+    def stop(self, name: str, timeout: float = 10.0):
+        p = self.procs.pop(name, None)
+        if p is None or p.poll() is not None:
+            return
+        p.send_signal(signal.SIGINT)
+        try:
+            p.wait(timeout)
+        except subprocess.TimeoutExpired:
+            p.terminate()
+            try:
+                p.wait(5)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+    def stop_all(self):
+        for name in [n for n in self.procs if n != "recorder_node"] + ["recorder_node"]:
+            self.stop(name)
+
+
+class InProcessHost:
+    """All nodes in this process, on the orchestrator's single executor."""
+
+    def __init__(self, executor, namespace: str):
+        self.executor, self.namespace = executor, namespace
+        self.nodes = {}
+
+    def start(self, name: str, params: dict):
+        import importlib
+
+        from rclpy.parameter import Parameter
+
+        module = importlib.import_module(NODE_MODULES[name])
+        cls = {"sim_node": "SimNode", "trajectory_node": "TrajectoryNode",
+               "recorder_node": "RecorderNode", "gc_node": "GcNode",
+               "policy_node": "PolicyNode", "controller_node": "FactoryControllerNode"}[name]
+        overrides = [Parameter(k, value=v) for k, v in params.items()]
+        try:
+            node = getattr(module, cls)(namespace=self.namespace, parameter_overrides=overrides)
+        except Exception as exc:
+            raise BenchmarkError(f"node '{name}' failed to start: {exc}") from None
+        self.nodes[name] = node
+        self.executor.add_node(node)
+
+    def check(self, during: str):
+        return None
+
+    def stop(self, name: str, timeout: float = 10.0):
+        node = self.nodes.pop(name, None)
+        if node is not None:
+            self.executor.remove_node(node)
+            node.destroy_node()
+
+    def stop_all(self):
+        for name in [n for n in self.nodes if n != "recorder_node"] + ["recorder_node"]:
+            self.stop(name)
+
+
+# ----------------------------------------------------------------------------- orchestration
+@dataclass
+class Orchestrator:
+    """Talks to the graph: sets the sim's parameters, calls reset, waits for episode ends."""
+
+    node: object
+    executor: object
+    namespace: str
+    ends: dict = field(default_factory=dict)
+    events: list = field(default_factory=list)
+
+    def __post_init__(self):
+        from rcl_interfaces.srv import SetParameters
+        from std_msgs.msg import String
+        from std_srvs.srv import Trigger
+
+        from quad_sim.ros_common import EVENT_QOS
+
+        ns = self.namespace.rstrip("/")
+        self.set_params = self.node.create_client(SetParameters, f"{ns}/sim_node/set_parameters")
+        self.reset = self.node.create_client(Trigger, f"{ns}/reset")
+        self.node.create_subscription(String, f"{ns}/episode", self._on_episode, EVENT_QOS)
+        self.node.create_subscription(String, f"{ns}/events", self._on_event, EVENT_QOS)
+
+    def _on_episode(self, msg):
+        data = json.loads(msg.data)
+        if data.get("event") == "end":
+            self.ends[data["episode_id"]] = data
+
+    def _on_event(self, msg):
+        self.events.append(json.loads(msg.data))
+
+    def spin(self, seconds: float):
+        """Run the executor (this thread) for about `seconds`."""
+        deadline = time.monotonic() + seconds
+        while True:
+            self.executor.spin_once(timeout_sec=max(0.0, min(0.05, deadline - time.monotonic())))
+            if time.monotonic() >= deadline:
+                return
+
+    def call(self, client, request, timeout: float, what: str):
+        future = client.call_async(request)
+        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        if not future.done():
+            raise BenchmarkError(f"{what}: no answer from {client.srv_name} within {timeout} s")
+        return future.result()
+
+    def wait_graph(self, host, expect: dict, timeout: float, what: str):
+        """Wait until each topic has at least the given (publishers, subscribers)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            host.check(f"while waiting for {what}")
+            missing = []
+            for topic, (pubs, subs) in expect.items():
+                p, s = self.node.count_publishers(topic), self.node.count_subscribers(topic)
+                if p < pubs or s < subs:
+                    missing.append(f"{topic} ({p}/{pubs} publishers, {s}/{subs} subscribers)")
+            if not missing:
+                return
+            if time.monotonic() > deadline:
+                raise BenchmarkError(f"{what}: not ready within {timeout} s: {', '.join(missing)}")
+            self.spin(0.05)
+
+    def wait_node(self, host, name: str, present: bool, timeout: float):
+        """Wait until node `name` is (or is no longer) in the graph."""
+        ns = "/" + self.namespace.strip("/")
+        deadline = time.monotonic() + timeout
+        while ((name, ns) in self.node.get_node_names_and_namespaces()) != present:
+            host.check(f"while waiting for node {name}")
+            if time.monotonic() > deadline:
+                what = "did not appear" if present else "did not leave"
+                raise BenchmarkError(f"node {name} {what} within {timeout} s")
+            self.spin(0.05)
+
+    def run_episode(self, host, params: dict, timeout: float) -> dict:
+        from rcl_interfaces.msg import Parameter as ParameterMsg
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        from std_srvs.srv import Trigger
+
+        req = SetParameters.Request()
+        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in params.items()]
+        assert all(isinstance(p, ParameterMsg) for p in req.parameters)
+        res = self.call(self.set_params, req, 10.0, "setting the episode parameters")
+        bad = [r.reason for r in res.results if not r.successful]
+        if bad:
+            raise BenchmarkError(f"sim_node refused the episode parameters: {'; '.join(bad)}")
+        res = self.call(self.reset, Trigger.Request(), 10.0, "resetting the simulator")
+        if not res.success:
+            raise BenchmarkError(f"sim_node could not start the episode: {res.message}")
+        eid = json.loads(res.message)["episode_id"]
+        deadline = time.monotonic() + timeout
+        last_check = time.monotonic()
+        while eid not in self.ends:
+            self.executor.spin_once(timeout_sec=0.05)
+            if time.monotonic() - last_check > 0.2:
+                last_check = time.monotonic()
+                host.check(f"during episode {params.get('episode_index')} ({params.get('label')})")
+                if time.monotonic() > deadline:
+                    raise BenchmarkError(f"episode {eid} did not end within {timeout} s")
+        return self.ends[eid]
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="ros2 run quad_eval benchmark", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--controllers", default="gc,rl",
+                   help="comma list of gc[:GAINS], rl[:POLICY], factory:MODULE:FUNCTION "
+                        "(default: gc,rl)")
+    p.add_argument("--gains", default=DEFAULT_GAINS, help="gain set of a bare 'gc'")
+    p.add_argument("--policy", default=DEFAULT_POLICY, help="policy of a bare 'rl'")
+    p.add_argument("--episodes", type=int, default=20, help="episodes per controller")
+    p.add_argument("--first-episode", type=int, default=0, help="first episode index")
+    p.add_argument("--task", default="lissajous")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--vehicle", default="quadrotor")
+    p.add_argument("--dynamics", default="simple", choices=("simple", "realistic"))
+    p.add_argument("--dr-level", type=float, default=0.0)
+    p.add_argument("--steps", type=int, default=500, help="control steps per episode")
+    p.add_argument("--clock", default="lockstep", choices=("lockstep", "realtime"))
+    p.add_argument("--single-process", action="store_true",
+                   help="all nodes in this process on one executor")
+    p.add_argument("--storage", default="mcap", choices=("mcap", "sqlite3"))
+    p.add_argument("--name", default=None, help="run name (default: bench-<UTC time>)")
+    p.add_argument("--runs-dir", default="runs")
+    p.add_argument("--namespace", default="/quad")
+    p.add_argument("--timeout", type=float, default=5.0,
+                   help="lockstep: seconds the simulator waits for a command")
+    p.add_argument("--startup-timeout", type=float, default=60.0)
+    p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
+    p.add_argument("--no-report", action="store_true", help="skip figures and summary")
+    p.add_argument("--quiet", action="store_true", help="no per-episode progress")
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return run(args)
+    except BenchmarkError as exc:
+        print(f"benchmark: ERROR: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("benchmark: interrupted", file=sys.stderr)
+        return 130
+
+
+def run(args) -> int:
+    from quad_eval.run_metadata import run_metadata
+
+    specs = parse_controllers(args.controllers, args.gains, args.policy)
+    if args.episodes < 1:
+        raise BenchmarkError("--episodes must be >= 1")
+    validate(args, specs)
+    name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
+    run_dir = Path(args.runs_dir) / name
+    bag_dir = run_dir / "bag"
+    if bag_dir.exists():
+        raise BenchmarkError(f"{bag_dir} exists already: choose another --name")
+    run_dir.mkdir(parents=True, exist_ok=True)
+    meta = run_metadata(
+        controllers=[vars(s) for s in specs], task=args.task, seed=args.seed,
+        episodes=list(range(args.first_episode, args.first_episode + args.episodes)),
+        vehicle=args.vehicle, dynamics=args.dynamics, dr_level=args.dr_level, steps=args.steps,
+        clock_mode=args.clock, single_process=args.single_process, dtype=args.dtype,
+        storage=args.storage)
+
+    import rclpy
+
+    from quad_sim.ros_common import make_executor
+
+    rclpy.init()
+    executor = make_executor()
+    orch_node = rclpy.create_node("benchmark", namespace=args.namespace,
+                                  start_parameter_services=False)
+    executor.add_node(orch_node)
+    orch = Orchestrator(orch_node, executor, args.namespace)
+    host = (InProcessHost(executor, args.namespace) if args.single_process
+            else ProcessHost(run_dir, args.namespace))
+    ns = args.namespace.rstrip("/")
+    common = {"clock_mode": args.clock}
+    t_start = time.monotonic()
+    error = None
+    steps_done = 0
+    try:
+        host.start("recorder_node", {"bag": str(bag_dir), "storage": args.storage,
+                                     "metadata": json.dumps(meta, default=str)})
+        host.start("sim_node", common | {"vehicle": args.vehicle, "dynamics": args.dynamics,
+                                         "dr_level": args.dr_level, "steps": args.steps,
+                                         "lockstep_timeout": args.timeout, "dtype": args.dtype})
+        host.start("trajectory_node", common)
+        lockstep = args.clock == "lockstep"
+        orch.wait_graph(host, {f"{ns}/odom": (1, 1), f"{ns}/episode": (1, 2),
+                               f"{ns}/reference": (1, 1)}
+                        | ({"/clock": (1, 2)} if lockstep else {}),
+                        args.startup_timeout, "simulator, trajectory and recorder")
+        for client in (orch.set_params, orch.reset):
+            if not client.wait_for_service(timeout_sec=args.startup_timeout):
+                raise BenchmarkError(f"service {client.srv_name} not available")
+        total = len(specs) * args.episodes
+        done = 0
+        for spec in specs:
+            host.start(spec.node, common | spec.params() | {"vehicle": args.vehicle,
+                                                           "dtype": args.dtype})
+            orch.wait_node(host, spec.node, True, args.startup_timeout)
+            orch.wait_graph(host, {f"{ns}/cmd_wrench": (1, 2), f"{ns}/odom": (1, 2),
+                                   f"{ns}/reference": (1, 2)},
+                            args.startup_timeout, f"controller {spec.label} ({spec.node})")
+            for index in range(args.first_episode, args.first_episode + args.episodes):
+                params = {"task": args.task, "seed": args.seed, "episode_index": index,
+                          "label": spec.label}
+                t0 = time.monotonic()
+                end = orch.run_episode(host, params, timeout=args.timeout * 4 + args.steps * 0.5)
+                done += 1
+                steps_done += end["steps_done"]
+                if end["status"] == "aborted":
+                    raise BenchmarkError(f"episode {index} of {spec.label} aborted: "
+                                         f"{end['error']}")
+                if not args.quiet:
+                    wall = time.monotonic() - t0
+                    eta = (time.monotonic() - t_start) / done * (total - done)
+                    print(f"[{done}/{total}] {spec.label} episode {index}: {end['status']}, "
+                          f"{end['steps_done'] / wall:.0f} control steps/s, ETA {eta:.0f} s",
+                          file=sys.stderr, flush=True)
+            host.stop(spec.node)
+            orch.wait_node(host, spec.node, False, args.startup_timeout)
+    except BenchmarkError as exc:
+        error = exc
+        print(f"benchmark: ERROR: {exc}", file=sys.stderr, flush=True)
+    finally:
+        host.stop_all()
+        orch_node.destroy_node()
+        rclpy.try_shutdown()
+    wall = time.monotonic() - t_start
+    faults = [e for e in orch.events if e.get("kind") not in ("controller_stats",)]
+    for e in faults[:10]:
+        print(f"benchmark: event from {e.get('node')}: {e.get('kind')}: {e.get('detail')}",
+              file=sys.stderr)
+    if error is not None:
+        print(f"benchmark: ERROR: {error}\nbenchmark: the bag keeps everything recorded before: "
+              f"{bag_dir}", file=sys.stderr)
+    return report(args, run_dir, bag_dir, wall, steps_done, error)
+
+
+def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -> int:
+    from quad_eval.analysis import analyze_bag, format_table, summary_rows, write_report
+    from quad_eval.bag import BagError
+
+    try:
+        result = analyze_bag(bag_dir, args.namespace)
+    except BagError as exc:
+        print(f"benchmark: ERROR: {exc}", file=sys.stderr)
+        return 1
+    for w in result.warnings:
+        print(f"benchmark: warning: {w}", file=sys.stderr)
+    if args.no_report:
+        from quad_eval.analysis import write_csv
+
+        write_csv(result.rows, run_dir / "metrics.csv")
+        table = format_table(summary_rows(result.metrics))
+    else:
+        table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}")
+    print(table)
+    print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
+          f"including start-up); results in {run_dir}/")
+    return 1 if error is not None else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

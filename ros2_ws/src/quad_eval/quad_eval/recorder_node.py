@@ -1,0 +1,112 @@
+"""recorder_node: records every interface topic of a run into a rosbag2 bag (quad_eval.bag).
+
+Subscriptions are raw (the serialized CDR goes into the bag untouched: no deserialization cost,
+bit-exact). The run metadata (parameter `metadata`, JSON) is the bag's first message on
+`run_metadata` and its metadata.yaml custom_data. At every episode end and every
+`flush_period` seconds the bag is flushed, so a hard kill keeps everything up to there.
+SIGINT / SIGTERM close the bag cleanly (destroy_node).
+"""
+
+import json
+import time
+
+from rclpy.node import Node
+
+from quad_eval.bag import RUN_METADATA_TOPIC, STORAGES, TOPIC_TYPES, BagWriter, resolve
+from quad_sim.ros_common import (
+    EVENT_QOS,
+    LATCHED_MARKER_QOS,
+    STATE_QOS,
+    Param,
+    StartupError,
+    declare_parameters,
+    one_of,
+    positive,
+    run_node,
+)
+
+
+def _import_type(name: str):
+    pkg, _, cls = name.split("/")
+    module = __import__(f"{pkg}.msg", fromlist=[cls])
+    return getattr(module, cls)
+
+
+def _json_check(v):
+    try:
+        json.loads(v)
+    except json.JSONDecodeError as exc:
+        return f"must be JSON text ({exc})"
+    return None
+
+
+PARAMS = [
+    Param("bag", "", "output bag directory (must not exist)",
+          lambda v: None if v else "is required (output bag directory)", read_only=True),
+    Param("storage", "mcap", "bag storage: mcap | sqlite3", one_of(*STORAGES), read_only=True),
+    Param("topics", list(TOPIC_TYPES), "topics to record (relative names resolve in the "
+          "namespace); each must be an interface topic", read_only=True),
+    Param("metadata", "{}", "run metadata (JSON) stored in the bag", _json_check, read_only=True),
+    Param("flush_period", 1.0, "seconds between flushes of the bag file", positive),
+]
+
+
+class RecorderNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("recorder_node", **kwargs)
+        declare_parameters(self, PARAMS)
+        get = lambda n: self.get_parameter(n).value  # noqa: E731
+        unknown = [t for t in get("topics") if t not in TOPIC_TYPES]
+        if unknown:
+            raise StartupError(f"cannot record unknown topic(s) {unknown}; "
+                               f"known: {sorted(TOPIC_TYPES)}")
+        ns = self.get_namespace()
+        metadata = json.loads(get("metadata"))
+        try:
+            self.bag = BagWriter(get("bag"), get("storage"), metadata)
+        except Exception as exc:
+            raise StartupError(f"cannot create bag '{get('bag')}': {exc}") from None
+        self.bag.write_string(resolve(ns, RUN_METADATA_TOPIC), time.time_ns(),
+                              json.dumps(metadata, default=str))
+        self.counts = {}
+        self.episode_topic = resolve(ns, "episode")
+        for name in get("topics"):
+            topic = resolve(ns, name)
+            msgtype = TOPIC_TYPES[name]
+            self.bag.add_topic(topic, msgtype)
+            self.counts[topic] = 0
+            qos = (EVENT_QOS if name in ("episode", "events") else
+                   LATCHED_MARKER_QOS if name == "reference_markers" else STATE_QOS)
+            self.create_subscription(_import_type(msgtype), topic, self._writer_for(topic), qos,
+                                     raw=True)
+        self.create_timer(get("flush_period"), self.bag.flush)
+        self.get_logger().info(f"recording {len(self.counts)} topics to {self.bag.path} "
+                               f"({self.bag.storage})")
+
+    def _writer_for(self, topic: str):
+        write = self.bag.write_raw
+        counts = self.counts
+        flush_on_end = topic == self.episode_topic
+
+        def callback(data: bytes):
+            write(topic, time.time_ns(), data)
+            counts[topic] += 1
+            if flush_on_end and b'"event": "end"' in data:
+                self.bag.flush()  # an episode is complete: make it durable
+        return callback
+
+    def destroy_node(self):
+        bag = getattr(self, "bag", None)
+        if bag is not None and not bag.closed:
+            bag.close()
+            self.get_logger().info(f"bag closed: {bag.path} ({sum(self.counts.values())} "
+                                   "messages)")
+        super().destroy_node()
+
+
+def main(args=None):
+    raise SystemExit(run_node(RecorderNode, "recorder_node", args))
+
+
+if __name__ == "__main__":
+    main()

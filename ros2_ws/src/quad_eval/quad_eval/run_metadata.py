@@ -1,0 +1,43 @@
+"""Metadata of a run (what a bag and a runs/<name>/ folder record about how they were made)."""
+
+import datetime
+import platform
+import subprocess
+import sys
+from pathlib import Path
+
+
+def git_commit(start: Path | None = None) -> dict:
+    """{'commit': sha or None, 'dirty': bool or None} of the repository holding `start`."""
+    cwd = str(start or Path(__file__).resolve().parent)
+    try:
+        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
+                             text=True, timeout=5).stdout.strip() or None
+        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                                cwd=cwd, capture_output=True, text=True, timeout=5).stdout
+        return {"commit": sha, "dirty": bool(status.strip()) if sha else None}
+    except (OSError, subprocess.SubprocessError):
+        return {"commit": None, "dirty": None}
+
+
+def versions() -> dict:
+    out = {"python": platform.python_version()}
+    for name in ("torch", "numpy", "rosbags"):
+        try:
+            module = __import__(name)
+            out[name] = getattr(module, "__version__", "?")
+        except ImportError:
+            out[name] = None
+    return out
+
+
+def run_metadata(**fields) -> dict:
+    """The common part (time, host, command line, commit, versions) plus `fields`."""
+    return {
+        "created_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "host": platform.node(),
+        "command": " ".join(sys.argv),
+        **git_commit(),
+        "versions": versions(),
+        **fields,
+    }
