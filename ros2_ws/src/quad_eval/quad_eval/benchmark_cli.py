@@ -88,6 +88,10 @@ def validate(args, specs: list[ControllerSpec]):
     for spec in specs:
         if spec.kind == "factory":
             continue
+        if spec.kind == "rl":
+            from quad_rl.policy_node import policy_source
+
+            spec.source = policy_source(spec.source, vehicle.name)
         try:
             from quad_eval.controllers import build_controller
 
@@ -271,6 +275,18 @@ class Orchestrator:
                 raise BenchmarkError(f"node {name} {what} within {timeout} s")
             self.spin(0.05)
 
+    def wait_ready(self, host, node: str, timeout: float):
+        """Wait for the controller's 'controller_ready' event (its command reaches sim and
+        recorder), so that no command of the first episode is lost to discovery."""
+        deadline = time.monotonic() + timeout
+        seen = len(self.events)
+        while not any(e.get("kind") == "controller_ready" and e.get("node") == node
+                      for e in self.events[seen:]):
+            host.check(f"while waiting for {node} to be ready")
+            if time.monotonic() > deadline:
+                raise BenchmarkError(f"{node} not ready within {timeout} s")
+            self.spin(0.05)
+
     def run_episode(self, host, params: dict, timeout: float) -> dict:
         from rcl_interfaces.msg import Parameter as ParameterMsg
         from rcl_interfaces.srv import SetParameters
@@ -400,8 +416,9 @@ def run(args) -> int:
         done = 0
         for spec in specs:
             host.start(spec.node, common | spec.params() | {"vehicle": args.vehicle,
-                                                           "dtype": args.dtype})
-            orch.wait_node(host, spec.node, True, args.startup_timeout)
+                                                           "dtype": args.dtype,
+                                                           "min_command_subscribers": 2})
+            orch.wait_ready(host, f"{ns}/{spec.node}", args.startup_timeout)
             orch.wait_graph(host, {f"{ns}/cmd_wrench": (1, 2), f"{ns}/odom": (1, 2),
                                    f"{ns}/reference": (1, 2)},
                             args.startup_timeout, f"controller {spec.label} ({spec.node})")

@@ -10,6 +10,22 @@ from quad_sim.ros_common import Param, one_of, run_node
 DEFAULT_POLICY = "RL-Opt-Liss-FF"
 
 
+def policy_source(name: str, vehicle_name: str) -> str:
+    """A shipped NAME may omit the vehicle: 'RL-Opt-Liss-FF' -> 'RL-Opt-Liss-FF_quadrotor'."""
+    from quad_rl.policy import resolve_policy_path
+
+    try:
+        resolve_policy_path(name)
+        return name
+    except (FileNotFoundError, ValueError):
+        candidate = f"{name}_{vehicle_name}"
+        try:
+            resolve_policy_path(candidate)
+            return candidate
+        except (FileNotFoundError, ValueError):
+            return name  # let the controller report the original name
+
+
 class PolicyNode(ControllerNode):
     extra_params = [
         Param(
@@ -42,7 +58,7 @@ class PolicyNode(ControllerNode):
         from quad_rl.controller import PolicyController
 
         controller = PolicyController(
-            values["policy"],
+            policy_source(values["policy"], vehicle.name),
             vehicle,
             dtype=dtype,
             mode=values["mode"] or None,

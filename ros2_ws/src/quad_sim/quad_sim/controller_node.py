@@ -74,6 +74,9 @@ COMMON_PARAMS = [
           "reconstructed with the vehicle's EE offset)", one_of("com", "ee"), read_only=True),
     Param("dtype", "float64", "controller dtype: float64 | float32", one_of(*DTYPES),
           read_only=True),
+    Param("min_command_subscribers", 1, "announce 'controller_ready' on `events` once cmd_wrench "
+          "has this many matched subscribers (the benchmark asks 2: sim and recorder)",
+          lambda v: None if v >= 0 else f"must be >= 0, got {v}", read_only=True),
     Param("horizon", HORIZON, "reference points used after point 0",
           lambda v: None if 0 <= v <= 100 else f"must be in [0, 100], got {v}", read_only=True),
 ]
@@ -119,7 +122,16 @@ class ControllerNode(Node):
         self.timer_mode = not lockstep and get("trigger") == "timer"
         if self.timer_mode:
             self.create_timer(CONTROL_DT, self._on_timer)
-        self.get_logger().info(f"controller ready: {self.info}")
+        self.ready_timer = self.create_timer(0.05, self._check_ready)
+        self.get_logger().info(f"controller built: {self.info}")
+
+    def _check_ready(self):
+        """Announce readiness once cmd_wrench reaches its subscribers (discovery is async)."""
+        if self.pub_cmd.get_subscription_count() >= self.param("min_command_subscribers"):
+            self.ready_timer.cancel()
+            self.pub_events.publish(String(data=episode_event(
+                kind="controller_ready", node=self.get_fully_qualified_name(),
+                controller=self.info)))
 
     def param(self, name):
         return self.get_parameter(name).value

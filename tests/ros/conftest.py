@@ -1,0 +1,6 @@
+"""tests/ros: make the helpers (ros_helpers, pd_controller) importable under --import-mode=importlib."""
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
