@@ -1,4 +1,4 @@
-"""tests/ros: make the helpers (ros_helpers, pd_controller) importable under --import-mode=importlib."""
+"""tests/ros: make ros_helpers and pd_controller importable (--import-mode=importlib)."""
 
 import sys
 from pathlib import Path

@@ -56,3 +56,14 @@ def make_nan(vehicle, dtype):
 
 def make_huge(vehicle, dtype):
     return PDController(vehicle, dtype, bad="huge", bad_from=5)
+
+
+class _Crash(PDController):
+    def act(self, obs):
+        if float(obs.time[0]) >= 0.2:
+            raise RuntimeError("controller crashed on purpose (test)")
+        return super().act(obs)
+
+
+def make_crash(vehicle, dtype):
+    return _Crash(vehicle, dtype)

@@ -9,7 +9,6 @@ from collections import defaultdict
 
 import pytest
 import torch
-
 from ros_helpers import new_domain, run_cli
 
 pytestmark = pytest.mark.ros
@@ -21,8 +20,8 @@ NS = "/quad"
 
 def _policy_available():
     try:
-        from quad_rl.policy_node import policy_source
         from quad_rl.policy import resolve_policy_path
+        from quad_rl.policy_node import policy_source
 
         resolve_policy_path(policy_source("RL-Opt-Liss-FF", "quadrotor"))
         return True

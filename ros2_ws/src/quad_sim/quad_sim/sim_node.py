@@ -314,11 +314,16 @@ class SimNode(Node):
             return
         stamp = stamp_to_ns(msg.header.stamp)
         wrench, _ = wrench_values(msg)
+        if self.clock_mode == "lockstep" and stamp != self.awaiting_ns:
+            self.faults["stale"] += 1
+            return
         if not all(math.isfinite(x) for x in wrench):
             self.faults["non_finite"] += 1
-            self._event("rejected_command", f"non-finite command {list(wrench)} on "
-                        f"{self.cmd_topic} at stamp {stamp}: rejected, previous command held",
-                        stamp)
+            if self.faults["non_finite"] <= 5:  # the end event carries the full count
+                self._event("rejected_command", f"non-finite command {list(wrench)} on "
+                            f"{self.cmd_topic} at stamp {stamp}: rejected, previous command "
+                            "held", stamp)
+            self._apply(stamp, None)
             return
         limits = self.plant.moment_limits.tolist()
         thrust_max = float(self.plant.max_thrust[0])
@@ -330,12 +335,14 @@ class SimNode(Node):
                             f"command {list(wrench)} outside the platform limits (thrust "
                             f"[0, {thrust_max:.3f}] N, moments ±{limits} N m): saturated by the "
                             f"dynamics; counted per episode", stamp)
+        self._apply(stamp, wrench)
+
+    def _apply(self, stamp: int, wrench):
+        """Hold `wrench` (None: keep the previous command); in lockstep run the control step."""
         if self.clock_mode == "lockstep":
-            if stamp != self.awaiting_ns:
-                self.faults["stale"] += 1
-                return
             self.awaiting_ns = None
-            self.command = torch.tensor([wrench], dtype=self.dtype)
+            if wrench is not None:
+                self.command = torch.tensor([wrench], dtype=self.dtype)
             for _ in range(self.substeps):
                 self._physics_tick()
                 if self.episode is None:
@@ -344,7 +351,8 @@ class SimNode(Node):
             if stamp < self.start_ns:
                 self.faults["stale"] += 1
                 return
-            self.command = torch.tensor([wrench], dtype=self.dtype)
+            if wrench is not None:
+                self.command = torch.tensor([wrench], dtype=self.dtype)
             sent = self.stats["publish_wall"].pop(stamp, None)
             if sent is not None:
                 self.stats["latencies_ns"].append(time.perf_counter_ns() - sent)

@@ -1,0 +1,127 @@
+"""Faults and bad input of the node stack: NaN commands, a silent controller, an invalid
+parameter at run time, a node dying mid-run, start-up errors, a hard-killed recorder."""
+
+import json
+import signal
+
+import pytest
+from mcap.stream_reader import StreamReader
+from ros_helpers import Client, new_domain, run_cli, start_node, stop
+
+pytestmark = pytest.mark.ros
+NS = "/quad"
+
+
+def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
+    domain = new_domain()
+    logs = tmp_path / "logs"
+    bag = tmp_path / "bag"
+    common = {"clock_mode": "lockstep"}
+    rec = start_node("quad_eval.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
+                                                 "flush_period": 0.2}, domain, logs, "recorder")
+    sim = start_node("quad_sim.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5},
+                     domain, logs, "sim")
+    traj = start_node("quad_sim.trajectory_node", common, domain, logs, "traj")
+    ctl = start_node("quad_sim.controller_node", common | {"factory": "pd_controller:make_nan"},
+                     domain, logs, "ctl")
+    procs = [rec, sim, traj, ctl]
+    client = Client(domain)
+    try:
+        assert client.wait_subscribers(f"{NS}/odom", 2, procs=procs)
+        assert client.wait_subscribers(f"{NS}/cmd_wrench", 2, procs=procs)
+        assert client.wait_subscribers(f"{NS}/reference", 2, procs=procs)
+        assert client.spin_until(lambda: any(e.get("kind") == "controller_ready"
+                                             for e in client.events), 60, procs)
+        # an invalid parameter at run time is refused by the set-callback, with the reason
+        (result,) = client.set_params("sim_node", dr_level=2.0)
+        assert not result.successful and "dr_level" in result.reason
+        (result,) = client.set_params("sim_node", vehicle="no_such_vehicle")
+        assert not result.successful and "no_such_vehicle" in result.reason
+
+        # NaN commands from control step 5 on: rejected, previous command held, flagged
+        assert client.reset().success
+        assert client.spin_until(lambda: any(e["event"] == "end" for e in client.episodes), 60,
+                                 procs)
+        end = next(e for e in client.episodes if e["event"] == "end")
+        assert end["status"] == "completed" and end["faults"]["non_finite"] == 15
+        assert any(e.get("kind") == "rejected_command" for e in client.events)
+
+        # the controller dies: the simulator waits a bounded time, then aborts naming the topic
+        stop(ctl, signal.SIGKILL)
+        assert client.reset().success
+        assert client.spin_until(lambda: sum(e["event"] == "end" for e in client.episodes) == 2,
+                                 30, [rec, sim, traj])
+        end = [e for e in client.episodes if e["event"] == "end"][-1]
+        assert end["status"] == "aborted" and f"{NS}/cmd_wrench" in end["error"]
+        assert client.spin_until(lambda: any(e.get("kind") == "timeout" for e in client.events),
+                                 5)
+        client.spin_until(lambda: False, 0.6)  # let the recorder flush
+    finally:
+        client.close()
+        stop(rec, signal.SIGKILL)  # hard kill: the bag must still open
+        for p in (sim, traj, ctl):
+            stop(p)
+
+    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag import read_bag
+
+    contents = read_bag(bag)
+    assert not contents.clean and "not closed cleanly" in contents.warnings[0]
+    episodes = [json.loads(m.data)["event"] for _, m in contents.get(f"{NS}/episode")]
+    assert episodes == ["start", "end", "start", "end"]
+    events = [json.loads(m.data)["kind"] for _, m in contents.get(f"{NS}/events")]
+    assert "rejected_command" in events and "timeout" in events
+    assert len(contents.get(f"{NS}/odom")) >= 41
+    # the independent MCAP reader reads the unclosed file record by record too
+    mcap = next(bag.glob("*.mcap"))
+    with open(mcap, "rb") as f:
+        n = 0
+        try:
+            for _ in StreamReader(f).records:
+                n += 1
+        except Exception:  # the missing summary / footer of a killed writer
+            pass
+    assert n > 100
+    result = analyze_bag(bag)
+    statuses = [r["status"] for r in result.rows]
+    assert statuses == ["completed", "aborted"]
+    assert any("aborted" in w for w in result.warnings)
+
+
+def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
+    res = run_cli("quad_eval.benchmark_cli",
+                  ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
+                   "--steps", "50", "--timeout", "3", "--runs-dir", str(tmp_path), "--name", "r"],
+                  new_domain())
+    assert res.returncode == 1
+    assert "node 'controller_node'" in res.stderr and "exited with code" in res.stderr
+    from quad_eval.bag import read_bag
+
+    contents = read_bag(tmp_path / "r" / "bag")
+    assert contents.clean  # the recorder was stopped, not killed: a clean close
+    odom = contents.get(f"{NS}/odom")
+    assert len(odom) >= 20  # the states before the crash (0.2 s = 10 control steps)
+    assert contents.get(f"{NS}/cmd_wrench")
+
+
+def test_startup_errors_are_clear(tmp_path):
+    domain = new_domain()
+    logs = tmp_path / "logs"
+    cases = {
+        "vehicle": ("quad_sim.sim_node", {"vehicle": "no_such_vehicle"}, "no_such_vehicle"),
+        "param": ("quad_sim.sim_node", {"bogus_parameter": 3}, "unknown parameter"),
+        "range": ("quad_sim.sim_node", {"dr_level": 3.0}, "dr_level"),
+        "gains": ("quad_gc.gc_node", {"gains": "NO-SUCH-GAINS"}, "NO-SUCH-GAINS"),
+        "policy": ("quad_rl.policy_node", {"policy": "/nonexistent/policy.pt"}, "policy.pt"),
+    }
+    procs = {k: start_node(m, p, domain, logs, k) for k, (m, p, _) in cases.items()}
+    for key, proc in procs.items():
+        assert proc.wait(120) == 2, key
+        text = (logs / f"{key}.log").read_text()
+        assert "ERROR" in text and cases[key][2] in text, text
+    res = run_cli("quad_eval.benchmark_cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
+                                              str(tmp_path)], domain)
+    assert res.returncode == 1 and "no_such_vehicle" in res.stderr
+    res = run_cli("quad_eval.benchmark_cli", ["--controllers", "gc:NOPE", "--runs-dir",
+                                              str(tmp_path)], domain)
+    assert res.returncode == 1 and "NOPE" in res.stderr
