@@ -189,6 +189,14 @@ def git_commit() -> str:
         return "unknown"
 
 
+def _identity(config: dict) -> dict:
+    """A config without the fields a resume may change (budget, iteration count)."""
+    out = copy.deepcopy(config)
+    for key in ("time_budget_s", "max_iterations"):
+        out["schedule"].pop(key, None)
+    return out
+
+
 class Trainer:
     """The PPO loop of rsl_rl's OnPolicyRunner.learn, plus the curriculum-aware env, a wall-clock
     budget, a one-line progress print, JSONL/TensorBoard logs and our checkpoint/export format."""
@@ -247,9 +255,10 @@ class Trainer:
 
     def load_checkpoint(self, path: str | Path) -> None:
         blob = torch.load(path, map_location=self.device, weights_only=False)
-        if blob["infos"]["config"] != self.cfg.to_dict():
+        if _identity(blob["infos"]["config"]) != _identity(self.cfg.to_dict()):
             raise ValueError(
-                f"checkpoint '{path}' was trained with another config; resume needs the same one"
+                f"checkpoint '{path}' was trained with another config; resume needs the same one "
+                "(only the time budget and iteration count may change)"
             )
         self.alg.load(blob, None, True)
         self.iteration = int(blob["iter"])
@@ -384,6 +393,7 @@ def parse_args(argv=None):
     ap.add_argument(
         "--clipped-value-loss", type=int, choices=[0, 1], help="override the value clipping"
     )
+    ap.add_argument("--delta-p-halve-every", type=float, help="env steps between δ_p halvings")
     ap.add_argument("--compile-env", action="store_true", help="torch.compile the physics step")
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     ap.add_argument("--run-dir", type=Path)
@@ -415,10 +425,13 @@ def main(argv=None) -> int:
         else bool(args.clipped_value_loss),
         time_budget_s=None if args.time_budget_min is None else args.time_budget_min * 60,
     )
-    if args.compile_env:
-        import dataclasses
+    import dataclasses
 
+    if args.compile_env:
         cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, compiled=True))
+    if args.delta_p_halve_every is not None:
+        cur = dataclasses.replace(cfg.env.curriculum, halve_every=args.delta_p_halve_every)
+        cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, curriculum=cur))
     run_dir = args.run_dir or REPO / "runs" / "rl" / f"{cfg.name}-{cfg.schedule_name}-s{args.seed}"
     trainer = Trainer(
         cfg, run_dir, seed=args.seed, device=args.device, tensorboard=not args.no_tensorboard
