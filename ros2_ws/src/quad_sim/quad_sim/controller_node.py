@@ -122,16 +122,24 @@ class ControllerNode(Node):
         self.timer_mode = not lockstep and get("trigger") == "timer"
         if self.timer_mode:
             self.create_timer(CONTROL_DT, self._on_timer)
+        self.stopped = False
         self.ready_timer = self.create_timer(0.05, self._check_ready)
         self.get_logger().info(f"controller built: {self.info}")
 
     def _check_ready(self):
         """Announce readiness once cmd_wrench reaches its subscribers (discovery is async)."""
+        if self.stopped:
+            return
         if self.pub_cmd.get_subscription_count() >= self.param("min_command_subscribers"):
             self.ready_timer.cancel()
             self.pub_events.publish(String(data=episode_event(
                 kind="controller_ready", node=self.get_fully_qualified_name(),
                 controller=self.info)))
+
+    def destroy_node(self):
+        # an executor may still deliver queued callbacks of a node removed from it
+        self.stopped = True
+        super().destroy_node()
 
     def param(self, name):
         return self.get_parameter(name).value
@@ -141,6 +149,8 @@ class ControllerNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _on_episode(self, msg: String):
+        if self.stopped:
+            return
         data = parse_event(msg.data)
         info = EpisodeInfo(data) if data.get("event") == "start" else None
         if data.get("event") == "end":
@@ -165,6 +175,8 @@ class ControllerNode(Node):
             self._try_act(stamp)
 
     def _on_odom(self, msg: Odometry):
+        if self.stopped:
+            return
         stamp = stamp_to_ns(msg.header.stamp)
         ep = self.episode
         if ep is not None and ep.covers(stamp) and ep.control_step(stamp) is None:
@@ -178,6 +190,8 @@ class ControllerNode(Node):
         self._try_act(stamp)
 
     def _on_reference(self, msg: MultiDOFJointTrajectory):
+        if self.stopped:
+            return
         stamp = stamp_to_ns(msg.header.stamp)
         if self.clock_mode == "realtime":
             if self.episode is not None and self.episode.covers(stamp):
@@ -191,6 +205,8 @@ class ControllerNode(Node):
         self._try_act(stamp)
 
     def _on_timer(self):
+        if self.stopped:
+            return
         if self.latest_odom is not None:
             stamp, msg = self.latest_odom
             self.odom = {stamp: msg}
