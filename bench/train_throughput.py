@@ -111,11 +111,16 @@ def bench_training(schedule: str, iterations: int, tmp: Path) -> dict:
     return out
 
 
-def reward_curve(run_dir: Path, episodes: int, out: Path) -> dict:
+def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0.0) -> dict:
     ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
     points = []
-    for path in ckpts:
+    last = -1e9
+    for k, path in enumerate(ckpts):
         policy, infos = policy_from_checkpoint(path)
+        minutes = infos["train_time"] / 60
+        if minutes - last < min_gap_min and k != len(ckpts) - 1:
+            continue
+        last = minutes
         ev = evaluate(policy, infos["cfg"], episodes)
         points.append(
             {
@@ -237,6 +242,12 @@ def main(argv=None) -> int:
     ap.add_argument("--run-dir", type=Path, help="training run of the CPU recipe (for the curve)")
     ap.add_argument("--policy", default=CONFIG, help="policy NAME or file for the latency test")
     ap.add_argument("--curve-episodes", type=int, default=200)
+    ap.add_argument(
+        "--curve-min-gap-min",
+        type=float,
+        default=2.0,
+        help="evaluate checkpoints at least this many training minutes apart",
+    )
     ap.add_argument("--recipe-iterations", type=int, default=3)
     ap.add_argument("--paper-iterations", type=int, default=1)
     ap.add_argument("--latency-calls", type=int, default=5000)
@@ -273,7 +284,7 @@ def main(argv=None) -> int:
             print("e2e paper", json.dumps(result["e2e_paper"]), flush=True)
             save()
     if "curve" not in args.skip and args.run_dir:
-        curve = reward_curve(args.run_dir, args.curve_episodes, args.out)
+        curve = reward_curve(args.run_dir, args.curve_episodes, args.out, args.curve_min_gap_min)
         if args.gc_reward is not None:
             curve["gc_reward"] = args.gc_reward
             (args.out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))

@@ -93,14 +93,17 @@ class TrainConfig:
 PAPER_PPO = PPOConfig()
 PAPER_SCHEDULE = ScheduleConfig()
 CPU_PPO = PPOConfig(
-    hidden_dims=(64, 64),
+    hidden_dims=(128, 128),
     num_learning_epochs=4,
     num_mini_batches=4,
-    init_std=0.2,
+    init_std=0.3,
     entropy_coef=0.0,
     hover_init=True,
     use_clipped_value_loss=False,
 )
+"""The CPU recipe of the headline quadrotor policy (run B of docs/notes/issue-4.md). The shipped
+aerial-manipulator policies were trained with the earlier variant 2x64 / init_std 0.2 / δ_p
+halved every 2.5 M steps (= --hidden-dims 64,64 --init-std 0.2 --delta-p-halve-every 2.5e6)."""
 CPU_SCHEDULE = ScheduleConfig(
     num_envs=1024,
     num_steps_per_env=32,
@@ -109,7 +112,7 @@ CPU_SCHEDULE = ScheduleConfig(
     save_every=10_000,
     save_every_s=60.0,
 )
-CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=2.5e6)
+CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=1.5e6)
 SCHEDULES = {
     "paper": (PAPER_PPO, PAPER_SCHEDULE, None),
     "cpu": (CPU_PPO, CPU_SCHEDULE, CPU_CURRICULUM),
