@@ -128,10 +128,30 @@ def test_torque_free_asymmetric_body_conserves_angular_momentum_and_energy():
     assert ((e1 - e0).abs() / e0).max() < 1e-6
 
 
+def test_rotation_orthonormality_error_does_not_grow():
+    """Fast companion of the 10^5-step test below: the R^T R - I error of tumbling float32
+    vehicles is the same few ulps after 100 and after 1000 steps (renormalised every step, so
+    nothing accumulates)."""
+    n = 16
+    omega = 8 * (torch.rand(n, 3, generator=torch.Generator().manual_seed(0)) - 0.5)
+    plant = make_plant(QUADROTOR, n, dtype=F32)
+    state = rest_state(n, F32, omega=omega)
+    eye = torch.eye(3)
+    errors = []
+    for k in range(1000):
+        state = step(plant, state, torch.zeros(n, 4), SIMPLE)
+        if k + 1 in (100, 1000):
+            rot = state.rotation_wb
+            errors.append(float((rot.transpose(1, 2) @ rot - eye).abs().max()))
+    assert max(errors) < 1e-6
+
+
 @pytest.mark.slow
 def test_rotation_stays_orthonormal_over_1e5_steps():
     """R^T R = I (to 1e-5 in float32, i.e. a few ulps) and det R = 1 after 10^5 consecutive
-    physics steps (1000 s) of tumbling vehicles under changing moments."""
+    physics steps (1000 s) of tumbling vehicles under changing moments. Marked slow: 10^5
+    sequential eager steps take ~2-3 min on 2 cores (~1.4 ms per step at small N; a batch
+    does not shorten the chain)."""
     n = 16
     gen = torch.Generator().manual_seed(0)
     omega = 8 * (torch.rand(n, 3, generator=gen) - 0.5)
