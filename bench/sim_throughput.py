@@ -9,6 +9,7 @@ reported as "compile s"). env-steps/s = N x steps/s. The compiled result is chec
 eager one (largest position difference after 20 steps).
 
     python bench/sim_throughput.py                 # CPU, the default table (< ~3 min)
+    python bench/sim_throughput.py --compiled-sizes all   # compiled for every N too (~6 min)
     python bench/sim_throughput.py --device cuda   # or 'all' for CPU and CUDA
     python bench/sim_throughput.py --sizes 1,4096 --modes eager --seconds 1
 
@@ -138,9 +139,10 @@ def main(argv=None):
     p.add_argument("--sizes", default=",".join(map(str, SIZES)), help="comma-separated N")
     p.add_argument("--models", default="simple,realistic")
     p.add_argument("--modes", default="eager,compiled")
-    p.add_argument("--compiled-sizes", default=None,
-                   help="comma-separated N for the compiled mode (default: --sizes); every N is a "
-                        "separate compilation of ~10-30 s on 2 CPU cores")
+    p.add_argument("--compiled-sizes", default="1,4096",
+                   help="comma-separated N for the compiled mode (default 1,4096, the issue's "
+                        "targets; 'all' = --sizes); every N is a separate compilation of ~10-30 s "
+                        "on 2 CPU cores, which keeps the default run under ~3 minutes")
     p.add_argument("--dtype", default="float32", choices=("float32", "float64"))
     p.add_argument("--seconds", type=float, default=0.5, help="timed duration per case (s)")
     p.add_argument("--threads", type=int, default=None,
@@ -156,7 +158,7 @@ def main(argv=None):
         devices = ["cpu"]
     dtype = getattr(torch, args.dtype)
     sizes = [int(s) for s in args.sizes.split(",")]
-    compiled_sizes = sizes if args.compiled_sizes is None else [
+    compiled_sizes = sizes if args.compiled_sizes == "all" else [
         int(s) for s in args.compiled_sizes.split(",")]
     models = args.models.split(",")
     modes = args.modes.split(",")
