@@ -1,19 +1,19 @@
 # GC-Opt-Liss-PID: produced by
-#   python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode pid --dynamics simple --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-PID.yaml
+#   python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode pid --dynamics simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-PID.yaml
 name: GC-Opt-Liss-PID
 vehicle: aerial_manipulator
 mode: pid
 gains:
-  kp_xy: 40.770019662735095
-  kp_z: 25.334100078509834
-  kv_xy: 19.882885105462158
-  kv_z: 17.86528470894051
-  kR_xy: 902.392906972911
-  kR_z: 4.3378661832614975
-  kw_xy: 63.549997349024636
-  kw_z: 3.8925778784237073
-  ki_xy: 22.445562665805767
-  ki_z: 20.26119700611006
+  kp_xy: 45.0545073002521
+  kp_z: 23.118027360421145
+  kv_xy: 18.311710211816376
+  kv_z: 19.091413753241387
+  kR_xy: 940.8619784159039
+  kR_z: 9.041173458468808
+  kw_xy: 47.234723604188545
+  kw_z: 6.010335172447802
+  ki_xy: 25.932891204092893
+  ki_z: 14.580760759826347
 metadata:
   task: lissajous
   vehicle: aerial_manipulator
@@ -23,10 +23,10 @@ metadata:
   optimisation: Opt (Optuna TPE)
   study: GC-Opt-Liss-PID-aerial_manipulator-s0-n64
   storage: sqlite:///runs/tuning/GC-Opt-Liss-PID-aerial_manipulator-s0-n64.db
-  trial: 47
-  objective: 9.871001975696956
+  trial: 128
+  objective: 10.48954572420077
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 50
+  trials_completed: 150
   episodes: 64
   episode_seed: 0
   episode_purpose: tune
@@ -36,7 +36,7 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode pid --dynamics
-    simple --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-PID.yaml
-  commit: e40fefae2aa507f360076973389f3cb63b535ebe
-  date: '2026-12-14T17:20:52Z'
-  wall_time_s: 137.5
+    simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-PID.yaml
+  commit: 11bcf3227225e7a1c21a40e809dd49904d4ed2be-dirty
+  date: '2026-12-14T17:34:02Z'
+  wall_time_s: 260.9

@@ -1,17 +1,17 @@
 # GC-Opt-Liss-FF-DR40: produced by
-#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.4 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
+#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.4 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
 name: GC-Opt-Liss-FF-DR40
 vehicle: quadrotor
 mode: ff
 gains:
-  kp_xy: 15.6947206971168
-  kp_z: 23.62192526934827
-  kv_xy: 9.225346768921717
-  kv_z: 10.484711904780145
-  kR_xy: 483.6904158807153
-  kR_z: 5.818939028484932
-  kw_xy: 29.466816477370152
-  kw_z: 5.298849150696697
+  kp_xy: 21.58832749448581
+  kp_z: 28.991781035511185
+  kv_xy: 9.16339436599799
+  kv_z: 11.617689780837994
+  kR_xy: 832.2655689990762
+  kR_z: 6.014739116013617
+  kw_xy: 57.992344450449934
+  kw_z: 3.7537194554399274
 metadata:
   task: lissajous
   vehicle: quadrotor
@@ -21,10 +21,10 @@ metadata:
   optimisation: Opt (Optuna TPE)
   study: GC-Opt-Liss-FF-DR40-quadrotor-s0-n64
   storage: sqlite:///runs/tuning/GC-Opt-Liss-FF-DR40-quadrotor-s0-n64.db
-  trial: 33
-  objective: 11.135392929989589
+  trial: 146
+  objective: 11.573471339326558
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 50
+  trials_completed: 150
   episodes: 64
   episode_seed: 0
   episode_purpose: tune
@@ -34,7 +34,7 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple
-    --dr 0.4 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
-  commit: e40fefae2aa507f360076973389f3cb63b535ebe
-  date: '2026-12-14T17:19:34Z'
-  wall_time_s: 154.1
+    --dr 0.4 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
+  commit: 5196542872db341887af91550edb46881bee7d50-dirty
+  date: '2026-12-14T17:32:11Z'
+  wall_time_s: 204.4
