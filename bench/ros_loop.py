@@ -110,6 +110,7 @@ def main():
     p.add_argument("--realtime-steps", type=int, default=500)
     p.add_argument("--parity-episodes", type=int, default=100)
     p.add_argument("--out", default=str(ROOT / "bench" / "results"))
+    p.add_argument("--parity-only", action="store_true", help="skip the timing runs")
     args = p.parse_args()
     runs = Path(tempfile.mkdtemp(prefix="ros_loop-"))
     common = ["--controllers", "gc,rl", "--steps", str(args.steps)]
@@ -117,17 +118,21 @@ def main():
                "load_average_at_start": os.getloadavg(),
                "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                "episodes": args.episodes, "steps": args.steps}
-    bag = benchmark(common + ["--episodes", str(args.episodes)], runs, "separate")
-    results["lockstep_separate_processes"] = episode_timing(bag)
-    bag = benchmark(common + ["--episodes", str(args.episodes), "--single-process"], runs,
-                    "single")
-    results["lockstep_single_process"] = episode_timing(bag)
-    bag = benchmark(["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
-                     "--episodes", "1", "--clock", "realtime"], runs, "realtime")
-    results["realtime_separate_processes"] = episode_timing(bag)
+    if not args.parity_only:
+        bag = benchmark(common + ["--episodes", str(args.episodes)], runs, "separate")
+        results["lockstep_separate_processes"] = episode_timing(bag)
+        bag = benchmark(common + ["--episodes", str(args.episodes), "--single-process"], runs,
+                        "single")
+        results["lockstep_single_process"] = episode_timing(bag)
+        bag = benchmark(["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
+                         "--episodes", "1", "--clock", "realtime"], runs, "realtime")
+        results["realtime_separate_processes"] = episode_timing(bag)
     if args.parity_episodes > 0:
         bag = benchmark(common + ["--episodes", str(args.parity_episodes)], runs, "parity")
         results["parity"] = parity(bag, args.parity_episodes, args.steps)
+        from quad_eval.analysis import analyze_bag
+
+        results["parity_bag_warnings"] = analyze_bag(bag, NS).warnings
     results["load_average_at_end"] = os.getloadavg()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)

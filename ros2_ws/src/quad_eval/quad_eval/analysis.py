@@ -138,6 +138,16 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
     rows, metrics = [], {}
     groups = {}
     for rec in records:
+        last = rec.start["steps"] if rec.status == "completed" else (rec.end or {}).get(
+            "failed_step", -1)
+        missing = [k for k in range(1, last + 1) if k not in rec.odom]
+        if rec.status in ("completed", "failed") and missing:
+            warnings.append(f"bag '{bag.path}': episode {rec.start['episode_id']} ({rec.label}, "
+                            f"index {rec.start['index']}) lacks the odometry of {len(missing)} "
+                            f"control steps (first: {missing[0]}): the recording lost messages "
+                            "— not scored")
+            rows.append(_row(rec, None, None) | {"status": "incomplete_recording"})
+            continue
         if rec.status in ("completed", "failed"):
             key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"])
             groups.setdefault(key, []).append(rec)

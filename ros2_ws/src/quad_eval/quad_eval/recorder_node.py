@@ -16,6 +16,7 @@ from quad_eval.bag import RUN_METADATA_TOPIC, STORAGES, TOPIC_TYPES, BagWriter, 
 from quad_sim.ros_common import (
     EVENT_QOS,
     LATCHED_MARKER_QOS,
+    MARKER_QOS,
     STATE_QOS,
     Param,
     StartupError,
@@ -76,7 +77,8 @@ class RecorderNode(Node):
             self.bag.add_topic(topic, msgtype)
             self.counts[topic] = 0
             qos = (EVENT_QOS if name in ("episode", "events") else
-                   LATCHED_MARKER_QOS if name == "reference_markers" else STATE_QOS)
+                   LATCHED_MARKER_QOS if name == "reference_markers" else
+                   MARKER_QOS if name.endswith("markers") else STATE_QOS)
             self.create_subscription(_import_type(msgtype), topic, self._writer_for(topic), qos,
                                      raw=True)
         self.create_timer(get("flush_period"), self.bag.flush)

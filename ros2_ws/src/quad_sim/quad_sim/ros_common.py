@@ -3,12 +3,14 @@ episode-event format, the control-time grid and the node entry point.
 
 QoS (chosen on purpose, documented in docs/ros_interface.md):
 
-* STATE_QOS (odom, ee_odom, reference, /clock): reliable, keep last 10, volatile. Reliable so
-  that lockstep never loses a step and the recorder gets every message; a subscriber that wants
-  sensor-data semantics (best effort, keep last 1) still matches a reliable publisher.
+* STATE_QOS (odom, ee_odom, reference, /clock): reliable, keep last 1000, volatile. Reliable
+  and a deep history so that lockstep never loses a step and a recorder that falls a few
+  seconds behind (a loaded machine) still gets every message (with keep last 10 a lagging
+  recorder lost odometry); a subscriber that wants sensor-data semantics (best effort, keep
+  last 1) still matches a reliable publisher.
 * LATEST_QOS: best effort, keep last 1: what a real-time controller subscribes with (it only
   ever wants the newest state; an old one is worthless).
-* COMMAND_QOS (cmd_wrench): reliable, keep last 10.
+* COMMAND_QOS (cmd_wrench): reliable, keep last 1000 (same reason).
 * EVENT_QOS (episode, events, run_metadata): reliable, transient local, keep last 100, so a node
   that starts late still sees the current episode.
 * MARKER_QOS: reliable, keep last 1; LATCHED_MARKER_QOS adds transient local (reference path).
@@ -24,12 +26,12 @@ from typing import Any
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.BEST_EFFORT,
                         durability=DurabilityPolicy.VOLATILE)
-COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+COMMAND_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                          reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.VOLATILE)
 EVENT_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,

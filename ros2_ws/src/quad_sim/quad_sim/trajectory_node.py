@@ -8,9 +8,10 @@ what the batched rollout gives its controllers. Also publishes `reference_marker
 path, latched, and the current goal).
 
 Clock modes, one code path (`_publish_step(k)`):
-* lockstep: triggered by `/clock`; a stamp on the control grid of the current episode is
-  answered at once; a stamp beyond the known episode waits until its `episode` event arrives
-  (the two topics are not ordered with respect to each other).
+* lockstep: triggered by `/clock`; a stamp t_k on the control grid of the current episode is
+  answered at once (if not already published) together with t_{k+1} (published one step
+  ahead); a stamp beyond the known episode waits until its `episode` event arrives (the two
+  topics are not ordered with respect to each other).
 * realtime: a wall timer at the control rate publishes the step the wall clock is in.
 """
 
@@ -102,8 +103,14 @@ class TrajectoryNode(Node):
             self.pending = [s for s in self.pending[-8:] if s != stamp] + [stamp]
             return
         k = ep.control_step(stamp)
-        if k is not None:
+        if k is None:
+            return
+        if self.last_k is None or k > self.last_k:
             self._publish_step(k)
+        if k + 1 <= ep.steps:
+            # the reference is known ahead: publish the next step's now, so that it already waits
+            # at the controller when the odometry of t_{k+1} arrives (one hop less per step)
+            self._publish_step(k + 1)
 
     def _on_timer(self):
         ep = self.episode
