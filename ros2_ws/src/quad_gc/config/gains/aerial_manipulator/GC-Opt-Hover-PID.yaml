@@ -1,19 +1,19 @@
 # GC-Opt-Hover-PID: produced by
-#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
 name: GC-Opt-Hover-PID
 vehicle: aerial_manipulator
 mode: pid
 gains:
-  kp_xy: 49.83706341110642
-  kp_z: 34.05912629387149
-  kv_xy: 11.12506235535989
-  kv_z: 14.2629061167867
-  kR_xy: 920.0587324886135
-  kR_z: 4.240237006623713
-  kw_xy: 38.89652850614687
-  kw_z: 4.834488342350768
-  ki_xy: 5.323923538941089
-  ki_z: 17.963827040924123
+  kp_xy: 40.040969065638635
+  kp_z: 38.62077253331646
+  kv_xy: 10.80111481955792
+  kv_z: 14.824232399877381
+  kR_xy: 946.6329885667024
+  kR_z: 5.980220336155265
+  kw_xy: 33.06370351129894
+  kw_z: 4.558882780244891
+  ki_xy: 2.167201665405586
+  ki_z: 21.316226457391956
 metadata:
   task: hover
   vehicle: aerial_manipulator
@@ -23,10 +23,10 @@ metadata:
   optimisation: Opt (Optuna TPE)
   study: GC-Opt-Hover-PID-aerial_manipulator-s0-n64
   storage: sqlite:///runs/tuning/GC-Opt-Hover-PID-aerial_manipulator-s0-n64.db
-  trial: 34
-  objective: 12.604753395088018
+  trial: 128
+  objective: 13.020127042364795
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 50
+  trials_completed: 150
   episodes: 64
   episode_seed: 0
   episode_purpose: tune
@@ -36,7 +36,12 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics
-    simple --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
-  commit: e1a3705521400d4cb1790b0108ee6ac320c84bb2-dirty
-  date: '2026-12-14T17:25:21Z'
-  wall_time_s: 191.3
+    simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  commit: 6b1eb040a21557643885672c450c7e540bb17d88-dirty
+  date: '2026-12-14T17:36:47Z'
+  wall_time_s: 266.2
+  command_history:
+  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
+    --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
+    --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml

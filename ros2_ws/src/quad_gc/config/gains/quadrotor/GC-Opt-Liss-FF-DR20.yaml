@@ -1,5 +1,5 @@
 # GC-Opt-Liss-FF-DR20: produced by
-#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.2 --trials 50 --episodes 128 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
+#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.2 --trials 120 --episodes 128 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
 name: GC-Opt-Liss-FF-DR20
 vehicle: quadrotor
 mode: ff
@@ -24,7 +24,7 @@ metadata:
   trial: 36
   objective: 12.725844399035466
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 50
+  trials_completed: 120
   episodes: 128
   episode_seed: 0
   episode_purpose: tune
@@ -34,7 +34,7 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple
-    --dr 0.2 --trials 50 --episodes 128 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
-  commit: 1c3387b6d0004f8e67c30d04bebcbe30e614c9a0-dirty
-  date: '2026-12-14T17:16:20Z'
-  wall_time_s: 242.1
+    --dr 0.2 --trials 120 --episodes 128 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
+  commit: 6b1eb040a21557643885672c450c7e540bb17d88-dirty
+  date: '2026-12-14T17:39:29Z'
+  wall_time_s: 156.0
