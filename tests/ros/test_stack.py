@@ -191,3 +191,20 @@ def test_rl_policy_in_the_comparison(run):
     if not _policy_available():
         pytest.skip("no shipped RL-Opt-Liss-FF policy for the quadrotor yet")
     assert "rl:RL-Opt-Liss-FF" in run["specs"]
+
+
+def test_realtime_mode_measures_jitter_and_latency(tmp_path):
+    from quad_eval.bag import read_bag
+
+    res = run_cli("quad_eval.benchmark_cli",
+                  ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
+                   "50", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
+                   "--no-report"], new_domain())
+    assert res.returncode == 0, res.stderr
+    contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
+    end = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")][-1]
+    assert end["status"] == "completed" and end["steps_done"] == 50
+    timing = end["timing"]
+    assert timing["jitter_ms"]["count"] == 99 and timing["latency_ms"]["count"] >= 40
+    assert timing["dropped_commands"] <= 10
+    assert not contents.get("/clock")  # wall time: no /clock in real time
