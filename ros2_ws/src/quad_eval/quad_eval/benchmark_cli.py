@@ -448,7 +448,8 @@ def run(args) -> int:
         orch_node.destroy_node()
         rclpy.try_shutdown()
     wall = time.monotonic() - t_start
-    faults = [e for e in orch.events if e.get("kind") not in ("controller_stats",)]
+    faults = [e for e in orch.events
+              if e.get("kind") not in ("controller_stats", "controller_ready")]
     for e in faults[:10]:
         print(f"benchmark: event from {e.get('node')}: {e.get('kind')}: {e.get('detail')}",
               file=sys.stderr)

@@ -198,6 +198,8 @@ class ControllerNode(Node):
                 self.latest_ref = msg
             else:
                 self.refs[stamp] = msg
+                if len(self.refs) > 16:
+                    self.refs.pop(min(self.refs))
             return
         self.refs[stamp] = msg
         if len(self.refs) > 16:

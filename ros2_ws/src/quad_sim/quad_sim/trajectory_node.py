@@ -41,7 +41,7 @@ from quad_sim.ros_common import (
     positive,
     run_node,
 )
-from quad_sim.ros_conversions import reference_message, stamp_to_ns
+from quad_sim.ros_conversions import ns_to_stamp, reference_message, stamp_to_ns
 from quad_sim.tasks import CONTROL_DT, HORIZON
 
 PARAMS = [
@@ -140,7 +140,6 @@ class TrajectoryNode(Node):
             self.pub_goal.publish(MarkerArray(markers=[self._goal_marker(stamp, goals[0])]))
 
     def _goal_marker(self, stamp: int, goal) -> Marker:
-        from quad_sim.ros_conversions import ns_to_stamp
         m = Marker()
         m.header.stamp, m.header.frame_id = ns_to_stamp(stamp), WORLD_FRAME
         m.ns, m.id, m.type = "goal", 0, Marker.SPHERE
@@ -159,7 +158,6 @@ class TrajectoryNode(Node):
         goals = (traj.amplitude * torch.sin(traj.frequency * t[:, None] + traj.phase)
                  + traj.offset).tolist()
         m = Marker()
-        from quad_sim.ros_conversions import ns_to_stamp
         m.header.stamp, m.header.frame_id = ns_to_stamp(ep.start_ns), WORLD_FRAME
         m.ns, m.id, m.type, m.action = "reference_path", 0, Marker.LINE_STRIP, Marker.ADD
         m.pose.orientation.w = 1.0
