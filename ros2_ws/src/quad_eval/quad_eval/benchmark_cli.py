@@ -102,6 +102,10 @@ def validate(args, specs: list[ControllerSpec]):
 
 
 # ----------------------------------------------------------------------------- node hosting
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def _default_signals():
     """Children get the default SIGINT handling even when this process was started with SIGINT
     ignored (a background job of a non-interactive shell), so SIGINT stops them like Ctrl-C."""
@@ -381,10 +385,14 @@ def run(args) -> int:
         storage=args.storage)
 
     import rclpy
+    from rclpy.signals import SignalHandlerOptions
 
     from quad_sim.ros_common import make_executor
 
-    rclpy.init()
+    # Ctrl-C and SIGTERM unwind through `finally` below, which stops every node (the recorder
+    # closes the bag): rclpy's own handlers would only shut the context down.
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    signal.signal(signal.SIGTERM, _raise_interrupt)
     executor = make_executor()
     orch_node = rclpy.create_node("benchmark", namespace=args.namespace,
                                   start_parameter_services=False)
