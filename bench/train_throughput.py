@@ -4,10 +4,11 @@
 
 Measures (each printed and written to <out>/train_throughput.json):
   env        VecEnv env-steps/s alone (hover actions, no policy), per config and size
-  update     one PPO update (collection excluded), CPU recipe and paper configuration
-  e2e        end-to-end training steps/s (collection + update) of a few live iterations; the
-             paper configuration (4096 x 64, 3x256) runs only --paper-iterations iterations
-             and the 750-iteration time is EXTRAPOLATED from them (labelled so)
+  e2e        live iterations of the real Trainer (on --device, CUDA when present): PPO update
+             time (update_s, collection excluded), collection time and end-to-end steps/s, for
+             the CPU recipe and the paper configuration (4096 x 64, 3x256); the paper one runs
+             only --paper-iterations iterations and its 750-iteration time is EXTRAPOLATED
+             from them (labelled so)
   curve      held-out reward (purpose='eval', δ_p = 0.1) of every checkpoint of --run-dir
              against its training wall-clock time, plus the training-episode reward from
              progress.jsonl -> <out>/reward_vs_wallclock.{json,png}
@@ -54,12 +55,12 @@ def machine() -> dict:
     }
 
 
-def bench_env(num_envs: int, compiled: bool, steps: int = 50) -> dict:
+def bench_env(num_envs: int, compiled: bool, steps: int = 50, device: str = "cpu") -> dict:
     cfg = get_config(CONFIG, "cpu")
     import dataclasses
 
-    env = QuadTrackingEnv(dataclasses.replace(cfg.env, compiled=compiled), num_envs)
-    a = torch.zeros(num_envs, 4)
+    env = QuadTrackingEnv(dataclasses.replace(cfg.env, compiled=compiled), num_envs, device=device)
+    a = torch.zeros(num_envs, 4, device=device)
     a[:, 0] = 2.0 / 3.0 - 1.0
     with torch.inference_mode():
         t0 = time.perf_counter()
@@ -80,10 +81,10 @@ def bench_env(num_envs: int, compiled: bool, steps: int = 50) -> dict:
     }
 
 
-def bench_training(schedule: str, iterations: int, tmp: Path) -> dict:
+def bench_training(schedule: str, iterations: int, tmp: Path, device: str = "cpu") -> dict:
     """Live iterations of the real Trainer: collection and update times per iteration."""
     cfg = get_config(CONFIG, schedule, time_budget_s=None)
-    trainer = Trainer(cfg, tmp / f"bench-{schedule}", tensorboard=False, quiet=True)
+    trainer = Trainer(cfg, tmp / f"bench-{schedule}", device=device, tensorboard=False, quiet=True)
     trainer.train(iterations)
     rows = [json.loads(line) for line in (trainer.progress_path).read_text().splitlines()]
     collect = [r["collect_s"] for r in rows]
@@ -91,6 +92,7 @@ def bench_training(schedule: str, iterations: int, tmp: Path) -> dict:
     per_it = [c + u for c, u in zip(collect, learn, strict=True)]
     out = {
         "schedule": schedule,
+        "device": device,
         "num_envs": cfg.schedule.num_envs,
         "num_steps_per_env": cfg.schedule.num_steps_per_env,
         "hidden_dims": list(cfg.ppo.hidden_dims),
@@ -254,6 +256,11 @@ def main(argv=None) -> int:
     ap.add_argument("--gc-reward", type=float, help="GC-Opt-Liss-FF held-out reward to draw")
     ap.add_argument("--skip", nargs="*", default=[], choices=["env", "e2e", "curve", "latency"])
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument(
+        "--device",
+        default="cuda" if torch.cuda.is_available() else "cpu",
+        help="env + training device for env/e2e (default: cuda when present)",
+    )
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -269,7 +276,10 @@ def main(argv=None) -> int:
         print("latency", json.dumps(result["latency"]), flush=True)
         save()
     if "env" not in args.skip:
-        result["env"] = [bench_env(n, c) for n, c in ((1024, False), (4096, False), (1024, True))]
+        result["env"] = [
+            bench_env(n, c, device=args.device)
+            for n, c in ((1024, False), (4096, False), (1024, True))
+        ]
         for r in result["env"]:
             print("env", json.dumps(r), flush=True)
         save()
@@ -277,10 +287,14 @@ def main(argv=None) -> int:
         import tempfile
 
         with tempfile.TemporaryDirectory() as tmp:
-            result["e2e_cpu_recipe"] = bench_training("cpu", args.recipe_iterations, Path(tmp))
+            result["e2e_cpu_recipe"] = bench_training(
+                "cpu", args.recipe_iterations, Path(tmp), args.device
+            )
             print("e2e cpu", json.dumps(result["e2e_cpu_recipe"]), flush=True)
             save()
-            result["e2e_paper"] = bench_training("paper", args.paper_iterations, Path(tmp))
+            result["e2e_paper"] = bench_training(
+                "paper", args.paper_iterations, Path(tmp), args.device
+            )
             print("e2e paper", json.dumps(result["e2e_paper"]), flush=True)
             save()
     if "curve" not in args.skip and args.run_dir:
