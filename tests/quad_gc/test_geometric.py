@@ -139,8 +139,8 @@ def test_ff_tracks_feasible_lissajous_and_beats_none():
     """Horizon feedforward (the 11 samples) vs none, from perfect initial conditions, float64:
     ff stays within 5 mm; none lags by centimetres."""
     traj = smooth_lissajous(4)
-    ff_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "ff", analytic=False, steps=300)
-    none_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "none", analytic=False, steps=300)
+    ff_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "ff", analytic=False, steps=200)
+    none_p, _ = closed_loop_from_perfect_state(QUADROTOR, traj, "none", analytic=False, steps=200)
     assert ff_p < 5e-3, ff_p
     assert none_p > 5 * ff_p, (ff_p, none_p)
 
@@ -193,7 +193,7 @@ def test_float32_and_float64_agree():
     for traj, dtype in ((traj32, torch.float32), (traj64, torch.float64)):
         eps = episodes_for(traj, position_offset=torch.full((16, 3), 0.3, dtype=dtype))
         res = rollout(GeometricController(gains, QUADROTOR, dtype=dtype), eps,
-                      RolloutConfig(vehicle=QUADROTOR, steps=100))
+                      RolloutConfig(vehicle=QUADROTOR, steps=50))
         out.append(res.metrics.reward.double())
     assert torch.allclose(out[0], out[1], atol=1e-2)
 

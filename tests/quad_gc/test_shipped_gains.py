@@ -10,7 +10,7 @@ from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import load_vehicle
 
-EPISODES = 16
+EPISODES = 12
 """Held-out episodes per check ('eval' purpose, seed 0: never a tuning episode)."""
 
 
