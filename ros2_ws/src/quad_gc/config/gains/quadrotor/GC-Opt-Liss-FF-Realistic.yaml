@@ -1,5 +1,5 @@
 # GC-Opt-Liss-FF-Realistic: produced by
-#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics realistic --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
+#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics realistic --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
 name: GC-Opt-Liss-FF-Realistic
 vehicle: quadrotor
 mode: ff
@@ -24,7 +24,7 @@ metadata:
   trial: 95
   objective: 9.098055905438786
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 150
+  trials_completed: 250
   episodes: 64
   episode_seed: 0
   episode_purpose: tune
@@ -34,7 +34,12 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics realistic
-    --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
-  commit: 4d1db4e32569c722121f155fd01698359c60ba27-dirty
-  date: '2026-12-14T17:28:37Z'
-  wall_time_s: 187.4
+    --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
+  commit: 06f759a85f17280ae26f6d1fdd9a047e32e20f78-dirty
+  date: '2026-12-14T18:02:28Z'
+  wall_time_s: 415.3
+  command_history:
+  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics realistic --dr
+    0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
+  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics realistic --dr
+    0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-Realistic.yaml
