@@ -19,10 +19,12 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     common = {"clock_mode": "lockstep"}
     rec = start_node("quad_eval.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
                                                  "flush_period": 0.2}, domain, logs, "recorder")
-    sim = start_node("quad_sim.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5},
+    sim = start_node("quad_sim.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
+                                                    "min_subscribers": 2},
                      domain, logs, "sim")
     traj = start_node("quad_sim.trajectory_node", common, domain, logs, "traj")
-    ctl = start_node("quad_sim.controller_node", common | {"factory": "pd_controller:make_nan"},
+    ctl = start_node("quad_sim.controller_node", common | {"factory": "pd_controller:make_nan",
+                                                          "min_command_subscribers": 2},
                      domain, logs, "ctl")
     procs = [rec, sim, traj, ctl]
     client = Client(domain)
@@ -39,7 +41,7 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         assert not result.successful and "no_such_vehicle" in result.reason
 
         # NaN commands from control step 5 on: rejected, previous command held, flagged
-        assert client.reset().success
+        assert client.spin_until(lambda: client.reset().success, 30, procs)
         assert client.spin_until(lambda: any(e["event"] == "end" for e in client.episodes), 60,
                                  procs)
         end = next(e for e in client.episodes if e["event"] == "end")

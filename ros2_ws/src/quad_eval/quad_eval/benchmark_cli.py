@@ -304,7 +304,14 @@ class Orchestrator:
         bad = [r.reason for r in res.results if not r.successful]
         if bad:
             raise BenchmarkError(f"sim_node refused the episode parameters: {'; '.join(bad)}")
-        res = self.call(self.reset, Trigger.Request(), 10.0, "resetting the simulator")
+        deadline = time.monotonic() + 30.0
+        while True:
+            res = self.call(self.reset, Trigger.Request(), 10.0, "resetting the simulator")
+            if res.success or not res.message.startswith("not ready"):
+                break
+            if time.monotonic() > deadline:
+                break
+            self.spin(0.1)  # discovery still matching subscribers: retry
         if not res.success:
             raise BenchmarkError(f"sim_node could not start the episode: {res.message}")
         eid = json.loads(res.message)["episode_id"]
@@ -410,7 +417,8 @@ def run(args) -> int:
                                      "metadata": json.dumps(meta, default=str)})
         host.start("sim_node", common | {"vehicle": args.vehicle, "dynamics": args.dynamics,
                                          "dr_level": args.dr_level, "steps": args.steps,
-                                         "lockstep_timeout": args.timeout, "dtype": args.dtype})
+                                         "lockstep_timeout": args.timeout, "dtype": args.dtype,
+                                         "min_subscribers": 2})
         host.start("trajectory_node", common)
         lockstep = args.clock == "lockstep"
         orch.wait_graph(host, {f"{ns}/odom": (1, 1), f"{ns}/episode": (1, 2),

@@ -118,6 +118,7 @@ class ControllerNode(Node):
         self.latest_ref = None
         self.latest_odom = None
         self.answered = None
+        self.last_command = None
         self.act_times: list[float] = []
         self.timer_mode = not lockstep and get("trigger") == "timer"
         if self.timer_mode:
@@ -217,7 +218,14 @@ class ControllerNode(Node):
     # ------------------------------------------------------------------ acting
     def _try_act(self, stamp: int):
         ep = self.episode
-        if ep is None or not ep.covers(stamp) or stamp == self.answered:
+        if ep is None or not ep.covers(stamp):
+            return
+        if stamp == self.answered:
+            if self.last_command is not None and stamp in self.odom:
+                # the simulator re-offered a state we answered: our command may not have reached
+                # it (late discovery); sending it again is harmless (stale stamps are ignored)
+                self.odom.pop(stamp, None)
+                self.pub_cmd.publish(self.last_command)
             return
         k = ep.control_step(stamp)
         if k is None and not self.timer_mode:
@@ -252,7 +260,8 @@ class ControllerNode(Node):
         window = window_from_reference(ref, self.horizon, self.dtype)
         obs = observe(state, self.ee_offset, window, torch.full((1,), t, dtype=self.dtype))
         wrench = self.controller.act(obs)[0].tolist()
-        self.pub_cmd.publish(wrench_message(stamp, wrench))
+        self.last_command = wrench_message(stamp, wrench)
+        self.pub_cmd.publish(self.last_command)
         self.act_times.append(time.perf_counter() - t0)
 
     # ------------------------------------------------------------------ reporting

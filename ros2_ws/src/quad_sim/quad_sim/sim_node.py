@@ -95,6 +95,9 @@ PARAMS = [
     Param("label", "", "free text copied into episode events (e.g. the controller label)"),
     Param("marker_period", 0.1, "sim seconds between vehicle markers (0: none)", non_negative),
     Param("autostart", False, "start an episode at start-up (demos in realtime)"),
+    Param("min_subscribers", 0, "reset refuses to start an episode until `odom` has this many "
+          "matched subscribers (discovery is asynchronous; the benchmark asks controller + "
+          "recorder)", lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
 ]
 
 
@@ -241,6 +244,12 @@ class SimNode(Node):
             self.get_logger().error(f"episode {self.episode_id} {status}: {error}")
 
     def _on_reset(self, request, response):
+        need, have = self._param("min_subscribers"), self.pub_odom.get_subscription_count()
+        if have < need:
+            response.success = False
+            response.message = (f"not ready: {have} of {need} subscribers matched on "
+                                f"{self.resolve(self.get_namespace(), 'odom')}; retry")
+            return response
         response.success, response.message = self.start_episode()
         return response
 

@@ -105,7 +105,10 @@ class TrajectoryNode(Node):
         k = ep.control_step(stamp)
         if k is None:
             return
-        if self.last_k is None or k > self.last_k:
+        if self.last_k is not None and k < self.last_k - 1:
+            return  # an old stamp
+        if self.last_k is None or k > self.last_k or k == self.last_k - 1:
+            # new, or the simulator re-offering step k (a subscriber matched late): (re)publish
             self._publish_step(k)
         if k + 1 <= ep.steps:
             # the reference is known ahead: publish the next step's now, so that it already waits
