@@ -137,6 +137,9 @@ def _advance_fn(compiled: bool):
     if not compiled:
         return _advance
     if "advance" not in _COMPILED:
+        # Each (N, model, dtype, dt, substeps) compiles separately; torch's default limit of 8
+        # would silently fall back to eager in a process that uses more (e.g. a benchmark).
+        torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, 64)
         _COMPILED["advance"] = torch.compile(_advance, dynamic=False)
     return _COMPILED["advance"]
 
