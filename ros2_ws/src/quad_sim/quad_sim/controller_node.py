@@ -44,6 +44,7 @@ from quad_sim.ros_common import (
     one_of,
     parse_event,
     run_node,
+    vehicle_check,
 )
 from quad_sim.ros_conversions import (
     com_arrays_from_odometry,
@@ -55,18 +56,9 @@ from quad_sim.ros_conversions import (
 from quad_sim.tasks import CONTROL_DT, HORIZON
 from quad_sim.vehicles import load_vehicle
 
-
-def _vehicle_check(value):
-    try:
-        load_vehicle(value)
-    except (ValueError, FileNotFoundError) as exc:
-        return str(exc)
-    return None
-
-
 COMMON_PARAMS = [
     Param("vehicle", "quadrotor", "vehicle the controller is built for (name or YAML)",
-          _vehicle_check, read_only=True),
+          vehicle_check, read_only=True),
     Param("clock_mode", "lockstep", "realtime | lockstep", one_of(*CLOCK_MODES), read_only=True),
     Param("trigger", "odom", "realtime: act on control-grid odometry ('odom') or a wall timer "
           "('timer')", one_of("odom", "timer"), read_only=True),

@@ -26,6 +26,8 @@ from typing import Any
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from quad_sim.vehicles import load_vehicle
+
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                        reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 LATEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
@@ -67,6 +69,15 @@ class Param:
     description: str
     check: Callable[[Any], str | None] | None = None
     read_only: bool = False
+
+
+def vehicle_check(value) -> str | None:
+    """Parameter check: a built-in vehicle name or a loadable vehicle YAML file."""
+    try:
+        load_vehicle(value)
+    except (ValueError, FileNotFoundError) as exc:
+        return str(exc)
+    return None
 
 
 def one_of(*choices) -> Callable[[Any], str | None]:

@@ -45,6 +45,7 @@ from quad_sim.ros_common import (
     one_of,
     positive,
     run_node,
+    vehicle_check,
 )
 from quad_sim.ros_conversions import (
     ns_to_stamp,
@@ -59,17 +60,9 @@ FIRST_EPISODE_START_NS = 1_000_000_000
 """Sim time of the first episode (1 s: a zero /clock means 'time not set' in ROS)."""
 
 
-def _vehicle_check(value):
-    try:
-        load_vehicle(value)
-    except (ValueError, FileNotFoundError) as exc:
-        return str(exc)
-    return None
-
-
 PARAMS = [
     Param("vehicle", "quadrotor", "vehicle name (quadrotor, aerial_manipulator) or YAML file",
-          _vehicle_check),
+          vehicle_check),
     Param("dynamics", "simple", "dynamics model: simple | realistic",
           one_of("simple", "realistic")),
     Param("dr_level", 0.0, "domain randomisation level p in [0, 1)",
