@@ -1,19 +1,19 @@
 # GC-Opt-Hover-PID: produced by
-#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
 name: GC-Opt-Hover-PID
 vehicle: aerial_manipulator
 mode: pid
 gains:
-  kp_xy: 40.040969065638635
-  kp_z: 38.62077253331646
-  kv_xy: 10.80111481955792
-  kv_z: 14.824232399877381
-  kR_xy: 946.6329885667024
-  kR_z: 5.980220336155265
-  kw_xy: 33.06370351129894
-  kw_z: 4.558882780244891
-  ki_xy: 2.167201665405586
-  ki_z: 21.316226457391956
+  kp_xy: 41.09977237650833
+  kp_z: 36.009502558914306
+  kv_xy: 11.045301940214017
+  kv_z: 13.962066707546121
+  kR_xy: 854.9858935759873
+  kR_z: 6.217287117061095
+  kw_xy: 33.15834430926254
+  kw_z: 5.075561968703082
+  ki_xy: 0.08883641990572695
+  ki_z: 22.332979692175613
 metadata:
   task: hover
   vehicle: aerial_manipulator
@@ -23,10 +23,10 @@ metadata:
   optimisation: Opt (Optuna TPE)
   study: GC-Opt-Hover-PID-aerial_manipulator-s0-n64
   storage: sqlite:///runs/tuning/GC-Opt-Hover-PID-aerial_manipulator-s0-n64.db
-  trial: 128
-  objective: 13.020127042364795
+  trial: 241
+  objective: 13.200240272347234
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
-  trials_completed: 150
+  trials_completed: 250
   episodes: 64
   episode_seed: 0
   episode_purpose: tune
@@ -36,12 +36,14 @@ metadata:
   dtype: float32
   device: cpu
   command: python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics
-    simple --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
-  commit: 6b1eb040a21557643885672c450c7e540bb17d88-dirty
-  date: '2026-12-14T17:36:47Z'
-  wall_time_s: 266.2
+    simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  commit: c16e0fe7b048cca46aa44e559ee3e9491af418e5-dirty
+  date: '2026-12-14T18:18:54Z'
+  wall_time_s: 256.0
   command_history:
   - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
     --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
   - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
     --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
+    --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
