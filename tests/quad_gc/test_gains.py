@@ -51,7 +51,10 @@ def test_every_shipped_set_loads_for_its_vehicle():
             assert g.vehicle == vehicle and g.name == name
             for key in ("command", "commit", "date"):
                 assert key in g.metadata, (name, key)
-    assert find_gains("GC-Man", "quadrotor").is_relative_to(source_gains_dir())
+    # Found in the installed share dir (after colcon build, env.sh sourced) or else in the
+    # source tree; either way it is the shipped file.
+    found = find_gains("GC-Man", "quadrotor")
+    assert found.read_bytes() == (source_gains_dir() / "quadrotor" / "GC-Man.yaml").read_bytes()
 
 
 @pytest.mark.parametrize("key", GAIN_NAMES)
