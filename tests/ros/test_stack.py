@@ -198,13 +198,15 @@ def test_realtime_mode_measures_jitter_and_latency(tmp_path):
 
     res = run_cli("quad_eval.benchmark_cli",
                   ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
-                   "50", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
+                   "150", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
                    "--no-report"], new_domain())
     assert res.returncode == 0, res.stderr
     contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
     end = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")][-1]
-    assert end["status"] == "completed" and end["steps_done"] == 50
+    # 3 s of wall time: once (1 in ~8 full-suite runs) no command reached the simulator during
+    # a 1 s episode, so the episode is long enough that late discovery cannot hide the loop.
+    assert end["status"] == "completed" and end["steps_done"] == 150
     timing = end["timing"]
-    assert timing["jitter_ms"]["count"] == 99 and timing["latency_ms"]["count"] >= 40
-    assert timing["dropped_commands"] <= 10
+    assert timing["jitter_ms"]["count"] == 299 and timing["latency_ms"]["count"] >= 40
+    assert timing["dropped_commands"] <= 30
     assert not contents.get("/clock")  # wall time: no /clock in real time
