@@ -163,12 +163,3 @@ def step(
         substeps,
     )
     return State(x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13], rotor, failed)
-
-
-def acting_wrench(
-    plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig
-) -> torch.Tensor:
-    """Wrench (N, 4) acting at the start of a step (clipped command, or from rotor speeds)."""
-    if config.model == "simple":
-        return clip_wrench(plant, command)
-    return wrench_from_rotors(plant, state.rotor_speed)

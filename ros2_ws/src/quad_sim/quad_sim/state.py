@@ -35,29 +35,6 @@ class State:
     def num(self) -> int:
         return self.position_w.shape[0]
 
-    def where(self, mask: torch.Tensor, other: "State") -> "State":
-        """Per-vehicle select: `other` where mask (N,) is True, else self."""
-        return State(
-            **{
-                f.name: torch.where(
-                    mask.view(-1, *([1] * (getattr(self, f.name).dim() - 1))),
-                    getattr(other, f.name),
-                    getattr(self, f.name),
-                )
-                for f in fields(self)
-            }
-        )
-
-    def with_failed(self, failed: torch.Tensor) -> "State":
-        return State(
-            self.position_w,
-            self.velocity_w,
-            self.quaternion_wb,
-            self.omega_b,
-            self.rotor_speed,
-            failed,
-        )
-
     def index(self, idx) -> "State":
         """Sub-batch (any torch index along the leading dimension)."""
         return State(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
