@@ -9,7 +9,8 @@ Measures (each printed and written to <out>/train_throughput.json):
              the CPU recipe and the paper configuration (4096 x 64, 3x256); the paper one runs
              only --paper-iterations iterations and its 750-iteration time is EXTRAPOLATED
              from them (labelled so)
-  curve      held-out reward (purpose='eval', δ_p = 0.1) of every checkpoint of --run-dir
+  curve      validation reward (purpose='val', δ_p = 0.1: the stream that chooses checkpoints
+             and recipes; 'eval' is only reported) of every checkpoint of --run-dir
              against its training wall-clock time, plus the training-episode reward from
              progress.jsonl -> <out>/reward_vs_wallclock.{json,png}
   latency    batch-1 inference latency of the exported policy: network only and the full
@@ -123,16 +124,16 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
         if minutes - last < min_gap_min and k != len(ckpts) - 1:
             continue
         last = minutes
-        ev = evaluate(policy, infos["cfg"], episodes)
+        ev = evaluate(policy, infos["cfg"], episodes, purpose="val")
         points.append(
             {
                 "checkpoint": path.name,
                 "iteration": infos["iteration"],
                 "train_time_min": infos["train_time"] / 60,
                 "env_steps": infos["env"]["total_env_steps"],
-                "eval_reward_mean": ev["reward_mean"],
-                "eval_reward_std": ev["reward_std"],
-                "eval_pos_rmse_mean": ev["pos_rmse_mean"],
+                "reward_mean": ev["reward_mean"],
+                "reward_std": ev["reward_std"],
+                "pos_rmse_mean": ev["pos_rmse_mean"],
                 "failures": ev["failures"],
             }
         )
@@ -150,7 +151,8 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
         }
         for r in progress
     ]
-    curve = {"run_dir": str(run_dir), "eval_episodes": episodes, "eval": points, "train": train}
+    curve = {"run_dir": str(run_dir), "purpose": "val", "episodes": episodes, "points": points,
+             "train": train}
     (out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))
     _plot(curve, out / "reward_vs_wallclock.png")
     return curve
@@ -171,13 +173,13 @@ def _plot(curve: dict, path: Path, gc_reward: float | None = None) -> None:
         lw=1,
         label="training episodes (current δ_p)",
     )
-    ev = curve["eval"]
+    ev = curve["points"]
     ax.plot(
         [p["train_time_min"] for p in ev],
-        [p["eval_reward_mean"] for p in ev],
+        [p["reward_mean"] for p in ev],
         "o-",
         color="C0",
-        label=f"held-out eval ({curve['eval_episodes']} episodes, δ_p = 0.1)",
+        label=f"'{curve['purpose']}' episodes ({curve['episodes']}, δ_p = 0.1)",
     )
     gc = curve.get("gc_reward")
     if gc is not None:
@@ -306,7 +308,7 @@ def main(argv=None) -> int:
         result["curve"] = {
             "json": "reward_vs_wallclock.json",
             "png": "reward_vs_wallclock.png",
-            "points": len(curve["eval"]),
+            "points": len(curve["points"]),
         }
         save()
     return 0

@@ -144,13 +144,15 @@ def policy_from_checkpoint(path: str | Path) -> tuple[Policy, dict]:
     return Policy(net, meta, Path(path)), {**infos, "cfg": cfg, "iteration": int(blob["iter"])}
 
 
-def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu") -> dict:
-    """Held-out metrics (δ_p = 0.1) on episodes 0..episodes-1 of (task, seed, purpose='eval')."""
+def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu",
+             purpose: str = "eval") -> dict:
+    """Held-out metrics (δ_p = 0.1) on episodes 0..episodes-1 of (task, seed, purpose): 'val'
+    to choose anything (a checkpoint, a recipe), 'eval' only to report."""
     from quad_sim.vehicles import load_vehicle
 
     vehicle = load_vehicle(cfg.env.vehicle)
     controller = PolicyController(policy, vehicle, device=device)
-    eps = make_episodes(cfg.env.task, seed, range(episodes), purpose="eval", device=device)
+    eps = make_episodes(cfg.env.task, seed, range(episodes), purpose=purpose, device=device)
     rc = RolloutConfig(
         vehicle=vehicle,
         dynamics=DynamicsConfig(model=cfg.env.dynamics),
@@ -164,7 +166,7 @@ def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, dev
         {
             "task": cfg.env.task,
             "seed": seed,
-            "purpose": "eval",
+            "purpose": purpose,
             "delta_p": 0.1,
             "dynamics": cfg.env.dynamics,
             "dr_level": cfg.env.dr_level,

@@ -32,6 +32,7 @@ from pathlib import Path
 import optuna
 import torch
 
+from quad_eval.metrics import EpisodeMetrics, summarize
 from quad_eval.objective import ObjectiveConfig
 from quad_eval.rollout import RolloutConfig, rollout
 from quad_gc.controller import GeometricController, gain_tensors
@@ -44,6 +45,7 @@ from quad_gc.gains import (
     GainSet,
     save_gains,
 )
+from quad_gc.geometric import FF_DERIVATIVES
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.tasks import EPISODE_STEPS
@@ -61,6 +63,10 @@ class TuneConfig:
     dr: float = 0.0
     """Domain randomisation level of the tuning episodes."""
     mode: str = "ff"
+    ff_derivatives: str = "full"
+    """What the GC's w_d, dw_d differentiate: 'full' (with feedback terms) or 'reference'."""
+    range_scale: float = 1.0
+    """Factor on every upper bound of the search ranges (1 = the published ranges)."""
     trials: int = 250
     """Total trials the study should reach (a resumed study runs only the remainder)."""
     episodes: int = 256
@@ -79,7 +85,8 @@ class TuneConfig:
     def study_name(self) -> str:
         if self.study:
             return self.study
-        return default_name(self) + f"-{self.vehicle}-s{self.seed}-n{self.episodes}"
+        name = default_name(self) + f"-{self.vehicle}-s{self.seed}-n{self.episodes}"
+        return name + (f"-range{self.range_scale:g}" if self.range_scale != 1.0 else "")
 
     def storage_url(self) -> str:
         if self.storage:
@@ -95,6 +102,8 @@ def default_name(cfg: TuneConfig) -> str:
         name += f"-DR{round(cfg.dr * 100)}"
     if cfg.dynamics == "realistic":
         name += "-Realistic"
+    if cfg.ff_derivatives != "full":
+        name += "-RefDerivs"
     return name
 
 
@@ -102,19 +111,28 @@ def gain_names(mode: str) -> tuple[str, ...]:
     return GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())
 
 
-def suggest(trial: optuna.Trial, mode: str) -> dict:
+def search_ranges(mode: str, range_scale: float = 1.0) -> dict[str, tuple[float, float]]:
+    """{gain: (low, high)} searched for a mode; every upper bound times range_scale."""
     ranges = {**SEARCH_RANGES, **INTEGRAL_SEARCH_RANGES}
-    return {k: trial.suggest_float(k, *ranges[k]) for k in gain_names(mode)}
+    return {k: (ranges[k][0], ranges[k][1] * range_scale) for k in gain_names(mode)}
+
+
+def suggest(trial: optuna.Trial, mode: str, range_scale: float = 1.0) -> dict:
+    return {k: trial.suggest_float(k, lo, hi)
+            for k, (lo, hi) in search_ranges(mode, range_scale).items()}
 
 
 class Evaluator:
     """Scores batches of gain sets on the fixed tuning episodes (one batched rollout each)."""
 
-    def __init__(self, cfg: TuneConfig):
+    def __init__(self, cfg: TuneConfig, purpose: str = "tune", episodes: int | None = None,
+                 seed: int | None = None):
         self.cfg = cfg
         self.dtype = getattr(torch, cfg.dtype)
         self.vehicle = load_vehicle(cfg.vehicle)
-        self.episodes = make_episodes(cfg.task, cfg.seed, range(cfg.episodes), purpose="tune",
+        self.num_episodes = cfg.episodes if episodes is None else episodes
+        self.episodes = make_episodes(cfg.task, cfg.seed if seed is None else seed,
+                                      range(self.num_episodes), purpose=purpose,
                                       device=cfg.device, dtype=self.dtype)
         self.rollout_cfg = RolloutConfig(
             vehicle=self.vehicle,
@@ -122,16 +140,24 @@ class Evaluator:
             dr_level=cfg.dr, objective=ObjectiveConfig(), steps=cfg.steps)
 
     def gain_set(self, values: dict, **kw) -> GainSet:
-        return GainSet(**values, mode=self.cfg.mode, vehicle=self.vehicle.name, **kw)
+        return GainSet(**values, mode=self.cfg.mode, ff_derivatives=self.cfg.ff_derivatives,
+                       vehicle=self.vehicle.name, **kw)
 
-    def score(self, sets: list[GainSet]) -> list[float]:
-        """Mean average reward of each set over the tuning episodes."""
-        k, e = len(sets), self.cfg.episodes
+    def metrics(self, sets: list[GainSet]) -> EpisodeMetrics:
+        """Per-episode metrics of every set, one batched rollout: set i, episode j at row
+        i * episodes + j."""
+        k, e = len(sets), self.num_episodes
         eps = self.episodes.index(torch.arange(e, device=self.episodes.indices.device).repeat(k))
         gains = gain_tensors(sets, repeat=e, device=self.cfg.device, dtype=self.dtype)
         ctrl = GeometricController(gains, self.vehicle, mode=self.cfg.mode, device=self.cfg.device,
-                                   dtype=self.dtype, compiled=self.cfg.compiled)
-        reward = rollout(ctrl, eps, self.rollout_cfg).metrics.reward.view(k, e)
+                                   dtype=self.dtype, compiled=self.cfg.compiled,
+                                   ff_derivatives=self.cfg.ff_derivatives)
+        with torch.inference_mode():
+            return rollout(ctrl, eps, self.rollout_cfg).metrics
+
+    def score(self, sets: list[GainSet]) -> list[float]:
+        """Mean average reward of each set over this evaluator's episodes."""
+        reward = self.metrics(sets).reward.view(len(sets), self.num_episodes)
         values = reward.double().mean(1).cpu().tolist()
         return [v if math.isfinite(v) else -1e3 for v in values]
 
@@ -181,7 +207,7 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
         if todo <= 0:
             break
         trials = [study.ask() for _ in range(todo)]
-        sets = [evaluator.gain_set(suggest(t, cfg.mode)) for t in trials]
+        sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
         for trial, value in zip(trials, evaluator.score(sets), strict=True):
             trial.set_user_attr("worker", worker)
             study.tell(trial, value)
@@ -210,16 +236,58 @@ def git_commit() -> str:
         return "unknown"
 
 
+VAL_TOP_K = 5
+"""The best trials on the tuning episodes that are re-scored on 'val' episodes to choose one."""
+VAL_EPISODES = 256
+EVAL_EPISODES = 1000
+"""Held-out 'eval' episodes (seed 0) whose metrics go into the gain file (reported only)."""
+
+
+def choose_on_val(cfg: TuneConfig, study: optuna.Study, top_k: int = VAL_TOP_K,
+                  episodes: int = VAL_EPISODES) -> tuple[optuna.trial.FrozenTrial, dict]:
+    """Re-score the study's top_k trials (by tuning objective) on `episodes` validation
+    episodes (purpose 'val', seed cfg.seed) and return the best one with {trial: val reward}.
+    Choosing on 'val' guards against a trial that is lucky on the 256 tuning episodes."""
+    complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    top = sorted(complete, key=lambda t: t.value, reverse=True)[:top_k]
+    evaluator = Evaluator(cfg, purpose="val", episodes=episodes)
+    sets = [evaluator.gain_set({k: float(t.params[k]) for k in gain_names(cfg.mode)})
+            for t in top]
+    scores = evaluator.score(sets)
+    best = max(range(len(top)), key=lambda i: scores[i])
+    return top[best], {t.number: round(v, 6) for t, v in zip(top, scores, strict=True)}
+
+
+def held_out_metrics(cfg: TuneConfig, gains: GainSet, episodes: int = EVAL_EPISODES,
+                     seed: int = 0) -> dict:
+    """Summary on `episodes` 'eval' episodes (seed) under the tuning conditions (task, vehicle,
+    dynamics, DR): reported in the gain file, never used to choose."""
+    evaluator = Evaluator(cfg, purpose="eval", episodes=episodes, seed=seed)
+    out = summarize(evaluator.metrics([gains]))
+    out.update({"purpose": "eval", "seed": seed, "task": cfg.task, "dynamics": cfg.dynamics,
+                "dr": cfg.dr, "delta_p": ObjectiveConfig().delta_p})
+    return out
+
+
 def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str | None = None,
-                  elapsed_s: float | None = None) -> GainSet:
-    best = study.best_trial
+                  elapsed_s: float | None = None, eval_episodes: int = EVAL_EPISODES,
+                  val_episodes: int = VAL_EPISODES, top_k: int = VAL_TOP_K) -> GainSet:
+    """The shipped set: the best of the top_k trials on 'val', with its provenance and its
+    metrics on eval_episodes 'eval' episodes (seed 0; 0: none)."""
+    best, val_scores = choose_on_val(cfg, study, top_k, val_episodes)
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     metadata = {
         "task": cfg.task, "vehicle": cfg.vehicle, "dynamics": cfg.dynamics, "dr": cfg.dr,
-        "mode": cfg.mode, "optimisation": "Opt (Optuna TPE)",
+        "mode": cfg.mode, "ff_derivatives": cfg.ff_derivatives,
+        "optimisation": "Opt (Optuna TPE)",
+        "search_ranges": {k: list(v) for k, v in search_ranges(cfg.mode, cfg.range_scale).items()},
         "study": cfg.study_name(), "storage": cfg.storage_url(), "trial": best.number,
         "objective": float(best.value),
         "objective_name": "mean average reward (r/dt, delta_p = 0.1, squared kernel)",
+        "best_tune_trial": study.best_trial.number, "best_tune_objective": study.best_value,
+        "selection": f"best 'val' reward ({val_episodes} episodes, seed {cfg.seed}) of the "
+                     f"{top_k} best trials on the tuning episodes",
+        "val_rewards": val_scores, "val_reward": val_scores[best.number],
         "trials_completed": len(complete), "episodes": cfg.episodes, "episode_seed": cfg.seed,
         "episode_purpose": "tune", "steps": cfg.steps, "batch": cfg.batch,
         "sampler": f"TPESampler(seed={cfg.seed}, constant_liar=True)",
@@ -233,8 +301,11 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
     if history and history != [command]:
         metadata["command_history"] = list(history)   # a resumed study: every invocation
     values = {k: float(best.params[k]) for k in gain_names(cfg.mode)}
-    return GainSet(**values, mode=cfg.mode, vehicle=cfg.vehicle, name=name or default_name(cfg),
-                   metadata=metadata)
+    gains = GainSet(**values, mode=cfg.mode, ff_derivatives=cfg.ff_derivatives,
+                    vehicle=cfg.vehicle, name=name or default_name(cfg), metadata=metadata)
+    if eval_episodes > 0:
+        metadata["eval"] = held_out_metrics(cfg, gains, eval_episodes)
+    return gains
 
 
 def tune(cfg: TuneConfig, workers: int = 1, progress: bool = True) -> optuna.Study:
@@ -267,6 +338,11 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--dr", type=float, default=0.0,
                    help="DR level of the tuning episodes (0, 0.2, 0.4)")
     p.add_argument("--mode", choices=MODES, default="ff", help="reference information")
+    p.add_argument("--ff-derivatives", choices=FF_DERIVATIVES, default="full",
+                   help="what w_d, dw_d differentiate: the desired force with its feedback "
+                        "terms (full) or the reference alone (reference)")
+    p.add_argument("--range-scale", type=float, default=1.0,
+                   help="factor on every upper bound of the search ranges (1 = published)")
     p.add_argument("--trials", type=int, default=250, help="total trials of the study")
     p.add_argument("--episodes", type=int, default=256, help="tuning episodes per trial")
     p.add_argument("--seed", type=int, default=0, help="episode and sampler seed")
@@ -282,6 +358,12 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
     p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
+    p.add_argument("--val-top-k", type=int, default=VAL_TOP_K,
+                   help="best trials (on the tuning episodes) re-scored on 'val' to choose one")
+    p.add_argument("--val-episodes", type=int, default=VAL_EPISODES,
+                   help="validation episodes that choose among them")
+    p.add_argument("--eval-episodes", type=int, default=EVAL_EPISODES,
+                   help="held-out 'eval' episodes (seed 0) reported in the file (0: none)")
     p.add_argument("--no-progress", action="store_true")
     p.add_argument("--fail-stale", action="store_true",
                    help="before starting, mark RUNNING trials left by a killed run as FAIL "
@@ -289,6 +371,10 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     args = p.parse_args(argv)
     if args.trials < 1 or args.episodes < 1 or args.batch < 1 or args.workers < 1:
         p.error("--trials, --episodes, --batch and --workers must be >= 1")
+    if args.val_top_k < 1 or args.val_episodes < 1 or args.eval_episodes < 0:
+        p.error("--val-top-k and --val-episodes must be >= 1, --eval-episodes >= 0")
+    if not (math.isfinite(args.range_scale) and args.range_scale > 0):
+        p.error(f"--range-scale must be a positive number, got {args.range_scale}")
     fields = {f.name for f in dataclasses.fields(TuneConfig)}
     cfg = TuneConfig(**{k: v for k, v in vars(args).items() if k in fields})
     return cfg, args
@@ -303,10 +389,15 @@ def main(argv=None) -> int:
     log = open_study(cfg)
     log.set_user_attr("commands", list(log.user_attrs.get("commands", [])) + [command])
     study = tune(cfg, workers=args.workers, progress=not args.no_progress)
-    gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start)
+    gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start,
+                          args.eval_episodes, args.val_episodes, args.val_top_k)
     out = Path(args.out or f"runs/tuning/{gains.name}.yaml")
     save_gains(gains, out, header=f"{gains.name}: produced by\n  {command}")
-    print(f"best trial {study.best_trial.number}: objective {study.best_value:.4f} -> {out}")
+    md = gains.metadata
+    held_out = (f"; held-out eval reward {md['eval']['reward_mean']:.4f} "
+                f"({md['eval']['failures']} failures)" if "eval" in md else "")
+    print(f"chosen trial {md['trial']} (tune {md['objective']:.4f}, val "
+          f"{md['val_reward']:.4f}){held_out} -> {out}")
     return 0
 
 

@@ -132,3 +132,14 @@ def test_gainset_validates_on_construction():
         GainSet(**{**VALUES, "kp_xy": -2.0})
     with pytest.raises(ValueError, match="'mode' must be one of"):
         GainSet(**VALUES, mode="lqr")
+
+
+def test_ff_derivatives_option_round_trips_defaults_to_full_and_is_checked(tmp_path):
+    assert load_gains(_write(tmp_path, _good()), "quadrotor").ff_derivatives == "full"
+    ref = GainSet(**VALUES, ff_derivatives="reference", name="R")
+    back = load_gains(save_gains(ref, tmp_path / "r.yaml"), "quadrotor")
+    assert back.ff_derivatives == "reference" and back == ref
+    with pytest.raises(ValueError, match=r"'.*b.yaml'.*key 'ff_derivatives' must be one of"):
+        load_gains(_write(tmp_path, _good(ff_derivatives="jerk"), "b.yaml"), "quadrotor")
+    with pytest.raises(ValueError, match="'ff_derivatives' must be one of"):
+        GainSet(**VALUES, ff_derivatives="none")

@@ -13,7 +13,7 @@ from quad_gc.reference_derivatives import reference_from_trajectory
 from quad_sim.controller import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import EpisodeBatch, make_episodes
-from quad_sim.rotation import matrix_to_quat, vee, yaw_of
+from quad_sim.rotation import matrix_to_quat, vee, yaw_of, yaw_to_quat
 from quad_sim.state import make_plant, make_state, point_state
 from quad_sim.tasks import CONTROL_DT, Trajectory
 from quad_sim.vehicles import AERIAL_MANIPULATOR, GRAVITY, QUADROTOR
@@ -39,9 +39,9 @@ def episodes_for(traj, position_offset=None, yaw=None, task="lissajous"):
     return EpisodeBatch(
         task=task, seed=0, purpose="eval", indices=torch.arange(n), trajectory=traj,
         position_offset=z if position_offset is None else position_offset,
-        velocity_w=traj.derivatives(0.0, 1)[:, 1, :3].clone() if position_offset is None else z,
+        velocity_offset=z.clone(),
         yaw=traj.at(0.0)[:, 3].clone() if yaw is None else yaw, omega_b=z.clone(),
-        dr_unit=z.clone())
+        dr_unit=torch.zeros(n, 5, dtype=z.dtype))
 
 
 def rd_of(traj, t, ee=None):
@@ -74,6 +74,54 @@ def test_omega_d_and_its_rate_match_finite_differences_of_r_d(ee):
         assert torch.allclose(rot.transpose(1, 2) @ rot, torch.eye(3, dtype=rot.dtype), atol=1e-12)
         assert (omega_fd - omega).abs().max() < 1e-6 * (1 + omega.abs().max())
         assert (domega_fd - domega).abs().max() < 1e-5 * (1 + domega.abs().max())
+
+
+def closed_loop_attitude_derivatives(ff_derivatives, h, duration=1.0):
+    """Fly GC-Man (mode ff, analytic reference) from an offset start (0.3 m, 0.3 m/s, 0.2 rad of
+    yaw off the reference) with the law evaluated at every physics step h (s), float64. Returns
+    the relative errors of the controller's w_d and dw_d against central differences of its
+    own R_d(t) along the closed loop: hat(w_d) = R_d^T dR_d/dt, dw_d = d/dt w_d."""
+    n, dtype = 4, torch.float64
+    traj = smooth_lissajous(n)
+    plant = make_plant(QUADROTOR, n, dtype=dtype)
+    g = traj.derivatives(0.0, 1)
+    state = make_state(g[:, 0, :3] + torch.tensor([0.3, -0.2, 0.25], dtype=dtype),
+                       g[:, 1, :3] + torch.tensor([-0.3, 0.2, 0.1], dtype=dtype),
+                       yaw_to_quat(g[:, 0, 3] + 0.2), torch.zeros(n, 3, dtype=dtype),
+                       plant.hover_rotor_speed())
+    gains = GainSet(**MAN, mode="ff", vehicle="quadrotor", ff_derivatives=ff_derivatives)
+    ctrl = GeometricController(gains, QUADROTOR, dtype=dtype, trajectory=traj, control_dt=h)
+    ctrl.reset(torch.ones(n, dtype=torch.bool))
+    cfg = DynamicsConfig(dt=h)
+    r_d, omega_d, domega_d = [], [], []
+    for k in range(round(duration / h)):
+        t = torch.full((n,), k * h, dtype=dtype)
+        out = ctrl.evaluate(observe(state, plant.ee_offset_b, traj.window(t, 10, h), t))
+        assert (out.wrench[:, 0] < plant.max_thrust).all() and (out.wrench[:, 0] > 0).all()
+        r_d.append(out.r_d)
+        omega_d.append(out.omega_d)
+        domega_d.append(out.domega_d)
+        state = step(plant, state, out.wrench, cfg)
+    r_d, omega_d, domega_d = (torch.stack(x) for x in (r_d, omega_d, domega_d))
+    omega_fd = vee(r_d[1:-1].transpose(-1, -2) @ (r_d[2:] - r_d[:-2]) / (2 * h))
+    domega_fd = (omega_fd[2:] - omega_fd[:-2]) / (2 * h)
+    err_w = (omega_fd - omega_d[1:-1]).abs().max() / omega_d.abs().max()
+    err_dw = (domega_fd - domega_d[2:-2]).abs().max() / domega_d.abs().max()
+    return float(err_w), float(err_dw)
+
+
+def test_full_feedforward_omega_d_matches_its_own_r_d_along_the_closed_loop():
+    """SPEC check along closed-loop trajectories, not only along the reference: with the
+    feedback terms' derivatives (ff_derivatives 'full'), w_d and dw_d match finite differences of
+    the R_d(t) the controller actually commands; the mismatch is the O(h) zero-order hold of the
+    command (it halves with h). The reference-only variant misses by more than 30x the size of
+    its own w_d (it ignores that f_d moves with e_p and e_v)."""
+    w1, dw1 = closed_loop_attitude_derivatives("full", 1e-3)
+    w2, dw2 = closed_loop_attitude_derivatives("full", 5e-4)
+    assert w1 < 1e-2 and dw1 < 2e-2, (w1, dw1)
+    assert w2 == pytest.approx(w1 / 2, rel=0.1) and dw2 == pytest.approx(dw1 / 2, rel=0.1)
+    w_ref, dw_ref = closed_loop_attitude_derivatives("reference", 1e-3, duration=0.3)
+    assert w_ref > 30 and dw_ref > 100, (w_ref, dw_ref)
 
 
 def test_r_d_is_yaw_then_tilt():
@@ -173,7 +221,8 @@ def test_pid_removes_the_steady_state_error_of_a_mass_mismatch_that_none_leaves(
     goal = torch.tensor([[0.0, 0.0, 1.0, 0.0]] * 2)
     traj = Trajectory(torch.zeros_like(goal), torch.ones_like(goal), torch.zeros_like(goal), goal)
     eps = episodes_for(traj, position_offset=torch.zeros(2, 3), yaw=torch.zeros(2), task="hover")
-    eps = EpisodeBatch(**{**eps.__dict__, "dr_unit": torch.tensor([[1.0, 0, 0], [-1.0, 0, 0]])})
+    mass_only = torch.tensor([[1.0, 0, 0, 0, 0], [-1.0, 0, 0, 0, 0]])
+    eps = EpisodeBatch(**{**eps.__dict__, "dr_unit": mass_only})
     cfg = RolloutConfig(vehicle=QUADROTOR, dr_level=0.2, keep_history=True)   # mass x1.2, x0.8
     none = GainSet(**MAN, mode="none", vehicle="quadrotor")
     pid = GainSet(**MAN, ki_xy=10.0, ki_z=20.0, mode="pid", vehicle="quadrotor")
@@ -209,7 +258,7 @@ def test_cuda_matches_cpu():
         eps = episodes_for(t, position_offset=torch.full((8, 3), 0.3, dtype=torch.float64,
                                                          device=device))
         eps = EpisodeBatch(**{**eps.__dict__, **{k: getattr(eps, k).to(device) for k in
-                                                 ("indices", "velocity_w", "yaw", "omega_b",
+                                                 ("indices", "velocity_offset", "yaw", "omega_b",
                                                   "dr_unit")}})
         ctrl = GeometricController(gains, QUADROTOR, device=device, dtype=torch.float64)
         rewards.append(rollout(ctrl, eps, RolloutConfig(vehicle=QUADROTOR, steps=100))

@@ -194,23 +194,51 @@ def test_allocation_then_inverse_allocation_is_identity_inside_limits():
     assert torch.allclose(again, speeds, atol=1e-7, rtol=1e-9)
 
 
-def test_rotor_constants_reproduce_the_published_limits():
-    """All rotors at Omega_max give T/W = 3; one rotor full and its opposite off give the
-    roll/pitch limit 0.5 N m; two full rotors of one spin direction give the yaw limit."""
+def test_rotor_constants_are_those_of_spec():
+    """SPEC.md rotor model: all rotors at Omega_max give T/W = 3 (f_max = 5.886 N each); one
+    rotor full and its opposite off give l f_max = 0.12 * 5.886 N m (more than the 0.5 N m box
+    limit); two full rotors of one spin direction give 2 (k_m/k_t) f_max = 0.0162 * 2 * 5.886."""
+    assert (QUADROTOR.arm_length, QUADROTOR.drag_ratio) == (0.12, 0.0162)
+    assert QUADROTOR.motor_time_constant == 0.017
     plant = make_plant(QUADROTOR, 1, dtype=F64)
     w_max = QUADROTOR.max_rotor_speed
     full = wrench_from_rotors(plant, torch.full((1, 4), w_max, dtype=F64))[0]
     assert full[0].item() == pytest.approx(3.0 * 0.8 * GRAVITY, rel=1e-12)
     assert full[1:].abs().max() < 1e-12
+    f_max = 3.0 * 0.8 * GRAVITY / 4
     roll = wrench_from_rotors(plant, torch.tensor([[0.0, 0.0, 0.0, w_max]], dtype=F64))[0]
-    assert roll[1].item() == pytest.approx(0.5, rel=1e-12)
+    assert roll[1].item() == pytest.approx(0.12 * f_max, rel=1e-12)
     pitch = wrench_from_rotors(plant, torch.tensor([[w_max, 0.0, 0.0, 0.0]], dtype=F64))[0]
-    assert pitch[2].item() == pytest.approx(0.5, rel=1e-12)
+    assert pitch[2].item() == pytest.approx(0.12 * f_max, rel=1e-12)
     yaw = wrench_from_rotors(plant, torch.tensor([[0.0, w_max, 0.0, w_max]], dtype=F64))[0]
-    assert yaw[3].item() == pytest.approx(0.025, rel=1e-12)
+    assert yaw[3].item() == pytest.approx(2 * 0.0162 * f_max, rel=1e-12)
 
 
-@pytest.mark.parametrize("tau", [0.03, 0.05])
+@pytest.mark.parametrize("yaw_moment", [0.025, -0.025, 1.0])
+def test_hover_thrust_at_the_yaw_limit_saturates_no_rotor_and_keeps_the_thrust(yaw_moment):
+    """Realistic dynamics: the wrench is box-clipped first (yaw to +-0.025 N m), then allocated.
+    A hover thrust with full yaw needs rotor thrusts 1.962 +- 0.386 N, inside [0, 5.886] N, so
+    no rotor saturates and the acting wrench equals the clipped command (thrust unchanged).
+    Under the old derivation (k_m/k_t = 2.1 mm) the same command asked for 1.962 +- 2.94 N and
+    crushed the thrust."""
+    plant = make_plant(QUADROTOR, 1, dtype=F64)
+    hover = 0.8 * GRAVITY
+    command = torch.tensor([[hover, 0.0, 0.0, yaw_moment]], dtype=F64)
+    target = rotor_speeds_for(plant, clip_wrench(plant, command))
+    assert (target > 0).all() and (target < QUADROTOR.max_rotor_speed * 0.99).all()
+    state = rest_state(1, rotor=plant.hover_rotor_speed())
+    after = run(plant, state, command, REALISTIC, 100)                   # 1 s >> tau_m
+    acting = wrench_from_rotors(plant, after.rotor_speed)[0]
+    clipped_yaw = max(-0.025, min(0.025, yaw_moment))
+    assert acting[0].item() == pytest.approx(hover, rel=1e-9)
+    assert acting[3].item() == pytest.approx(clipped_yaw, rel=1e-9)
+    assert acting[1:3].abs().max() < 1e-12
+    # Only the motor-lag transient (Omega^2 of the rotors speeding up and slowing down do not
+    # cancel exactly while they move) costs a little climb rate: under 1 mm/s.
+    assert abs(float(after.velocity_w[0, 2])) < 1e-3
+
+
+@pytest.mark.parametrize("tau", [0.02, 0.03, 0.05])
 def test_motor_step_response_reaches_63_percent_at_tau(tau):
     vehicle = dataclasses.replace(QUADROTOR, name="slow_motors", motor_time_constant=tau)
     plant = make_plant(vehicle, 1, dtype=F64)
@@ -244,8 +272,8 @@ def test_realistic_vertical_climb_follows_the_motor_lag_analytically():
     vz = 4 * k * integral / m - GRAVITY * t
     state = rest_state(1, rotor=plant.hover_rotor_speed())
     final = run(plant, state, command, REALISTIC, 100)
-    # RK4 integrates the exponential with dt / tau = 1/3: a Simpson-rule error of ~2e-7 m/s.
-    assert float(final.velocity_w[0, 2]) == pytest.approx(vz, abs=1e-6)
+    # RK4 integrates the exponential with dt / tau = 0.59: a Simpson-rule error of ~1e-6 m/s.
+    assert float(final.velocity_w[0, 2]) == pytest.approx(vz, abs=5e-6)
     simple = run(plant, state, command, SIMPLE, 100)
     assert float(simple.velocity_w[0, 2]) - vz > 0.05  # lag costs ~ 0.5 g * 2 tau of climb rate
 
@@ -267,8 +295,10 @@ def test_simple_dynamics_saturates_the_commanded_wrench():
 
 
 def test_realistic_dynamics_saturates_rotor_speeds():
-    """Extreme random commands for 0.5 s: rotor speeds stay in [0, Omega_max], so the acting wrench
-    stays within the platform limits; a negative thrust command stops the rotors."""
+    """Extreme random commands for 0.5 s: rotor speeds stay in [0, Omega_max], so the acting thrust
+    stays within f_max and the moments within what the rotors can make (l f_max roll/pitch,
+    2 (k_m/k_t) f_max yaw; the box clip bounds the targets, the lag can overshoot it briefly);
+    a negative thrust command stops the rotors."""
     n = 64
     plant = make_plant(QUADROTOR, n, dtype=F64)
     gen = torch.Generator().manual_seed(2)
@@ -281,13 +311,17 @@ def test_realistic_dynamics_saturates_rotor_speeds():
         assert state.rotor_speed.min() >= 0 and state.rotor_speed.max() <= w_max * (1 + 1e-12)
         wrench = wrench_from_rotors(plant, state.rotor_speed)
         assert (wrench[:, 0] <= plant.max_thrust * (1 + 1e-12)).all()
-        assert (wrench[:, 1:].abs() <= plant.moment_limits * (1 + 1e-12)).all()
+        f_max = QUADROTOR.rotor_max_thrust
+        rotor_limits = torch.tensor([QUADROTOR.arm_length * f_max] * 2
+                                    + [2 * QUADROTOR.drag_ratio * f_max], dtype=F64)
+        assert (wrench[:, 1:].abs() <= rotor_limits * (1 + 1e-12)).all()
     assert not state.failed.any()
     full_thrust = torch.tensor([[1000.0, 0, 0, 0]], dtype=F64).expand(n, 4)
     full = run(plant, state, full_thrust, REALISTIC, 50)
     assert torch.allclose(full.rotor_speed, torch.full_like(full.rotor_speed, w_max), rtol=1e-6)
     off = run(plant, full, torch.tensor([[-1.0, 0, 0, 0]], dtype=F64).expand(n, 4), REALISTIC, 30)
-    assert off.rotor_speed.max() < w_max * math.exp(-0.3 / 0.03) * 1.0001
+    tau = QUADROTOR.motor_time_constant
+    assert off.rotor_speed.max() < w_max * math.exp(-0.3 / tau) * 1.0001
 
 
 # --------------------------------------------------------------------------- non-finite handling

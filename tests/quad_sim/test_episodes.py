@@ -15,7 +15,7 @@ from quad_sim.vehicles import AERIAL_MANIPULATOR, GRAVITY, QUADROTOR
 
 PI = math.pi
 N = 4096
-FIELDS = ("position_offset", "velocity_w", "yaw", "omega_b", "dr_unit")
+FIELDS = ("position_offset", "velocity_offset", "yaw", "omega_b", "dr_unit")
 TRAJ_FIELDS = ("amplitude", "frequency", "phase", "offset")
 
 
@@ -50,7 +50,7 @@ def test_lissajous_ranges(liss):
         assert_fills(traj.frequency[:, c], -3, 3)
         assert_fills(traj.offset[:, c], -2, 2)
         assert_fills(liss.position_offset[:, c], -0.5, 0.5)
-        assert_fills(liss.velocity_w[:, c], -0.1, 0.1)
+        assert_fills(liss.velocity_offset[:, c], -0.1, 0.1)
         assert_fills(liss.omega_b[:, c], -0.1, 0.1)
     assert_fills(traj.amplitude[:, 3], -2, 2)
     assert_fills(traj.frequency[:, 3], -2, 2)
@@ -69,7 +69,7 @@ def test_hover_ranges(hover):
         assert_fills(hover.position_offset[:, c], -2, 2)
     assert_fills(traj.offset[:, 3], -PI, PI)
     assert_fills(hover.yaw, -PI, PI)
-    assert torch.count_nonzero(hover.velocity_w) == 0
+    assert torch.count_nonzero(hover.velocity_offset) == 0
     assert torch.count_nonzero(hover.omega_b) == 0
 
 
@@ -132,10 +132,12 @@ def test_purposes_seeds_and_tasks_give_different_episodes(liss):
     base = amp()
     assert torch.equal(base, liss.trajectory.amplitude[:64])
     assert make_episodes("lissajous", 3, range(4)).purpose == "eval"  # the default
-    others = [amp(purpose="tune"), amp(purpose="train"), amp(seed=4)]
+    others = [amp(purpose="tune"), amp(purpose="train"), amp(purpose="val"), amp(seed=4)]
     for other in others:
         assert not torch.isclose(other, base).any()
-    assert not torch.isclose(others[0], others[1]).any()
+    for i in range(3):                      # the four streams are pairwise disjoint
+        for j in range(i + 1, 3):
+            assert not torch.isclose(others[i], others[j]).any()
     u_hover = episode_uniforms("hover", 3, np.arange(64))
     u_liss = episode_uniforms("lissajous", 3, np.arange(64))
     assert not np.isclose(u_hover, u_liss).any()
@@ -155,25 +157,28 @@ def test_invalid_arguments_raise():
 # --------------------------------------------------------------------------- domain randomisation
 @pytest.mark.parametrize("level", [0.0, 0.2, 0.4])
 def test_domain_randomisation_samples_stay_in_range(liss, level):
+    """Mass, J_xx, J_yy, J_zz and T/W each get an independent U[1-p, 1+p] factor (SPEC.md)."""
     scale = liss.dr_scale(level)
-    assert scale.shape == (N, 3)
+    assert scale.shape == (N, 5)
     if level == 0.0:
         assert torch.equal(scale, torch.ones_like(scale))
     else:
-        for c in range(3):
+        for c in range(5):
             assert_fills(scale[:, c], 1 - level, 1 + level)
         corr = np.corrcoef(scale.numpy().T)
-        assert np.abs(corr[~np.eye(3, dtype=bool)]).max() < 0.06
+        assert np.abs(corr[~np.eye(5, dtype=bool)]).max() < 0.06
     plant = liss.plant(QUADROTOR, level)
     lo, hi = 1 - level - 1e-12, 1 + level + 1e-12
     mass_scale = plant.mass / QUADROTOR.mass
     assert ((mass_scale >= lo) & (mass_scale <= hi)).all()
     inertia_scale = plant.inertia / torch.tensor(QUADROTOR.inertia, dtype=torch.float64)
     assert ((inertia_scale >= lo) & (inertia_scale <= hi)).all()
-    assert torch.allclose(inertia_scale, inertia_scale[:, :1].expand(-1, 3))  # one factor for J
+    assert torch.allclose(inertia_scale, scale[:, 1:4])                 # one factor per axis
+    if level > 0:   # the axes really differ (the old model scaled J by one factor)
+        assert (inertia_scale[:, 0] - inertia_scale[:, 1]).abs().max() > level
     thrust_to_weight = plant.max_thrust / (plant.mass * GRAVITY) / QUADROTOR.thrust_to_weight
     assert ((thrust_to_weight >= lo) & (thrust_to_weight <= hi)).all()
-    assert torch.allclose(mass_scale, scale[:, 0]) and torch.allclose(thrust_to_weight, scale[:, 2])
+    assert torch.allclose(mass_scale, scale[:, 0]) and torch.allclose(thrust_to_weight, scale[:, 4])
     # the hover rotor speed holds the randomised weight
     hover_thrust = 4 * plant.thrust_coefficient * plant.hover_rotor_speed()[:, 0] ** 2
     assert torch.allclose(hover_thrust, plant.mass * GRAVITY)
@@ -193,7 +198,11 @@ def test_initial_state_of_a_quadrotor_puts_the_com_at_the_offset_reference(liss)
     state = batch.initial_state(plant)
     g0 = batch.trajectory.at(0.0)
     assert torch.allclose(state.position_w, g0[:, :3] + batch.position_offset, atol=1e-12)
-    assert torch.equal(state.velocity_w, batch.velocity_w)
+    # v(0) = v_d(0) + U (SPEC.md, as the authors' code): near the moving reference, not at rest
+    v_d0 = batch.trajectory.derivatives(0.0, 1)[:, 1, :3]
+    assert torch.allclose(state.velocity_w, v_d0 + batch.velocity_offset, atol=1e-12)
+    assert (state.velocity_w - v_d0).abs().max() <= 0.1
+    assert state.velocity_w.norm(dim=1).mean() > 1.0        # the reference moves at ~2 m/s
     assert torch.equal(state.omega_b, batch.omega_b)
     rot = state.rotation_wb
     assert torch.allclose(rot[:, 2, 2], torch.ones(256, dtype=torch.float64))  # level
@@ -211,5 +220,15 @@ def test_initial_state_of_a_manipulator_puts_the_end_effector_at_the_offset_refe
     assert torch.allclose(ee.position_w, target, atol=1e-12)
     assert torch.allclose((state.position_w - target).norm(dim=1),
                           torch.full((256,), 0.16, dtype=torch.float64))
+    v_target = batch.trajectory.derivatives(0.0, 1)[:, 1, :3] + batch.velocity_offset
+    assert torch.allclose(ee.velocity_w, v_target, atol=1e-12)       # EE starts at v_d(0) + U
+    assert not torch.allclose(state.velocity_w, v_target, atol=1e-3)  # COM differs by w x r
     com_tracked = batch.initial_state(plant, track_ee=False)
     assert torch.allclose(com_tracked.position_w, target, atol=1e-12)
+    assert torch.allclose(com_tracked.velocity_w, v_target, atol=1e-12)
+
+
+def test_hover_starts_at_rest():
+    batch = make_episodes("hover", 3, range(64), dtype=torch.float64)
+    state = batch.initial_state(batch.plant(AERIAL_MANIPULATOR))
+    assert torch.count_nonzero(state.velocity_w) == 0 and torch.count_nonzero(state.omega_b) == 0

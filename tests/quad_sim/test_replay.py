@@ -229,7 +229,7 @@ def test_initial_rotor_speed(tmp_path):
     hovering = replay(QUADROTOR, "realistic", parse_initial_state(LEVEL), commands, duration=0.1)
     assert falling.states[-1, 9] < -0.2  # spin-up from zero: it sinks
     assert abs(hovering.states[-1, 9]) < 1e-12  # steady-state rotors hold the hover
-    too_fast = parse_initial_state(LEVEL | {"rotor_speed": [2000, 0, 0, 0]})
+    too_fast = parse_initial_state(LEVEL | {"rotor_speed": [3000, 0, 0, 0]})
     with pytest.raises(ReplayError, match="rotor_speed above Omega_max"):
         replay(QUADROTOR, "realistic", too_fast, commands)
 

@@ -26,13 +26,15 @@ def test_reference_platform_values():
     assert GRAVITY == 9.81
 
 
-def test_derived_rotor_constants_are_consistent():
+def test_rotor_constants_are_those_of_spec():
     v = QUADROTOR
     assert v.max_thrust == pytest.approx(3.0 * 0.8 * 9.81)
     assert v.rotor_max_thrust == pytest.approx(5.886)
-    assert v.arm_length == pytest.approx(0.5 / 5.886)  # 0.0849 m
+    assert (v.arm_length, v.drag_ratio, v.motor_time_constant) == (0.12, 0.0162, 0.017)
     assert v.thrust_coefficient * v.max_rotor_speed**2 == pytest.approx(v.rotor_max_thrust)
-    assert 2 * v.drag_ratio * v.rotor_max_thrust == pytest.approx(0.025)
+    # The rotors can make more than the box limits (which clip the command first).
+    assert v.arm_length * v.rotor_max_thrust > v.moment_limits[0]
+    assert 2 * v.drag_ratio * v.rotor_max_thrust > 7 * v.moment_limits[2]
 
 
 def test_builtin_names_load():
@@ -100,6 +102,9 @@ def test_unknown_name_and_missing_file():
     ("moment_limits", (0.5, -0.5, 0.025)),
     ("moment_limits", (0.5, 0.5, 0.0)),
     ("max_rotor_speed", -1000.0),
+    ("arm_length", 0.0),
+    ("drag_ratio", -0.01),
+    ("mass", True),
     ("motor_time_constant", 0.0),
     ("ee_offset", (0.0, float("inf"), 0.0)),
 ])

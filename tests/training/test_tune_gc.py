@@ -73,6 +73,12 @@ def test_cli_writes_best_gains_yaml_with_metadata(tmp_path):
             f"sqlite:///{tmp_path}/c.db",
             "--out",
             str(out),
+            "--val-top-k",
+            "3",
+            "--val-episodes",
+            "4",
+            "--eval-episodes",
+            "5",
             "--no-progress",
         ]
     )
@@ -99,7 +105,14 @@ def test_cli_writes_best_gains_yaml_with_metadata(tmp_path):
     assert md["episode_purpose"] == "tune" and md["trials_completed"] == 4
     assert "--mode pid" in md["command"]
     study = optuna.load_study(study_name=md["study"], storage=md["storage"])
-    assert study.best_value == pytest.approx(md["objective"])
+    assert study.best_value == pytest.approx(md["best_tune_objective"])
+    # chosen on 'val' among the 3 best tuning trials, reported on 5 'eval' episodes
+    top3 = sorted(study.trials, key=lambda t: t.value, reverse=True)[:3]
+    assert set(md["val_rewards"]) == {t.number for t in top3}
+    assert md["val_reward"] == max(md["val_rewards"].values())
+    assert md["objective"] == pytest.approx(study.trials[md["trial"]].value)
+    assert md["eval"]["episodes"] == 5 and md["eval"]["purpose"] == "eval"
+    assert g.values() == pytest.approx(study.trials[md["trial"]].params)
 
 
 def test_default_names():
@@ -107,3 +120,14 @@ def test_default_names():
     assert tune_gc.default_name(TuneConfig(dr=0.4)) == "GC-Opt-Liss-FF-DR40"
     assert tune_gc.default_name(TuneConfig(dynamics="realistic")) == "GC-Opt-Liss-FF-Realistic"
     assert tune_gc.default_name(TuneConfig(task="hover", mode="none")) == "GC-Opt-Hover-None"
+    ref = TuneConfig(ff_derivatives="reference")
+    assert tune_gc.default_name(ref) == "GC-Opt-Liss-FF-RefDerivs"
+    wide = TuneConfig(range_scale=2.0)
+    assert wide.study_name() != TuneConfig().study_name() and "range2" in wide.study_name()
+
+
+def test_range_scale_widens_every_upper_bound():
+    base = tune_gc.search_ranges("pid")
+    wide = tune_gc.search_ranges("pid", 2.0)
+    assert base["kR_xy"] == (0.0, 1000.0) and wide["kR_xy"] == (0.0, 2000.0)
+    assert all(wide[k] == (lo, 2 * hi) for k, (lo, hi) in base.items())

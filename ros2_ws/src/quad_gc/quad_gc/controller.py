@@ -10,7 +10,13 @@ from collections.abc import Sequence
 import torch
 
 from quad_gc.gains import GainSet
-from quad_gc.geometric import GainTensors, geometric_wrench, update_integral
+from quad_gc.geometric import (
+    FF_DERIVATIVES,
+    GainTensors,
+    GeometricOutput,
+    geometric_law,
+    update_integral,
+)
 from quad_gc.reference_derivatives import (
     fit_weights,
     reference_from_trajectory,
@@ -43,18 +49,18 @@ def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=Non
 
 
 def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
-                 ee_offset_b, mode: str, dt: float, analytic=None):
-    """One control step (pure): (wrench (N, 4), new integral (N, 3)).
+                 ee_offset_b, mode: str, dt: float, analytic=None, ff_derivatives: str = "full"):
+    """One control step (pure): (GeometricOutput, new integral (N, 3)).
 
-    mode and ee handling are Python constants; analytic: optional FlatReference that replaces
-    the one estimated from the window (tests)."""
+    mode, ff_derivatives and ee handling are Python constants; analytic: optional FlatReference
+    that replaces the one estimated from the window (tests)."""
     ref = analytic if analytic is not None else reference_from_window(
         window, mode, ee_offset_b, weights, dt)
     if mode == "pid":
         integral = update_integral(integral, state.position_w - ref.position, gains.ki, dt)
-    wrench, _, _ = geometric_wrench(state.rotation_wb, state.position_w, state.velocity_w,
-                                    state.omega_b, ref, integral, gains, mass, inertia, plant)
-    return wrench, integral
+    out = geometric_law(state.rotation_wb, state.position_w, state.velocity_w, state.omega_b,
+                        ref, integral, gains, mass, inertia, plant, ff_derivatives)
+    return out, integral
 
 
 _COMPILED = {}
@@ -69,18 +75,21 @@ def _compiled_step():
 class GeometricController:
     """Batched geometric controller.
 
-    gains: a GainSet (its `mode` selects the reference information) or, for batched tuning, a
-    GainTensors with (N, 3) rows plus `mode`. reference_point: 'ee' when the observed reference
+    gains: a GainSet (its `mode` selects the reference information, its `ff_derivatives` what
+    w_d and dw_d differentiate) or, for batched tuning, a GainTensors with (N, 3) rows plus `mode`
+    (and `ff_derivatives`, default 'full'). reference_point: 'ee' when the observed reference
     is that of the end-effector (default for a manipulator), 'com' otherwise.
     trajectory: if given, the reference derivatives are analytic (tests) instead of estimated."""
 
     def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
                  mode: str | None = None, device=None, dtype=torch.float32, compiled: bool = False,
                  reference_point: str | None = None, trajectory: Trajectory | None = None,
-                 horizon: int = HORIZON, control_dt: float = CONTROL_DT):
+                 horizon: int = HORIZON, control_dt: float = CONTROL_DT,
+                 ff_derivatives: str | None = None):
         if isinstance(gains, GainSet):
             self.gain_set = gains
             mode = mode or gains.mode
+            ff_derivatives = ff_derivatives or gains.ff_derivatives
             if mode == "pid" and gains.mode != "pid":
                 raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
                                  f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
@@ -94,7 +103,12 @@ class GeometricController:
                 raise ValueError("mode is required with GainTensors")
         if mode not in ("ff", "none", "pid"):
             raise ValueError(f"GC mode must be 'ff', 'none' or 'pid', got '{mode}'")
+        ff_derivatives = ff_derivatives or "full"
+        if ff_derivatives not in FF_DERIVATIVES:
+            raise ValueError(f"GC ff_derivatives must be one of {FF_DERIVATIVES}, got "
+                             f"'{ff_derivatives}'")
         self.mode = mode
+        self.ff_derivatives = ff_derivatives
         self.gains = gains
         self.vehicle = vehicle
         self.device, self.dtype = device, dtype
@@ -123,6 +137,10 @@ class GeometricController:
                                         self.integral)
 
     def act(self, observation: Observation) -> torch.Tensor:
+        return self.evaluate(observation).wrench
+
+    def evaluate(self, observation: Observation) -> GeometricOutput:
+        """The whole law output of this control step (act() returns its wrench)."""
         state = observation.state
         n = state.position_w.shape[0]
         if self.integral is None or self.integral.shape[0] != n:
@@ -134,7 +152,8 @@ class GeometricController:
             if self.mode != "ff":
                 analytic = None
         fn = _compiled_step() if self.compiled else control_step
-        wrench, self.integral = fn(state, observation.reference, self.integral, self.gains,
-                                   self.mass, self.inertia, self.plant, self.weights,
-                                   self.ee_offset_b, self.mode, self.control_dt, analytic)
-        return wrench
+        out, self.integral = fn(state, observation.reference, self.integral, self.gains,
+                                self.mass, self.inertia, self.plant, self.weights,
+                                self.ee_offset_b, self.mode, self.control_dt, analytic,
+                                self.ff_derivatives)
+        return out

@@ -6,6 +6,7 @@ A gains file is YAML:
 name: GC-Opt-Liss-FF
 vehicle: quadrotor          # the vehicle the gains were tuned for (checked on load)
 mode: ff                    # reference information: ff | none | pid
+ff_derivatives: full        # optional: what w_d, dw_d differentiate: full (default) | reference
 gains: {kp_xy: .., kp_z: .., kv_xy: .., kv_z: .., kR_xy: .., kR_z: .., kw_xy: .., kw_z: ..,
         ki_xy: .., ki_z: ..}   # ki_* only required for mode pid (default 0)
 metadata: {task: .., dynamics: .., dr: .., study: .., trial: .., objective: .., command: ..,
@@ -22,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+
+from quad_gc.geometric import FF_DERIVATIVES
 
 MODES = ("ff", "none", "pid")
 """Reference information: 'ff' (horizon feedforward), 'none' (g, g' only), 'pid' (integral)."""
@@ -64,6 +67,9 @@ class GainSet:
     ki_z: float = 0.0
     mode: str = "ff"
     """Reference information the controller uses: 'ff', 'none' or 'pid'."""
+    ff_derivatives: str = "full"
+    """What w_d and dw_d differentiate: the desired force with its feedback terms ('full', Lee
+    et al.) or the reference's jerk and snap alone ('reference'); quad_gc.geometric."""
     vehicle: str = "quadrotor"
     """Vehicle the set was tuned for."""
     name: str = "unnamed"
@@ -96,6 +102,9 @@ def check_gains(gains: GainSet, source: str) -> None:
             raise ValueError(f"{source}: gain '{key}' must be non-negative, got {value}")
     if gains.mode not in MODES:
         raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {gains.mode!r}")
+    if gains.ff_derivatives not in FF_DERIVATIVES:
+        raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
+                         f"{gains.ff_derivatives!r}")
 
 
 def gains_to_dict(gains: GainSet) -> dict:
@@ -103,6 +112,7 @@ def gains_to_dict(gains: GainSet) -> dict:
         "name": gains.name,
         "vehicle": gains.vehicle,
         "mode": gains.mode,
+        "ff_derivatives": gains.ff_derivatives,
         "gains": gains.values(),
         "metadata": dict(gains.metadata),
     }
@@ -149,8 +159,13 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
     metadata = data.get("metadata") or {}
     if not isinstance(metadata, dict):
         raise ValueError(f"{source}: key 'metadata' must be a mapping")
+    ff_derivatives = data.get("ff_derivatives", "full")
+    if ff_derivatives not in FF_DERIVATIVES:
+        raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
+                         f"{ff_derivatives!r}")
     return GainSet(**{k: float(v) for k, v in values.items()}, mode=mode, vehicle=vehicle,
-                   name=str(data.get("name", Path(source).stem)), metadata=metadata)
+                   ff_derivatives=ff_derivatives, name=str(data.get("name", Path(source).stem)),
+                   metadata=metadata)
 
 
 def source_gains_dir() -> Path:

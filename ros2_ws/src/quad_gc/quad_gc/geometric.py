@@ -16,10 +16,20 @@ Law (N vehicles, COM, world ENU, body FLU; nominal mass m and inertia J):
 
 R_d and its first two time derivatives are computed together by forward-mode second-order jets
 (value, first, second derivative) of every intermediate quantity, so w_d and dw_d are exact
-derivatives of the R_d construction. The derivatives of f_d are its feedforward part,
-df_d/dt = m j_d and d2f_d/dt2 = m s_d (jerk and snap of the reference; the derivatives of the
-feedback terms are not propagated, as in most implementations): along a perfectly tracked
-reference they are exact, which tests/quad_gc checks against finite differences of R_d(t).
+derivatives of the R_d construction. What they differentiate is the desired force's jet
+(`FF_DERIVATIVES`):
+
+* ``full`` (default; Lee et al. and the authors' code): the derivatives of f_d *including its
+  feedback terms*, from the model-predicted motion of the vehicle:
+      a = f_T R e3 / m - g e3,   e_a = a - a_d                  (current thrust along body z)
+      df_T = df_d . b3 + f_d . db3,   db3 = R (w x e3)
+      j = (df_T b3 + f_T db3) / m,   e_j = j - j_d
+      df_d  = m (-K_p e_v - K_v e_a - K_i e_p + j_d)
+      d2f_d = m (-K_p e_a - K_v e_j - K_i e_v + s_d)
+  (the integral terms only where the anti-windup limit is not active). Along the closed loop
+  these are the derivatives of the controller's own R_d(t).
+* ``reference``: df_d = m j_d and d2f_d = m s_d, the reference's jerk and snap alone (exact only
+  along a perfectly tracked reference; kept as a named option for the ablation).
 
 Singularities are guarded arithmetically (clamps and masks, not branches): the z component of
 f_d / m is clamped to >= MIN_THRUST_ACC (faster-than-free-fall descents of the SPEC Lissajous
@@ -30,6 +40,7 @@ tuning evaluates several Optuna trials in one rollout).
 """
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import torch
 
@@ -48,6 +59,9 @@ MIN_THRUST_ACC = 0.1 * GRAVITY
 thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m g)."""
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
+FF_DERIVATIVES = ("full", "reference")
+"""What w_d and dw_d differentiate: the desired force with its feedback terms ('full') or the
+reference's jerk and snap alone ('reference')."""
 
 
 @dataclass(frozen=True)
@@ -134,29 +148,74 @@ def desired_attitude(force, yaw):
     return rot[0], omega_d, domega_d
 
 
-def geometric_wrench(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
-                     integral: torch.Tensor, gains: GainTensors, mass: float,
-                     inertia: torch.Tensor, plant: Plant):
-    """Wrench (N, 4) [f_T, Mx, My, Mz] of the law above, clipped to the nominal platform limits
-    of `plant` (quad_sim.dynamics.clip_wrench). integral: (N, 3) int(e_p) dt (zeros if unused).
+class GeometricOutput(NamedTuple):
+    """One evaluation of the law for N vehicles."""
 
-    Returns (wrench, R_d, e_R)."""
+    wrench: torch.Tensor
+    """(N, 4) [f_T, Mx, My, Mz] (N, N m, body), clipped to the nominal platform limits."""
+    r_d: torch.Tensor
+    """(N, 3, 3) desired attitude (body -> world)."""
+    e_r: torch.Tensor
+    """(N, 3) attitude error (body)."""
+    omega_d: torch.Tensor
+    """(N, 3) desired angular velocity in the frame of R_d, rad/s."""
+    domega_d: torch.Tensor
+    """(N, 3) its time derivative, rad/s^2."""
+
+
+def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatReference,
+                       integral_active, gains: GainTensors, mass: float, plant: Plant,
+                       ff_derivatives: str):
+    """(df_d, d2f_d) (N, 3) each: the first two time derivatives of the desired force."""
+    if ff_derivatives == "reference":
+        return mass * ref.jerk, mass * ref.snap
+    b3 = rotation_wb[:, :, 2]
+    w = omega_b
+    db3 = (rotation_wb @ torch.stack((w[:, 1], -w[:, 0], torch.zeros_like(w[:, 0])),
+                                     -1)[..., None])[..., 0]        # R (w x e3)
+    f_t = torch.minimum(thrust.clamp(min=0.0), plant.max_thrust)
+    unsaturated = ((thrust >= 0) & (thrust <= plant.max_thrust)).to(thrust.dtype)
+    g = torch.zeros_like(b3)
+    g[:, 2] = GRAVITY
+    e_a = f_t * b3 / mass - g - ref.acceleration
+    ki = gains.ki * integral_active
+    df = mass * (ref.jerk - gains.kp * e_v - gains.kv * e_a - ki * e_p)
+    df_t = ((df * b3).sum(-1, keepdim=True) + (force * db3).sum(-1, keepdim=True)) * unsaturated
+    e_j = (df_t * b3 + f_t * db3) / mass - ref.jerk
+    d2f = mass * (ref.snap - gains.kp * e_a - gains.kv * e_j - ki * e_v)
+    return df, d2f
+
+
+def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
+                  integral: torch.Tensor, gains: GainTensors, mass: float, inertia: torch.Tensor,
+                  plant: Plant, ff_derivatives: str = "full") -> GeometricOutput:
+    """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
+    int(e_p) dt (zeros if unused). The wrench is clipped to the nominal platform limits of
+    `plant` (quad_sim.dynamics.clip_wrench). ff_derivatives is a Python constant (compiles)."""
+    if ff_derivatives not in FF_DERIVATIVES:
+        raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
+                         f"'{ff_derivatives}'")
     e3 = torch.zeros_like(position_w)
     e3[:, 2] = GRAVITY
     e_p = position_w - ref.position
     e_v = velocity_w - ref.velocity
-    i_acc = (gains.ki * integral).clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
+    i_raw = gains.ki * integral
+    i_acc = i_raw.clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
     acc = ref.acceleration + e3 - gains.kp * e_p - gains.kv * e_v - i_acc
     # Upper hemisphere only: a desired vertical acceleration below MIN_THRUST_ACC - g = -0.9 g
     # is infeasible with thrust >= 0 and would flip R_d upside down; where clamped, the
-    # feedforward derivatives of f_z are dropped.
+    # derivatives of f_z are dropped.
     low = acc[:, 2:3] < MIN_THRUST_ACC
     acc = torch.cat((acc[:, :2], acc[:, 2:3].clamp(min=MIN_THRUST_ACC)), -1)
     ones = torch.ones_like(acc[:, :2])
     keep = torch.cat((ones, (~low).to(acc.dtype)), -1)
-    force = (mass * acc, mass * ref.jerk * keep, mass * ref.snap * keep)
-    r_d, omega_d, domega_d = desired_attitude(force, (ref.yaw, ref.yaw_rate, ref.yaw_acc))
-    thrust = (force[0] * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
+    f_d = mass * acc
+    thrust = (f_d * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
+    integral_active = (i_raw.abs() < INTEGRAL_ACC_LIMIT).to(acc.dtype)
+    df, d2f = _force_derivatives(rotation_wb, omega_b, f_d, thrust, e_p, e_v, ref,
+                                 integral_active, gains, mass, plant, ff_derivatives)
+    r_d, omega_d, domega_d = desired_attitude((f_d, df * keep, d2f * keep),
+                                              (ref.yaw, ref.yaw_rate, ref.yaw_acc))
     rt_rd = rotation_wb.transpose(-1, -2) @ r_d
     err = rt_rd.transpose(-1, -2) - rt_rd                          # R_d^T R - R^T R_d
     e_r = 0.5 * vee(err)
@@ -167,7 +226,7 @@ def geometric_wrench(rotation_wb, position_w, velocity_w, omega_b, ref: FlatRefe
           - torch.linalg.cross(omega_b, omega_ref) + domega_ref)
     moment = inertia * dw + torch.linalg.cross(omega_b, inertia * omega_b)
     wrench = clip_wrench(plant, torch.cat((thrust, moment), -1))
-    return wrench, r_d, e_r
+    return GeometricOutput(wrench, r_d, e_r, omega_d, domega_d)
 
 
 def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,

@@ -3,10 +3,13 @@
 World frame ENU (gravity -9.81 z), body frame FLU. Input: collective thrust f_T (N) along
 body z and body moments M (N m), as a wrench (N, 4) = [f_T, Mx, My, Mz].
 
-* Simple: the commanded wrench, clipped to the platform limits, acts directly.
-* Realistic: wrench -> desired rotor speeds by the inverse allocation, clipped to
-  [0, Omega_max]; first-order motor lag Omega' = (Omega_d - Omega) / tau_m, solved exactly over
-  the step; the wrench that acts comes from the actual rotor speeds.
+Both models first box-clip the commanded wrench to the platform limits ([0, f_max] thrust,
+symmetric moment limits; `clip_wrench`).
+
+* Simple: the clipped wrench acts directly.
+* Realistic: clipped wrench -> desired rotor speeds by the inverse allocation, clipped to
+  [0, Omega_max] (rotor saturation); first-order motor lag Omega' = (Omega_d - Omega) / tau_m,
+  solved exactly over the step; the wrench that acts comes from the actual rotor speeds.
 
 Integrator: classical RK4 over one physics step (dt = 0.01 s) on (p, v, q, omega), the wrench
 evaluated at the RK stage times, then the quaternion is renormalised (keeps R on SO(3)). RK4 is
@@ -112,7 +115,7 @@ def _advance(
         w = clip_wrench(plant, command)
         wrenches = (w, w, w)
     else:
-        target = rotor_speeds_for(plant, command)
+        target = rotor_speeds_for(plant, clip_wrench(plant, command))
         lags = [math.exp(-s / plant.motor_time_constant) for s in (0.0, dt / 2, dt)]
     for _ in range(substeps):
         if model != "simple":

@@ -3,8 +3,9 @@
 Every random number of an episode is a counter-based hash of (purpose, task, seed, index,
 slot), computed in numpy float64 on the CPU and only then cast and moved. So episode k is
 bit-identical whether drawn alone or in a batch of 4096, on CPU or CUDA, in the batched
-simulator, in a ROS node or in the analysis of a bag. Different purposes ('eval', 'tune',
-'train') hash differently, so evaluation episodes never coincide with tuning or training ones.
+simulator, in a ROS node or in the analysis of a bag. Different purposes ('eval', 'val', 'tune',
+'train') hash differently, so evaluation episodes never coincide with the episodes anything was
+optimised or chosen on.
 """
 
 from dataclasses import dataclass
@@ -13,18 +14,20 @@ import numpy as np
 import torch
 
 from quad_sim.rotation import quat_to_matrix, yaw_to_quat
-from quad_sim.state import Plant, State, make_plant, make_state
+from quad_sim.state import DR_FACTORS, Plant, State, make_plant, make_state
 from quad_sim.tasks import TaskSpec, Trajectory, get_task
 from quad_sim.vehicles import VehicleParams
 
-PURPOSES = {"eval": 1, "tune": 2, "train": 3}
+PURPOSES = {"eval": 1, "tune": 2, "train": 3, "val": 4}
+"""The disjoint episode streams (SPEC.md): 'tune' and 'train' optimise (GC tuning, RL training),
+'val' chooses (a checkpoint, a recipe, a hyper-parameter), 'eval' is only ever reported."""
 _TASK_IDS = {"hover": 11, "lissajous": 12}
 _MASK64 = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 # Slots of the per-episode random stream (each a uniform in [0, 1)).
 _AMP, _FREQ, _PHASE, _OFFSET = 0, 4, 8, 12
 _POS0, _VEL0, _YAW0, _OMEGA0, _DR = 16, 19, 22, 23, 26
-NUM_SLOTS = 29
+NUM_SLOTS = _DR + len(DR_FACTORS)
 
 
 def _splitmix64(x: np.ndarray) -> np.ndarray:
@@ -69,21 +72,22 @@ class EpisodeBatch:
     trajectory: Trajectory
     position_offset: torch.Tensor
     """(N, 3) initial offset of the tracked point from g(0), m."""
-    velocity_w: torch.Tensor
-    """(N, 3) initial COM velocity, m/s."""
+    velocity_offset: torch.Tensor
+    """(N, 3) initial velocity of the tracked point minus v_d(0) (world), m/s."""
     yaw: torch.Tensor
     """(N,) initial heading, rad (the vehicle starts level)."""
     omega_b: torch.Tensor
     """(N, 3) initial body angular velocity, rad/s."""
     dr_unit: torch.Tensor
-    """(N, 3) uniforms in [-1, 1] for (mass, inertia, thrust-to-weight); scale = 1 + p u."""
+    """(N, 5) uniforms in [-1, 1], one per DR factor (mass, J_xx, J_yy, J_zz, T/W);
+    scale = 1 + p u."""
 
     @property
     def num(self) -> int:
         return self.indices.shape[0]
 
     def dr_scale(self, level: float) -> torch.Tensor:
-        """(N, 3) domain-randomisation factors at level p (0, 0.2, 0.4): U[1-p, 1+p]."""
+        """(N, 5) domain-randomisation factors at level p (0, 0.2, 0.4): U[1-p, 1+p] each."""
         if not 0.0 <= level < 1.0:
             raise ValueError(f"domain randomisation level must be in [0, 1), got {level}")
         return 1.0 + level * self.dr_unit
@@ -94,17 +98,27 @@ class EpisodeBatch:
             self.num,
             self.dr_scale(dr_level),
             device=self.indices.device,
-            dtype=self.velocity_w.dtype,
+            dtype=self.velocity_offset.dtype,
         )
 
     def initial_state(self, plant: Plant, track_ee: bool | None = None) -> State:
-        """Initial COM state. The position offset applies to the tracked point: the end-effector
-        for a manipulator (unless track_ee is False), else the COM. Rotors start at hover speed."""
+        """Initial COM state (SPEC.md, as in the authors' code): the tracked point starts at
+        p_d(0) + position offset with velocity v_d(0) + velocity offset, level, at the drawn yaw
+        and body rate. The tracked point is the end-effector of a manipulator (unless track_ee
+        is False), else the COM; the COM state follows from it by rigid-body kinematics,
+        p_com = p_ee - R r and v_com = v_ee - R (omega_b x r). Rotors start at hover speed."""
         quat = yaw_to_quat(self.yaw)
         track_ee = bool(plant.ee_offset_b.abs().sum() > 0) if track_ee is None else track_ee
-        target = self.trajectory.at(0.0)[:, :3] + self.position_offset
-        com = target - quat_to_matrix(quat) @ plant.ee_offset_b if track_ee else target
-        return make_state(com, self.velocity_w, quat, self.omega_b, plant.hover_rotor_speed())
+        goal = self.trajectory.derivatives(0.0, 1)
+        position = goal[:, 0, :3] + self.position_offset
+        velocity = goal[:, 1, :3] + self.velocity_offset
+        if track_ee:
+            rot = quat_to_matrix(quat)
+            offset = plant.ee_offset_b.expand_as(self.omega_b)
+            position = position - rot @ plant.ee_offset_b
+            spin = torch.linalg.cross(self.omega_b, offset)
+            velocity = velocity - (rot @ spin[..., None])[..., 0]
+        return make_state(position, velocity, quat, self.omega_b, plant.hover_rotor_speed())
 
     def index(self, idx) -> "EpisodeBatch":
         return EpisodeBatch(
@@ -114,7 +128,7 @@ class EpisodeBatch:
             self.indices[idx],
             self.trajectory.index(idx),
             self.position_offset[idx],
-            self.velocity_w[idx],
+            self.velocity_offset[idx],
             self.yaw[idx],
             self.omega_b[idx],
             self.dr_unit[idx],
@@ -161,8 +175,8 @@ def make_episodes(
         indices=torch.as_tensor(idx, device=device),
         trajectory=traj,
         position_offset=t(_scale(u[:, _POS0 : _POS0 + 3], spec.init_position_offset)),
-        velocity_w=t(_scale(u[:, _VEL0 : _VEL0 + 3], spec.init_velocity)),
+        velocity_offset=t(_scale(u[:, _VEL0 : _VEL0 + 3], spec.init_velocity_offset)),
         yaw=t(_scale(u[:, _YAW0], spec.init_yaw)),
         omega_b=t(_scale(u[:, _OMEGA0 : _OMEGA0 + 3], spec.init_angular_velocity)),
-        dr_unit=t(_scale(u[:, _DR : _DR + 3], (-1.0, 1.0))),
+        dr_unit=t(_scale(u[:, _DR:NUM_SLOTS], (-1.0, 1.0))),
     )

@@ -68,6 +68,10 @@ def make_state(position_w, velocity_w, quaternion_wb, omega_b, rotor_speed=None)
     )
 
 
+DR_FACTORS = ("mass", "inertia_xx", "inertia_yy", "inertia_zz", "thrust_to_weight")
+"""The physical constants domain randomisation scales, each by its own factor (SPEC.md)."""
+
+
 @dataclass(frozen=True)
 class Plant:
     """Physical constants of N vehicles as tensors (possibly domain-randomised)."""
@@ -112,16 +116,20 @@ def make_plant(
 ) -> Plant:
     """Plant tensors for `num` copies of `vehicle`.
 
-    scale: optional (num, 3) multiplicative factors for (mass, inertia, thrust-to-weight), as
-    drawn by domain randomisation. k_t follows the randomised maximum thrust; the rotor geometry
-    (arm length, k_m/k_t) stays nominal."""
+    scale: optional (num, 5) multiplicative factors for (mass, J_xx, J_yy, J_zz,
+    thrust-to-weight), each drawn independently by domain randomisation (`DR_FACTORS`). k_t
+    follows the randomised maximum thrust; the rotor geometry (arm length, k_m/k_t) stays
+    nominal."""
     kw = dict(device=device, dtype=dtype)
     if scale is None:
-        scale = torch.ones(num, 3, **kw)
+        scale = torch.ones(num, len(DR_FACTORS), **kw)
+    if scale.shape != (num, len(DR_FACTORS)):
+        raise ValueError(f"DR scale must have shape ({num}, {len(DR_FACTORS)}) for the factors "
+                         f"{DR_FACTORS}, got {tuple(scale.shape)}")
     scale = scale.to(**kw)
     mass = vehicle.mass * scale[:, 0]
-    inertia = torch.tensor(vehicle.inertia, **kw) * scale[:, 1:2]
-    max_thrust = vehicle.thrust_to_weight * scale[:, 2] * mass * GRAVITY
+    inertia = torch.tensor(vehicle.inertia, **kw) * scale[:, 1:4]
+    max_thrust = vehicle.thrust_to_weight * scale[:, 4] * mass * GRAVITY
     k_t = max_thrust / (4 * vehicle.max_rotor_speed**2)
     arm, c = vehicle.arm_length, vehicle.drag_ratio
     unit = torch.tensor(

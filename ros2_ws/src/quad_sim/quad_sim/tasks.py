@@ -33,8 +33,8 @@ class TaskSpec:
     """(position range, yaw range) of delta."""
     init_position_offset: Range
     """Per-axis offset of the tracked point from g(0) at t = 0, m."""
-    init_velocity: Range
-    """Per-axis initial COM velocity (world), m/s."""
+    init_velocity_offset: Range
+    """Per-axis initial velocity of the tracked point minus v_d(0) (world), m/s."""
     init_yaw: Range
     init_angular_velocity: Range
     """Per-axis initial body angular velocity, rad/s."""
@@ -48,7 +48,7 @@ HOVER = TaskSpec(
     phase=(-PI, PI),
     offset=((-2.0, 2.0), (-PI, PI)),
     init_position_offset=(-2.0, 2.0),
-    init_velocity=(0.0, 0.0),
+    init_velocity_offset=(0.0, 0.0),
     init_yaw=(-PI, PI),
     init_angular_velocity=(0.0, 0.0),
 )
@@ -59,7 +59,7 @@ LISSAJOUS = TaskSpec(
     phase=(-PI, PI),
     offset=((-2.0, 2.0), (-PI, PI)),
     init_position_offset=(-0.5, 0.5),
-    init_velocity=(-0.1, 0.1),
+    init_velocity_offset=(-0.1, 0.1),
     init_yaw=(-PI, PI),
     init_angular_velocity=(-0.1, 0.1),
 )

@@ -2,17 +2,19 @@
 
 Every value is SI. The published values (mass, inertia, thrust-to-weight, moment limits,
 end-effector offset) come from the authors' released code of the reference platform. The rotor
-constants are not published; they are *derived* here so that the rotor model reproduces the
-published limits exactly (see ``VehicleParams`` properties):
+constants are not published; SPEC.md fixes physically typical values:
 
-* per-rotor maximum thrust  f_max = T/W * m * g / 4             (5.886 N)
-* arm length                l     = M_xy_max / f_max             (0.0849 m: one rotor at full
-                                                                  thrust, its opposite at zero,
-                                                                  gives the roll/pitch limit)
-* drag/thrust ratio         c     = k_m / k_t = M_z_max / (2 f_max)  (2.12e-3 m)
-* maximum rotor speed       Omega_max = 1000 rad/s (chosen, typical for a 0.8 kg frame with
-                                                    5-inch props), so k_t = f_max / Omega_max^2
-* motor time constant       tau_m = 0.03 s (chosen, typical brushless motor + prop)
+* per-rotor maximum thrust  f_max = T/W * m * g / 4   (5.886 N, derived)
+* arm length                l = 0.12 m ("+" layout)
+* drag/thrust ratio         c = k_m / k_t = 0.0162 m  (typical propeller torque-to-thrust ratio)
+* motor time constant       tau_m = 0.017 s           (brushless motor + propeller)
+* maximum rotor speed       Omega_max = 2500 rad/s (one choice; k_t = f_max / Omega_max^2
+                                                    follows, and only k_t Omega^2 matters)
+
+The rotors can then produce more than the published moment limits (l f_max = 0.71 N m roll/pitch,
+2 c f_max = 0.19 N m yaw), so the limits are a box clip on the commanded wrench applied first in
+both dynamics models (quad_sim.dynamics.clip_wrench). The former derivation of c from the yaw
+limit (2.1 mm) made every yaw command saturate rotors under Realistic dynamics.
 """
 
 import dataclasses
@@ -39,10 +41,14 @@ class VehicleParams:
     """Maximum collective thrust over weight (-)."""
     moment_limits: tuple[float, float, float] = (0.5, 0.5, 0.025)
     """Symmetric limits of the body moments about x, y, z (N m)."""
-    max_rotor_speed: float = 1000.0
-    """Omega_max (rad/s), chosen (not published)."""
-    motor_time_constant: float = 0.03
-    """tau_m of the first-order motor lag (s), chosen (not published)."""
+    arm_length: float = 0.12
+    """Rotor distance from the COM, "+" layout (m); SPEC.md (not published for the platform)."""
+    drag_ratio: float = 0.0162
+    """k_m / k_t (m): rotor reaction torque per unit thrust; SPEC.md (not published)."""
+    max_rotor_speed: float = 2500.0
+    """Omega_max (rad/s), a choice: k_t follows from f_max, so it only scales Omega."""
+    motor_time_constant: float = 0.017
+    """tau_m of the first-order motor lag (s); SPEC.md (not published)."""
     ee_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """End-effector position from the COM in the body frame (m); zero for a plain quadrotor."""
 
@@ -50,9 +56,11 @@ class VehicleParams:
         def fail(field: str, why: str):
             raise ValueError(f"vehicle '{self.name}': field '{field}' {why}")
 
-        for field in ("mass", "thrust_to_weight", "max_rotor_speed", "motor_time_constant"):
+        for field in ("mass", "thrust_to_weight", "arm_length", "drag_ratio", "max_rotor_speed",
+                      "motor_time_constant"):
             value = getattr(self, field)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
+                    and math.isfinite(value) and value > 0):
                 fail(field, f"must be a positive finite number, got {value!r}")
         for field in ("inertia", "moment_limits", "ee_offset"):
             value = getattr(self, field)
@@ -89,19 +97,9 @@ class VehicleParams:
         return self.max_thrust / 4
 
     @property
-    def arm_length(self) -> float:
-        """Rotor distance from the COM (m), so that one full rotor gives the roll/pitch limit."""
-        return self.moment_limits[0] / self.rotor_max_thrust
-
-    @property
     def thrust_coefficient(self) -> float:
         """k_t (N s^2 / rad^2): rotor thrust = k_t Omega^2."""
         return self.rotor_max_thrust / self.max_rotor_speed**2
-
-    @property
-    def drag_ratio(self) -> float:
-        """k_m / k_t (m): reaction torque per unit thrust; two full rotors give the yaw limit."""
-        return self.moment_limits[2] / (2 * self.rotor_max_thrust)
 
     @property
     def is_manipulator(self) -> bool:
