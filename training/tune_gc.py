@@ -297,6 +297,9 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
     }
     if elapsed_s is not None:
         metadata["wall_time_s"] = round(elapsed_s, 1)
+    tuning_s = study.user_attrs.get("tuning_wall_time_s")
+    if tuning_s is not None:
+        metadata["tuning_wall_time_s"] = round(tuning_s, 1)   # all invocations' trials
     history = study.user_attrs.get("commands")
     if history and history != [command]:
         metadata["command_history"] = list(history)   # a resumed study: every invocation
@@ -389,6 +392,8 @@ def main(argv=None) -> int:
     log = open_study(cfg)
     log.set_user_attr("commands", list(log.user_attrs.get("commands", [])) + [command])
     study = tune(cfg, workers=args.workers, progress=not args.no_progress)
+    study.set_user_attr("tuning_wall_time_s", float(study.user_attrs.get("tuning_wall_time_s", 0.0))
+                        + time.monotonic() - start)
     gains = best_gain_set(cfg, study, command, args.name, time.monotonic() - start,
                           args.eval_episodes, args.val_episodes, args.val_top_k)
     out = Path(args.out or f"runs/tuning/{gains.name}.yaml")
