@@ -1,0 +1,65 @@
+"""Write held-out metrics into a gain file that was not made by tune_gc (the hand-tuned GC-Man).
+
+    python -m training.evaluate_gains ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Man.yaml \
+        --task lissajous --task hover
+
+For each --task: 1000 'eval' episodes (seed 0) under the file's dynamics and DR level, stored as
+`metadata.eval` (the first task) and `metadata.eval_<task>` (every task), the same summary that
+tune_gc writes for the tuned sets. The file's comment header is kept.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import yaml
+
+from quad_gc.gains import gains_from_dict, save_gains
+from training.tune_gc import EVAL_EPISODES, TuneConfig, held_out_metrics
+
+
+def _header(path: Path) -> str | None:
+    lines = []
+    for line in path.read_text().splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line[1:].removeprefix(" "))
+    return "\n".join(lines) or None
+
+
+def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES) -> dict:
+    """Add held-out metrics for `tasks` to the gain file at `path`; returns them by task."""
+    data = yaml.safe_load(path.read_text())
+    vehicle = data.get("vehicle") if isinstance(data, dict) else None
+    gains = gains_from_dict(data, f"gains file '{path}'", vehicle)
+    md = dict(gains.metadata)
+    results = {}
+    for task in tasks:
+        cfg = TuneConfig(task=task, vehicle=gains.vehicle, mode=gains.mode,
+                         dynamics=md.get("dynamics", "simple"), dr=float(md.get("dr") or 0.0),
+                         ff_derivatives=gains.ff_derivatives)
+        results[task] = held_out_metrics(cfg, gains, episodes)
+        md[f"eval_{task}"] = results[task]
+    md["eval"] = results[tasks[0]]
+    save_gains(gains.with_values(metadata=md), path, header=_header(path))
+    return results
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("file", type=Path, help="gains YAML")
+    p.add_argument("--task", action="append", choices=("lissajous", "hover"), required=True)
+    p.add_argument("--episodes", type=int, default=EVAL_EPISODES)
+    args = p.parse_args(argv)
+    if not args.file.is_file():
+        p.error(f"gains file '{args.file}' does not exist")
+    if args.episodes < 1:
+        p.error("--episodes must be >= 1")
+    for task, ev in evaluate_file(args.file, args.task, args.episodes).items():
+        print(f"{args.file.name} on {task}: reward {ev['reward_mean']:.3f} ± "
+              f"{ev['reward_std']:.3f}, {ev['failures']} failures")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
