@@ -1,33 +1,76 @@
 # GC-Opt-Hover-PID: produced by
-#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+#   python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --trials 250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Hover-PID --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
 name: GC-Opt-Hover-PID
 vehicle: aerial_manipulator
 mode: pid
+ff_derivatives: full
 gains:
-  kp_xy: 41.09977237650833
-  kp_z: 36.009502558914306
-  kv_xy: 11.045301940214017
-  kv_z: 13.962066707546121
-  kR_xy: 854.9858935759873
-  kR_z: 6.217287117061095
-  kw_xy: 33.15834430926254
-  kw_z: 5.075561968703082
-  ki_xy: 0.08883641990572695
-  ki_z: 22.332979692175613
+  kp_xy: 32.17279519425668
+  kp_z: 28.828888086571546
+  kv_xy: 11.254686607030822
+  kv_z: 12.978262853074927
+  kR_xy: 660.373483907126
+  kR_z: 19.05262805475725
+  kw_xy: 28.201209329107293
+  kw_z: 7.030417508512096
+  ki_xy: 26.06889439199627
+  ki_z: 26.186433421108966
 metadata:
   task: hover
   vehicle: aerial_manipulator
   dynamics: simple
   dr: 0.0
   mode: pid
+  ff_derivatives: full
   optimisation: Opt (Optuna TPE)
-  study: GC-Opt-Hover-PID-aerial_manipulator-s0-n64
-  storage: sqlite:///runs/tuning/GC-Opt-Hover-PID-aerial_manipulator-s0-n64.db
-  trial: 241
-  objective: 13.200240272347234
+  search_ranges:
+    kp_xy:
+    - 0.0
+    - 50.0
+    kp_z:
+    - 0.0
+    - 50.0
+    kv_xy:
+    - 0.0
+    - 20.0
+    kv_z:
+    - 0.0
+    - 20.0
+    kR_xy:
+    - 0.0
+    - 1000.0
+    kR_z:
+    - 0.0
+    - 20.0
+    kw_xy:
+    - 0.0
+    - 200.0
+    kw_z:
+    - 0.0
+    - 10.0
+    ki_xy:
+    - 0.0
+    - 50.0
+    ki_z:
+    - 0.0
+    - 50.0
+  study: GC-Opt-Hover-PID-aerial_manipulator-s0-n256
+  storage: sqlite:///runs/tuning/GC-Opt-Hover-PID-aerial_manipulator-s0-n256.db
+  trial: 226
+  objective: 12.724495373032141
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
+  best_tune_trial: 226
+  best_tune_objective: 12.724495373032141
+  selection: best 'val' reward (256 episodes, seed 0) of the 5 best trials on the tuning episodes
+  val_rewards:
+    226: 12.757414
+    207: 12.714834
+    240: 12.747671
+    223: 12.744344
+    91: 12.682384
+  val_reward: 12.757414
   trials_completed: 250
-  episodes: 64
+  episodes: 256
   episode_seed: 0
   episode_purpose: tune
   steps: 500
@@ -35,15 +78,36 @@ metadata:
   sampler: TPESampler(seed=0, constant_liar=True)
   dtype: float32
   device: cpu
-  command: python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics
-    simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
-  commit: c16e0fe7b048cca46aa44e559ee3e9491af418e5-dirty
-  date: '2026-12-14T18:18:54Z'
-  wall_time_s: 256.0
-  command_history:
-  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
-    --dr 0 --trials 50 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
-  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
-    --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
-  - python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --dynamics simple
-    --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  command: python -m training.tune_gc --vehicle aerial_manipulator --task hover --mode pid --trials 250
+    --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Hover-PID --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Hover-PID.yaml
+  commit: 28f4775dede368500fe69c17a930700fbcf86f42
+  date: '2026-12-15T21:41:01Z'
+  wall_time_s: 150.4
+  tuning_wall_time_s: 150.4
+  eval:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.747799727003825
+    reward_std: 0.8356493737068634
+    reward_median: 12.955693012351169
+    reward_iqr:
+    - 12.534607034694403
+    - 13.218554225107656
+    pos_rmse_mean: 0.34958046353075556
+    pos_rmse_std: 0.11419890146593285
+    pos_rmse_median: 0.34803280021121025
+    pos_rmse_iqr:
+    - 0.2750804305817218
+    - 0.42364701167809615
+    yaw_rmse_mean: 0.38766784209292426
+    yaw_rmse_std: 0.23878303425540787
+    yaw_rmse_median: 0.34404882948480986
+    yaw_rmse_iqr:
+    - 0.21245232302521178
+    - 0.5067325919658593
+    purpose: eval
+    seed: 0
+    task: hover
+    dynamics: simple
+    dr: 0.0
+    delta_p: 0.1

@@ -1,31 +1,68 @@
 # GC-Opt-Liss-None: produced by
-#   python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --dynamics simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
+#   python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --trials 250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-None --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
 name: GC-Opt-Liss-None
 vehicle: aerial_manipulator
 mode: none
+ff_derivatives: full
 gains:
-  kp_xy: 36.19863193258437
-  kp_z: 22.506613651235394
-  kv_xy: 15.128854270144073
-  kv_z: 16.210986143185664
-  kR_xy: 979.3829238325555
-  kR_z: 6.533890314101006
-  kw_xy: 43.50186490386804
-  kw_z: 3.744741439108904
+  kp_xy: 25.717778917933362
+  kp_z: 27.740008102267176
+  kv_xy: 13.469775400465451
+  kv_z: 7.840558933832844
+  kR_xy: 775.0292996622737
+  kR_z: 6.683522175457164
+  kw_xy: 33.65427129127657
+  kw_z: 4.747317219735993
 metadata:
   task: lissajous
   vehicle: aerial_manipulator
   dynamics: simple
   dr: 0.0
   mode: none
+  ff_derivatives: full
   optimisation: Opt (Optuna TPE)
-  study: GC-Opt-Liss-None-aerial_manipulator-s0-n64
-  storage: sqlite:///runs/tuning/GC-Opt-Liss-None-aerial_manipulator-s0-n64.db
-  trial: 233
-  objective: 10.210620471031369
+  search_ranges:
+    kp_xy:
+    - 0.0
+    - 50.0
+    kp_z:
+    - 0.0
+    - 50.0
+    kv_xy:
+    - 0.0
+    - 20.0
+    kv_z:
+    - 0.0
+    - 20.0
+    kR_xy:
+    - 0.0
+    - 1000.0
+    kR_z:
+    - 0.0
+    - 20.0
+    kw_xy:
+    - 0.0
+    - 200.0
+    kw_z:
+    - 0.0
+    - 10.0
+  study: GC-Opt-Liss-None-aerial_manipulator-s0-n256
+  storage: sqlite:///runs/tuning/GC-Opt-Liss-None-aerial_manipulator-s0-n256.db
+  trial: 226
+  objective: 8.852733014788242
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
+  best_tune_trial: 226
+  best_tune_objective: 8.852733014788242
+  selection: best 'val' reward (256 episodes, seed 0) of the 5 best trials on the tuning episodes
+  val_rewards:
+    226: 8.825575
+    233: 8.52955
+    218: 8.790986
+    220: 8.808632
+    181: 8.794723
+  val_reward: 8.825575
   trials_completed: 250
-  episodes: 64
+  episodes: 256
   episode_seed: 0
   episode_purpose: tune
   steps: 500
@@ -33,13 +70,36 @@ metadata:
   sampler: TPESampler(seed=0, constant_liar=True)
   dtype: float32
   device: cpu
-  command: python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --dynamics
-    simple --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
-  commit: 2747cdf23c463089db730add0b1ce5463a68bcb2-dirty
-  date: '2026-12-14T18:13:52Z'
-  wall_time_s: 184.4
-  command_history:
-  - python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --dynamics simple
-    --dr 0 --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
-  - python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --dynamics simple
-    --dr 0 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
+  command: python -m training.tune_gc --vehicle aerial_manipulator --task lissajous --mode none --trials
+    250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-None --out ros2_ws/src/quad_gc/config/gains/aerial_manipulator/GC-Opt-Liss-None.yaml
+  commit: 28f4775dede368500fe69c17a930700fbcf86f42
+  date: '2026-12-15T21:29:57Z'
+  wall_time_s: 155.3
+  tuning_wall_time_s: 155.3
+  eval:
+    episodes: 1000
+    failures: 1
+    reward_mean: 8.502311073308345
+    reward_std: 4.562361350883828
+    reward_median: 9.529456260064617
+    reward_iqr:
+    - 6.101899759143591
+    - 11.862123477578162
+    pos_rmse_mean: 0.31342382979523414
+    pos_rmse_std: 0.4458668876521689
+    pos_rmse_median: 0.20198579742853523
+    pos_rmse_iqr:
+    - 0.1399642974170292
+    - 0.29420610957677995
+    yaw_rmse_mean: 0.5150727322477778
+    yaw_rmse_std: 0.33670243275986295
+    yaw_rmse_median: 0.45586460007872476
+    yaw_rmse_iqr:
+    - 0.2700867592444287
+    - 0.6738482371736239
+    purpose: eval
+    seed: 0
+    task: lissajous
+    dynamics: simple
+    dr: 0.0
+    delta_p: 0.1

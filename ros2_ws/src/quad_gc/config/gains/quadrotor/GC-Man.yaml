@@ -23,8 +23,10 @@ metadata:
     -> 0.37 N m, within the 0.5 N m limit); yaw w_n = 3 rad/s (kR_z = 9, kw_z = 6; the 0.025 N m yaw limit
     allows only 5.5 rad/s^2, so faster yaw saturates); position xy w_n = 4 rad/s (kp_xy = 16, kv_xy =
     8; 5x slower than attitude, timescale separation of the cascade); z w_n = 5 rad/s (kp_z = 25, kv_z
-    = 10). Checked once on 256 ''tune'' episodes each of hover and Lissajous (no failures, average reward
-    13.1 and 13.0 on the quadrotor); not iterated on the objective (that is what GC-Opt does).'
+    = 10). Chosen on paper from these time-scale rules, never iterated on the objective or on any
+    episodes (that is what GC-Opt does); ff_derivatives full (the default). Its held-out metrics on each
+    task (1000 ''eval'' episodes, seed 0) are in eval_lissajous and eval_hover, written by python -m
+    training.evaluate_gains.'
   study: null
   trial: null
   objective: null

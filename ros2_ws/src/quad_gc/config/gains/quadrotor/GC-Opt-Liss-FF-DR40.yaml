@@ -1,31 +1,68 @@
 # GC-Opt-Liss-FF-DR40: produced by
-#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.4 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
+#   python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dr 0.4 --trials 250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-FF-DR40 --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
 name: GC-Opt-Liss-FF-DR40
 vehicle: quadrotor
 mode: ff
+ff_derivatives: full
 gains:
-  kp_xy: 22.13584346556494
-  kp_z: 30.778577675204808
-  kv_xy: 9.996006580272889
-  kv_z: 11.532208581501262
-  kR_xy: 708.1993134630486
-  kR_z: 5.6455628948772505
-  kw_xy: 31.676895772808365
-  kw_z: 4.339475316262401
+  kp_xy: 20.88935110399327
+  kp_z: 36.836793557024095
+  kv_xy: 9.410827382808717
+  kv_z: 8.324033440366351
+  kR_xy: 700.6228401820993
+  kR_z: 7.7372675963105655
+  kw_xy: 32.37550417953995
+  kw_z: 3.219851730018896
 metadata:
   task: lissajous
   vehicle: quadrotor
   dynamics: simple
   dr: 0.4
   mode: ff
+  ff_derivatives: full
   optimisation: Opt (Optuna TPE)
-  study: GC-Opt-Liss-FF-DR40-quadrotor-s0-n64
-  storage: sqlite:///runs/tuning/GC-Opt-Liss-FF-DR40-quadrotor-s0-n64.db
-  trial: 247
-  objective: 11.793526759662964
+  search_ranges:
+    kp_xy:
+    - 0.0
+    - 50.0
+    kp_z:
+    - 0.0
+    - 50.0
+    kv_xy:
+    - 0.0
+    - 20.0
+    kv_z:
+    - 0.0
+    - 20.0
+    kR_xy:
+    - 0.0
+    - 1000.0
+    kR_z:
+    - 0.0
+    - 20.0
+    kw_xy:
+    - 0.0
+    - 200.0
+    kw_z:
+    - 0.0
+    - 10.0
+  study: GC-Opt-Liss-FF-DR40-quadrotor-s0-n256
+  storage: sqlite:///runs/tuning/GC-Opt-Liss-FF-DR40-quadrotor-s0-n256.db
+  trial: 235
+  objective: 12.370546842123655
   objective_name: mean average reward (r/dt, delta_p = 0.1, squared kernel)
+  best_tune_trial: 235
+  best_tune_objective: 12.370546842123655
+  selection: best 'val' reward (256 episodes, seed 0) of the 5 best trials on the tuning episodes
+  val_rewards:
+    235: 12.365642
+    240: 12.29883
+    245: 12.304923
+    233: 12.27585
+    225: 12.260772
+  val_reward: 12.365642
   trials_completed: 250
-  episodes: 64
+  episodes: 256
   episode_seed: 0
   episode_purpose: tune
   steps: 500
@@ -33,13 +70,36 @@ metadata:
   sampler: TPESampler(seed=0, constant_liar=True)
   dtype: float32
   device: cpu
-  command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple
-    --dr 0.4 --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
-  commit: 2b8e7e6a8e824cafced708263a856dc63a64e89a-dirty
-  date: '2026-12-14T18:04:22Z'
-  wall_time_s: 109.5
-  command_history:
-  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.4
-    --trials 150 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
-  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dynamics simple --dr 0.4
-    --trials 250 --episodes 64 --seed 0 --batch 10 --fail-stale --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
+  command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dr 0.4 --trials
+    250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-FF-DR40 --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR40.yaml
+  commit: 28f4775dede368500fe69c17a930700fbcf86f42
+  date: '2026-12-15T21:20:09Z'
+  wall_time_s: 183.8
+  tuning_wall_time_s: 183.8
+  eval:
+    episodes: 1000
+    failures: 1
+    reward_mean: 12.115422954147313
+    reward_std: 3.288360828570986
+    reward_median: 12.979827769348397
+    reward_iqr:
+    - 11.973290950164198
+    - 13.621759993478657
+    pos_rmse_mean: 0.19626280309385913
+    pos_rmse_std: 0.3908647709993878
+    pos_rmse_median: 0.11377441456912794
+    pos_rmse_iqr:
+    - 0.09147915875862699
+    - 0.1373987979814556
+    yaw_rmse_mean: 0.459473898637748
+    yaw_rmse_std: 0.3201764632567255
+    yaw_rmse_median: 0.3920149243115467
+    yaw_rmse_iqr:
+    - 0.2124699815985352
+    - 0.6392656822433702
+    purpose: eval
+    seed: 0
+    task: lissajous
+    dynamics: simple
+    dr: 0.4
+    delta_p: 0.1
