@@ -72,7 +72,7 @@ PARAMS = [
     Param("seed", 0, "episode seed (>= 0)", lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
     Param("episode_index", 0, "episode index (>= 0)",
           lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
-    Param("purpose", "eval", "episode stream: eval | tune | train", one_of(*sorted(PURPOSES))),
+    Param("purpose", "eval", "episode stream: eval | val | tune | train", one_of(*sorted(PURPOSES))),
     Param("track", "auto", "tracked point: auto (EE for a manipulator) | com | ee",
           one_of("auto", "com", "ee")),
     Param("steps", EPISODE_STEPS, "control steps per episode",
