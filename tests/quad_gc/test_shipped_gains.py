@@ -1,5 +1,7 @@
 """Shipped Opt gain sets beat the hand-tuned GC-Man on held-out evaluation episodes."""
 
+import dataclasses
+
 import pytest
 import torch
 
@@ -36,3 +38,27 @@ def test_tuned_set_beats_gc_man_on_held_out_episodes_of_its_task(vehicle_name, n
                         dr_level=md["dr"])
     reward = rollout(ctrl, both, cfg).metrics.reward.view(2, EPISODES).mean(1)
     assert reward[0] > reward[1], (name, reward.tolist())
+
+
+def test_a_gc_not_tuned_on_simple_dynamics_loses_little_under_realistic_dynamics():
+    """With the SPEC rotor model (box clip first, l = 0.12 m, k_m/k_t = 0.0162 m) the hand-tuned
+    GC-Man flies 32 Lissajous episodes under Realistic dynamics within 0.3 of its Simple reward
+    and never diverges. With the former constants (k_m/k_t = 2.1 mm derived from the yaw limit,
+    l = 0.085 m, tau_m = 0.03 s) every yaw command saturated the rotors: 8 or more of the same 32
+    episodes diverge. (The Simple-tuned GC-Opt-Liss-FF is another matter: its attitude gains have
+    no phase margin left for a 17 ms motor lag; docs/notes/issue-8.md.)"""
+    vehicle = load_vehicle("quadrotor")
+    former = dataclasses.replace(vehicle, arm_length=0.5 / 5.886, drag_ratio=0.025 / (2 * 5.886),
+                                 motor_time_constant=0.03, max_rotor_speed=1000.0)
+    gains = load_gains("GC-Man", "quadrotor")
+    eps = make_episodes("lissajous", 0, range(32), purpose="eval")
+    metrics = {}
+    for label, plant_vehicle, model in (("simple", vehicle, "simple"),
+                                        ("realistic", vehicle, "realistic"),
+                                        ("former", former, "realistic")):
+        cfg = RolloutConfig(vehicle=plant_vehicle, dynamics=DynamicsConfig(model=model))
+        metrics[label] = rollout(GeometricController(gains, vehicle), eps, cfg).metrics
+    assert not metrics["simple"].failed.any() and not metrics["realistic"].failed.any()
+    simple, realistic = (float(metrics[k].reward.mean()) for k in ("simple", "realistic"))
+    assert realistic > simple - 0.3, (simple, realistic)
+    assert int(metrics["former"].failed.sum()) >= 8
