@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """How a GC tuned under Simple dynamics fares under Realistic dynamics, and the motor lag.
 
-For each gain set (default: quadrotor GC-Opt-Liss-FF, tuned under Simple, and
-GC-Opt-Liss-FF-Realistic) it evaluates 1000 held-out Lissajous episodes ('eval', seed 0):
-once under Simple dynamics and under Realistic dynamics with the motor time constant
+For each gain set (default: quadrotor GC-Opt-Liss-FF, tuned under Simple,
+GC-Opt-Liss-FF-Realistic and the hand-tuned GC-Man) it evaluates 1000 held-out Lissajous
+episodes ('eval', seed 0): once under Simple dynamics and under Realistic dynamics with the motor time constant
 tau_m in {0.01, 0.017 (SPEC.md), 0.03} s. The controller keeps its nominal model (tau_m does
 not enter the law); only the simulated motors change.
 
@@ -48,7 +48,8 @@ def evaluate(gains, vehicle, model: str, episodes: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--gains", nargs="+", default=["GC-Opt-Liss-FF", "GC-Opt-Liss-FF-Realistic"])
+    p.add_argument("--gains", nargs="+",
+                   default=["GC-Opt-Liss-FF", "GC-Opt-Liss-FF-Realistic", "GC-Man"])
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
     args = p.parse_args(argv)
