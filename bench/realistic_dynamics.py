@@ -4,8 +4,8 @@
 For each gain set (default: quadrotor GC-Opt-Liss-FF, tuned under Simple,
 GC-Opt-Liss-FF-Realistic and the hand-tuned GC-Man) it evaluates 1000 held-out Lissajous
 episodes ('eval', seed 0): once under Simple dynamics and under Realistic dynamics with the
-motor time constant tau_m in {0.01, 0.017 (SPEC.md), 0.03} s. The controller keeps its nominal model (tau_m does
-not enter the law); only the simulated motors change.
+motor time constant tau_m in {0.01, 0.017 (SPEC.md), 0.03} s. The controller keeps its nominal
+model (tau_m does not enter the law); only the simulated motors change.
 
     flock .git/heavy.lock python bench/realistic_dynamics.py [--episodes 1000]
 
