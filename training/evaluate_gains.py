@@ -5,7 +5,7 @@
 
 For each --task: 1000 'eval' episodes (seed 0) under the file's dynamics and DR level, stored as
 `metadata.eval` (the first task) and `metadata.eval_<task>` (every task), the same summary that
-tune_gc writes for the tuned sets. The file's comment header is kept.
+tune_gc writes for the tuned sets, plus `metadata.eval_commit`. The comment header is kept.
 """
 
 import argparse
@@ -15,7 +15,7 @@ from pathlib import Path
 import yaml
 
 from quad_gc.gains import gains_from_dict, save_gains
-from training.tune_gc import EVAL_EPISODES, TuneConfig, held_out_metrics
+from training.tune_gc import EVAL_EPISODES, TuneConfig, git_commit, held_out_metrics
 
 
 def _header(path: Path) -> str | None:
@@ -41,6 +41,7 @@ def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES) -
         results[task] = held_out_metrics(cfg, gains, episodes)
         md[f"eval_{task}"] = results[task]
     md["eval"] = results[tasks[0]]
+    md["eval_commit"] = git_commit()   # the code that measured them (the file may be older)
     save_gains(gains.with_values(metadata=md), path, header=_header(path))
     return results
 
