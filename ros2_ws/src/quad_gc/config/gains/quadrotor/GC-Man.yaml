@@ -2,6 +2,7 @@
 name: GC-Man
 vehicle: quadrotor
 mode: ff
+ff_derivatives: full
 gains:
   kp_xy: 16.0
   kp_z: 25.0
@@ -23,13 +24,67 @@ metadata:
     -> 0.37 N m, within the 0.5 N m limit); yaw w_n = 3 rad/s (kR_z = 9, kw_z = 6; the 0.025 N m yaw limit
     allows only 5.5 rad/s^2, so faster yaw saturates); position xy w_n = 4 rad/s (kp_xy = 16, kv_xy =
     8; 5x slower than attitude, timescale separation of the cascade); z w_n = 5 rad/s (kp_z = 25, kv_z
-    = 10). Chosen on paper from these time-scale rules, never iterated on the objective or on any
-    episodes (that is what GC-Opt does); ff_derivatives full (the default). Its held-out metrics on each
-    task (1000 ''eval'' episodes, seed 0) are in eval_lissajous and eval_hover, written by python -m
-    training.evaluate_gains.'
+    = 10). Chosen on paper from these time-scale rules, never iterated on the objective or on any episodes
+    (that is what GC-Opt does); ff_derivatives full (the default). Its held-out metrics on each task (1000
+    ''eval'' episodes, seed 0) are in eval_lissajous and eval_hover, written by python -m training.evaluate_gains.'
   study: null
   trial: null
   objective: null
   command: written by hand (see method)
   commit: f7a87b2
   date: '2026-12-14'
+  eval_lissajous: &id001
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.925318239438068
+    reward_std: 2.0634469525027077
+    reward_median: 13.545700396694244
+    reward_iqr:
+    - 12.793055668227375
+    - 14.001739531014113
+    pos_rmse_mean: 0.13051848229010513
+    pos_rmse_std: 0.15339418516591083
+    pos_rmse_median: 0.10120006825412953
+    pos_rmse_iqr:
+    - 0.07782182255888924
+    - 0.1263836572811785
+    yaw_rmse_mean: 0.4819541252019999
+    yaw_rmse_std: 0.34491662881777696
+    yaw_rmse_median: 0.4034926321614738
+    yaw_rmse_iqr:
+    - 0.21088869372663815
+    - 0.6726840343545905
+    purpose: eval
+    seed: 0
+    task: lissajous
+    dynamics: simple
+    dr: 0.0
+    delta_p: 0.1
+  eval_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.838627836110465
+    reward_std: 0.8690881866527363
+    reward_median: 13.062083672900684
+    reward_iqr:
+    - 12.548189193814993
+    - 13.378519309412688
+    pos_rmse_mean: 0.3916580125033025
+    pos_rmse_std: 0.14409794294865896
+    pos_rmse_median: 0.39106477287700564
+    pos_rmse_iqr:
+    - 0.30441203677960393
+    - 0.46782491568185613
+    yaw_rmse_mean: 0.4069745893001412
+    yaw_rmse_std: 0.2951012580185229
+    yaw_rmse_median: 0.3467539590345503
+    yaw_rmse_iqr:
+    - 0.18380077506094264
+    - 0.5858521360214626
+    purpose: eval
+    seed: 0
+    task: hover
+    dynamics: simple
+    dr: 0.0
+    delta_p: 0.1
+  eval: *id001

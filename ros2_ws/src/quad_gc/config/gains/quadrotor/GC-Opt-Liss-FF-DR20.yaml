@@ -72,10 +72,15 @@ metadata:
   device: cpu
   command: python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dr 0.2 --trials
     250 --episodes 256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-FF-DR20 --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
-  commit: 28f4775dede368500fe69c17a930700fbcf86f42-dirty
-  date: '2026-12-15T21:16:55Z'
-  wall_time_s: 179.4
-  tuning_wall_time_s: 179.4
+  commit: 11428f4602eb8021dae635415a6e5b7f383fcdf1
+  date: '2026-12-15T22:01:30Z'
+  wall_time_s: 1.0
+  tuning_wall_time_s: 180.4
+  command_history:
+  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dr 0.2 --trials 250 --episodes
+    256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-FF-DR20 --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
+  - python -m training.tune_gc --vehicle quadrotor --task lissajous --mode ff --dr 0.2 --trials 250 --episodes
+    256 --seed 0 --batch 10 --threads 1 --name GC-Opt-Liss-FF-DR20 --out ros2_ws/src/quad_gc/config/gains/quadrotor/GC-Opt-Liss-FF-DR20.yaml
   eval:
     episodes: 1000
     failures: 0
