@@ -55,9 +55,14 @@ class RolloutResult:
 
 
 def rollout(
-    controller: Controller, episodes: EpisodeBatch, config: RolloutConfig, progress=None
+    controller: Controller, episodes: EpisodeBatch, config: RolloutConfig, progress=None,
+    observer=None,
 ) -> RolloutResult:
-    """Run N episodes in closed loop; `progress` is an optional callable(step, steps)."""
+    """Run N episodes in closed loop; `progress` is an optional callable(step, steps).
+
+    `observer`, optional, is called as observer(k, t, point) after control step k with the
+    time t_{k+1} (s) and the tracked point's PointState (world frame) at that time (e.g. for
+    the catch test of quad_eval.ball)."""
     plant = episodes.plant(config.vehicle, config.dr_level)
     offset = config.tracked_offset(plant.ee_offset_b)
     state = episodes.initial_state(plant, track_ee=bool(offset.abs().sum() > 0))
@@ -72,7 +77,10 @@ def rollout(
         command = controller.act(observe(state, plant.ee_offset_b, reference, t))
         state = step(plant, state, command, config.dynamics, substeps)
         after = traj.window(t + config.control_dt, 0, config.control_dt)
-        acc.add(tracking_errors(point_state(state, offset), after), state.failed)
+        point = point_state(state, offset)
+        acc.add(tracking_errors(point, after), state.failed)
+        if observer is not None:
+            observer(k, (k + 1) * config.control_dt, point)
         if progress is not None:
             progress(k + 1, config.steps)
     return RolloutResult(acc.result(), state)

@@ -22,6 +22,8 @@ PURPOSES = {"eval": 1, "tune": 2, "train": 3, "val": 4}
 """The disjoint episode streams (SPEC.md): 'tune' and 'train' optimise (GC tuning, RL training),
 'val' chooses (a checkpoint, a recipe, a hyper-parameter), 'eval' is only ever reported."""
 _TASK_IDS = {"hover": 11, "lissajous": 12}
+"""Hash streams of the tasks (quad_eval.ball uses BALL_STREAM)."""
+BALL_STREAM = 21
 _MASK64 = np.uint64(0xFFFFFFFFFFFFFFFF)
 
 # Slots of the per-episode random stream (each a uniform in [0, 1)).
@@ -39,8 +41,12 @@ def _splitmix64(x: np.ndarray) -> np.ndarray:
         return x ^ (x >> np.uint64(31))
 
 
-def episode_uniforms(task: str, seed: int, indices, purpose: str = "eval") -> np.ndarray:
-    """(len(indices), NUM_SLOTS) float64 uniforms in [0, 1) of the given episodes."""
+def counter_uniforms(stream: int, seed: int, indices, num_slots: int,
+                     purpose: str = "eval") -> np.ndarray:
+    """(len(indices), num_slots) float64 uniforms in [0, 1): a counter-based hash of
+    (purpose, stream, seed, index, slot). Pure: a row depends only on its own index, so it is
+    bit-identical alone or in a batch. `stream` separates the users of the hash (the tasks,
+    the ball throws of quad_eval.ball)."""
     if purpose not in PURPOSES:
         raise ValueError(f"episode purpose must be one of {sorted(PURPOSES)}, got '{purpose}'")
     if int(seed) < 0:
@@ -48,16 +54,21 @@ def episode_uniforms(task: str, seed: int, indices, purpose: str = "eval") -> np
     idx = np.asarray(indices, dtype=np.int64)
     if (idx < 0).any():
         raise ValueError("episode indices must be non-negative")
-    key = _splitmix64(np.array([PURPOSES[purpose] * 1_000_003 + _TASK_IDS[task]], dtype=np.uint64))
+    key = _splitmix64(np.array([PURPOSES[purpose] * 1_000_003 + int(stream)], dtype=np.uint64))
     key = _splitmix64(key ^ np.uint64(int(seed)))
     ep = _splitmix64(key ^ _splitmix64(idx.astype(np.uint64)))
     with np.errstate(over="ignore"):
         counters = (
             ep[:, None]
-            + np.arange(NUM_SLOTS, dtype=np.uint64)[None] * np.uint64(0x632BE59BD9B4E019)
+            + np.arange(num_slots, dtype=np.uint64)[None] * np.uint64(0x632BE59BD9B4E019)
         ) & _MASK64
     bits = _splitmix64(counters) >> np.uint64(11)
     return bits.astype(np.float64) * (1.0 / 2**53)
+
+
+def episode_uniforms(task: str, seed: int, indices, purpose: str = "eval") -> np.ndarray:
+    """(len(indices), NUM_SLOTS) float64 uniforms in [0, 1) of the given episodes."""
+    return counter_uniforms(_TASK_IDS[task], seed, indices, NUM_SLOTS, purpose)
 
 
 @dataclass(frozen=True)

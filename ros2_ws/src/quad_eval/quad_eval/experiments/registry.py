@@ -1,0 +1,254 @@
+"""The six experiments of SPEC.md: what each evaluates, on which conditions, and which paired
+comparisons its report states.
+
+A *cell* is (model, condition); every cell of an experiment runs on the same 'eval' episodes
+(seed, indices), so any two cells are paired episode by episode. Names follow SPEC.md:
+GC-Man-Liss-FF and GC-Man-Hover-FF are the one hand-tuned set GC-Man (there is one Man set per
+vehicle, used on every task). In the transient and ball experiments GC is GC-Opt-Hover-None:
+hover-tuned, with the same reference information (None) as RL-EE and RL-COM.
+"""
+
+from dataclasses import dataclass
+
+from quad_eval.experiments.models import ModelRef
+
+AM, QUAD = "aerial_manipulator", "quadrotor"
+
+
+@dataclass(frozen=True)
+class Condition:
+    """Evaluation conditions: vehicle, task ('lissajous' | 'hover' | 'ball'), dynamics, DR."""
+
+    vehicle: str
+    task: str
+    dynamics: str = "simple"
+    dr: float = 0.0
+
+    @property
+    def name(self) -> str:
+        return f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr:.0f} %"
+
+    @property
+    def short(self) -> str:
+        """File-name friendly name."""
+        return f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr:.0f}"
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """A paired comparison of cell a with cell b (same episodes): 'a vs b' or, for a change
+    between training and evaluation conditions, the same model under two conditions."""
+
+    a: tuple
+    """(ModelRef, Condition)."""
+    b: tuple
+    what: str
+    """What the comparison is about, e.g. 'RL vs GC, Opt-Liss-FF'."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    name: str
+    title: str
+    spec: str
+    """What SPEC.md asks for (one paragraph)."""
+    cells: tuple
+    """(ModelRef, Condition) pairs, table order."""
+    comparisons: tuple
+
+    @property
+    def models(self) -> list:
+        out = []
+        for m, _ in self.cells:
+            if m not in out:
+                out.append(m)
+        return out
+
+    @property
+    def conditions(self) -> list:
+        out = []
+        for _, c in self.cells:
+            if c not in out:
+                out.append(c)
+        return out
+
+
+def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0) -> ModelRef:
+    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr)
+
+
+def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0) -> ModelRef:
+    return ModelRef(label, "rl", vehicle, name, task, dynamics, dr)
+
+
+# --------------------------------------------------------------------------- 1. ablation
+ABLATION_MODELS = (
+    rl("RL-Opt-Liss-FF", AM, "RL-Opt-Liss-FF"),
+    gc("GC-Man-Liss-FF", AM, "GC-Man"),
+    gc("GC-Opt-Liss-FF", AM, "GC-Opt-Liss-FF"),
+    rl("RL-Opt-Hover-FF", AM, "RL-Opt-Hover-FF", "hover"),
+    gc("GC-Opt-Hover-FF", AM, "GC-Opt-Hover-FF", "hover"),
+    rl("RL-Opt-Liss-None", AM, "RL-Opt-Liss-None"),
+    gc("GC-Opt-Liss-None", AM, "GC-Opt-Liss-None"),
+    gc("GC-Opt-Liss-PID", AM, "GC-Opt-Liss-PID"),
+    gc("GC-Man-Hover-FF", AM, "GC-Man", "hover"),
+    rl("RL-Opt-Hover-None", AM, "RL-Opt-Hover-None-EE", "hover"),
+    gc("GC-Opt-Hover-None", AM, "GC-Opt-Hover-None", "hover"),
+    gc("GC-Opt-Hover-PID", AM, "GC-Opt-Hover-PID", "hover"),
+)
+"""SPEC.md's twelve ablation models, in its order (RL observes the end-effector)."""
+
+
+def tags(label: str) -> dict:
+    """SPEC tags of a label 'GC-Opt-Liss-FF' -> controller, optimisation, data, reference."""
+    parts = label.split("-")
+    return {"controller": parts[0], "optimisation": parts[1], "data": parts[2],
+            "reference": parts[3]}
+
+
+def _ablation() -> Experiment:
+    by = {m.label: m for m in ABLATION_MODELS}
+    conds = (Condition(AM, "lissajous"), Condition(AM, "hover"))
+    cells = tuple((m, c) for c in conds for m in ABLATION_MODELS)
+    pairs = [
+        ("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", "RL vs GC (Opt, Liss, FF)"),
+        ("RL-Opt-Hover-FF", "GC-Opt-Hover-FF", "RL vs GC (Opt, Hover, FF)"),
+        ("RL-Opt-Liss-None", "GC-Opt-Liss-None", "RL vs GC (Opt, Liss, None)"),
+        ("RL-Opt-Hover-None", "GC-Opt-Hover-None", "RL vs GC (Opt, Hover, None)"),
+        ("GC-Opt-Liss-FF", "GC-Man-Liss-FF", "optimisation: Opt vs Man (GC, Liss, FF)"),
+        ("GC-Opt-Liss-FF", "GC-Opt-Hover-FF", "data: Liss vs Hover (GC, Opt, FF)"),
+        ("RL-Opt-Liss-FF", "RL-Opt-Hover-FF", "data: Liss vs Hover (RL, Opt, FF)"),
+        ("GC-Opt-Liss-FF", "GC-Opt-Liss-None", "reference: FF vs None (GC, Opt, Liss)"),
+        ("RL-Opt-Liss-FF", "RL-Opt-Liss-None", "reference: FF vs None (RL, Opt, Liss)"),
+        ("GC-Opt-Liss-FF", "GC-Opt-Liss-PID", "reference: FF vs PID (GC, Opt, Liss)"),
+    ]
+    comps = tuple(Comparison((by[a], c), (by[b], c), f"{what}, evaluated on {c.task}")
+                  for c in conds for a, b, what in pairs)
+    return Experiment(
+        "ablation", "Ablation (aerial manipulator)",
+        "SPEC.md experiment 1: the twelve models evaluated on Lissajous and on Hover (aerial "
+        "manipulator, end-effector tracked), reward, position RMSE, yaw RMSE; and the "
+        "normalised gap to the maximum reward, (15 - reward) / 15, median and IQR, grouped by "
+        "optimisation, data and reference information.", cells, comps)
+
+
+# --------------------------------------------------------------------------- 2. best of the best
+def _best() -> Experiment:
+    cells, comps = [], []
+    for vehicle in (QUAD, AM):
+        c = Condition(vehicle, "lissajous")
+        r, g = rl("RL-Opt-Liss-FF", vehicle, "RL-Opt-Liss-FF"), gc("GC-Opt-Liss-FF", vehicle,
+                                                                    "GC-Opt-Liss-FF")
+        cells += [(r, c), (g, c)]
+        comps.append(Comparison((r, c), (g, c), f"RL vs GC (Opt, Liss, FF), {vehicle}"))
+    return Experiment(
+        "best", "Best of the best",
+        "SPEC.md experiment 2: RL-Opt-Liss-FF vs GC-Opt-Liss-FF on the quadrotor and the aerial "
+        "manipulator, Lissajous: table, and position and yaw error over time (median, IQR).",
+        tuple(cells), tuple(comps))
+
+
+# --------------------------------------------------------------------------- 3./4. hover models
+HOVER_MODELS = (
+    rl("RL-EE", AM, "RL-Opt-Hover-None-EE", "hover"),
+    rl("RL-COM", AM, "RL-Opt-Hover-None-COM", "hover"),
+    gc("GC", AM, "GC-Opt-Hover-None", "hover"),
+)
+"""RL-EE, RL-COM and GC of SPEC.md's transient and ball experiments: the hover-trained models,
+all with reference information None (GC = GC-Opt-Hover-None)."""
+
+
+def _hover_comparisons(c: Condition, suffix: str) -> tuple:
+    ee, com, g = HOVER_MODELS
+    return (Comparison((ee, c), (g, c), f"RL-EE vs GC{suffix}"),
+            Comparison((com, c), (g, c), f"RL-COM vs GC{suffix}"),
+            Comparison((ee, c), (com, c), f"RL-EE vs RL-COM{suffix}"))
+
+
+def _transient() -> Experiment:
+    c = Condition(AM, "hover")
+    return Experiment(
+        "transient", "Transient (hover)",
+        "SPEC.md experiment 3: RL-EE, RL-COM and GC on the aerial manipulator, hover goals: "
+        "error over time (median, IQR).",
+        tuple((m, c) for m in HOVER_MODELS), _hover_comparisons(c, ", hover"))
+
+
+def _ball() -> Experiment:
+    c = Condition(AM, "ball")
+    return Experiment(
+        "ball", "Ball catching",
+        "SPEC.md experiment 4: every 2 s a ball is thrown from 2 m with horizontal velocity "
+        "U[-1, 1] m/s per axis and crosses the catch height 0.5 m after the time-to-catch T; "
+        "the crossing point is the goal from the throw on; a catch is the end-effector within "
+        "0.04 m horizontally of the ball when it crosses. 100 evaluations x 5 throws per T; "
+        "success rate per controller.",
+        tuple((m, c) for m in HOVER_MODELS), _hover_comparisons(c, ""))
+
+
+# --------------------------------------------------------------------------- 5./6. robustness
+def _change_experiment(name, title, spec, models, eval_cond, train_cond_of, pairs) -> Experiment:
+    cells = [(m, eval_cond) for m in models]
+    comps = [Comparison((by_a, eval_cond), (by_b, eval_cond), what) for by_a, by_b, what in pairs]
+    for m in models:
+        tc = train_cond_of(m)
+        if tc != eval_cond:
+            cells.append((m, tc))
+            comps.append(Comparison((m, eval_cond), (m, tc),
+                                    f"change of {m.label}: evaluation vs training conditions"))
+    return Experiment(name, title, spec, tuple(cells), tuple(comps))
+
+
+def _dr() -> Experiment:
+    models, pairs = [], []
+    for p in (0, 20, 40):
+        suffix = f"-DR{p}" if p else ""
+        r = rl(f"RL-{p}", QUAD, f"RL-Opt-Liss-FF{suffix}", dr=p / 100)
+        g = gc(f"GC-{p}", QUAD, f"GC-Opt-Liss-FF{suffix}", dr=p / 100)
+        models += [r, g]
+        pairs.append((r, g, f"RL-{p} vs GC-{p}, evaluated at DR 20 %"))
+    by = {m.label: m for m in models}
+    for k in ("RL", "GC"):
+        for p in (20, 40):
+            pairs.append((by[f"{k}-{p}"], by[f"{k}-0"], f"{k}: DR {p} % vs DR 0 % training, "
+                          "evaluated at DR 20 %"))
+    return _change_experiment(
+        "dr", "Domain randomisation",
+        "SPEC.md experiment 5: RL and GC (quadrotor, Opt-Liss-FF) optimised at DR 0, 20 and "
+        "40 %, all evaluated on episodes drawn from the 20 % distribution; and each model's "
+        "change from its training DR level to the 20 % evaluation.",
+        models, Condition(QUAD, "lissajous", dr=0.2),
+        lambda m: Condition(QUAD, "lissajous", dr=m.dr), pairs)
+
+
+def _dynamics() -> Experiment:
+    models = [rl("RL-Simple", QUAD, "RL-Opt-Liss-FF"),
+              rl("RL-Realistic", QUAD, "RL-Opt-Liss-FF-Realistic", dynamics="realistic"),
+              gc("GC-Simple", QUAD, "GC-Opt-Liss-FF"),
+              gc("GC-Realistic", QUAD, "GC-Opt-Liss-FF-Realistic", dynamics="realistic")]
+    rs, rr, gs, gr = models
+    pairs = [(rs, gs, "RL vs GC, optimised under Simple, evaluated under Realistic"),
+             (rr, gr, "RL vs GC, optimised under Realistic, evaluated under Realistic"),
+             (rr, rs, "RL: Realistic vs Simple optimisation, evaluated under Realistic"),
+             (gr, gs, "GC: Realistic vs Simple optimisation, evaluated under Realistic")]
+    return _change_experiment(
+        "dynamics", "Realistic dynamics",
+        "SPEC.md experiment 6: RL and GC (quadrotor, Opt-Liss-FF) optimised under Simple or "
+        "Realistic dynamics, all evaluated under Realistic dynamics; and each model's change "
+        "from its training dynamics to Realistic.",
+        models, Condition(QUAD, "lissajous", "realistic"),
+        lambda m: Condition(QUAD, "lissajous", m.dynamics), pairs)
+
+
+EXPERIMENTS = {e.name: e for e in (_ablation(), _best(), _transient(), _ball(), _dr(),
+                                   _dynamics())}
+"""The experiments by name, in SPEC.md's order."""
+
+
+def get_experiments(name: str) -> list:
+    """The experiments named (or all of them for 'all')."""
+    if name == "all":
+        return list(EXPERIMENTS.values())
+    if name not in EXPERIMENTS:
+        raise ValueError(f"unknown experiment '{name}': use one of {[*EXPERIMENTS, 'all']}")
+    return [EXPERIMENTS[name]]

@@ -1,0 +1,187 @@
+"""Run experiments: every (model, condition) cell once, batched, on the shared 'eval' episodes.
+
+Rollouts are cached by (kind, vehicle, file NAME, condition), so a cell two experiments share
+(RL-Opt-Liss-FF of the aerial manipulator is in the ablation and in best of the best) runs
+once per invocation. Nothing is chosen here: the models are the shipped files, the episodes
+are purpose 'eval' (seed, indices 0..N-1)."""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+
+from quad_eval.controllers import build_controller
+from quad_eval.experiments.models import MissingModel, provenance
+from quad_eval.experiments.registry import Condition, Experiment
+from quad_eval.experiments.stats import TRACKING_MEASURES, comparison_rng, holm, paired_test
+from quad_eval.metrics import EpisodeMetrics
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_sim.ball import TIMES_TO_CATCH
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.tasks import EPISODE_STEPS
+from quad_sim.vehicles import load_vehicle
+
+
+@dataclass(frozen=True)
+class RunOptions:
+    episodes: int = 1000
+    """'eval' episodes per cell (indices 0..N-1)."""
+    seed: int = 0
+    steps: int = EPISODE_STEPS
+    """Control steps per tracking episode."""
+    ball_evaluations: int = 100
+    """Ball-catching evaluations per time-to-catch (5 throws each)."""
+    times_to_catch: tuple = TIMES_TO_CATCH
+    device: str = "cpu"
+    progress: bool = True
+
+    def __post_init__(self):
+        for name in ("episodes", "steps", "ball_evaluations"):
+            if getattr(self, name) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+
+
+@dataclass
+class ExperimentResult:
+    experiment: Experiment
+    options: RunOptions
+    models: dict
+    """vehicle/label -> {kind, vehicle, name, file, sha256} of the models used."""
+    missing: list
+    """MissingModel of the models skipped (--skip-missing)."""
+    metrics: dict = field(default_factory=dict)
+    """(model key, Condition) -> EpisodeMetrics (with error history)."""
+    ball: dict = field(default_factory=dict)
+    """model key -> {T: (E, J) bool catches}."""
+    tests: list = field(default_factory=list)
+    """stats.Test of every comparison x measure that could run, Holm-adjusted."""
+    skipped: list = field(default_factory=list)
+    """Comparisons not run (a model missing): their 'what'."""
+
+    def has(self, model) -> bool:
+        return model.key in self.models
+
+
+class Evaluator:
+    """Batched evaluation with a cache shared by all the experiments of one invocation."""
+
+    def __init__(self, options: RunOptions):
+        self.options = options
+        self._cache = {}
+        self._vehicles = {}
+        self.rollouts = 0
+
+    def vehicle(self, name: str):
+        if name not in self._vehicles:
+            self._vehicles[name] = load_vehicle(name)
+        return self._vehicles[name]
+
+    def controller(self, model):
+        return build_controller(model.kind, model.name, self.vehicle(model.vehicle),
+                                device=self.options.device)
+
+    def metrics(self, model, cond: Condition) -> EpisodeMetrics:
+        key = (model.kind, model.vehicle, model.name, cond)
+        if key not in self._cache:
+            o = self.options
+            vehicle = self.vehicle(cond.vehicle)
+            episodes = make_episodes(cond.task, o.seed, range(o.episodes), purpose="eval",
+                                     device=o.device)
+            cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cond.dynamics),
+                                dr_level=cond.dr, steps=o.steps, keep_history=True)
+            with torch.inference_mode():
+                result = rollout(self.controller(model), episodes, cfg,
+                                 progress=self._bar(f"{model.label} @ {cond.name}", o.steps))
+            self._close()
+            self._cache[key] = result.metrics
+            self.rollouts += 1
+        return self._cache[key]
+
+    def catches(self, model, cond: Condition) -> dict:
+        key = (model.kind, model.vehicle, model.name, cond, "ball")
+        if key not in self._cache:
+            from quad_eval.experiments.ball import evaluate_ball
+
+            o = self.options
+            self._cache[key] = evaluate_ball(
+                self.controller(model), self.vehicle(cond.vehicle), o.times_to_catch,
+                o.ball_evaluations, o.seed, device=o.device,
+                progress=self._bar(f"{model.label} @ ball", None))
+            self._close()
+            self.rollouts += 1
+        return self._cache[key]
+
+    _active = None
+
+    def _bar(self, desc: str, total):
+        if not self.options.progress:
+            return None
+        from tqdm import tqdm
+
+        self._active = tqdm(total=total, desc=desc, unit="step", leave=False)
+
+        def update(k, n):
+            if self._active.total is None:
+                self._active.total = n
+            self._active.update(1)
+        return update
+
+    def _close(self):
+        if self._active is not None:
+            self._active.close()
+            self._active = None
+
+
+def per_episode(result: ExperimentResult, cell, measure: str) -> np.ndarray:
+    """(N,) values of a measure for cell (model, condition); ball: catches per evaluation,
+    over every time-to-catch (T-major)."""
+    model, cond = cell
+    if cond.task == "ball":
+        per_t = result.ball[model.key]
+        return np.concatenate([per_t[t].sum(1).astype(np.float64) for t in sorted(per_t)])
+    return getattr(result.metrics[(model.key, cond)], measure).double().cpu().numpy()
+
+
+def run_experiment(exp: Experiment, evaluator: Evaluator) -> ExperimentResult:
+    """Evaluate every cell whose model is shipped (the caller has dealt with missing ones)."""
+    found, missing = provenance(exp.models)
+    res = ExperimentResult(exp, evaluator.options, found, missing)
+    for model, cond in exp.cells:
+        if not res.has(model):
+            continue
+        if cond.task == "ball":
+            res.ball[model.key] = evaluator.catches(model, cond)
+        else:
+            res.metrics[(model.key, cond)] = evaluator.metrics(model, cond)
+    tests = []
+    ball = any(c.task == "ball" for c in exp.conditions)
+    measures = ("catches",) if ball else TRACKING_MEASURES
+    for comp in exp.comparisons:
+        if not (res.has(comp.a[0]) and res.has(comp.b[0])):
+            res.skipped.append(comp.what)
+            continue
+        for measure in measures:
+            a = per_episode(res, comp.a, measure)
+            b = per_episode(res, comp.b, measure)
+            rng = comparison_rng(evaluator.options.seed, f"{exp.name}/{comp.what}/{measure}")
+            t = paired_test(comp.a[0].label, comp.b[0].label, measure, a, b, rng)
+            tests.append((comp, measure, t))
+    adjusted = holm([t for _, _, t in tests])
+    res.tests = [(c, m, t) for (c, m, _), t in zip(tests, adjusted, strict=True)]
+    return res
+
+
+def missing_models(experiments) -> list:
+    """Every MissingModel of the experiments (each model once)."""
+    seen, out = set(), []
+    for exp in experiments:
+        for m in exp.models:
+            if m.key in seen:
+                continue
+            seen.add(m.key)
+            try:
+                m.path()
+            except MissingModel as exc:
+                out.append(exc)
+    return out

@@ -1,0 +1,149 @@
+"""Paired statistics over shared episodes (numpy only): what a table's difference means.
+
+For two controllers flown on the same N episodes, d_i = (a_i - b_i) oriented so that d > 0
+means a is better (for an RMSE, d_i = b_i - a_i). Reported: the mean difference with a
+percentile-bootstrap 95 % confidence interval, the median difference, and the two-sided p of
+the Wilcoxon signed-rank test (zeros dropped, average ranks for ties, normal approximation
+with tie and continuity corrections: accurate for the N >= 25 of every comparison here).
+Within an experiment the p-values are Holm-Bonferroni adjusted (all comparisons x measures).
+
+Verdict at level alpha: a is better when the adjusted p < alpha and the whole CI of the mean
+is above 0 (worse when below 0); 'not significant' when neither; 'mixed' when the test rejects
+but the CI of the mean straddles 0 or disagrees with the median's direction (e.g. a few
+failures pulling the mean against the typical episode).
+"""
+
+import math
+import zlib
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+ALPHA = 0.05
+BOOTSTRAP = 2000
+MEASURES = {"reward": True, "pos_rmse": False, "yaw_rmse": False, "catches": True}
+"""Measure -> higher is better ('catches': balls caught per ball-catching evaluation)."""
+TRACKING_MEASURES = ("reward", "pos_rmse", "yaw_rmse")
+UNITS = {"reward": "", "pos_rmse": " m", "yaw_rmse": " rad", "catches": " balls"}
+NAMES = {"reward": "reward", "pos_rmse": "position RMSE", "yaw_rmse": "yaw RMSE",
+         "catches": "catches per evaluation"}
+
+
+def _average_ranks(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """1-based ranks of x with ties averaged, and the sizes of the tie groups."""
+    order = np.argsort(x, kind="mergesort")
+    xs = x[order]
+    _, start, counts = np.unique(xs, return_index=True, return_counts=True)
+    avg = start + (counts + 1) / 2.0
+    ranks = np.empty(len(x))
+    ranks[order] = np.repeat(avg, counts)
+    return ranks, counts
+
+
+def wilcoxon_signed_rank(d) -> float:
+    """Two-sided p of the Wilcoxon signed-rank test of H0: d symmetric about 0."""
+    d = np.asarray(d, dtype=np.float64)
+    d = d[np.isfinite(d) & (d != 0)]
+    n = d.size
+    if n == 0:
+        return 1.0
+    ranks, ties = _average_ranks(np.abs(d))
+    w_plus = ranks[d > 0].sum()
+    mean = n * (n + 1) / 4.0
+    var = n * (n + 1) * (2 * n + 1) / 24.0 - (ties**3 - ties).sum() / 48.0
+    if var <= 0:
+        return 1.0
+    diff = w_plus - mean
+    z = (abs(diff) - 0.5) / math.sqrt(var) if abs(diff) > 0.5 else 0.0
+    return float(math.erfc(z / math.sqrt(2)))
+
+
+def bootstrap_mean_ci(d, rng: np.random.Generator, n_boot: int = BOOTSTRAP,
+                      level: float = 0.95) -> tuple[float, float]:
+    """Percentile bootstrap CI of the mean of d (resampling the paired episodes)."""
+    d = np.asarray(d, dtype=np.float64)
+    idx = rng.integers(0, d.size, size=(n_boot, d.size))
+    means = d[idx].mean(1)
+    lo, hi = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
+    return float(lo), float(hi)
+
+
+def comparison_rng(seed: int, name: str) -> np.random.Generator:
+    """The bootstrap generator of one comparison: from the run seed and the comparison's name,
+    so a result does not depend on which other comparisons ran before it."""
+    return np.random.default_rng([int(seed), zlib.crc32(name.encode())])
+
+
+@dataclass(frozen=True)
+class Test:
+    a: str
+    b: str
+    measure: str
+    n: int
+    mean_diff: float
+    """Mean of d (d > 0: a better), in the measure's units."""
+    ci: tuple
+    median_diff: float
+    p: float
+    """Two-sided Wilcoxon p (raw)."""
+    p_adj: float = float("nan")
+    """Holm-adjusted p within the experiment."""
+
+    @property
+    def verdict(self) -> str:
+        """'a' | 'b' | 'not significant' | 'mixed' (at ALPHA, adjusted p)."""
+        p = self.p_adj if math.isfinite(self.p_adj) else self.p
+        lo, hi = self.ci
+        if p >= ALPHA:
+            return "not significant"
+        if lo > 0 and self.median_diff >= 0:
+            return "a"
+        if hi < 0 and self.median_diff <= 0:
+            return "b"
+        return "mixed"
+
+    @property
+    def winner(self) -> str | None:
+        return {"a": self.a, "b": self.b}.get(self.verdict)
+
+
+def paired_test(a_name: str, b_name: str, measure: str, a, b, rng: np.random.Generator) -> Test:
+    """Test of measure (a key of MEASURES) between per-episode arrays a and b (same episodes)."""
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.shape != b.shape:
+        raise ValueError(f"paired test {a_name} vs {b_name}: {a.shape} vs {b.shape} episodes")
+    d = (a - b) if MEASURES[measure] else (b - a)
+    return Test(a_name, b_name, measure, int(d.size), float(d.mean()),
+                bootstrap_mean_ci(d, rng), float(np.median(d)), wilcoxon_signed_rank(d))
+
+
+def holm(tests: list) -> list:
+    """The tests with Holm-Bonferroni adjusted p-values (monotone step-down)."""
+    m = len(tests)
+    order = sorted(range(m), key=lambda i: tests[i].p)
+    adj, running = [0.0] * m, 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * tests[i].p))
+        adj[i] = running
+    return [replace(t, p_adj=adj[i]) for i, t in enumerate(tests)]
+
+
+def _p(p: float) -> str:
+    return "p < 1e-6" if p < 1e-6 else f"p = {p:.2g}"
+
+
+def describe(t: Test) -> str:
+    """One clause: which is better on the measure, by how much, how sure."""
+    unit, name = UNITS[t.measure], NAMES[t.measure]
+    sign = 1 if MEASURES[t.measure] else -1
+    diff = f"{t.mean_diff:+.3g}{unit} [{t.ci[0]:+.3g}, {t.ci[1]:+.3g}]"
+    v = t.verdict
+    if v in ("a", "b"):
+        win, lose = (t.a, t.b) if v == "a" else (t.b, t.a)
+        # the winner's advantage, in the measure's own direction (+reward, -RMSE)
+        return (f"{win} beats {lose} on {name} (mean advantage of {t.a} {diff}, "
+                f"{'higher' if sign > 0 else 'lower'} is better, Holm-adjusted {_p(t.p_adj)})")
+    if v == "mixed":
+        return (f"{name}: mixed (mean advantage of {t.a} {diff}, median {t.median_diff:+.3g}"
+                f"{unit}, {_p(t.p_adj)})")
+    return f"{name}: no significant difference ({diff}, {_p(t.p_adj)})"
