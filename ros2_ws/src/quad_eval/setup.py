@@ -39,6 +39,7 @@ setup(
             "evaluate = quad_eval.evaluate_cli:main",
             "benchmark = quad_eval.benchmark_cli:main",
             "analyze = quad_eval.analyze_cli:main",
+            "experiments = quad_eval.experiments_cli:main",
             "recorder_node = quad_eval.recorder_node:main",
         ],
     },

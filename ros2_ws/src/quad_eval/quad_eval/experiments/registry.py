@@ -29,6 +29,10 @@ class Condition:
         return f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr:.0f} %"
 
     @property
+    def brief(self) -> str:
+        return f"{self.task}, {self.dynamics}, DR {100 * self.dr:.0f} %"
+
+    @property
     def short(self) -> str:
         """File-name friendly name."""
         return f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr:.0f}"

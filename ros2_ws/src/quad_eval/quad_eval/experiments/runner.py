@@ -165,7 +165,10 @@ def run_experiment(exp: Experiment, evaluator: Evaluator) -> ExperimentResult:
             a = per_episode(res, comp.a, measure)
             b = per_episode(res, comp.b, measure)
             rng = comparison_rng(evaluator.options.seed, f"{exp.name}/{comp.what}/{measure}")
-            t = paired_test(comp.a[0].label, comp.b[0].label, measure, a, b, rng)
+            names = [m.label for m, _ in (comp.a, comp.b)]
+            if comp.a[0] == comp.b[0]:   # a change of one model between two conditions
+                names = [f"{m.label} ({c.brief})" for m, c in (comp.a, comp.b)]
+            t = paired_test(*names, measure, a, b, rng)
             tests.append((comp, measure, t))
     adjusted = holm([t for _, _, t in tests])
     res.tests = [(c, m, t) for (c, m, _), t in zip(tests, adjusted, strict=True)]

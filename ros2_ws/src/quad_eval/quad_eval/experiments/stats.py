@@ -135,15 +135,14 @@ def _p(p: float) -> str:
 def describe(t: Test) -> str:
     """One clause: which is better on the measure, by how much, how sure."""
     unit, name = UNITS[t.measure], NAMES[t.measure]
-    sign = 1 if MEASURES[t.measure] else -1
-    diff = f"{t.mean_diff:+.3g}{unit} [{t.ci[0]:+.3g}, {t.ci[1]:+.3g}]"
     v = t.verdict
     if v in ("a", "b"):
-        win, lose = (t.a, t.b) if v == "a" else (t.b, t.a)
-        # the winner's advantage, in the measure's own direction (+reward, -RMSE)
-        return (f"{win} beats {lose} on {name} (mean advantage of {t.a} {diff}, "
-                f"{'higher' if sign > 0 else 'lower'} is better, Holm-adjusted {_p(t.p_adj)})")
+        win, lose, s = (t.a, t.b, 1.0) if v == "a" else (t.b, t.a, -1.0)
+        lo, hi = sorted((s * t.ci[0], s * t.ci[1]))
+        more = "higher" if MEASURES[t.measure] else "lower"
+        return (f"{win} beats {lose} on {name}: {s * t.mean_diff:.3g}{unit} {more} on average "
+                f"[95 % CI {lo:.3g}, {hi:.3g}], Holm {_p(t.p_adj)}")
+    diff = f"mean advantage of {t.a} {t.mean_diff:+.3g}{unit} [{t.ci[0]:+.3g}, {t.ci[1]:+.3g}]"
     if v == "mixed":
-        return (f"{name}: mixed (mean advantage of {t.a} {diff}, median {t.median_diff:+.3g}"
-                f"{unit}, {_p(t.p_adj)})")
-    return f"{name}: no significant difference ({diff}, {_p(t.p_adj)})"
+        return (f"{name}: mixed ({diff}, median {t.median_diff:+.3g}{unit}, Holm {_p(t.p_adj)})")
+    return f"{name}: no significant difference ({diff}, Holm {_p(t.p_adj)})"

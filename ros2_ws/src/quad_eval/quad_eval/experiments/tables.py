@@ -1,0 +1,157 @@
+"""Tables of an experiment: per cell mean ± std, median [IQR] and failures (the format of
+quad_eval.analysis.format_table), ball success rates, changes and the paired statistics."""
+
+import math
+
+import numpy as np
+
+from quad_eval.analysis import format_table
+from quad_eval.experiments.stats import NAMES, describe
+from quad_eval.metrics import summarize
+
+MEASURE_KEYS = ("reward", "pos_rmse", "yaw_rmse")
+
+
+def cell_rows(result) -> list:
+    """One dict per cell (CSV row): condition, model, file, summary; missing models marked."""
+    rows = []
+    for model, cond in result.experiment.cells:
+        row = {"experiment": result.experiment.name, "condition": cond.name,
+               "model": model.label, "kind": model.kind, "vehicle": model.vehicle,
+               "file": model.name}
+        if not result.has(model):
+            rows.append(row | {"status": "missing", "command": model.command})
+            continue
+        row |= {"status": "ok", "sha256": result.models[model.key]["sha256"][:12]}
+        if cond.task == "ball":
+            for t, c in sorted(result.ball[model.key].items()):
+                lo, hi = wilson(int(c.sum()), c.size)
+                rows.append(row | {"time_to_catch_s": t, "evaluations": c.shape[0],
+                                   "throws": c.size, "catches": int(c.sum()),
+                                   "success_rate": c.mean(), "success_ci95": f"{lo:.3f}-{hi:.3f}"})
+            continue
+        s = summarize(result.metrics[(model.key, cond)])
+        row |= {"episodes": s["episodes"], "failures": s["failures"]}
+        for k in MEASURE_KEYS:
+            row |= {f"{k}_mean": s[f"{k}_mean"], f"{k}_std": s[f"{k}_std"],
+                    f"{k}_median": s[f"{k}_median"], f"{k}_q25": s[f"{k}_iqr"][0],
+                    f"{k}_q75": s[f"{k}_iqr"][1]}
+        rows.append(row)
+    return rows
+
+
+def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score 95 % interval of a success rate."""
+    if n == 0:
+        return (0.0, 1.0)
+    p = successes / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def metrics_markdown(result) -> str:
+    """Per condition, the table of every model (missing ones named with their command)."""
+    out = []
+    for cond in result.experiment.conditions:
+        cells = [m for m, c in result.experiment.cells if c == cond]
+        out.append(f"**{cond.name}**\n")
+        if cond.task == "ball":
+            out.append(ball_markdown(result, cells))
+            continue
+        summaries = [{"label": m.label, **summarize(result.metrics[(m.key, cond)])}
+                     for m in cells if result.has(m)]
+        lines = format_table(summaries).splitlines() if summaries else []
+        if not lines:
+            lines = format_table([]).splitlines()
+        for m in cells:
+            if not result.has(m):
+                lines.append(f"| {m.label} | missing | | make it with `{m.command}` |"
+                             + " |" * 5)
+        out.append("\n".join(lines) + "\n")
+    return "\n".join(out)
+
+
+def ball_markdown(result, cells) -> str:
+    times = result.options.times_to_catch
+    lines = ["| controller | " + " | ".join(f"T = {t:g} s" for t in times) + " |",
+             "|---|" + "---|" * len(times)]
+    for m in cells:
+        if not result.has(m):
+            lines.append(f"| {m.label} | missing: make it with `{m.command}` |"
+                         + " |" * (len(times) - 1))
+            continue
+        cells_txt = []
+        for t in times:
+            c = result.ball[m.key][float(t)]
+            lo, hi = wilson(int(c.sum()), c.size)
+            cells_txt.append(f"{c.mean():.1%} [{lo:.1%}, {hi:.1%}] ({int(c.sum())}/{c.size})")
+        lines.append(f"| {m.label} | " + " | ".join(cells_txt) + " |")
+    return ("\n".join(lines) + "\n\nSuccess rate (catches / throws) with its Wilson 95 % "
+            "interval; each cell is the evaluations x 5 throws of that time-to-catch.\n")
+
+
+def test_rows(result) -> list:
+    rows = []
+    for comp, measure, t in result.tests:
+        rows.append({"experiment": result.experiment.name, "comparison": comp.what,
+                     "a": t.a, "a_condition": comp.a[1].name, "b": t.b,
+                     "b_condition": comp.b[1].name, "measure": measure, "n": t.n,
+                     "mean_advantage_a": t.mean_diff, "ci95_low": t.ci[0], "ci95_high": t.ci[1],
+                     "median_advantage_a": t.median_diff, "wilcoxon_p": t.p, "holm_p": t.p_adj,
+                     "verdict": t.winner or t.verdict})
+    return rows
+
+
+def tests_markdown(result) -> str:
+    if not result.tests:
+        return "_No comparison could run._\n"
+    lines = ["| comparison | measure | mean advantage of a [95 % CI] | median | Holm p | "
+             "verdict |", "|---|---|---|---|---|---|"]
+    for comp, measure, t in result.tests:
+        lines.append(f"| {comp.what} (a = {t.a}, b = {t.b}) | {NAMES[measure]} | "
+                     f"{t.mean_diff:+.4g} [{t.ci[0]:+.4g}, {t.ci[1]:+.4g}] | "
+                     f"{t.median_diff:+.4g} | {t.p_adj:.2g} | **{t.winner or t.verdict}** |")
+    return "\n".join(lines) + "\n"
+
+
+def sentences(result) -> list:
+    """One sentence per comparison: the verdict on each measure."""
+    by_comp = {}
+    for comp, _, t in result.tests:
+        by_comp.setdefault(comp.what, []).append(t)
+    out = [f"{what}: " + "; ".join(describe(t) for t in tests) + "."
+           for what, tests in by_comp.items()]
+    out += [f"{what}: not run (a model is missing)." for what in result.skipped]
+    return out
+
+
+def change_rows(result) -> list:
+    """Per model: mean reward and RMSEs at its training conditions and at the evaluation
+    conditions (dr / dynamics experiments)."""
+    exp = result.experiment
+    eval_cond = exp.cells[0][1]
+    rows = []
+    for m in exp.models:
+        if not result.has(m):
+            continue
+        train = [c for mm, c in exp.cells if mm == m and c != eval_cond]
+        tc = train[0] if train else eval_cond
+        ev = result.metrics[(m.key, eval_cond)]
+        tr = result.metrics[(m.key, tc)]
+        row = {"model": m.label, "training": tc.name, "evaluation": eval_cond.name}
+        for k in MEASURE_KEYS:
+            a, b = (float(np.mean(getattr(x, k).double().cpu().numpy())) for x in (tr, ev))
+            row |= {f"{k}_training": a, f"{k}_evaluation": b, f"{k}_change": b - a}
+        rows.append(row)
+    return rows
+
+
+def change_markdown(rows) -> str:
+    lines = ["| model | trained under | reward: trained → evaluation conditions (Δ) | "
+             "pos RMSE (m) (Δ) | yaw RMSE (rad) (Δ) |", "|---|---|---|---|---|"]
+    for r in rows:
+        cells = [f"{r[f'{k}_training']:.3f} → {r[f'{k}_evaluation']:.3f} "
+                 f"({r[f'{k}_change']:+.3f})" for k in MEASURE_KEYS]
+        lines.append(f"| {r['model']} | {r['training']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"

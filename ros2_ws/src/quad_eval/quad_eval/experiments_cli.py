@@ -1,0 +1,95 @@
+"""`ros2 run quad_eval experiments`: the experiments of SPEC.md, one command each.
+
+    ros2 run quad_eval experiments --experiment ablation|best|transient|ball|dr|dynamics|all \\
+        [--episodes 1000] [--seed 0] [--out runs/experiments] [--skip-missing]
+
+Evaluates every model an experiment needs on the same 'eval' episodes (batched; a cell that two
+experiments share runs once), and writes <out>/<experiment>/: README.md (table, figure, the
+paired statistics and the sentences they support), table.md, table.csv, stats.csv, figures
+(PNG) and provenance.json (commit, model files and their SHA-256). With several experiments
+(--experiment all) it also writes the report <out>/README.md.
+
+A model an experiment needs that is not shipped is an error (exit code 2): one line per missing
+model, naming it and the command that trains or tunes it. --skip-missing runs without them and
+lists them, with their commands, in the outputs.
+"""
+
+import argparse
+import shlex
+import sys
+import time
+from pathlib import Path
+
+from quad_eval.experiments.registry import EXPERIMENTS
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="ros2 run quad_eval experiments", description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--experiment", required=True, choices=[*EXPERIMENTS, "all"])
+    p.add_argument("--episodes", type=int, default=1000, help="'eval' episodes per cell")
+    p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
+    p.add_argument("--out", default="runs/experiments", help="output folder")
+    p.add_argument("--skip-missing", action="store_true",
+                   help="run without the models that are not shipped (listed in the outputs)")
+    p.add_argument("--steps", type=int, default=500, help="control steps per tracking episode")
+    p.add_argument("--ball-evaluations", type=int, default=100,
+                   help="ball-catching evaluations (5 throws each) per time-to-catch")
+    p.add_argument("--device", default="cpu")
+    p.add_argument("--no-progress", action="store_true")
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    from quad_eval.experiments.registry import get_experiments
+    from quad_eval.experiments.report import metadata, write_experiment, write_report
+    from quad_eval.experiments.runner import (
+        Evaluator,
+        RunOptions,
+        missing_models,
+        run_experiment,
+    )
+
+    try:
+        options = RunOptions(episodes=args.episodes, seed=args.seed, steps=args.steps,
+                             ball_evaluations=args.ball_evaluations, device=args.device,
+                             progress=not args.no_progress)
+    except ValueError as exc:
+        print(f"experiments: ERROR: {exc}", file=sys.stderr)
+        return 2
+    experiments = get_experiments(args.experiment)
+    missing = missing_models(experiments)
+    if missing and not args.skip_missing:
+        for m in missing:
+            print(f"experiments: ERROR: {m} (or pass --skip-missing)", file=sys.stderr)
+        return 2
+    for m in missing:
+        print(f"experiments: warning: skipped {m}", file=sys.stderr)
+    t0 = time.monotonic()
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    meta = metadata()
+    evaluator = Evaluator(options)
+    results, sections = [], []
+    for exp in experiments:
+        t = time.monotonic()
+        res = run_experiment(exp, evaluator)
+        number = list(EXPERIMENTS).index(exp.name) + 1
+        sections.append(write_experiment(res, out, meta, number))
+        results.append(res)
+        print(f"experiments: {exp.name}: {len(res.models)} models, {len(res.missing)} missing, "
+              f"{len(res.tests)} tests, {time.monotonic() - t:.1f} s -> {out / exp.name}/",
+              file=sys.stderr)
+    wall = time.monotonic() - t0
+    if len(results) > 1:
+        command = "ros2 run quad_eval experiments " + shlex.join(
+            sys.argv[1:] if argv is None else list(argv))
+        path = write_report(results, sections, out, meta, wall, command)
+        print(f"experiments: report {path}", file=sys.stderr)
+    print(f"experiments: {evaluator.rollouts} batched rollouts in {wall:.1f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
