@@ -47,8 +47,10 @@ def _provenance(result, meta: dict) -> dict:
 def _models_markdown(result, commit: str) -> str:
     lines = [f"Commit `{commit}`. Models used (file, SHA-256):", ""]
     for key, m in result.models.items():
+        where = m["file"]
+        where = where[where.index("ros2_ws/"):] if "ros2_ws/" in where else where
         lines.append(f"- {key.split('/')[1]} ({m['vehicle']}): `{m['kind']}` "
-                     f"**{m['name']}**, sha256 `{m['sha256'][:16]}`")
+                     f"**{m['name']}** (`{where}`), sha256 `{m['sha256'][:16]}`")
     for m in result.missing:
         lines.append(f"- **{m}**")
     return "\n".join(lines) + "\n"
