@@ -40,6 +40,7 @@ setup(
             "simulate = quad_sim.simulate_cli:main",
             "sim_node = quad_sim.sim_node:main",
             "trajectory_node = quad_sim.trajectory_node:main",
+            "ball_node = quad_sim.ball_node:main",
         ],
     },
 )

@@ -17,9 +17,10 @@ from pathlib import Path
 import torch
 
 from quad_eval.bag import BagError, BagMessages, read_bag, resolve
+from quad_eval.ball_analysis import catch_summary, episode_catches, format_catch_table, is_ball
 from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics, summarize
 from quad_eval.objective import ObjectiveConfig, tracking_errors
-from quad_sim.episodes import make_episodes
+from quad_sim.ball import GoalSequence, task_episodes
 from quad_sim.ros_conversions import odometry_arrays, stamp_to_ns, state_from_arrays
 from quad_sim.state import point_state
 from quad_sim.tasks import Trajectory
@@ -55,6 +56,9 @@ class BagResult:
     metrics: dict
     """label -> EpisodeMetrics (with error_history) of the scored episodes."""
     warnings: list
+    catches: dict = dataclasses.field(default_factory=dict)
+    """(label, task) -> [per-episode catches] of the ball-catching episodes
+    (quad_eval.ball_analysis.episode_catches)."""
 
 
 def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[EpisodeRecord]:
@@ -107,10 +111,13 @@ def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None
         failed_from.append(rec.end["failed_step"] if rec.status == "failed" else steps + 1)
     state = state_from_arrays(rows)
     points = point_state(state, offset)
-    parts = [make_episodes(r.start["task"], r.start["seed"], [r.start["index"]],
+    parts = [task_episodes(r.start["task"], r.start["seed"], [r.start["index"]],
                            r.start["purpose"], dtype=torch.float64).trajectory for r in records]
-    traj = Trajectory(*(torch.cat([getattr(p, f.name) for p in parts])
-                        for f in dataclasses.fields(Trajectory)))
+    if isinstance(parts[0], GoalSequence):
+        traj = GoalSequence.cat(parts)
+    else:
+        traj = Trajectory(*(torch.cat([getattr(p, f.name) for p in parts])
+                            for f in dataclasses.fields(Trajectory)))
     acc = EpisodeAccumulator(n, objective, keep_history, dtype=torch.float64)
     failed_from = torch.tensor(failed_from)
     for k in range(steps):
@@ -125,7 +132,7 @@ def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None
 def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
                 objective: ObjectiveConfig | None = None) -> BagResult:
     """Per-episode metrics of every completed (or failed) episode of a bag, by label."""
-    bag = read_bag(path, topics=[resolve(namespace, t) for t in ("odom", "episode")]
+    bag = read_bag(path, topics=[resolve(namespace, t) for t in ("odom", "episode", "ball/odom")]
                    + [resolve(namespace, "run_metadata")])
     run_msgs = bag.get(resolve(namespace, "run_metadata"))
     run = json.loads(run_msgs[0][1].data) if run_msgs else json.loads(
@@ -149,7 +156,8 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
             rows.append(_row(rec, None, None) | {"status": "incomplete_recording"})
             continue
         if rec.status in ("completed", "failed"):
-            key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"])
+            key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"],
+                   is_ball(rec))
             groups.setdefault(key, []).append(rec)
         else:
             warnings.append(f"bag '{bag.path}': episode {rec.start['episode_id']} "
@@ -161,8 +169,17 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
         metrics[label] = m if label not in metrics else _concat(metrics[label], m)
         for i, rec in enumerate(recs):
             rows.append(_row(rec, m, i))
+    balls = [m for _, m in bag.get(resolve(namespace, "ball/odom"))]
+    catches, by_id = {}, {r.start["episode_id"]: r for r in records}
+    for row in rows:
+        rec = by_id[row["episode_id"]]
+        if row["status"] in ("completed", "failed") and is_ball(rec):
+            c, w = episode_catches(rec, balls)
+            warnings += w
+            catches.setdefault((rec.label, rec.start["task"]), []).append(c)
+            row |= {"throws": int(c["observed"].sum()), "catches": int(c["caught"].sum())}
     rows.sort(key=lambda r: r["episode_id"])
-    return BagResult(bag.path, run, records, rows, metrics, warnings)
+    return BagResult(bag.path, run, records, rows, metrics, warnings, catches)
 
 
 def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
@@ -249,10 +266,9 @@ def plot_path_3d(rec: EpisodeRecord, path: Path):
 
     s = rec.start
     steps, dt = s["steps"], float(s["control_dt"])
-    traj = make_episodes(s["task"], s["seed"], [s["index"]], s["purpose"],
+    traj = task_episodes(s["task"], s["seed"], [s["index"]], s["purpose"],
                          dtype=torch.float64).trajectory
-    t = torch.arange(steps + 1, dtype=torch.float64) * dt
-    goal = (traj.amplitude * torch.sin(traj.frequency * t[:, None] + traj.phase) + traj.offset)
+    goal = torch.cat([traj.at(k * dt) for k in range(steps + 1)])
     ks = sorted(rec.odom)
     com = torch.tensor([rec.odom[k][0] for k in ks])
     fig = plt.figure(figsize=(6, 5))
@@ -283,6 +299,10 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
             metrics[prefix + label] = m
     write_csv(rows, out / "metrics.csv")
     table = format_table(summary_rows(metrics))
+    catch_rows = catch_summary({k: v for res in results for k, v in res.catches.items()})
+    if catch_rows:
+        table += "\n\nBall catching (catches counted from the bag):\n\n" + format_catch_table(
+            catch_rows)
     lines = [f"# {title}", "", table, ""]
     for res in results:
         run = res.run

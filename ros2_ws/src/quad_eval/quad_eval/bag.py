@@ -34,6 +34,7 @@ TOPIC_TYPES = {
     "markers": "visualization_msgs/msg/MarkerArray",
     "reference_markers": "visualization_msgs/msg/MarkerArray",
     "goal_markers": "visualization_msgs/msg/MarkerArray",
+    "ball/odom": "nav_msgs/msg/Odometry",
     "episode": "std_msgs/msg/String",
     "events": "std_msgs/msg/String",
 }

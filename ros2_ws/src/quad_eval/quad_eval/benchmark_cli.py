@@ -27,6 +27,7 @@ DEFAULT_POLICY = "RL-Opt-Liss-FF"
 NODE_MODULES = {
     "sim_node": "quad_sim.sim_node",
     "trajectory_node": "quad_sim.trajectory_node",
+    "ball_node": "quad_sim.ball_node",
     "recorder_node": "quad_eval.recorder_node",
     "gc_node": "quad_gc.gc_node",
     "policy_node": "quad_rl.policy_node",
@@ -180,7 +181,7 @@ class InProcessHost:
         from rclpy.parameter import Parameter
 
         module = importlib.import_module(NODE_MODULES[name])
-        cls = {"sim_node": "SimNode", "trajectory_node": "TrajectoryNode",
+        cls = {"sim_node": "SimNode", "trajectory_node": "TrajectoryNode", "ball_node": "BallNode",
                "recorder_node": "RecorderNode", "gc_node": "GcNode",
                "policy_node": "PolicyNode", "controller_node": "FactoryControllerNode"}[name]
         overrides = [Parameter(k, value=v) for k, v in params.items()]
@@ -327,6 +328,17 @@ class Orchestrator:
         return self.ends[eid]
 
 
+def reference_node(task: str) -> str:
+    """The node that publishes `reference` for a task: trajectory_node, or ball_node for ball
+    catching ('ball-<T>'; a malformed one is refused before anything starts)."""
+    from quad_sim.ball import parse_task
+
+    try:
+        return "trajectory_node" if parse_task(task) is None else "ball_node"
+    except ValueError as exc:
+        raise BenchmarkError(str(exc)) from None
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="ros2 run quad_eval benchmark", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -337,7 +349,9 @@ def build_parser():
     p.add_argument("--policy", default=DEFAULT_POLICY, help="policy of a bare 'rl'")
     p.add_argument("--episodes", type=int, default=20, help="episodes per controller")
     p.add_argument("--first-episode", type=int, default=0, help="first episode index")
-    p.add_argument("--task", default="lissajous")
+    p.add_argument("--task", default="lissajous",
+                   help="lissajous | hover | ball-<time-to-catch s> (ball catching, e.g. "
+                        "ball-1.53: ball_node replaces trajectory_node)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--vehicle", default="quadrotor")
     p.add_argument("--dynamics", default="simple", choices=("simple", "realistic"))
@@ -378,6 +392,7 @@ def run(args) -> int:
     if args.episodes < 1:
         raise BenchmarkError("--episodes must be >= 1")
     validate(args, specs)
+    reference_node(args.task)
     name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
     run_dir = Path(args.runs_dir) / name
     bag_dir = run_dir / "bag"
@@ -419,7 +434,8 @@ def run(args) -> int:
                                          "dr_level": args.dr_level, "steps": args.steps,
                                          "lockstep_timeout": args.timeout, "dtype": args.dtype,
                                          "min_subscribers": 2})
-        host.start("trajectory_node", common)
+        # ball catching ('ball-<T>'): the ball node serves the goals and publishes the ball
+        host.start(reference_node(args.task), common)
         lockstep = args.clock == "lockstep"
         orch.wait_graph(host, {f"{ns}/odom": (1, 1), f"{ns}/episode": (1, 2),
                                f"{ns}/reference": (1, 1)}

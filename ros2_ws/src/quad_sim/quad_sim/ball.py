@@ -33,13 +33,17 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
-from quad_sim.episodes import BALL_STREAM, counter_uniforms
+from quad_sim.episodes import BALL_STREAM, EpisodeBatch, counter_uniforms, make_episodes
 from quad_sim.tasks import ReferenceWindow
 
 GRAVITY = 9.81
 """m/s^2 (as quad_sim.dynamics)."""
 TIMES_TO_CATCH = (0.79, 1.09, 1.53, 1.99)
 """SPEC.md's times-to-catch, s."""
+TASK_PREFIX = "ball-"
+"""Ball catching is the task 'ball-<T>' (e.g. 'ball-1.53'): everything that regenerates an
+episode from (task, seed, index, purpose) (sim node, ball node, bag analysis) then gets the
+throws of that time-to-catch."""
 
 
 @dataclass(frozen=True)
@@ -192,15 +196,68 @@ class GoalSequence:
     def index(self, idx) -> "GoalSequence":
         return GoalSequence(self.goals[idx], self.switch_times)
 
+    @staticmethod
+    def cat(parts) -> "GoalSequence":
+        """The sequences of several batches (same throw times) as one batch."""
+        return GoalSequence(torch.cat([p.goals for p in parts]), parts[0].switch_times)
 
-def catch_test(times: np.ndarray, ee_xy: np.ndarray, throws: Throws) -> np.ndarray:
-    """(N, J) bool: the end-effector within the catch radius (horizontally) of ball j at its
-    crossing time. times (S,) increasing sample times (s); ee_xy (N, S, 2) end-effector x, y (m)
-    at those times (NaN after a failure: a miss). A crossing outside the samples is a miss."""
+
+def task_name(time_to_catch: float) -> str:
+    """The task name of ball catching at time-to-catch T (s): 'ball-1.53'."""
+    return f"{TASK_PREFIX}{time_to_catch:g}"
+
+
+def parse_task(task: str) -> BallConfig | None:
+    """The BallConfig of a task 'ball-<T>', None for any other task; a malformed or
+    out-of-range T is a ValueError naming the task."""
+    if not task.startswith(TASK_PREFIX):
+        return None
+    try:
+        t = float(task[len(TASK_PREFIX):])
+    except ValueError:
+        raise ValueError(f"ball task '{task}': expected 'ball-<time-to-catch s>', e.g. "
+                         f"'{task_name(1.53)}'") from None
+    try:
+        return BallConfig(time_to_catch=t)
+    except ValueError as exc:
+        raise ValueError(f"ball task '{task}': {exc}") from None
+
+
+def ball_episodes(throws: Throws, seed: int, indices, purpose: str = "eval", device=None,
+                  dtype=torch.float32) -> EpisodeBatch:
+    """Episodes that fly the throws' goal sequence from rest at the configured start (level,
+    heading 0, no domain randomisation); the tracked point starts at `start`."""
+    idx = torch.as_tensor(np.atleast_1d(np.asarray(indices, dtype=np.int64)), device=device)
+    n = idx.shape[0]
+    goals = GoalSequence.from_throws(throws, device=device, dtype=dtype)
+    start = torch.as_tensor(np.asarray(throws.config.start, dtype=np.float64)).to(device, dtype)
+    zeros3 = torch.zeros(n, 3, device=device, dtype=dtype)
+    return EpisodeBatch(
+        task=task_name(throws.config.time_to_catch), seed=int(seed), purpose=purpose,
+        indices=idx, trajectory=goals, position_offset=start - goals.at(0.0)[:, :3],
+        velocity_offset=zeros3, yaw=torch.zeros(n, device=device, dtype=dtype),
+        omega_b=zeros3.clone(), dr_unit=torch.zeros(n, 5, device=device, dtype=dtype))
+
+
+def task_episodes(task: str, seed: int, indices, purpose: str = "eval", device=None,
+                  dtype=torch.float32) -> EpisodeBatch:
+    """Episodes of any task: quad_sim.episodes.make_episodes, or ball catching ('ball-<T>')."""
+    config = parse_task(task)
+    if config is None:
+        return make_episodes(task, seed, indices, purpose, device=device, dtype=dtype)
+    return ball_episodes(make_throws(config, seed, indices, purpose), seed, indices, purpose,
+                         device, dtype)
+
+
+def miss_distances(times: np.ndarray, ee_xy: np.ndarray, throws: Throws) -> np.ndarray:
+    """(N, J) horizontal distance (m) of the end-effector from ball j at its crossing time.
+    times (S,) increasing sample times (s); ee_xy (N, S, 2) end-effector x, y (m) at those
+    times, linearly interpolated (NaN after a failure). NaN when the crossing is outside the
+    samples."""
     times = np.asarray(times, dtype=np.float64)
     ee_xy = np.asarray(ee_xy, dtype=np.float64)
     n, j = throws.crossing_w.shape[:2]
-    caught = np.zeros((n, j), dtype=bool)
+    dist = np.full((n, j), np.nan)
     for k, tc in enumerate(throws.crossing_time):
         hi = int(np.searchsorted(times, tc - 1e-9))
         if hi >= len(times) or (hi == 0 and abs(times[0] - tc) > 1e-9):
@@ -209,6 +266,13 @@ def catch_test(times: np.ndarray, ee_xy: np.ndarray, throws: Throws) -> np.ndarr
         span = times[hi] - times[lo]
         w = 0.0 if span <= 0 else (tc - times[lo]) / span
         xy = (1 - w) * ee_xy[:, lo] + w * ee_xy[:, hi]
-        dist = np.linalg.norm(xy - throws.crossing_w[:, k, :2], axis=1)
-        caught[:, k] = np.isfinite(dist) & (dist <= throws.config.catch_radius)
-    return caught
+        dist[:, k] = np.linalg.norm(xy - throws.crossing_w[:, k, :2], axis=1)
+    return dist
+
+
+def catch_test(times: np.ndarray, ee_xy: np.ndarray, throws: Throws) -> np.ndarray:
+    """(N, J) bool: the end-effector within the catch radius (horizontally) of ball j at its
+    crossing time (miss_distances); a NaN (failure, crossing not sampled) is a miss."""
+    dist = miss_distances(times, ee_xy, throws)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(dist) & (dist <= throws.config.catch_radius)

@@ -26,8 +26,9 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import Marker, MarkerArray
 
+from quad_sim.ball import parse_task, task_episodes
 from quad_sim.dynamics import DynamicsConfig, step
-from quad_sim.episodes import PURPOSES, make_episodes
+from quad_sim.episodes import PURPOSES
 from quad_sim.ros_common import (
     CLOCK_MODES,
     COMMAND_QOS,
@@ -60,6 +61,17 @@ FIRST_EPISODE_START_NS = 1_000_000_000
 """Sim time of the first episode (1 s: a zero /clock means 'time not set' in ROS)."""
 
 
+def _task_check(v) -> str | None:
+    if v in TASKS:
+        return None
+    try:
+        if parse_task(v) is not None:
+            return None
+    except ValueError as exc:
+        return str(exc)
+    return f"must be one of {sorted(TASKS)} or ball-<time-to-catch s>, got '{v}'"
+
+
 PARAMS = [
     Param("vehicle", "quadrotor", "vehicle name (quadrotor, aerial_manipulator) or YAML file",
           vehicle_check),
@@ -67,8 +79,8 @@ PARAMS = [
           one_of("simple", "realistic")),
     Param("dr_level", 0.0, "domain randomisation level p in [0, 1)",
           lambda v: None if 0.0 <= v < 1.0 else f"must be in [0, 1), got {v}"),
-    Param("task", "lissajous", "task of the episode: " + " | ".join(sorted(TASKS)),
-          one_of(*sorted(TASKS))),
+    Param("task", "lissajous", "task of the episode: " + " | ".join(sorted(TASKS))
+          + " | ball-<time-to-catch s> (ball catching, e.g. ball-1.53)", _task_check),
     Param("seed", 0, "episode seed (>= 0)", lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
     Param("episode_index", 0, "episode index (>= 0)",
           lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
@@ -166,7 +178,7 @@ class SimNode(Node):
                                          "episode_index", "purpose", "track", "steps", "label")}
         try:
             vehicle = load_vehicle(p["vehicle"])
-            episodes = make_episodes(p["task"], p["seed"], [p["episode_index"]], p["purpose"],
+            episodes = task_episodes(p["task"], p["seed"], [p["episode_index"]], p["purpose"],
                                      dtype=self.dtype)
             plant = episodes.plant(vehicle, p["dr_level"])
             track = p["track"] if p["track"] != "auto" else (

@@ -1,7 +1,8 @@
 """trajectory_node: the 50 Hz reference with its 10-waypoint horizon.
 
 Follows the simulator's `episode` events and regenerates the same episode from the same pure
-function (quad_sim.episodes.make_episodes), then publishes on `reference`
+function (quad_sim.ball.task_episodes: quad_sim.episodes.make_episodes, or the goal sequence
+of a ball-catching task), then publishes on `reference`
 (trajectory_msgs/MultiDOFJointTrajectory) at every control step k, stamped t_k: point 0 = g(t_k)
 with velocity (v_d, yaw rate), points 1..H = g(t_k + j dt) — exactly Trajectory.window(t_k),
 what the batched rollout gives its controllers. Also publishes `reference_markers` (the whole
@@ -23,7 +24,7 @@ from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
-from quad_sim.episodes import make_episodes
+from quad_sim.ball import task_episodes
 from quad_sim.ros_common import (
     BASE_FRAME,
     CLOCK_MODES,
@@ -55,8 +56,8 @@ PARAMS = [
 
 
 class TrajectoryNode(Node):
-    def __init__(self, **kwargs):
-        super().__init__("trajectory_node", **kwargs)
+    def __init__(self, node_name: str = "trajectory_node", **kwargs):
+        super().__init__(node_name, **kwargs)
         declare_parameters(self, PARAMS)
         self.clock_mode = self.get_parameter("clock_mode").value
         self.horizon = self.get_parameter("horizon").value
@@ -84,15 +85,22 @@ class TrajectoryNode(Node):
             return  # a replayed (transient-local) event we already follow
         self.episode = info
         self.control_dt = float(data["control_dt"])
-        batch = make_episodes(data["task"], data["seed"], [data["index"]], data["purpose"],
+        batch = task_episodes(data["task"], data["seed"], [data["index"]], data["purpose"],
                               dtype=torch.float64)
         self.trajectory = batch.trajectory
+        self.episode_started(data)
         self.joint = EE_FRAME if data["track"] == "ee" else BASE_FRAME
         self.last_k = None
         self._publish_path()
         pending, self.pending = self.pending, []
         for stamp in pending:
             self._on_stamp(stamp)
+
+    def episode_started(self, data: dict):
+        """Hook for subclasses (ball_node): a new episode `data` (the start event) begins."""
+
+    def step_published(self, k: int, stamp: int):
+        """Hook for subclasses (ball_node): the reference of control step k (stamp ns) is out."""
 
     def _on_clock(self, msg: Clock):
         self._on_stamp(stamp_to_ns(msg.clock))
@@ -136,6 +144,7 @@ class TrajectoryNode(Node):
         goals = window.goals[0].tolist()
         self.pub_ref.publish(reference_message(goals, window.rate[0].tolist(), stamp,
                                                self.control_dt, self.joint))
+        self.step_published(k, stamp)
         period = self.get_parameter("goal_marker_period").value
         if period > 0 and (self.last_goal_ns is None or stamp - self.last_goal_ns >= period * 1e9
                            or stamp < self.last_goal_ns):
@@ -157,9 +166,7 @@ class TrajectoryNode(Node):
         n = self.get_parameter("path_samples").value
         duration = ep.steps * self.control_dt
         t = torch.linspace(0.0, duration, n, dtype=torch.float64)
-        traj = self.trajectory
-        goals = (traj.amplitude * torch.sin(traj.frequency * t[:, None] + traj.phase)
-                 + traj.offset).tolist()
+        goals = torch.cat([self.trajectory.at(x)[:, :3] for x in t.tolist()]).tolist()
         m = Marker()
         m.header.stamp, m.header.frame_id = ns_to_stamp(ep.start_ns), WORLD_FRAME
         m.ns, m.id, m.type, m.action = "reference_path", 0, Marker.LINE_STRIP, Marker.ADD
