@@ -122,3 +122,21 @@ def test_catch_interpolates_between_samples_and_a_nan_misses():
     assert near > 0.04 and catch_test(times, xy, th)[0, 0]
     xy[0, 39:41] = np.nan
     assert not catch_test(times, xy, th)[0, 0]
+
+
+def test_ball_task_names_round_trip_and_bad_ones_are_refused():
+    from quad_sim.ball import parse_task, task_episodes, task_name
+
+    assert task_name(1.53) == "ball-1.53" and parse_task("ball-1.53").time_to_catch == 1.53
+    assert parse_task("lissajous") is None
+    with pytest.raises(ValueError, match="ball-x"):
+        parse_task("ball-x")
+    with pytest.raises(ValueError, match="ball-2.5.*time_to_catch"):
+        parse_task("ball-2.5")
+    ep = task_episodes("ball-0.79", 0, [3, 4], dtype=torch.float64)
+    th = make_throws(BallConfig(time_to_catch=0.79), 0, [3, 4])
+    # the end-effector starts at rest at the start point, heading 0, goal = first crossing
+    torch.testing.assert_close(ep.trajectory.at(0.0)[:, :3] + ep.position_offset,
+                               torch.tensor([[0.0, 0.0, 0.5]] * 2, dtype=torch.float64))
+    torch.testing.assert_close(ep.trajectory.at(0.0)[:, :3], torch.as_tensor(th.crossing_w[:, 0]))
+    assert torch.all(ep.velocity_offset == 0) and torch.all(ep.dr_unit == 0)

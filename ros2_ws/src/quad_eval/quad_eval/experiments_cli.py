@@ -9,6 +9,9 @@ paired statistics and the sentences they support), table.md, table.csv, stats.cs
 (PNG) and provenance.json (commit, model files and their SHA-256). With several experiments
 (--experiment all) it also writes the report <out>/README.md.
 
+With --ros (best of the best) the first --ros-episodes of the same episodes also run through
+the ROS nodes (`benchmark`) and the bag-based metrics are checked against the offline ones.
+
 A model an experiment needs that is not shipped is an error (exit code 2): one line per missing
 model, naming it and the command that trains or tunes it. --skip-missing runs without them and
 lists them, with their commands, in the outputs.
@@ -35,6 +38,12 @@ def build_parser():
     p.add_argument("--steps", type=int, default=500, help="control steps per tracking episode")
     p.add_argument("--ball-evaluations", type=int, default=100,
                    help="ball-catching evaluations (5 throws each) per time-to-catch")
+    p.add_argument("--ros", action="store_true",
+                   help="best of the best: also run --ros-episodes of the same episodes through "
+                        "the ROS nodes (benchmark) and check that the bag-based metrics equal "
+                        "the offline ones (exit 1 if not)")
+    p.add_argument("--ros-episodes", type=int, default=20,
+                   help="episodes of the ROS parity run (the first of the same 'eval' episodes)")
     p.add_argument("--device", default="cpu")
     p.add_argument("--no-progress", action="store_true")
     return p
@@ -71,12 +80,21 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     meta = metadata()
     evaluator = Evaluator(options)
-    results, sections = [], []
+    results, sections, failed = [], [], False
     for exp in experiments:
         t = time.monotonic()
         res = run_experiment(exp, evaluator)
         number = list(EXPERIMENTS).index(exp.name) + 1
-        sections.append(write_experiment(res, out, meta, number))
+        section = write_experiment(res, out, meta, number)
+        if args.ros and exp.name == "best":
+            from quad_eval.experiments.ros_parity import ros_parity
+
+            parity, ok = ros_parity(res, out, args.ros_episodes)
+            with open(out / exp.name / "README.md", "a") as f:
+                f.write("\n" + parity)
+            section += "\n" + parity
+            failed |= not ok
+        sections.append(section)
         results.append(res)
         print(f"experiments: {exp.name}: {len(res.models)} models, {len(res.missing)} missing, "
               f"{len(res.tests)} tests, {time.monotonic() - t:.1f} s -> {out / exp.name}/",
@@ -88,6 +106,10 @@ def main(argv=None) -> int:
         path = write_report(results, sections, out, meta, wall, command)
         print(f"experiments: report {path}", file=sys.stderr)
     print(f"experiments: {evaluator.rollouts} batched rollouts in {wall:.1f} s", file=sys.stderr)
+    if failed:
+        print("experiments: ERROR: the ROS parity of best of the best failed (see "
+              f"{out / 'best' / 'ros_parity.json'})", file=sys.stderr)
+        return 1
     return 0
 
 
