@@ -186,7 +186,15 @@ def _ball() -> Experiment:
         "U[-1, 1] m/s per axis and crosses the catch height 0.5 m after the time-to-catch T; "
         "the crossing point is the goal from the throw on; a catch is the end-effector within "
         "0.04 m horizontally of the ball when it crosses. 100 evaluations x 5 throws per T; "
-        "success rate per controller.",
+        "success rate per controller. Choices (quad_sim.ball): RL-EE = RL-Opt-Hover-None-EE, "
+        "RL-COM = RL-Opt-Hover-None-COM, GC = GC-Opt-Hover-None (hover-tuned, the same "
+        "reference information None); the end-effector starts at rest at (0, 0, 0.5) m, level, "
+        "heading 0; throw 0 leaves from 2 m above it and each next throw from 2 m above the "
+        "previous crossing point; the goal (crossing point, heading 0) is a constant reference "
+        "from the throw on, its horizon repeats it; the end-effector position at the crossing "
+        "time is interpolated between control steps. The throws of evaluation e are the same "
+        "for every T; the paired tests compare catches per evaluation, pooled over the four "
+        "times-to-catch (pairs = (evaluation, T)).",
         tuple((m, c) for m in HOVER_MODELS), _hover_comparisons(c, ""))
 
 

@@ -65,7 +65,8 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
     (d / "provenance.json").write_text(json.dumps(prov, indent=2, default=str) + "\n")
     commit = f"{meta.get('commit')}{' (dirty)' if meta.get('dirty') else ''}"
     write_csv(cell_rows(result), d / "table.csv")
-    write_csv(test_rows(result), d / "stats.csv") if result.tests else None
+    if result.tests:
+        write_csv(test_rows(result), d / "stats.csv")
     table = metrics_markdown(result)
     (d / "table.md").write_text(f"# {exp.title}\n\n{table}\n{_models_markdown(result, commit)}")
     figs = []
