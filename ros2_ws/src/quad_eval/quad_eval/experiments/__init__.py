@@ -8,4 +8,5 @@ stats      paired tests over shared episodes (Wilcoxon signed-rank, bootstrap CI
 tables     Markdown / CSV tables
 figures    the figures SPEC.md names
 report     per-experiment outputs and docs/results/README.md
+ros_parity best of the best through the ROS nodes (benchmark), bag vs offline metrics
 """
