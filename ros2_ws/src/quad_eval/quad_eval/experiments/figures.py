@@ -65,7 +65,8 @@ def ablation_gap(result, path: Path) -> Path:
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLORS.values()]
     handles.append(plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="black",
                                  hatch="//"))
-    np.atleast_1d(axes)[-1].legend(handles, [*COLORS, "Man (hand-tuned)"], loc="upper left")
+    fig.legend(handles, [*COLORS, "Man (hand-tuned)"], loc="upper center", ncol=3)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return _save(fig, path)
 
 
