@@ -18,6 +18,7 @@ Schedules:
 """
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass, field
 
@@ -41,6 +42,12 @@ class PPOConfig:
     obs_normalization: bool = True
     init_std: float = 1.0
     """Initial action standard deviation (actions are in [-1, 1])."""
+    std_type: str = "scalar"
+    """How rsl_rl parameterises the state-independent action std: 'scalar' or 'log'."""
+    min_std: float = 0.0
+    """Floor of the action std (0: none): keeps the exploration noise from collapsing."""
+    max_std: float = 1e6
+    """Ceiling of the action std: keeps an entropy bonus from inflating the noise."""
     learning_rate: float = 5e-4
     schedule: str = "adaptive"
     desired_kl: float = 0.01
@@ -60,6 +67,20 @@ class PPOConfig:
     (the failure score) it makes the critic crawl, so the CPU recipe turns it off."""
     max_grad_norm: float = 1.0
 
+    def __post_init__(self):
+        if self.std_type not in ("scalar", "log"):
+            raise ValueError(f"ppo 'std_type' must be 'scalar' or 'log', got {self.std_type!r}")
+        if not (0.0 <= self.min_std < self.init_std <= self.max_std):
+            raise ValueError(f"ppo action std must satisfy 0 <= min_std < init_std <= max_std, "
+                             f"got {self.min_std}, {self.init_std}, {self.max_std}")
+        for name in ("learning_rate", "desired_kl", "clip_param"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"ppo '{name}' must be positive, got {getattr(self, name)!r}")
+        if self.entropy_coef < 0:
+            raise ValueError(f"ppo 'entropy_coef' must be >= 0, got {self.entropy_coef!r}")
+        if self.num_learning_epochs < 1 or self.num_mini_batches < 1 or not self.hidden_dims:
+            raise ValueError("ppo needs >= 1 epoch, >= 1 mini-batch and >= 1 hidden layer")
+
 
 @dataclass(frozen=True)
 class ScheduleConfig:
@@ -72,6 +93,22 @@ class ScheduleConfig:
     """Checkpoint every this many iterations (and at the end)."""
     save_every_s: float | None = None
     """Also checkpoint when this much training time has passed since the last one."""
+    val_every_s: float | None = None
+    """Score the current policy on `val_episodes` validation episodes (purpose 'val') whenever
+    this much training time has passed (and at the end); the best one is what gets exported."""
+    val_episodes: int = 200
+
+    def __post_init__(self):
+        for name in ("num_envs", "num_steps_per_env", "max_iterations", "save_every",
+                     "val_episodes"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"schedule '{name}' must be an integer >= 1, got {value!r}")
+        for name in ("time_budget_s", "save_every_s", "val_every_s"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"schedule '{name}' must be a positive number of seconds, "
+                                 f"got {value!r}")
 
 
 @dataclass(frozen=True)

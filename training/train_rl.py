@@ -12,6 +12,7 @@ evaluation on purpose='eval' episodes). --resume CKPT continues a run (same conf
 import argparse
 import contextlib
 import copy
+import dataclasses
 import io
 import json
 import math
@@ -37,7 +38,12 @@ from quad_eval.objective import ObjectiveConfig  # noqa: E402
 from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
 from quad_rl.action import ActionScaling  # noqa: E402
 from quad_rl.controller import PolicyController  # noqa: E402
-from quad_rl.policy import Policy, actor_state_to_network, save_policy  # noqa: E402
+from quad_rl.policy import (  # noqa: E402
+    Policy,
+    actor_state_to_network,
+    load_policy,
+    save_policy,
+)
 from quad_sim.dynamics import DynamicsConfig  # noqa: E402
 from quad_sim.episodes import make_episodes  # noqa: E402
 from quad_sim.vehicles import vehicle_to_dict  # noqa: E402
@@ -75,7 +81,12 @@ def rsl_cfg(cfg: TrainConfig) -> dict:
         },
         "actor": {
             **model,
-            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": p.init_std},
+            "distribution_cfg": {
+                "class_name": "GaussianDistribution",
+                "init_std": p.init_std,
+                "std_type": p.std_type,
+                "std_range": (max(p.min_std, 1e-6), p.max_std),
+            },
         },
         "critic": dict(model),
     }
@@ -231,6 +242,10 @@ class Trainer:
 
             self.writer = SummaryWriter(log_dir=str(self.run_dir), flush_secs=10)
         self.progress_path = self.run_dir / "progress.jsonl"
+        self.val_path = self.run_dir / "val.jsonl"
+        self.best_val: dict | None = None
+        """The best validation row so far; its policy is run_dir/best_val.pt."""
+        self._next_val: float | None = None
         self._ep_rewards: list[float] = []
         self.commands: list[str] = []
         """Command lines that trained this policy (the first run, then every --resume)."""
@@ -249,6 +264,8 @@ class Trainer:
                     "seed": self.seed,
                     "commands": self.commands,
                     "rng": torch.get_rng_state(),
+                    "best_val": self.best_val,
+                    "next_val": self._next_val,
                 },
             }
         )
@@ -268,6 +285,8 @@ class Trainer:
         self.env.load_state_dict(blob["infos"]["env"])
         torch.set_rng_state(blob["infos"]["rng"])
         self.commands = list(blob["infos"].get("commands", []))
+        self.best_val = blob["infos"].get("best_val")
+        self._next_val = blob["infos"].get("next_val")
         first = Path(path).parent / "config.json"
         if not self.commands and first.is_file():  # checkpoints written before the history
             self.commands = [json.loads(first.read_text())["command"]]
@@ -280,6 +299,9 @@ class Trainer:
         obs = self.env.get_observations().to(self.device)
         self.alg.train_mode()
         last_save_time = self.train_time
+        val_every = sched.val_every_s
+        if val_every is not None and self._next_val is None:
+            self._next_val = self.train_time + val_every
         end_it = self.iteration + iterations
         while self.iteration < end_it and (budget is None or self.train_time < budget):
             t0 = time.perf_counter()
@@ -302,10 +324,50 @@ class Trainer:
                 sched.save_every_s is not None
                 and self.train_time - last_save_time >= sched.save_every_s
             )
-            if due_it or due_time:
+            due_val = val_every is not None and self.train_time >= self._next_val
+            if due_val:
+                self.validate()
+                self._next_val = self.train_time + val_every
+            if due_it or due_time or due_val:
                 self.save_checkpoint()
                 last_save_time = self.train_time
+        if val_every is not None:
+            self.validate()
         self.save_checkpoint()
+
+    def validate(self) -> dict:
+        """Score the current deterministic actor on the validation episodes (purpose 'val',
+        seed 0, δ_p = 0.1), append the row to val.jsonl and keep the best as best_val.pt.
+        Its wall time is not training time."""
+        t0 = time.perf_counter()
+        policy = current_policy(self.alg, self.cfg, self.env)
+        ev = evaluate(policy, self.cfg, self.cfg.schedule.val_episodes, device=self.device,
+                      purpose="val")
+        row = {
+            "iteration": self.iteration,
+            "env_steps": self.env.total_env_steps,
+            "train_time_s": round(self.train_time, 3),
+            "delta_p": self.env.delta_p,
+            "action_std": float(self.alg.get_policy().output_std.detach().mean()),
+            "val_episodes": ev["episodes"],
+            "val_reward_mean": ev["reward_mean"],
+            "val_reward_std": ev["reward_std"],
+            "val_pos_rmse_mean": ev["pos_rmse_mean"],
+            "val_yaw_rmse_mean": ev["yaw_rmse_mean"],
+            "val_failures": ev["failures"],
+            "val_s": round(time.perf_counter() - t0, 2),
+        }
+        with self.val_path.open("a") as f:
+            f.write(json.dumps(row) + "\n")
+        if self.best_val is None or row["val_reward_mean"] > self.best_val["val_reward_mean"]:
+            self.best_val = row
+            save_policy(self.run_dir / "best_val.pt", policy.network, policy.metadata)
+        if not self.quiet:
+            print(f"[{self.cfg.name}] val {row['val_reward_mean']:7.3f} ± "
+                  f"{row['val_reward_std']:.3f} ({row['val_failures']} failures) at "
+                  f"{self.train_time / 60:.2f} min; best {self.best_val['val_reward_mean']:.3f}",
+                  flush=True)
+        return row
 
     def _log(self, losses: dict, collect: float, learn: float, extras: dict) -> None:
         steps = self.env.total_env_steps
@@ -346,7 +408,11 @@ class Trainer:
                 flush=True,
             )
 
-    def export(self, path: Path, eval_episodes: int, command: str) -> Policy:
+    def export(self, path: Path, eval_episodes: int, command: str,
+               select: str = "best_val") -> Policy:
+        """Write the policy file: the best checkpoint on the validation episodes (select
+        'best_val', when validation ran) or the last one ('last'), with its provenance and its
+        metrics on `eval_episodes` held-out 'eval' episodes (reported, never used to choose)."""
         meta = {
             "command": command,
             "command_history": list(self.commands) or [command],
@@ -362,6 +428,15 @@ class Trainer:
             },
         }
         policy = current_policy(self.alg, self.cfg, self.env, **meta)
+        if select not in ("best_val", "last"):
+            raise ValueError(f"export select must be 'best_val' or 'last', got '{select}'")
+        if select == "best_val" and self.best_val is not None:
+            best = load_policy(self.run_dir / "best_val.pt")
+            policy = Policy(best.network, {**best.metadata, **meta})
+            policy.metadata["selection"] = {"rule": "best 'val' reward of the validations",
+                                            **self.best_val}
+        else:
+            policy.metadata["selection"] = {"rule": "last iteration"}
         if eval_episodes > 0:
             policy.metadata["eval"] = evaluate(policy, self.cfg, eval_episodes)
         save_policy(path, policy.network, policy.metadata)
@@ -389,6 +464,17 @@ def parse_args(argv=None):
     ap.add_argument("--learning-rate", type=float)
     ap.add_argument("--init-std", type=float)
     ap.add_argument("--entropy-coef", type=float)
+    ap.add_argument("--std-type", choices=["scalar", "log"], help="action-std parameterisation")
+    ap.add_argument("--min-std", type=float, help="floor of the action std")
+    ap.add_argument("--max-std", type=float, help="ceiling of the action std")
+    ap.add_argument("--num-mini-batches", type=int)
+    ap.add_argument("--desired-kl", type=float, help="adaptive learning-rate KL target")
+    ap.add_argument("--lr-schedule", choices=["adaptive", "fixed"], help="learning-rate schedule")
+    ap.add_argument("--val-every-min", type=float,
+                    help="score the policy on 'val' episodes every this many training minutes")
+    ap.add_argument("--val-episodes", type=int, help="validation episodes per score")
+    ap.add_argument("--select", choices=["best_val", "last"], default="best_val",
+                    help="which policy is exported: the best on 'val' (default) or the last")
     ap.add_argument(
         "--hover-init", type=int, choices=[0, 1], help="override the hover initialisation"
     )
@@ -405,12 +491,20 @@ def parse_args(argv=None):
         "--eval-episodes", type=int, default=1000, help="held-out episodes for the metadata"
     )
     ap.add_argument("--no-tensorboard", action="store_true")
-    return ap.parse_args(argv)
+    args = ap.parse_args(argv)
+    if args.iterations is not None and args.iterations < 1:
+        ap.error(f"--iterations must be >= 1, got {args.iterations}")
+    if args.time_budget_min is not None and not args.time_budget_min > 0:
+        ap.error(f"--time-budget-min must be positive, got {args.time_budget_min}")
+    if args.eval_episodes < 0 or args.threads < 1:
+        ap.error("--eval-episodes must be >= 0 and --threads >= 1")
+    if args.resume is not None and not args.resume.is_file():
+        ap.error(f"--resume: checkpoint '{args.resume}' does not exist")
+    return args
 
 
-def main(argv=None) -> int:
-    args = parse_args(argv)
-    torch.set_num_threads(args.threads)
+def config_from_args(args) -> TrainConfig:
+    """The TrainConfig of the command line (ValueError naming a bad value)."""
     cfg = get_config(
         args.config,
         args.schedule,
@@ -426,14 +520,32 @@ def main(argv=None) -> int:
         if args.clipped_value_loss is None
         else bool(args.clipped_value_loss),
         time_budget_s=None if args.time_budget_min is None else args.time_budget_min * 60,
+        std_type=args.std_type,
+        min_std=args.min_std,
+        max_std=args.max_std,
+        num_mini_batches=args.num_mini_batches,
+        desired_kl=args.desired_kl,
+        val_every_s=None if args.val_every_min is None else args.val_every_min * 60,
+        val_episodes=args.val_episodes,
     )
-    import dataclasses
-
+    if args.lr_schedule is not None:
+        cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, schedule=args.lr_schedule))
     if args.compile_env:
         cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, compiled=True))
     if args.delta_p_halve_every is not None:
         cur = dataclasses.replace(cfg.env.curriculum, halve_every=args.delta_p_halve_every)
         cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, curriculum=cur))
+    return cfg
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    torch.set_num_threads(args.threads)
+    try:
+        cfg = config_from_args(args)
+    except ValueError as exc:
+        print(f"train_rl: {exc}", file=sys.stderr)
+        return 2
     run_dir = args.run_dir or REPO / "runs" / "rl" / f"{cfg.name}-{cfg.schedule_name}-s{args.seed}"
     trainer = Trainer(
         cfg, run_dir, seed=args.seed, device=args.device, tensorboard=not args.no_tensorboard
@@ -465,7 +577,7 @@ def main(argv=None) -> int:
         flush=True,
     )
     trainer.train(args.iterations)
-    policy = trainer.export(run_dir / "policy.pt", args.eval_episodes, command)
+    policy = trainer.export(run_dir / "policy.pt", args.eval_episodes, command, args.select)
     if args.export:
         save_policy(args.export, policy.network, policy.metadata)
     ev = policy.metadata.get("eval")

@@ -1,6 +1,8 @@
 """A tiny PPO run finishes, exports a policy that loads and acts the same in batch 1 as in a
 batch, refuses mismatching setups, and is reproducible from its seed."""
 
+import json
+
 import pytest
 import torch
 
@@ -134,3 +136,53 @@ def test_every_named_config_parses():
     assert parse_model_name("RL-Opt-Liss-FF-DR20-Realistic_quadrotor").dr_level == 0.2
     with pytest.raises(ValueError, match="only applies"):
         parse_model_name("RL-Opt-Liss-FF-COM_quadrotor")
+
+
+def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
+    """With val_every_s, every validation appends a row to val.jsonl (purpose 'val'), the best
+    is kept as best_val.pt, and export ships it (not the last iteration) with its val score."""
+    cfg = get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
+                     hidden_dims=(16,), val_every_s=1e-9, val_episodes=3)
+    trainer = train_rl.Trainer(cfg, tmp_path / "run", seed=2, tensorboard=False, quiet=True)
+    trainer.train(3)
+    rows = [json.loads(line) for line in (tmp_path / "run" / "val.jsonl").read_text().splitlines()]
+    assert len(rows) == 4                                    # after each iteration + the final
+    assert [r["iteration"] for r in rows] == [1, 2, 3, 3]
+    assert all(r["val_episodes"] == 3 for r in rows)
+    best = max(rows, key=lambda r: r["val_reward_mean"])
+    assert trainer.best_val["val_reward_mean"] == best["val_reward_mean"]
+    policy = trainer.export(tmp_path / "p.pt", eval_episodes=2, command="test")
+    sel = policy.metadata["selection"]
+    assert sel["iteration"] == best["iteration"]
+    assert sel["val_reward_mean"] == best["val_reward_mean"]
+    # the exported network is the best one's, scored again on 'val' it gives the same number
+    again = train_rl.evaluate(policy, cfg, 3, purpose="val")
+    assert again["reward_mean"] == pytest.approx(best["val_reward_mean"], abs=1e-5)
+    assert policy.metadata["eval"]["purpose"] == "eval"
+    last = trainer.export(tmp_path / "l.pt", eval_episodes=0, command="test", select="last")
+    assert last.metadata["selection"] == {"rule": "last iteration"}
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--num-envs", "0"], "num_envs' must be an integer >= 1"),
+    (["--init-std", "0.2", "--min-std", "0.3"], "min_std < init_std"),
+    (["--entropy-coef", "-1"], "entropy_coef"),
+])
+def test_bad_configs_fail_in_one_line_before_training(argv, message, capsys, tmp_path):
+    rc = train_rl.main(["--config", "RL-Opt-Liss-FF_quadrotor", *argv, "--run-dir",
+                        str(tmp_path / "r"), "--no-tensorboard"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and message in err and len(err.splitlines()) == 1
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("argv,message", [
+    (["--iterations", "-1"], "--iterations must be >= 1"),
+    (["--iterations", "0"], "--iterations must be >= 1"),
+    (["--time-budget-min", "0"], "--time-budget-min must be positive"),
+    (["--resume", "/nonexistent/model_3.pt"], "does not exist"),
+])
+def test_bad_arguments_are_usage_errors(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        train_rl.main(["--config", "RL-Opt-Liss-FF_quadrotor", *argv])
+    assert exit_info.value.code == 2 and message in capsys.readouterr().err
