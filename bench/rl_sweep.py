@@ -95,13 +95,14 @@ def markdown(rows: list[dict], budget_min: float) -> str:
         "val | final std | load before |",
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    def at(row, minute):
+        pts = [v for v in row["validations"] if v["train_time_s"] <= minute * 60 + 30]
+        return f"{pts[-1]['val_reward_mean']:.2f}" if pts else "-"
+
     for r in rows:
-        def at(minute):
-            pts = [v for v in r["validations"] if v["train_time_s"] <= minute * 60 + 30]
-            return f"{pts[-1]['val_reward_mean']:.2f}" if pts else "-"
         lines.append(
             f"| {r['variant']} | {r['description']} | {r['env_steps'] / 1e6:.1f} M | "
-            f"{r['train_time_s'] / 60:.1f} | {at(1)} | {at(3)} | {at(5)} | "
+            f"{r['train_time_s'] / 60:.1f} | {at(r, 1)} | {at(r, 3)} | {at(r, 5)} | "
             f"**{r['best_val']:.3f}** | {r['final_val']:.3f} | {r['final_action_std']:.2f} | "
             f"{r['loadavg_before'][0]:.2f} |")
     return "\n".join(lines) + "\n"

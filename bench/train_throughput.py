@@ -114,7 +114,11 @@ def bench_training(schedule: str, iterations: int, tmp: Path, device: str = "cpu
     return out
 
 
-def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0.0) -> dict:
+def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0.0,
+                 gc_gains: str | None = None, name: str = "reward_vs_wallclock") -> dict:
+    """Validation reward of the run's checkpoints against training time and env-steps, next to
+    the GC set's on the same episodes -> <out>/<name>.{json,png}."""
+    load = os.getloadavg()[0]
     ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
     points = []
     last = -1e9
@@ -152,44 +156,55 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
         for r in progress
     ]
     curve = {"run_dir": str(run_dir), "purpose": "val", "episodes": episodes, "points": points,
-             "train": train}
-    (out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))
-    _plot(curve, out / "reward_vs_wallclock.png")
+             "train": train, "loadavg": load}
+    if gc_gains:
+        curve["gc"] = gc_reference(gc_gains, infos["cfg"], episodes)
+    (out / f"{name}.json").write_text(json.dumps(curve, indent=1))
+    _plot(curve, out / f"{name}.png")
     return curve
 
 
-def _plot(curve: dict, path: Path, gc_reward: float | None = None) -> None:
+def gc_reference(gains: str, cfg, episodes: int) -> dict:
+    """The GC set's reward on the same validation episodes as the curve's checkpoints."""
+    from quad_eval.controllers import build_controller
+    from quad_eval.metrics import summarize
+    from quad_eval.rollout import RolloutConfig, rollout
+    from quad_sim.dynamics import DynamicsConfig
+
+    vehicle = load_vehicle(cfg.env.vehicle)
+    eps = make_episodes(cfg.env.task, 0, range(episodes), purpose="val")
+    rc = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cfg.env.dynamics),
+                       dr_level=cfg.env.dr_level)
+    with torch.inference_mode():
+        s = summarize(rollout(build_controller("gc", gains, vehicle), eps, rc).metrics)
+    return {"gains": gains, "purpose": "val", "episodes": episodes,
+            "reward_mean": s["reward_mean"], "reward_std": s["reward_std"]}
+
+
+def _plot(curve: dict, path: Path) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    tr = curve["train"]
-    ax.plot(
-        [r["train_time_min"] for r in tr],
-        [r["train_episode_avg_reward"] for r in tr],
-        color="0.6",
-        lw=1,
-        label="training episodes (current δ_p)",
-    )
-    ev = curve["points"]
-    ax.plot(
-        [p["train_time_min"] for p in ev],
-        [p["reward_mean"] for p in ev],
-        "o-",
-        color="C0",
-        label=f"'{curve['purpose']}' episodes ({curve['episodes']}, δ_p = 0.1)",
-    )
-    gc = curve.get("gc_reward")
-    if gc is not None:
-        ax.axhline(gc, color="C3", ls="--", label=f"GC-Opt-Liss-FF ({gc:.2f})")
-    ax.set_xlabel("training wall-clock (min, shared 2-core CPU)")
-    ax.set_ylabel("average reward (max 15)")
-    ax.set_ylim(bottom=max(-20.0, ax.get_ylim()[0]))
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower right", fontsize=8)
-    ax.set_title(Path(curve["run_dir"]).name)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    tr, ev, gc = curve["train"], curve["points"], curve.get("gc")
+    for ax, key, scale, label in ((axes[0], "train_time_min", 1.0, "training wall-clock (min)"),
+                                  (axes[1], "env_steps", 1e-6, "environment steps (M)")):
+        ax.plot([r[key] * scale for r in tr], [r["train_episode_avg_reward"] for r in tr],
+                color="0.6", lw=1, label="training episodes (current δ_p)")
+        ax.plot([p[key] * scale for p in ev], [p["reward_mean"] for p in ev], "o-", color="C0",
+                ms=3, label=f"'{curve['purpose']}' episodes ({curve['episodes']}, δ_p = 0.1)")
+        if gc is not None:
+            ax.axhline(gc["reward_mean"], color="C3", ls="--",
+                       label=f"{gc['gains']} on the same episodes ({gc['reward_mean']:.2f})")
+        ax.set_xlabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("average reward (max 15)")
+    bottom = min(p["reward_mean"] for p in ev) if ev else 0.0
+    axes[0].set_ylim(max(-20.0, bottom - 1), 15)
+    axes[1].legend(loc="lower right", fontsize=8)
+    fig.suptitle(f"{Path(curve['run_dir']).name} (2-core CPU, load {curve['loadavg']:.1f})")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -255,7 +270,10 @@ def main(argv=None) -> int:
     ap.add_argument("--recipe-iterations", type=int, default=3)
     ap.add_argument("--paper-iterations", type=int, default=1)
     ap.add_argument("--latency-calls", type=int, default=5000)
-    ap.add_argument("--gc-reward", type=float, help="GC-Opt-Liss-FF held-out reward to draw")
+    ap.add_argument("--gc-gains", default="GC-Opt-Liss-FF",
+                    help="GC set drawn next to the curve, scored on the same 'val' episodes")
+    ap.add_argument("--curve-name", default="reward_vs_wallclock",
+                    help="file stem of the curve's JSON and PNG under --out")
     ap.add_argument("--skip", nargs="*", default=[], choices=["env", "e2e", "curve", "latency"])
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument(
@@ -300,14 +318,11 @@ def main(argv=None) -> int:
             print("e2e paper", json.dumps(result["e2e_paper"]), flush=True)
             save()
     if "curve" not in args.skip and args.run_dir:
-        curve = reward_curve(args.run_dir, args.curve_episodes, args.out, args.curve_min_gap_min)
-        if args.gc_reward is not None:
-            curve["gc_reward"] = args.gc_reward
-            (args.out / "reward_vs_wallclock.json").write_text(json.dumps(curve, indent=1))
-            _plot(curve, args.out / "reward_vs_wallclock.png")
+        curve = reward_curve(args.run_dir, args.curve_episodes, args.out, args.curve_min_gap_min,
+                             args.gc_gains, args.curve_name)
         result["curve"] = {
-            "json": "reward_vs_wallclock.json",
-            "png": "reward_vs_wallclock.png",
+            "json": f"{args.curve_name}.json",
+            "png": f"{args.curve_name}.png",
             "points": len(curve["points"]),
         }
         save()
