@@ -23,24 +23,18 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
+BASE = ["--init-std", "0.5", "--delta-p-halve-every", "5e6"]
 VARIANTS = {
     "A": ("entropy 0.005, init std 0.5, δ_p halved every 5 M (the issue's starting point)",
-          ["--entropy-coef", "0.005", "--init-std", "0.5", "--delta-p-halve-every", "5e6"]),
-    "B": ("A + action std ceiling 1.0",
-          ["--entropy-coef", "0.005", "--init-std", "0.5", "--delta-p-halve-every", "5e6",
-           "--max-std", "1.0"]),
-    "C": ("B with entropy 0.002",
-          ["--entropy-coef", "0.002", "--init-std", "0.5", "--delta-p-halve-every", "5e6",
-           "--max-std", "1.0"]),
-    "D": ("B with 2048 envs x 32 steps per update",
-          ["--entropy-coef", "0.005", "--init-std", "0.5", "--delta-p-halve-every", "5e6",
-           "--max-std", "1.0", "--num-envs", "2048"]),
-    "E": ("B with a 3x256 actor and critic (the paper's network)",
-          ["--entropy-coef", "0.005", "--init-std", "0.5", "--delta-p-halve-every", "5e6",
-           "--max-std", "1.0", "--hidden-dims", "256,256,256"]),
-    "F": ("B with δ_p halved every 3 M",
-          ["--entropy-coef", "0.005", "--init-std", "0.5", "--delta-p-halve-every", "3e6",
-           "--max-std", "1.0"]),
+          [*BASE, "--entropy-coef", "0.005"]),
+    "B": ("A + action-std ceiling 1.0", [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0"]),
+    "C": ("B with entropy 0.002", [*BASE, "--entropy-coef", "0.002", "--max-std", "1.0"]),
+    "D": ("no entropy bonus, action-std floor 0.2 instead",
+          [*BASE, "--entropy-coef", "0", "--min-std", "0.2"]),
+    "E": ("B with 3x256 actor and critic (the paper's network)",
+          [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--hidden-dims", "256,256,256"]),
+    "F": ("B with 2048 envs x 32 steps per update",
+          [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--num-envs", "2048"]),
 }
 
 
