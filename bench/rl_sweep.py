@@ -85,20 +85,26 @@ def markdown(rows: list[dict], budget_min: float) -> str:
         "cores; 'val' = mean reward on 200 validation episodes (seed 0, δ_p = 0.1), scored every",
         "training minute. No 'eval' episode was used.",
         "",
-        "| variant | configuration | env-steps | train min | val @1 | @3 | @5 | best val | final "
-        "val | final std | load before |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| variant | configuration | env-steps | train min | val @1 min | @3 min | @5 min | "
+        "val @3 M steps | @6 M steps | best val | final val | final std | load before |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    def at(row, minute):
-        pts = [v for v in row["validations"] if v["train_time_s"] <= minute * 60 + 30]
+
+    def at(row, key, limit):
+        """The last validation at or before `limit` (minutes or env-steps)."""
+        pts = [v for v in row["validations"] if v[key] <= limit]
         return f"{pts[-1]['val_reward_mean']:.2f}" if pts else "-"
 
     for r in rows:
+        by_min = " | ".join(at(r, "train_time_s", m * 60 + 30) for m in (1, 3, 5))
+        by_steps = " | ".join(at(r, "env_steps", s) for s in (3e6, 6e6))
         lines.append(
             f"| {r['variant']} | {r['description']} | {r['env_steps'] / 1e6:.1f} M | "
-            f"{r['train_time_s'] / 60:.1f} | {at(r, 1)} | {at(r, 3)} | {at(r, 5)} | "
+            f"{r['train_time_s'] / 60:.1f} | {by_min} | {by_steps} | "
             f"**{r['best_val']:.3f}** | {r['final_val']:.3f} | {r['final_action_std']:.2f} | "
             f"{r['loadavg_before'][0]:.2f} |")
+    lines += ["", "Validation is by training time, so under a shared CPU the same minute is a "
+              "different number of samples; the env-steps columns compare equal samples."]
     return "\n".join(lines) + "\n"
 
 
@@ -109,7 +115,13 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="+", choices=sorted(VARIANTS))
     p.add_argument("--runs", type=Path, default=ROOT / "runs" / "rl_sweep")
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
+    p.add_argument("--report-only", action="store_true",
+                   help="rewrite rl_sweep.md from rl_sweep.json, train nothing")
     args = p.parse_args(argv)
+    if args.report_only:
+        rows = json.loads((args.out / "rl_sweep.json").read_text())
+        (args.out / "rl_sweep.md").write_text(markdown(rows, args.budget_min))
+        return 0
     args.runs.mkdir(parents=True, exist_ok=True)
     args.out.mkdir(parents=True, exist_ok=True)
     rows = []
