@@ -1,0 +1,176 @@
+"""Plumbing for the fused NVIDIA Warp kernels of the per-vehicle work (physics step, ...).
+
+One kernel source serves the CPU (compiled to native code) and CUDA. Kernels are generic in the
+scalar type (`typing.Any`) and instantiated for float32 and float64; they read and write torch
+tensors in place through zero-copy views (no copies, no Warp arrays kept alive), so callers keep
+seeing torch tensors.
+
+* `init()` initialises Warp once, quietly. Compiled modules are cached on disk (by default in
+  ~/.cache/warp); the first use of a module on a machine prints one line saying that it is
+  compiling kernels once.
+* `view(t)` is the Warp array descriptor of a torch tensor (any strides).
+* `Kernel` launches one generic kernel on the dtype and device of its tensors, replaying a
+  recorded launch so that a batch of one costs microseconds.
+"""
+
+import os
+import sys
+import threading
+
+import torch
+
+_LOCK = threading.Lock()
+_STATE = {"wp": None}
+_WARNED = set()
+
+SCALARS = {torch.float32: "float32", torch.float64: "float64"}
+"""Torch dtypes the kernels are instantiated for."""
+
+
+def init():
+    """The warp module, initialised once (quiet: no banner)."""
+    wp = _STATE["wp"]
+    if wp is not None:
+        return wp
+    with _LOCK:
+        if _STATE["wp"] is None:
+            import warp
+
+            warp.config.quiet = True
+            warp.init()
+            _STATE["wp"] = warp
+    return _STATE["wp"]
+
+
+def warp_device(device: torch.device | str) -> str:
+    """Warp device name of a torch device: 'cpu', 'cuda:N'."""
+    device = torch.device(device)
+    if device.type == "cpu":
+        return "cpu"
+    if device.type == "cuda":
+        return f"cuda:{device.index if device.index is not None else torch.cuda.current_device()}"
+    raise ValueError(f"Warp kernels run on 'cpu' or 'cuda', not '{device}'")
+
+
+def view(t: torch.Tensor):
+    """Warp array descriptor (array_t) of the torch tensor t: shares its memory and strides.
+
+    t must stay alive while a kernel that received the view runs (the callers below pass
+    tensors they hold)."""
+    from warp._src.types import array_t
+
+    size = t.element_size()
+    return array_t(t.data_ptr(), 0, t.dim(), t.shape, [s * size for s in t.stride()], 0)
+
+
+def _announce_compile(module, device: str) -> None:
+    """Print once per module when its compiled binary is not in the kernel cache yet."""
+    wp = init()
+    key = (module.name, device)
+    if key in _WARNED:
+        return
+    _WARNED.add(key)
+    try:
+        from warp._src.context import _resolve_launch_block_dim
+
+        block_dim = _resolve_launch_block_dim(wp.get_device(device), None)
+        cached = os.path.isdir(os.path.join(wp.config.kernel_cache_dir,
+                                            module.get_module_identifier(block_dim)))
+    except Exception:  # pragma: no cover - cache layout is Warp-internal
+        cached = True
+    if not cached:
+        print(f"quad_sim: compiling Warp kernels once ({module.name}, {device}; cached in "
+              f"{wp.config.kernel_cache_dir})", file=sys.stderr, flush=True)
+
+
+class Kernel:
+    """A generic Warp kernel and its recorded launches, one per (scalar type, device).
+
+    signature(wp, scalar) returns the concrete argument types of the kernel for a scalar type
+    (wp.float32 or wp.float64); `launch(dim, args, dtype, device)` runs it with args given as
+    torch tensors (passed as views) or Python scalars.
+
+    group: the Kernel objects of one Python module (one Warp module). Every overload of the
+    group is registered on the first use of any of them, so that the module's hash (its
+    kernel-cache entry) does not depend on which kernel or dtype ran first."""
+
+    def __init__(self, build, signature, group: list):
+        self._build = build
+        self._signature = signature
+        self._overloads = None
+        self._launches = {}
+        self._group = group
+        group.append(self)
+
+    def _register(self, wp):
+        if self._overloads is None:
+            kernel = self._build(wp)
+            self._overloads = {}
+            for torch_dtype, name in SCALARS.items():
+                types = self._signature(wp, getattr(wp, name))
+                self._overloads[torch_dtype] = (wp.overload(kernel, types), types)
+
+    def _record(self, dtype, device: str):
+        wp = init()
+        for k in self._group:
+            k._register(wp)
+        if dtype not in SCALARS:
+            raise TypeError(f"Warp kernels run in float32 or float64, not {dtype}")
+        overload, types = self._overloads[dtype]
+        _announce_compile(overload.module, device)
+        params = [_default(wp, t) for t in types]
+        cmd = wp.launch(overload, dim=1, inputs=params, device=device, record_cmd=True)
+        return _Replay(cmd, [wp.types.is_array(t) for t in types])
+
+    def launch(self, dim: int, args: list, dtype, device) -> None:
+        """Run the kernel over dim threads; args in the kernel's order."""
+        device = warp_device(device)
+        key = (dtype, device)
+        replay = self._launches.get(key)
+        if replay is None:
+            replay = self._launches[key] = self._record(dtype, device)
+        if dim > 0:
+            replay(dim, args)
+
+
+class _Replay:
+    """A recorded launch whose arguments are updated in place.
+
+    Array arguments are array_t descriptors mutated in place (data pointer, and shape / strides
+    only when they change); scalars are re-packed only when their value changes. The
+    descriptors keep their addresses, which a CUDA launch's parameter table points to."""
+
+    def __init__(self, cmd, is_array):
+        self.cmd = cmd
+        self.is_array = is_array
+        self.meta = [None] * len(is_array)
+        self.dim = None
+
+    def __call__(self, dim: int, args: list) -> None:
+        cmd, meta = self.cmd, self.meta
+        for i, a in enumerate(args):
+            if self.is_array[i]:
+                c = cmd.params[i + 1]
+                shape = (a.shape, a.stride(), a.element_size())
+                if meta[i] != shape:
+                    size = a.element_size()
+                    c.ndim = a.dim()
+                    for d in range(a.dim()):
+                        c.shape[d] = a.shape[d]
+                        c.strides[d] = a.stride(d) * size
+                    meta[i] = shape
+                c.data = a.data_ptr()
+            elif meta[i] is None or meta[i][0] != a:
+                cmd.set_param_at_index(i, a)
+                meta[i] = (a,)
+        if dim != self.dim:
+            cmd.set_dim(dim)
+            self.dim = dim
+        cmd.launch()
+
+
+def _default(wp, t):
+    """A placeholder value of argument type t, to record a launch."""
+    if wp.types.is_array(t):
+        return None
+    return t(0)
