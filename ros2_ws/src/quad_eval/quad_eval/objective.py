@@ -1,4 +1,5 @@
-"""The objective of SPEC.md, identical for RL training, GC tuning and evaluation (pure torch).
+"""The objective of SPEC.md, identical for RL training, GC tuning and evaluation (Warp kernels
+on torch tensors; tests/oracle/objective_torch.py is the eager-torch oracle).
 
 Per control step: r/dt = 15 exp(-|p - p_d|^2 / delta_p) - 4 |wrap(psi - psi_d)|
                          - 0.05 |v - v_d| - 0.01 |omega - omega_d|,
@@ -12,12 +13,13 @@ a finite flight within 10 m can score), so crashing never beats flying badly.
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 
-from quad_sim.rotation import wrap_angle
 from quad_sim.state import PointState
 from quad_sim.tasks import ReferenceWindow
+from quad_sim.warp_core import Kernel, array_type, funcs
 
 MAX_REWARD = 15.0
 FAILURE_STEP_REWARD = -100.0
@@ -54,31 +56,105 @@ class StepErrors:
     """(N, 3) omega - omega_d (world), rad/s."""
 
 
+def _build(wp):
+    f = funcs(wp)
+    wrap, vec3_at = f["wrap"], f["vec3_at"]
+
+    @wp.kernel
+    def errors_kernel(position: Any, velocity: Any, yaw: Any, omega: Any, goals: Any,
+                      rate: Any, out: Any):
+        """out (N, 10) = [p - p_d (m), wrap(psi - psi_d) (rad), v - v_d (m/s),
+        omega_w - (0, 0, psi_d') (rad/s)], world frame."""
+        i = wp.tid()
+        for k in range(3):
+            out[i, k] = position[i, k] - goals[i, 0, k]
+            out[i, 4 + k] = velocity[i, k] - rate[i, k]
+        out[i, 3] = wrap(yaw[i] - goals[i, 0, 3])
+        out[i, 7] = omega[i, 0]
+        out[i, 8] = omega[i, 1]
+        out[i, 9] = omega[i, 2] - rate[i, 3]
+
+    @wp.kernel
+    def reward_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, delta_p: Any,
+                      linear: int, out: Any):
+        """r/dt (N,) of SPEC.md from the errors."""
+        i = wp.tid()
+        e = vec3_at(position, i)
+        sq = wp.dot(e, e)
+        if linear != 0:
+            sq = wp.sqrt(sq)
+        out[i] = (type(delta_p)(MAX_REWARD) * wp.exp(-sq / delta_p)
+                  - type(delta_p)(4.0) * wp.abs(yaw[i])
+                  - type(delta_p)(0.05) * wp.length(vec3_at(velocity, i))
+                  - type(delta_p)(0.01) * wp.length(vec3_at(omega, i)))
+
+    @wp.kernel
+    def diverged_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, limit: Any,
+                        out: Any):
+        """True where an error is non-finite or |p - p_d| > limit (m)."""
+        i = wp.tid()
+        e = vec3_at(position, i)
+        v = vec3_at(velocity, i)
+        w = vec3_at(omega, i)
+        finite = wp.isfinite(yaw[i])
+        for k in range(3):
+            finite = finite and wp.isfinite(e[k]) and wp.isfinite(v[k]) and wp.isfinite(w[k])
+        out[i] = not finite or wp.length(e) > limit
+
+    return {"errors": errors_kernel, "reward": reward_kernel, "diverged": diverged_kernel}
+
+
+_BUILT = {}
+
+
+def _kernel(name):
+    def build(wp):
+        if not _BUILT:
+            _BUILT.update(_build(wp))
+        return _BUILT[name]
+    return build
+
+
+_GROUP = []
+_ERRORS = Kernel(_kernel("errors"), lambda wp, s: [array_type(wp, s, n) for n in
+                                                  (2, 2, 1, 2, 3, 2, 2)], _GROUP)
+_REWARD = Kernel(_kernel("reward"), lambda wp, s: [array_type(wp, s, n) for n in (2, 1, 2, 2)]
+                 + [s, wp.int32, array_type(wp, s, 1)], _GROUP)
+_DIVERGED = Kernel(_kernel("diverged"), lambda wp, s: [array_type(wp, s, n) for n in
+                                                      (2, 1, 2, 2)]
+                   + [s, array_type(wp, wp.bool, 1)], _GROUP)
+
+
 def tracking_errors(point: PointState, reference: ReferenceWindow) -> StepErrors:
-    omega_d = torch.zeros_like(point.omega_w)
-    omega_d[:, 2] = reference.yaw_rate
-    return StepErrors(
-        position=point.position_w - reference.position,
-        yaw=wrap_angle(point.yaw - reference.yaw),
-        velocity=point.velocity_w - reference.velocity,
-        omega=point.omega_w - omega_d,
-    )
+    position = point.position_w
+    n, dtype = position.shape[0], position.dtype
+    out = torch.empty(n, 10, dtype=dtype, device=position.device)
+    _ERRORS.launch(n, [position, point.velocity_w, point.yaw, point.omega_w,
+                       reference.goals.to(dtype), reference.rate.to(dtype), out],
+                   dtype, position.device)
+    return StepErrors(out[:, 0:3], out[:, 3], out[:, 4:7], out[:, 7:10])
+
+
+def _error_args(errors: StepErrors) -> list:
+    dtype = errors.position.dtype
+    return [errors.position, errors.yaw.to(dtype), errors.velocity.to(dtype),
+            errors.omega.to(dtype)]
 
 
 def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     """r/dt (N,) of SPEC.md for the given errors."""
-    sq = errors.position.square().sum(1)
-    kernel = sq if config.kernel == "squared" else sq.sqrt()
-    return (
-        MAX_REWARD * torch.exp(-kernel / config.delta_p)
-        - 4.0 * errors.yaw.abs()
-        - 0.05 * errors.velocity.norm(dim=1)
-        - 0.01 * errors.omega.norm(dim=1)
-    )
+    p = errors.position
+    out = torch.empty(p.shape[0], dtype=p.dtype, device=p.device)
+    _REWARD.launch(p.shape[0], _error_args(errors) + [config.delta_p,
+                                                      int(config.kernel == "linear"), out],
+                   p.dtype, p.device)
+    return out
 
 
 def diverged(errors: StepErrors) -> torch.Tensor:
     """(N,) bool: non-finite errors or a position error beyond DIVERGENCE_DISTANCE."""
-    finite = torch.isfinite(errors.position).all(1) & torch.isfinite(errors.velocity).all(1)
-    finite &= torch.isfinite(errors.omega).all(1) & torch.isfinite(errors.yaw)
-    return ~finite | (errors.position.norm(dim=1) > DIVERGENCE_DISTANCE)
+    p = errors.position
+    out = torch.empty(p.shape[0], dtype=torch.bool, device=p.device)
+    _DIVERGED.launch(p.shape[0], _error_args(errors) + [DIVERGENCE_DISTANCE, out],
+                     p.dtype, p.device)
+    return out

@@ -13,6 +13,7 @@ seeing torch tensors.
   recorded launch so that a batch of one costs microseconds.
 """
 
+import math
 import os
 import sys
 import threading
@@ -28,7 +29,7 @@ SCALARS = {torch.float32: "float32", torch.float64: "float64"}
 
 
 def init():
-    """The warp module, initialised once (quiet: no banner)."""
+    """The warp module, initialised once (quiet: no banner; no adjoint kernels)."""
     wp = _STATE["wp"]
     if wp is not None:
         return wp
@@ -36,7 +37,8 @@ def init():
         if _STATE["wp"] is None:
             import warp
 
-            warp.config.quiet = True
+            warp.config.log_level = warp.LOG_WARNING      # no banner, no per-module log
+            warp.config.enable_backward = False           # forward kernels only: half the build
             warp.init()
             _STATE["wp"] = warp
     return _STATE["wp"]
@@ -174,3 +176,53 @@ def _default(wp, t):
     if wp.types.is_array(t):
         return None
     return t(0)
+
+
+_FUNCS = {}
+PI = math.pi
+TWO_PI = 2.0 * math.pi
+"""Module constants, read by the kernels in the precision of their scalar type (a Python float
+expression inside a kernel would be evaluated in float32)."""
+
+
+def funcs(wp) -> dict:
+    """Warp functions shared by the kernels of several packages (one home per formula)."""
+    if _FUNCS:
+        return _FUNCS
+    from typing import Any
+
+    @wp.func
+    def wrap(a: Any):
+        """Angle wrapped to [-pi, pi) rad, as torch.remainder(a + pi, 2 pi) - pi."""
+        two_pi = type(a)(TWO_PI)
+        m = wp.mod(a + type(a)(PI), two_pi)
+        if m < type(a)(0.0):
+            m = m + two_pi
+        return m - type(a)(PI)
+
+    @wp.func
+    def yaw_rotate(yaw: Any, r: Any):
+        """Rz(yaw) r (world rotation about z of a 3-vector)."""
+        c = wp.cos(yaw)
+        s = wp.sin(yaw)
+        return wp.vector(c * r[0] - s * r[1], s * r[0] + c * r[1], r[2])
+
+    @wp.func
+    def vec3_at(a: Any, i: int):
+        """Row i of an (N, 3) array as a vector."""
+        return wp.vector(a[i, 0], a[i, 1], a[i, 2])
+
+    @wp.func
+    def mat3_at(a: Any, i: int):
+        """Entry i of an (N, 3, 3) array as a matrix."""
+        return wp.matrix_from_rows(wp.vector(a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]),
+                                   wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
+                                   wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
+
+    _FUNCS.update(wrap=wrap, yaw_rotate=yaw_rotate, vec3_at=vec3_at, mat3_at=mat3_at)
+    return _FUNCS
+
+
+def array_type(wp, scalar, ndim: int):
+    """wp.array of `scalar` with ndim dimensions."""
+    return wp.array(dtype=scalar, ndim=ndim)

@@ -1,0 +1,189 @@
+"""The RL policy's observation (pure torch, batched): a body-frame error representation.
+
+Base block (21 values, SPEC.md), in this order:
+
+============================  ====  ==========================================================
+name                          size  meaning
+============================  ====  ==========================================================
+``position_error_b``          3     R_BW (p - p_d), m
+``attitude_error``            9     R_WB^T R_d, row-major; R_d = R_z(psi_d) (yaw-only goal)
+``gravity_b``                 3     R_BW (-z_W): the *unit* direction of gravity in the body
+                                    frame ((0, 0, -1) when level). Unit length, not 9.81 m/s^2,
+                                    so that it is scaled like the rotation entries.
+``velocity_error_b``          3     R_BW (v - v_d), m/s
+``omega_error_b``             3     R_BW (omega - omega_d), rad/s; omega_d = (0, 0, psi_d')_W
+============================  ====  ==========================================================
+
+Mode ``ff`` appends ``horizon`` (40 values): for k = 1..H (H = 10), R_BW (p_d(t + k dt) - p)
+(future goals relative to the vehicle, body frame, m) then wrap(psi_d(t + k dt) - psi) (rad),
+as 10 rows of 4, row-major. Mode ``none`` has no horizon (21 values).
+
+p, v are those of the *observed point*: the end-effector (``ee``) or the COM (``com``). The
+reference is always that of the task's tracked point (the end-effector of a manipulator); a COM
+observer converts it to a COM reference with the same yaw-only construction GC uses:
+p_com,d = p_ee,d - R_z(psi_d) r_ee and v_com,d = v_ee,d - psi_d' z_W x (R_z(psi_d) r_ee).
+The layout is stored, by name, in every policy file (see ``ObservationLayout``).
+"""
+
+from dataclasses import dataclass
+
+import torch
+
+from quad_sim.controller import Observation
+from quad_sim.rotation import rot_z, wrap_angle
+from quad_sim.tasks import HORIZON, ReferenceWindow
+
+MODES = ("ff", "none")
+POINTS = ("ee", "com")
+BASE_FIELDS = (
+    ("position_error_b", 3),
+    ("attitude_error", 9),
+    ("gravity_b", 3),
+    ("velocity_error_b", 3),
+    ("omega_error_b", 3),
+)
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """Names and slices of the observation vector (stored in the policy metadata)."""
+
+    mode: str = "ff"
+    """'ff' (21 + 4 H values) or 'none' (21 values)."""
+    point: str = "ee"
+    """Observed point: 'ee' (end-effector) or 'com'. Same thing on a plain quadrotor."""
+    horizon: int = HORIZON
+
+    def __post_init__(self):
+        if self.mode not in MODES:
+            raise ValueError(f"observation mode must be one of {MODES}, got '{self.mode}'")
+        if self.point not in POINTS:
+            raise ValueError(f"observed point must be one of {POINTS}, got '{self.point}'")
+        if self.horizon < 1:
+            raise ValueError(f"horizon must be >= 1, got {self.horizon}")
+
+    @property
+    def fields(self) -> tuple[tuple[str, int], ...]:
+        extra = (("horizon", 4 * self.horizon),) if self.mode == "ff" else ()
+        return BASE_FIELDS + extra
+
+    @property
+    def size(self) -> int:
+        return sum(n for _, n in self.fields)
+
+    @property
+    def slices(self) -> dict[str, slice]:
+        out, start = {}, 0
+        for name, n in self.fields:
+            out[name] = slice(start, start + n)
+            start += n
+        return out
+
+    def to_dict(self) -> dict:
+        return {
+            "mode": self.mode,
+            "point": self.point,
+            "horizon": self.horizon,
+            "size": self.size,
+            "fields": [[name, s.start, s.stop] for name, s in self.slices.items()],
+        }
+
+    @staticmethod
+    def from_dict(data: dict) -> "ObservationLayout":
+        layout = ObservationLayout(data["mode"], data["point"], int(data["horizon"]))
+        stored = [list(f) for f in data.get("fields", [])]
+        expected = layout.to_dict()["fields"]
+        if stored and stored != expected:
+            raise ValueError(
+                f"policy observation layout {stored} differs from this code's {expected}"
+            )
+        return layout
+
+    def split(self, obs: torch.Tensor) -> dict[str, torch.Tensor]:
+        """Named views of an observation batch (N, size)."""
+        return {name: obs[:, s] for name, s in self.slices.items()}
+
+
+def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> ReferenceWindow:
+    """Convert an end-effector reference to a COM reference for a level vehicle with the goal yaw:
+    p_com = p_ee - R_z(psi_d) r, v_com = v_ee - psi_d' z x (R_z(psi_d) r)."""
+    goals = reference.goals
+    arm_w = (rot_z(goals[..., 3]) @ ee_offset_b.to(goals.dtype)).contiguous()  # (N, H+1, 3)
+    positions = goals[..., :3] - arm_w
+    arm0 = arm_w[:, 0]
+    rate = reference.rate
+    yaw_rate = rate[:, 3]
+    arm_vel = torch.stack(
+        (-yaw_rate * arm0[:, 1], yaw_rate * arm0[:, 0], torch.zeros_like(yaw_rate)), 1
+    )
+    velocity = rate[:, :3] - arm_vel
+    return ReferenceWindow(
+        torch.cat((positions, goals[..., 3:]), -1), torch.cat((velocity, rate[:, 3:]), 1)
+    )
+
+
+def build_observation(
+    observation: Observation, layout: ObservationLayout, ee_offset_b: torch.Tensor
+) -> torch.Tensor:
+    """The policy input (N, layout.size) for the observed point.
+
+    ee_offset_b: (3,) end-effector offset of the vehicle (body frame, m), used to convert the
+    end-effector reference to a COM reference when a manipulator's COM is observed. The window
+    must hold at least layout.horizon future goals in mode 'ff'."""
+    reference = observation.reference
+    if layout.point == "ee":
+        point = observation.ee
+    else:
+        point = observation.com
+        if bool(ee_offset_b.abs().sum() > 0):
+            reference = com_reference(reference, ee_offset_b)
+    return observation_from_point(
+        point.position_w,
+        point.velocity_w,
+        point.yaw,
+        observation.state.omega_b,
+        point.rotation_wb,
+        reference,
+        layout,
+    )
+
+
+def observation_from_point(
+    position_w,
+    velocity_w,
+    yaw,
+    omega_b,
+    rotation_wb,
+    reference: ReferenceWindow,
+    layout: ObservationLayout,
+) -> torch.Tensor:
+    """Core of `build_observation` on plain tensors (N, .) of the observed point."""
+    r_bw = rotation_wb.transpose(1, 2)
+    goals = reference.goals
+    p_d, psi_d, v_d, psi_rate = (
+        goals[:, 0, :3],
+        goals[:, 0, 3],
+        reference.rate[:, :3],
+        reference.rate[:, 3],
+    )
+
+    def to_body(v):  # (N, ..., 3) world -> body
+        return torch.einsum("nij,n...j->n...i", r_bw, v)
+
+    r_d = rot_z(psi_d)
+    attitude = (r_bw @ r_d).reshape(-1, 9)
+    gravity = -r_bw[:, :, 2]
+    omega_err = omega_b - r_bw[:, :, 2] * psi_rate[:, None]
+    parts = [to_body(position_w - p_d), attitude, gravity, to_body(velocity_w - v_d), omega_err]
+    if layout.mode == "ff":
+        h = layout.horizon
+        if goals.shape[1] < h + 1:
+            raise ValueError(
+                f"observation needs a reference window of {h} future goals, "
+                f"got {goals.shape[1] - 1}"
+            )
+        future = goals[:, 1 : h + 1]
+        rel = to_body(future[..., :3] - position_w[:, None])
+        dyaw = wrap_angle(future[..., 3] - yaw[:, None])
+        parts.append(torch.cat((rel, dyaw[..., None]), -1).reshape(-1, 4 * h))
+    return torch.cat(parts, 1)
