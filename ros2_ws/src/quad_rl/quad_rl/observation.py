@@ -1,4 +1,5 @@
-"""The RL policy's observation (pure torch, batched): a body-frame error representation.
+"""The RL policy's observation (batched Warp kernel on torch tensors): a body-frame error
+representation. tests/oracle/observation_torch.py is the eager-torch oracle.
 
 Base block (21 values, SPEC.md), in this order:
 
@@ -26,12 +27,13 @@ The layout is stored, by name, in every policy file (see ``ObservationLayout``).
 """
 
 from dataclasses import dataclass
+from typing import Any
 
 import torch
 
 from quad_sim.controller import Observation
-from quad_sim.rotation import rot_z, wrap_angle
 from quad_sim.tasks import HORIZON, ReferenceWindow
+from quad_sim.warp_core import Kernel, array_type, funcs
 
 MODES = ("ff", "none")
 POINTS = ("ee", "com")
@@ -104,22 +106,110 @@ class ObservationLayout:
         return {name: obs[:, s] for name, s in self.slices.items()}
 
 
+def _build(wp):
+    f = funcs(wp)
+    wrap, yaw_rotate, vec3_at, mat3_at = f["wrap"], f["yaw_rotate"], f["vec3_at"], f["mat3_at"]
+
+    @wp.func
+    def goal_position(goals: Any, i: int, k: int, convert: int, r: Any):
+        """Position of goal k (m, world); with convert, of the COM under a level vehicle at the
+        goal yaw: p_ee - Rz(psi_d) r."""
+        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
+        if convert != 0:
+            p = p - yaw_rotate(goals[i, k, 3], r)
+        return p
+
+    @wp.func
+    def goal_velocity(goals: Any, rate: Any, i: int, convert: int, r: Any):
+        """v_d (m/s, world); with convert, v_ee - psi_d' z x (Rz(psi_d) r)."""
+        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
+        if convert != 0:
+            arm = yaw_rotate(goals[i, 0, 3], r)
+            v = v - wp.vector(-rate[i, 3] * arm[1], rate[i, 3] * arm[0], type(arm[0])(0.0))
+        return v
+
+    @wp.kernel
+    def observation_kernel(position: Any, velocity: Any, yaw: Any, omega_b: Any, rotation: Any,
+                           goals: Any, rate: Any, offset_b: Any, convert: int, horizon: int,
+                           out: Any):
+        """The observation vector (module docstring) of vehicle i into out[i, :]."""
+        i = wp.tid()
+        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
+        rot = mat3_at(rotation, i)
+        r_bw = wp.transpose(rot)
+        p = vec3_at(position, i)
+        e_p = r_bw @ (p - goal_position(goals, i, 0, convert, r))
+        e_v = r_bw @ (vec3_at(velocity, i) - goal_velocity(goals, rate, i, convert, r))
+        c = wp.cos(goals[i, 0, 3])
+        s = wp.sin(goals[i, 0, 3])
+        zero = type(c)(0.0)
+        r_d = wp.matrix_from_rows(wp.vector(c, -s, zero), wp.vector(s, c, zero),
+                                  wp.vector(zero, zero, type(c)(1.0)))
+        att = r_bw @ r_d
+        z_b = wp.vector(rot[2, 0], rot[2, 1], rot[2, 2])      # world z in the body frame
+        e_w = vec3_at(omega_b, i) - z_b * rate[i, 3]
+        for k in range(3):
+            out[i, k] = e_p[k]
+            for m in range(3):
+                out[i, 3 + 3 * k + m] = att[k, m]
+            out[i, 12 + k] = -z_b[k]
+            out[i, 15 + k] = e_v[k]
+            out[i, 18 + k] = e_w[k]
+        for h in range(horizon):
+            rel = r_bw @ (goal_position(goals, i, h + 1, convert, r) - p)
+            base = 21 + 4 * h
+            for k in range(3):
+                out[i, base + k] = rel[k]
+            out[i, base + 3] = wrap(goals[i, h + 1, 3] - yaw[i])
+
+    @wp.kernel
+    def com_reference_kernel(goals: Any, rate: Any, offset_b: Any, out_goals: Any,
+                             out_rate: Any):
+        """COM reference window of an EE reference (see com_reference)."""
+        i = wp.tid()
+        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
+        for k in range(goals.shape[1]):
+            p = goal_position(goals, i, k, 1, r)
+            for m in range(3):
+                out_goals[i, k, m] = p[m]
+            out_goals[i, k, 3] = goals[i, k, 3]
+        v = goal_velocity(goals, rate, i, 1, r)
+        for m in range(3):
+            out_rate[i, m] = v[m]
+        out_rate[i, 3] = rate[i, 3]
+
+    return {"observation": observation_kernel, "com_reference": com_reference_kernel}
+
+
+_BUILT = {}
+
+
+def _kernel(name):
+    def build(wp):
+        if not _BUILT:
+            _BUILT.update(_build(wp))
+        return _BUILT[name]
+    return build
+
+
+_GROUP = []
+_OBSERVATION = Kernel(_kernel("observation"), lambda wp, s: [
+    array_type(wp, s, n) for n in (2, 2, 1, 2, 3, 3, 2, 1)] + [wp.int32, wp.int32,
+                                                               array_type(wp, s, 2)], _GROUP)
+_COM_REFERENCE = Kernel(_kernel("com_reference"), lambda wp, s: [
+    array_type(wp, s, n) for n in (3, 2, 1, 3, 2)], _GROUP)
+
+
 def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> ReferenceWindow:
     """Convert an end-effector reference to a COM reference for a level vehicle with the goal yaw:
     p_com = p_ee - R_z(psi_d) r, v_com = v_ee - psi_d' z x (R_z(psi_d) r)."""
-    goals = reference.goals
-    arm_w = (rot_z(goals[..., 3]) @ ee_offset_b.to(goals.dtype)).contiguous()  # (N, H+1, 3)
-    positions = goals[..., :3] - arm_w
-    arm0 = arm_w[:, 0]
-    rate = reference.rate
-    yaw_rate = rate[:, 3]
-    arm_vel = torch.stack(
-        (-yaw_rate * arm0[:, 1], yaw_rate * arm0[:, 0], torch.zeros_like(yaw_rate)), 1
-    )
-    velocity = rate[:, :3] - arm_vel
-    return ReferenceWindow(
-        torch.cat((positions, goals[..., 3:]), -1), torch.cat((velocity, rate[:, 3:]), 1)
-    )
+    goals, rate = reference.goals, reference.rate
+    out_goals, out_rate = torch.empty_like(goals), torch.empty_like(rate)
+    if goals.shape[1]:
+        _COM_REFERENCE.launch(goals.shape[0], [goals, rate.to(goals.dtype),
+                                       ee_offset_b.to(goals.dtype), out_goals, out_rate],
+                              goals.dtype, goals.device)
+    return ReferenceWindow(out_goals, out_rate)
 
 
 def build_observation(
@@ -130,21 +220,21 @@ def build_observation(
     ee_offset_b: (3,) end-effector offset of the vehicle (body frame, m), used to convert the
     end-effector reference to a COM reference when a manipulator's COM is observed. The window
     must hold at least layout.horizon future goals in mode 'ff'."""
-    reference = observation.reference
     if layout.point == "ee":
         point = observation.ee
+        convert = False
     else:
         point = observation.com
-        if bool(ee_offset_b.abs().sum() > 0):
-            reference = com_reference(reference, ee_offset_b)
+        convert = bool(ee_offset_b.abs().sum() > 0)
     return observation_from_point(
         point.position_w,
         point.velocity_w,
         point.yaw,
         observation.state.omega_b,
         point.rotation_wb,
-        reference,
+        observation.reference,
         layout,
+        ee_offset_b if convert else None,
     )
 
 
@@ -156,34 +246,25 @@ def observation_from_point(
     rotation_wb,
     reference: ReferenceWindow,
     layout: ObservationLayout,
+    com_offset_b: torch.Tensor | None = None,
 ) -> torch.Tensor:
-    """Core of `build_observation` on plain tensors (N, .) of the observed point."""
-    r_bw = rotation_wb.transpose(1, 2)
+    """Core of `build_observation` on plain tensors (N, .) of the observed point.
+
+    com_offset_b: if given (3,), the reference is that of the end-effector at this offset and is
+    converted to the COM reference inside the kernel (`com_reference`)."""
     goals = reference.goals
-    p_d, psi_d, v_d, psi_rate = (
-        goals[:, 0, :3],
-        goals[:, 0, 3],
-        reference.rate[:, :3],
-        reference.rate[:, 3],
-    )
-
-    def to_body(v):  # (N, ..., 3) world -> body
-        return torch.einsum("nij,n...j->n...i", r_bw, v)
-
-    r_d = rot_z(psi_d)
-    attitude = (r_bw @ r_d).reshape(-1, 9)
-    gravity = -r_bw[:, :, 2]
-    omega_err = omega_b - r_bw[:, :, 2] * psi_rate[:, None]
-    parts = [to_body(position_w - p_d), attitude, gravity, to_body(velocity_w - v_d), omega_err]
-    if layout.mode == "ff":
-        h = layout.horizon
-        if goals.shape[1] < h + 1:
-            raise ValueError(
-                f"observation needs a reference window of {h} future goals, "
-                f"got {goals.shape[1] - 1}"
-            )
-        future = goals[:, 1 : h + 1]
-        rel = to_body(future[..., :3] - position_w[:, None])
-        dyaw = wrap_angle(future[..., 3] - yaw[:, None])
-        parts.append(torch.cat((rel, dyaw[..., None]), -1).reshape(-1, 4 * h))
-    return torch.cat(parts, 1)
+    h = layout.horizon if layout.mode == "ff" else 0
+    if goals.shape[1] < h + 1:
+        raise ValueError(
+            f"observation needs a reference window of {h} future goals, "
+            f"got {goals.shape[1] - 1}"
+        )
+    n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
+    out = torch.empty(n, layout.size, dtype=dtype, device=device)
+    offset = (torch.zeros(3, dtype=dtype, device=device) if com_offset_b is None
+              else com_offset_b.to(dtype))
+    _OBSERVATION.launch(n, [position_w, velocity_w, yaw.to(dtype), omega_b.to(dtype),
+                            rotation_wb.to(dtype), goals.to(dtype),
+                            reference.rate.to(dtype), offset, int(com_offset_b is not None),
+                            h, out], dtype, device)
+    return out
