@@ -3,29 +3,34 @@
 
 It holds constants (gains as tensors, the NOMINAL vehicle model: mass, inertia, limits — never
 the randomised plant) and its per-vehicle memory (the position-error integral of mode 'pid').
-One control step is the pure function `control_step`, optionally wrapped by torch.compile."""
+One control step is the pure function `control_step`: one fused Warp kernel per step (reference
+fit from the horizon, EE -> COM conversion, integral, law, clip), one thread per vehicle."""
 
 from collections.abc import Sequence
+from typing import Any
 
 import torch
 
+from quad_gc import geometric
+from quad_gc import reference_derivatives as refs
 from quad_gc.gains import GainSet
 from quad_gc.geometric import (
     FF_DERIVATIVES,
     GainTensors,
     GeometricOutput,
-    geometric_law,
-    update_integral,
+    gain_rows,
+    unpack_output,
 )
 from quad_gc.reference_derivatives import (
     fit_weights,
+    pack_flat,
     reference_from_trajectory,
-    reference_from_window,
 )
 from quad_sim.controller import Observation
 from quad_sim.state import make_plant
 from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
 from quad_sim.vehicles import VehicleParams
+from quad_sim.warp_core import Kernel, array_type, funcs, rotation_funcs
 
 
 def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=None,
@@ -48,28 +53,100 @@ def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=Non
     return GainTensors(**out)
 
 
+def _build(wp):
+    f = funcs(wp)
+    vec3_at = f["vec3_at"]
+    quat_to_matrix = rotation_funcs(wp)["quat_to_matrix"]
+    window_reference = refs.kernel_parts(wp)["window_reference"]
+    g = geometric.kernel_parts(wp)
+    law, update_integral = g["law"], g["update_integral"]
+    gain_row, write_output = g["gain_row"], g["write_output"]
+
+    @wp.kernel
+    def control_kernel(quaternion: Any, position: Any, velocity: Any, omega: Any, goals: Any,
+                       rate: Any, weights: Any, ff: int, convert: int, offset_b: Any, dt: Any,
+                       flat: Any, use_flat: int, pid: int, integral: Any, kp: Any, kv: Any,
+                       k_r: Any, kw: Any, ki: Any, mass: Any, inertia: Any, max_thrust: Any,
+                       moment_limits: Any, full: int, out: Any, integral_out: Any):
+        """One control step of vehicle i: COM reference from the window (or the given packed
+        FlatReference), the PID integral, the law; out as geometric.OUTPUT_SIZE columns."""
+        i = wp.tid()
+        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
+        p_d, v_d, a_d, j_d, s_d, psi, dpsi, ddpsi = window_reference(goals, rate, weights, i,
+                                                                     ff, convert, r, dt)
+        if use_flat != 0:
+            p_d = vec3_at(flat, i)
+            v_d = wp.vector(flat[i, 3], flat[i, 4], flat[i, 5])
+            a_d = wp.vector(flat[i, 6], flat[i, 7], flat[i, 8])
+            j_d = wp.vector(flat[i, 9], flat[i, 10], flat[i, 11])
+            s_d = wp.vector(flat[i, 12], flat[i, 13], flat[i, 14])
+            psi = flat[i, 15]
+            dpsi = flat[i, 16]
+            ddpsi = flat[i, 17]
+        p = vec3_at(position, i)
+        ki_i = gain_row(ki, i)
+        acc_int = vec3_at(integral, i)
+        if pid != 0:
+            acc_int = update_integral(acc_int, p - p_d, ki_i, dt)
+        rot = quat_to_matrix(wp.vector(quaternion[i, 0], quaternion[i, 1], quaternion[i, 2],
+                                       quaternion[i, 3]))
+        fo, mo, r_d, e_r, w_d, dw_d = law(
+            rot, p, vec3_at(velocity, i), vec3_at(omega, i), p_d, v_d, a_d, j_d, s_d, psi,
+            dpsi, ddpsi, acc_int, gain_row(kp, i), gain_row(kv, i), gain_row(k_r, i),
+            gain_row(kw, i), ki_i, mass, wp.vector(inertia[0], inertia[1], inertia[2]),
+            max_thrust[0], wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]),
+            full)
+        write_output(out, i, fo, mo, r_d, e_r, w_d, dw_d)
+        for k in range(3):
+            integral_out[i, k] = acc_int[k]
+
+    return control_kernel
+
+
+_CONTROL = Kernel(_build, lambda wp, s: [
+    array_type(wp, s, n) for n in (2, 2, 2, 2, 3, 2, 2)] + [wp.int32, wp.int32,
+    array_type(wp, s, 1), s, array_type(wp, s, 2), wp.int32, wp.int32] + [
+    array_type(wp, s, 2)] * 6 + [s] + [array_type(wp, s, 1)] * 3 + [
+    wp.int32, array_type(wp, s, 2), array_type(wp, s, 2)], [])
+
+
 def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
                  ee_offset_b, mode: str, dt: float, analytic=None, ff_derivatives: str = "full"):
     """One control step (pure): (GeometricOutput, new integral (N, 3)).
 
-    mode, ff_derivatives and ee handling are Python constants; analytic: optional FlatReference
-    that replaces the one estimated from the window (tests)."""
-    ref = analytic if analytic is not None else reference_from_window(
-        window, mode, ee_offset_b, weights, dt)
-    if mode == "pid":
-        integral = update_integral(integral, state.position_w - ref.position, gains.ki, dt)
-    out = geometric_law(state.rotation_wb, state.position_w, state.velocity_w, state.omega_b,
-                        ref, integral, gains, mass, inertia, plant, ff_derivatives)
-    return out, integral
+    analytic: optional FlatReference that replaces the one estimated from the window (tests)."""
+    if mode not in refs.MODE_CODES:
+        raise ValueError(f"reference mode must be 'ff', 'none' or 'pid', got '{mode}'")
+    x = state.position_w
+    n, dtype, device = x.shape[0], x.dtype, x.device
+    if mode == "ff" and analytic is None and weights.shape[1] != window.goals.shape[1] - 1:
+        raise ValueError(f"fit weights for a horizon of {weights.shape[1]} do not match a "
+                         f"window of {window.goals.shape[1] - 1} future goals")
+    out = torch.empty(n, geometric.OUTPUT_SIZE, dtype=dtype, device=device)
+    integral_out = torch.empty(n, 3, dtype=dtype, device=device)
+    goals = window.goals.to(dtype)
+    offset = ee_offset_b if ee_offset_b is not None else _zeros3(dtype, device)
+    flat = pack_flat(analytic).to(dtype) if analytic is not None else out
+    _CONTROL.launch(n, [
+        state.quaternion_wb, x, state.velocity_w, state.omega_b, goals,
+        window.rate.to(dtype), weights, int(mode == "ff"), int(ee_offset_b is not None),
+        offset.to(dtype), float(dt), flat, int(analytic is not None), int(mode == "pid"),
+        integral.to(dtype), *(gain_rows(getattr(gains, k)).to(dtype)
+                              for k in ("kp", "kv", "kR", "kw", "ki")),
+        float(mass), inertia.to(dtype), plant.max_thrust.to(dtype),
+        plant.moment_limits.to(dtype), int(ff_derivatives == "full"), out, integral_out,
+    ], dtype, device)
+    return unpack_output(out), integral_out
 
 
-_COMPILED = {}
+_ZEROS = {}
 
 
-def _compiled_step():
-    if "step" not in _COMPILED:
-        _COMPILED["step"] = torch.compile(control_step, dynamic=False)
-    return _COMPILED["step"]
+def _zeros3(dtype, device) -> torch.Tensor:
+    key = (dtype, str(device))
+    if key not in _ZEROS:
+        _ZEROS[key] = torch.zeros(3, dtype=dtype, device=device)
+    return _ZEROS[key]
 
 
 class GeometricController:
@@ -79,7 +156,9 @@ class GeometricController:
     w_d and dw_d differentiate) or, for batched tuning, a GainTensors with (N, 3) rows plus `mode`
     (and `ff_derivatives`, default 'full'). reference_point: 'ee' when the observed reference
     is that of the end-effector (default for a manipulator), 'com' otherwise.
-    trajectory: if given, the reference derivatives are analytic (tests) instead of estimated."""
+    trajectory: if given, the reference derivatives are analytic (tests) instead of estimated.
+    compiled: kept for the callers of the former torch.compile path (the step is always one
+    fused kernel)."""
 
     def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
                  mode: str | None = None, device=None, dtype=torch.float32, compiled: bool = False,
@@ -151,8 +230,7 @@ class GeometricController:
                                                  self.ee_offset_b)
             if self.mode != "ff":
                 analytic = None
-        fn = _compiled_step() if self.compiled else control_step
-        out, self.integral = fn(state, observation.reference, self.integral, self.gains,
+        out, self.integral = control_step(state, observation.reference, self.integral, self.gains,
                                 self.mass, self.inertia, self.plant, self.weights,
                                 self.ee_offset_b, self.mode, self.control_dt, analytic,
                                 self.ff_derivatives)

@@ -1,6 +1,7 @@
 """The geometric SE(3) tracking law (Lee et al. 2010) with a yaw-then-tilt desired attitude
-(Welde et al. 2021), pure batched torch: no data-dependent Python branches, so the whole control
-step can be wrapped by torch.compile.
+(Welde et al. 2021), as Warp functions: one thread per vehicle, float32 or float64, CPU or CUDA
+(quad_sim.warp_core). quad_gc.controller fuses them with the reference fit into one control-step
+kernel; tests/oracle/geometric_torch.py is the eager-torch oracle they are checked against.
 
 Law (N vehicles, COM, world ENU, body FLU; nominal mass m and inertia J):
 
@@ -31,7 +32,7 @@ derivatives of the R_d construction. What they differentiate is the desired forc
 * ``reference``: df_d = m j_d and d2f_d = m s_d, the reference's jerk and snap alone (exact only
   along a perfectly tracked reference; kept as a named option for the ablation).
 
-Singularities are guarded arithmetically (clamps and masks, not branches): the z component of
+Singularities are guarded arithmetically (clamps and masks): the z component of
 f_d / m is clamped to >= MIN_THRUST_ACC (faster-than-free-fall descents of the SPEC Lissajous
 are infeasible; a downward f_d would flip R_d), |f_d| >= F_EPS and 1 + n_z >= TILT_EPS.
 
@@ -40,15 +41,15 @@ tuning evaluates several Optuna trials in one rollout).
 """
 
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import torch
 
-from quad_gc.reference_derivatives import FlatReference
-from quad_sim.dynamics import clip_wrench
-from quad_sim.rotation import vee
+from quad_gc.reference_derivatives import FlatReference, pack_flat
+from quad_sim.dynamics import kernel_parts as dynamics_parts
 from quad_sim.state import Plant
 from quad_sim.vehicles import GRAVITY
+from quad_sim.warp_core import Kernel, array_type, funcs
 
 F_EPS = 1e-3
 """Smallest desired-force norm used for the thrust direction (N)."""
@@ -59,6 +60,7 @@ MIN_THRUST_ACC = 0.1 * GRAVITY
 thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m g)."""
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
+F_EPS_SQ = F_EPS * F_EPS
 FF_DERIVATIVES = ("full", "reference")
 """What w_d and dw_d differentiate: the desired force with its feedback terms ('full') or the
 reference's jerk and snap alone ('reference')."""
@@ -75,44 +77,250 @@ class GainTensors:
     ki: torch.Tensor
 
 
-# --- second-order jets: (value, d/dt, d2/dt2) ------------------------------------------------
+# --- second-order jets (value, d/dt, d2/dt2) of scalars, as 3-vectors -----------------------
 
-def _jmul(a, b):
-    return (a[0] * b[0], a[1] * b[0] + a[0] * b[1], a[2] * b[0] + 2 * a[1] * b[1] + a[0] * b[2])
+def _build(wp):
+    f = funcs(wp)
+    vec3_at, mat3_at = f["vec3_at"], f["mat3_at"]
+    clip = dynamics_parts(wp)["clip_func"]
+
+    @wp.func
+    def jmul(a: Any, b: Any):
+        """Jet of a product: (a b, a' b + a b', a'' b + 2 a' b' + a b'')."""
+        return wp.vector(a[0] * b[0], a[1] * b[0] + a[0] * b[1],
+                         a[2] * b[0] + type(a[0])(2.0) * a[1] * b[1] + a[0] * b[2])
+
+    @wp.func
+    def jrecip(x: Any, eps: Any):
+        """Jet of 1 / max(x, eps)."""
+        y0 = type(eps)(1.0) / wp.max(x[0], eps)
+        y1 = -x[1] * y0 * y0
+        y2 = -(type(eps)(2.0) * y1 * x[1] + y0 * x[2]) * y0
+        return wp.vector(y0, y1, y2)
+
+    @wp.func
+    def jrsqrt(q: Any, eps_sq: Any):
+        """Jet of max(q, eps^2)^(-1/2)."""
+        y0 = type(eps_sq)(1.0) / wp.sqrt(wp.max(q[0], eps_sq))
+        y0c = y0 * y0 * y0
+        half = type(eps_sq)(0.5)
+        y1 = -half * q[1] * y0c
+        y2 = -half * q[2] * y0c - type(eps_sq)(1.5) * q[1] * y0 * y0 * y1
+        return wp.vector(y0, y1, y2)
+
+    @wp.func
+    def component(f0: Any, f1: Any, f2: Any, k: int):
+        """Jet of component k of a vector jet (f, f', f'')."""
+        return wp.vector(f0[k], f1[k], f2[k])
+
+    @wp.func
+    def jrow(x: Any, y: Any, z: Any, order: int):
+        """Row vector of derivative `order` from three scalar jets."""
+        return wp.vector(x[order], y[order], z[order])
+
+    @wp.func
+    def vee_skew(m: Any):
+        """vee(m - m^T) / 2."""
+        h = type(m[0, 0])(0.5)
+        return wp.vector(h * (m[2, 1] - m[1, 2]), h * (m[0, 2] - m[2, 0]),
+                         h * (m[1, 0] - m[0, 1]))
+
+    @wp.func
+    def desired_attitude(f0: Any, f1: Any, f2: Any, psi: Any, dpsi: Any, ddpsi: Any):
+        """Yaw-then-tilt R_d of the desired force jet (f0, f1, f2) (N, N/s, N/s^2, world) and
+        yaw jet (rad, rad/s, rad/s^2), with w_d and dw_d in the frame of R_d (rad/s, rad/s^2)."""
+        one = type(psi)(1.0)
+        zero = type(psi)(0.0)
+        q = wp.vector(zero, zero, zero)
+        for k in range(3):
+            fk = component(f0, f1, f2, k)
+            q = q + jmul(fk, fk)
+        y = jrsqrt(q, type(psi)(F_EPS_SQ))
+        ux = jmul(component(f0, f1, f2, 0), y)                     # unit thrust direction
+        uy = jmul(component(f0, f1, f2, 1), y)
+        uz = jmul(component(f0, f1, f2, 2), y)
+        cs = wp.cos(psi)
+        sn = wp.sin(psi)
+        c = wp.vector(cs, -sn * dpsi, -cs * dpsi * dpsi - sn * ddpsi)
+        s = wp.vector(sn, cs * dpsi, -sn * dpsi * dpsi + cs * ddpsi)
+        a = jmul(c, ux) + jmul(s, uy)                               # n = Rz(psi)^T u
+        b = jmul(c, uy) - jmul(s, ux)
+        w = jrecip(wp.vector(one + uz[0], uz[1], uz[2]), type(psi)(TILT_EPS))
+        aw = jmul(a, w)
+        bw = jmul(b, w)
+        abw = jmul(a, bw)
+        e = wp.vector(one, zero, zero)
+        t00 = e - jmul(a, aw)                                       # T(n), rows t0, t1, t2
+        t01 = -abw
+        t02 = a
+        t10 = -abw
+        t11 = e - jmul(b, bw)
+        t12 = b
+        r00 = jmul(c, t00) - jmul(s, t10)                           # rows of Rz(psi) T
+        r01 = jmul(c, t01) - jmul(s, t11)
+        r02 = jmul(c, t02) - jmul(s, t12)
+        r10 = jmul(s, t00) + jmul(c, t10)
+        r11 = jmul(s, t01) + jmul(c, t11)
+        r12 = jmul(s, t02) + jmul(c, t12)
+        rot0 = wp.matrix_from_rows(jrow(r00, r01, r02, 0), jrow(r10, r11, r12, 0),
+                                   wp.vector(-a[0], -b[0], uz[0]))
+        rot1 = wp.matrix_from_rows(jrow(r00, r01, r02, 1), jrow(r10, r11, r12, 1),
+                                   wp.vector(-a[1], -b[1], uz[1]))
+        rot2 = wp.matrix_from_rows(jrow(r00, r01, r02, 2), jrow(r10, r11, r12, 2),
+                                   wp.vector(-a[2], -b[2], uz[2]))
+        rt = wp.transpose(rot0)
+        return rot0, vee_skew(rt @ rot1), vee_skew(rt @ rot2)
+
+    @wp.func
+    def update_integral(integral: Any, e_p: Any, ki: Any, dt: Any):
+        """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
+        out = integral + e_p * dt
+        for k in range(3):
+            limit = type(dt)(INTEGRAL_ACC_LIMIT) / wp.max(ki[k], type(dt)(1e-6))
+            out[k] = wp.max(wp.min(out[k], limit), -limit)
+        return out
+
+    @wp.func
+    def law(rot: Any, p: Any, v: Any, om: Any, p_d: Any, v_d: Any, a_d: Any, j_d: Any,
+            s_d: Any, psi: Any, dpsi: Any, ddpsi: Any, integral: Any, kp: Any, kv: Any,
+            k_r: Any, kw: Any, ki: Any, mass: Any, inertia: Any, max_thrust: Any,
+            moment_limits: Any, full: int):
+        """The law of the module docstring for one vehicle: (thrust N, moment N m, R_d, e_R,
+        w_d, dw_d)."""
+        zero = type(mass)(0.0)
+        one = type(mass)(1.0)
+        lim = type(mass)(INTEGRAL_ACC_LIMIT)
+        g = wp.vector(zero, zero, type(mass)(GRAVITY))
+        e_p = p - p_d
+        e_v = v - v_d
+        i_raw = wp.cw_mul(ki, integral)
+        i_acc = wp.vector(wp.clamp(i_raw[0], -lim, lim), wp.clamp(i_raw[1], -lim, lim),
+                          wp.clamp(i_raw[2], -lim, lim))
+        acc = a_d + g - wp.cw_mul(kp, e_p) - wp.cw_mul(kv, e_v) - i_acc
+        keep_z = one
+        if acc[2] < type(mass)(MIN_THRUST_ACC):     # upper hemisphere only (module docstring)
+            keep_z = zero
+            acc = wp.vector(acc[0], acc[1], type(mass)(MIN_THRUST_ACC))
+        f_d = mass * acc
+        b3 = wp.vector(rot[0, 2], rot[1, 2], rot[2, 2])
+        thrust = wp.dot(f_d, b3)
+        df = mass * j_d
+        d2f = mass * s_d
+        if full != 0:
+            active = wp.vector(zero, zero, zero)
+            for k in range(3):
+                if wp.abs(i_raw[k]) < lim:
+                    active[k] = one
+            ki_on = wp.cw_mul(ki, active)
+            db3 = rot @ wp.vector(om[1], -om[0], zero)               # R (w x e3)
+            f_t = wp.min(wp.max(thrust, zero), max_thrust)
+            unsaturated = zero
+            if thrust >= zero and thrust <= max_thrust:
+                unsaturated = one
+            e_a = f_t * b3 / mass - g - a_d
+            df = mass * (j_d - wp.cw_mul(kp, e_v) - wp.cw_mul(kv, e_a) - wp.cw_mul(ki_on, e_p))
+            df_t = (wp.dot(df, b3) + wp.dot(f_d, db3)) * unsaturated
+            e_j = (df_t * b3 + f_t * db3) / mass - j_d
+            d2f = mass * (s_d - wp.cw_mul(kp, e_a) - wp.cw_mul(kv, e_j)
+                          - wp.cw_mul(ki_on, e_v))
+        keep = wp.vector(one, one, keep_z)
+        r_d, w_d, dw_d = desired_attitude(f_d, wp.cw_mul(df, keep), wp.cw_mul(d2f, keep),
+                                          psi, dpsi, ddpsi)
+        rt_rd = wp.transpose(rot) @ r_d
+        e_r = vee_skew(wp.transpose(rt_rd))                         # vee(R_d^T R - R^T R_d)/2
+        w_ref = rt_rd @ w_d
+        dw_ref = rt_rd @ dw_d
+        e_w = om - w_ref
+        dw = -wp.cw_mul(k_r, e_r) - wp.cw_mul(kw, e_w) - wp.cross(om, w_ref) + dw_ref
+        moment = wp.cw_mul(inertia, dw) + wp.cross(om, wp.cw_mul(inertia, om))
+        f_c, m_c = clip(thrust, moment, max_thrust, moment_limits)
+        return f_c, m_c, r_d, e_r, w_d, dw_d
+
+    @wp.func
+    def gain_row(gains: Any, i: int):
+        """Gains of vehicle i from a (1, 3) or (N, 3) array."""
+        return vec3_at(gains, wp.min(i, gains.shape[0] - 1))
+
+    @wp.func
+    def write_output(out: Any, i: int, f: Any, m: Any, r_d: Any, e_r: Any, w_d: Any,
+                     dw_d: Any):
+        """out[i] = [wrench (4), R_d row-major (9), e_R, w_d, dw_d (3 each)]."""
+        out[i, 0] = f
+        for k in range(3):
+            out[i, 1 + k] = m[k]
+            out[i, 13 + k] = e_r[k]
+            out[i, 16 + k] = w_d[k]
+            out[i, 19 + k] = dw_d[k]
+            for c in range(3):
+                out[i, 4 + 3 * k + c] = r_d[k, c]
+
+    @wp.kernel
+    def law_kernel(rotation: Any, position: Any, velocity: Any, omega: Any, flat: Any,
+                   integral: Any, kp: Any, kv: Any, k_r: Any, kw: Any, ki: Any, mass: Any,
+                   inertia: Any, max_thrust: Any, moment_limits: Any, full: int, out: Any):
+        """geometric_law for vehicle i; flat is the packed FlatReference (N, 18)."""
+        i = wp.tid()
+        f, m, r_d, e_r, w_d, dw_d = law(
+            mat3_at(rotation, i), vec3_at(position, i), vec3_at(velocity, i),
+            vec3_at(omega, i), wp.vector(flat[i, 0], flat[i, 1], flat[i, 2]),
+            wp.vector(flat[i, 3], flat[i, 4], flat[i, 5]),
+            wp.vector(flat[i, 6], flat[i, 7], flat[i, 8]),
+            wp.vector(flat[i, 9], flat[i, 10], flat[i, 11]),
+            wp.vector(flat[i, 12], flat[i, 13], flat[i, 14]), flat[i, 15], flat[i, 16],
+            flat[i, 17], vec3_at(integral, i), gain_row(kp, i), gain_row(kv, i),
+            gain_row(k_r, i), gain_row(kw, i), gain_row(ki, i), mass,
+            wp.vector(inertia[0], inertia[1], inertia[2]), max_thrust[0],
+            wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]), full)
+        write_output(out, i, f, m, r_d, e_r, w_d, dw_d)
+
+    @wp.kernel
+    def attitude_kernel(f0: Any, f1: Any, f2: Any, psi: Any, dpsi: Any, ddpsi: Any,
+                        out: Any):
+        """desired_attitude of vehicle i into out[i] = [R_d (9), w_d, dw_d]."""
+        i = wp.tid()
+        r_d, w_d, dw_d = desired_attitude(vec3_at(f0, i), vec3_at(f1, i), vec3_at(f2, i),
+                                          psi[i], dpsi[i], ddpsi[i])
+        for k in range(3):
+            out[i, 9 + k] = w_d[k]
+            out[i, 12 + k] = dw_d[k]
+            for c in range(3):
+                out[i, 3 * k + c] = r_d[k, c]
+
+    @wp.kernel
+    def integral_kernel(integral: Any, e_p: Any, ki: Any, dt: Any, out: Any):
+        """update_integral of vehicle i."""
+        i = wp.tid()
+        new = update_integral(vec3_at(integral, i), vec3_at(e_p, i), gain_row(ki, i), dt)
+        for k in range(3):
+            out[i, k] = new[k]
+
+    return {"law": law, "update_integral": update_integral, "gain_row": gain_row,
+            "write_output": write_output, "law_kernel": law_kernel,
+            "attitude_kernel": attitude_kernel, "integral_kernel": integral_kernel}
 
 
-def _jadd(a, b):
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+_BUILT = {}
 
 
-def _jsub(a, b):
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
+def kernel_parts(wp) -> dict:
+    """The Warp functions and kernels of this module (built once)."""
+    if not _BUILT:
+        _BUILT.update(_build(wp))
+    return _BUILT
 
 
-def _jneg(a):
-    return (-a[0], -a[1], -a[2])
+_GROUP = []
+_LAW = Kernel(lambda wp: kernel_parts(wp)["law_kernel"], lambda wp, s: [
+    array_type(wp, s, n) for n in (3, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2)] + [s] + [
+    array_type(wp, s, 1)] * 3 + [wp.int32, array_type(wp, s, 2)], _GROUP)
+_ATTITUDE = Kernel(lambda wp: kernel_parts(wp)["attitude_kernel"], lambda wp, s: [
+    array_type(wp, s, n) for n in (2, 2, 2, 1, 1, 1, 2)], _GROUP)
+_INTEGRAL = Kernel(lambda wp: kernel_parts(wp)["integral_kernel"], lambda wp, s: [
+    array_type(wp, s, 2), array_type(wp, s, 2), array_type(wp, s, 2), s,
+    array_type(wp, s, 2)], _GROUP)
 
-
-def _jdot(a, b):
-    """Jet of the dot product of vector jets (..., 3) -> (..., 1)."""
-    m = _jmul(a, b)
-    return tuple(x.sum(-1, keepdim=True) for x in m)
-
-
-def _jrecip(x, eps):
-    y0 = 1.0 / x[0].clamp(min=eps)
-    y1 = -x[1] * y0 * y0
-    y2 = -(2 * y1 * x[1] + y0 * x[2]) * y0
-    return (y0, y1, y2)
-
-
-def _jrsqrt(q, eps):
-    """Jet of q^(-1/2)."""
-    y0 = torch.rsqrt(q[0].clamp(min=eps * eps))
-    y0c = y0 * y0 * y0
-    y1 = -0.5 * q[1] * y0c
-    y2 = -0.5 * q[2] * y0c - 1.5 * q[1] * y0 * y0 * y1
-    return (y0, y1, y2)
+OUTPUT_SIZE = 22
+"""Columns of the packed law output: wrench (4), R_d (9), e_R, w_d, dw_d (3 each)."""
 
 
 def desired_attitude(force, yaw):
@@ -120,32 +328,12 @@ def desired_attitude(force, yaw):
 
     force: jet (f, f', f'') of the desired force, each (N, 3); yaw: jet (psi, psi', psi''), (N,).
     Returns R_d (N, 3, 3), w_d (N, 3), dw_d (N, 3) (body frame of R_d)."""
-    u = _jmul(force, _jrsqrt(_jdot(force, force), F_EPS))          # unit thrust direction
-    psi, dpsi, ddpsi = (x[:, None] for x in yaw)
-    cs, sn = torch.cos(psi), torch.sin(psi)
-    c = (cs, -sn * dpsi, -cs * dpsi * dpsi - sn * ddpsi)
-    s = (sn, cs * dpsi, -sn * dpsi * dpsi + cs * ddpsi)
-    ux, uy, uz = (tuple(x[:, i:i + 1] for x in u) for i in range(3))
-    a = _jadd(_jmul(c, ux), _jmul(s, uy))                          # n = Rz(psi)^T u
-    b = _jsub(_jmul(c, uy), _jmul(s, ux))
-    w = _jrecip((1 + uz[0], uz[1], uz[2]), TILT_EPS)               # 1 / (1 + n_z)
-    aw, bw = _jmul(a, w), _jmul(b, w)
-    abw = _jmul(a, bw)
-    one = (torch.ones_like(cs), torch.zeros_like(cs), torch.zeros_like(cs))
-    t0 = tuple(torch.cat(xs, -1) for xs in zip(_jsub(one, _jmul(a, aw)), _jneg(abw), a,
-                                               strict=True))
-    t1 = tuple(torch.cat(xs, -1) for xs in zip(_jneg(abw), _jsub(one, _jmul(b, bw)), b,
-                                               strict=True))
-    t2 = tuple(torch.cat(xs, -1) for xs in zip(_jneg(a), _jneg(b), uz, strict=True))
-    r0 = _jsub(_jmul(c, t0), _jmul(s, t1))                         # rows of Rz(psi) T
-    r1 = _jadd(_jmul(s, t0), _jmul(c, t1))
-    rot = [torch.stack((r0[k], r1[k], t2[k]), -2) for k in range(3)]
-    rt = rot[0].transpose(-1, -2)
-    om = rt @ rot[1]
-    al = rt @ rot[2]
-    omega_d = 0.5 * vee(om - om.transpose(-1, -2))
-    domega_d = 0.5 * vee(al - al.transpose(-1, -2))
-    return rot[0], omega_d, domega_d
+    f0 = force[0]
+    n, dtype = f0.shape[0], f0.dtype
+    out = torch.empty(n, 15, dtype=dtype, device=f0.device)
+    _ATTITUDE.launch(n, [*(x.to(dtype) for x in force), *(y.to(dtype) for y in yaw), out],
+                     dtype, f0.device)
+    return out[:, :9].unflatten(1, (3, 3)), out[:, 9:12], out[:, 12:15]
 
 
 class GeometricOutput(NamedTuple):
@@ -163,27 +351,15 @@ class GeometricOutput(NamedTuple):
     """(N, 3) its time derivative, rad/s^2."""
 
 
-def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatReference,
-                       integral_active, gains: GainTensors, mass: float, plant: Plant,
-                       ff_derivatives: str):
-    """(df_d, d2f_d) (N, 3) each: the first two time derivatives of the desired force."""
-    if ff_derivatives == "reference":
-        return mass * ref.jerk, mass * ref.snap
-    b3 = rotation_wb[:, :, 2]
-    w = omega_b
-    db3 = (rotation_wb @ torch.stack((w[:, 1], -w[:, 0], torch.zeros_like(w[:, 0])),
-                                     -1)[..., None])[..., 0]        # R (w x e3)
-    f_t = torch.minimum(thrust.clamp(min=0.0), plant.max_thrust)
-    unsaturated = ((thrust >= 0) & (thrust <= plant.max_thrust)).to(thrust.dtype)
-    g = torch.zeros_like(b3)
-    g[:, 2] = GRAVITY
-    e_a = f_t * b3 / mass - g - ref.acceleration
-    ki = gains.ki * integral_active
-    df = mass * (ref.jerk - gains.kp * e_v - gains.kv * e_a - ki * e_p)
-    df_t = ((df * b3).sum(-1, keepdim=True) + (force * db3).sum(-1, keepdim=True)) * unsaturated
-    e_j = (df_t * b3 + f_t * db3) / mass - ref.jerk
-    d2f = mass * (ref.snap - gains.kp * e_a - gains.kv * e_j - ki * e_v)
-    return df, d2f
+def gain_rows(t: torch.Tensor) -> torch.Tensor:
+    """A gain tensor (3,) or (N, 3) as the kernels' (1 or N, 3) array."""
+    return t.reshape(-1, 3)
+
+
+def unpack_output(out: torch.Tensor) -> GeometricOutput:
+    """GeometricOutput views of a packed (N, 22) law output."""
+    return GeometricOutput(out[:, 0:4], out[:, 4:13].unflatten(1, (3, 3)), out[:, 13:16],
+                           out[:, 16:19], out[:, 19:22])
 
 
 def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
@@ -191,47 +367,27 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
                   plant: Plant, ff_derivatives: str = "full") -> GeometricOutput:
     """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
     int(e_p) dt (zeros if unused). The wrench is clipped to the nominal platform limits of
-    `plant` (quad_sim.dynamics.clip_wrench). ff_derivatives is a Python constant (compiles)."""
+    `plant` (quad_sim.dynamics.clip_wrench)."""
     if ff_derivatives not in FF_DERIVATIVES:
         raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
                          f"'{ff_derivatives}'")
-    e3 = torch.zeros_like(position_w)
-    e3[:, 2] = GRAVITY
-    e_p = position_w - ref.position
-    e_v = velocity_w - ref.velocity
-    i_raw = gains.ki * integral
-    i_acc = i_raw.clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
-    acc = ref.acceleration + e3 - gains.kp * e_p - gains.kv * e_v - i_acc
-    # Upper hemisphere only: a desired vertical acceleration below MIN_THRUST_ACC - g = -0.9 g
-    # is infeasible with thrust >= 0 and would flip R_d upside down; where clamped, the
-    # derivatives of f_z are dropped.
-    low = acc[:, 2:3] < MIN_THRUST_ACC
-    acc = torch.cat((acc[:, :2], acc[:, 2:3].clamp(min=MIN_THRUST_ACC)), -1)
-    ones = torch.ones_like(acc[:, :2])
-    keep = torch.cat((ones, (~low).to(acc.dtype)), -1)
-    f_d = mass * acc
-    thrust = (f_d * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
-    integral_active = (i_raw.abs() < INTEGRAL_ACC_LIMIT).to(acc.dtype)
-    df, d2f = _force_derivatives(rotation_wb, omega_b, f_d, thrust, e_p, e_v, ref,
-                                 integral_active, gains, mass, plant, ff_derivatives)
-    r_d, omega_d, domega_d = desired_attitude((f_d, df * keep, d2f * keep),
-                                              (ref.yaw, ref.yaw_rate, ref.yaw_acc))
-    rt_rd = rotation_wb.transpose(-1, -2) @ r_d
-    err = rt_rd.transpose(-1, -2) - rt_rd                          # R_d^T R - R^T R_d
-    e_r = 0.5 * vee(err)
-    omega_ref = (rt_rd @ omega_d[..., None]).squeeze(-1)
-    domega_ref = (rt_rd @ domega_d[..., None]).squeeze(-1)
-    e_w = omega_b - omega_ref
-    dw = (-gains.kR * e_r - gains.kw * e_w
-          - torch.linalg.cross(omega_b, omega_ref) + domega_ref)
-    moment = inertia * dw + torch.linalg.cross(omega_b, inertia * omega_b)
-    wrench = clip_wrench(plant, torch.cat((thrust, moment), -1))
-    return GeometricOutput(wrench, r_d, e_r, omega_d, domega_d)
+    n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
+    out = torch.empty(n, OUTPUT_SIZE, dtype=dtype, device=device)
+    _LAW.launch(n, [rotation_wb, position_w, velocity_w, omega_b, pack_flat(ref).to(dtype),
+                    integral.to(dtype), *(gain_rows(getattr(gains, k)).to(dtype)
+                                          for k in ("kp", "kv", "kR", "kw", "ki")),
+                    float(mass), inertia.to(dtype), plant.max_thrust.to(dtype),
+                    plant.moment_limits.to(dtype), int(ff_derivatives == "full"), out],
+                dtype, device)
+    return unpack_output(out)
 
 
 def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,
                     dt: float) -> torch.Tensor:
     """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
-    limit = INTEGRAL_ACC_LIMIT / ki.clamp(min=1e-6)
-    new = integral + position_error * dt
-    return torch.maximum(torch.minimum(new, limit), -limit)
+    dtype = integral.dtype
+    out = torch.empty_like(integral)
+    _INTEGRAL.launch(integral.shape[0], [integral, position_error.to(dtype),
+                                         gain_rows(ki).to(dtype), float(dt), out],
+                     dtype, integral.device)
+    return out

@@ -6,7 +6,8 @@ come from is the *reference information* mode (SPEC.md):
 * ``ff``: g(t), g'(t) and the horizon g(t + k dt), k = 1..H (the same 11 samples + rate that RL
   sees). The higher derivatives are the least-squares fit of a polynomial of degree
   FIT_DEGREE through the horizon, constrained to pass through g(t) with slope g'(t): a fixed linear
-  map of the samples (`fit_weights`), i.e. one small matmul per control step.
+  map of the samples (`fit_weights`), applied per vehicle by the Warp function
+  `window_reference` (also fused into the control-step kernel of quad_gc.controller).
 * ``none`` / ``pid``: only g(t) and g'(t); a_d, j_d, s_d and psi_d'' are zero.
 * analytic (tests): all derivatives from the Trajectory in closed form.
 
@@ -24,11 +25,12 @@ is what the tuned gains and the EE objective see.
 import math
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import torch
 
-from quad_sim.rotation import wrap_angle
 from quad_sim.tasks import CONTROL_DT, HORIZON, ReferenceWindow, Trajectory
+from quad_sim.warp_core import Kernel, array_type, funcs
 
 FIT_DEGREE = 5
 """Degree of the local polynomial fit of the horizon. Measured on 1000 SPEC Lissajous references
@@ -87,11 +89,101 @@ def _yaw_offset(yaw: torch.Tensor, r: torch.Tensor, quarter_turns: int = 0) -> t
     return torch.stack((c * r[0] - s * r[1], s * r[0] + c * r[1], z), -1)
 
 
-def _ee_to_com_samples(goals: torch.Tensor, rate: torch.Tensor, r: torch.Tensor):
-    """COM positions of EE goal samples (..., 4) and COM velocity from the EE rate (N, 4)."""
-    pos = goals[..., :3] - _yaw_offset(goals[..., 3], r)
-    vel = rate[:, :3] - rate[:, 3:4] * _yaw_offset(goals[:, 0, 3], r, 1)
-    return pos, vel
+MODE_CODES = {"ff": 0, "none": 1, "pid": 2}
+"""Reference information mode as the kernels' integer argument."""
+HALF_PI = math.pi / 2
+FLAT_SIZE = 18
+"""Columns of a packed FlatReference: p, v, a, j, s (3 each), psi, psi', psi''."""
+
+
+def _build(wp):
+    f = funcs(wp)
+    wrap, yaw_rotate = f["wrap"], f["yaw_rotate"]
+
+    @wp.func
+    def com_sample(goals: Any, i: int, k: int, convert: int, r: Any):
+        """Position (m, world) of sample k; with convert, the COM of the EE sample:
+        p_ee - Rz(psi_d) r."""
+        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
+        if convert != 0:
+            p = p - yaw_rotate(goals[i, k, 3], r)
+        return p
+
+    @wp.func
+    def window_reference(goals: Any, rate: Any, weights: Any, i: int, ff: int, convert: int,
+                         r: Any, dt: Any):
+        """COM reference (p, v, a, j, s, psi, psi', psi'') of vehicle i from its window: mode
+        ff fits the horizon (fit_weights); otherwise a, j, s and psi'' are zero."""
+        zero = type(dt)(0.0)
+        p0 = com_sample(goals, i, 0, convert, r)
+        yaw = goals[i, 0, 3]
+        yaw_rate = rate[i, 3]
+        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
+        if convert != 0:
+            turn = yaw_rotate(yaw + type(dt)(HALF_PI), r)     # d/dpsi of Rz(psi) r
+            v = v - yaw_rate * wp.vector(turn[0], turn[1], zero)
+        a = wp.vector(zero, zero, zero)
+        j = wp.vector(zero, zero, zero)
+        s = wp.vector(zero, zero, zero)
+        yaw_acc = zero
+        if ff != 0:
+            for k in range(goals.shape[1] - 1):
+                tau = type(dt)(k + 1) * dt
+                dp = (com_sample(goals, i, k + 1, convert, r) - p0) - tau * v
+                dy = wrap(goals[i, k + 1, 3] - yaw) - tau * yaw_rate
+                a = a + weights[0, k] * dp
+                j = j + weights[1, k] * dp
+                s = s + weights[2, k] * dp
+                yaw_acc = yaw_acc + weights[0, k] * dy
+        return p0, v, a, j, s, yaw, yaw_rate, yaw_acc
+
+    @wp.kernel
+    def reference_kernel(goals: Any, rate: Any, weights: Any, ff: int, convert: int,
+                         offset_b: Any, dt: Any, out: Any):
+        """Packed FlatReference (N, 18) of each vehicle's window."""
+        i = wp.tid()
+        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
+        p, v, a, j, s, yaw, yaw_rate, yaw_acc = window_reference(goals, rate, weights, i, ff,
+                                                                 convert, r, dt)
+        for c in range(3):
+            out[i, c] = p[c]
+            out[i, 3 + c] = v[c]
+            out[i, 6 + c] = a[c]
+            out[i, 9 + c] = j[c]
+            out[i, 12 + c] = s[c]
+        out[i, 15] = yaw
+        out[i, 16] = yaw_rate
+        out[i, 17] = yaw_acc
+
+    return {"window_reference": window_reference, "reference": reference_kernel}
+
+
+_BUILT = {}
+
+
+def kernel_parts(wp) -> dict:
+    """The Warp functions and kernels of this module (built once)."""
+    if not _BUILT:
+        _BUILT.update(_build(wp))
+    return _BUILT
+
+
+_GROUP = []
+_REFERENCE = Kernel(lambda wp: kernel_parts(wp)["reference"], lambda wp, s: [
+    array_type(wp, s, 3), array_type(wp, s, 2), array_type(wp, s, 2), wp.int32, wp.int32,
+    array_type(wp, s, 1), s, array_type(wp, s, 2)], _GROUP)
+
+
+def pack_flat(ref: FlatReference) -> torch.Tensor:
+    """(N, 18) packed FlatReference (the kernels' layout)."""
+    return torch.cat((ref.position, ref.velocity, ref.acceleration, ref.jerk, ref.snap,
+                      ref.yaw[:, None], ref.yaw_rate[:, None], ref.yaw_acc[:, None]), 1)
+
+
+def unpack_flat(flat: torch.Tensor) -> FlatReference:
+    """FlatReference views of a packed (N, 18) tensor."""
+    return FlatReference(flat[:, 0:3], flat[:, 3:6], flat[:, 6:9], flat[:, 9:12],
+                         flat[:, 12:15], flat[:, 15], flat[:, 16], flat[:, 17])
 
 
 def reference_from_window(window: ReferenceWindow, mode: str,
@@ -100,33 +192,23 @@ def reference_from_window(window: ReferenceWindow, mode: str,
                           dt: float = CONTROL_DT) -> FlatReference:
     """COM reference of mode 'ff' (horizon fit) or 'none'/'pid' (g, g' only) from a window.
 
-    ee_offset_b: (3,) EE offset of a manipulator whose window is the EE reference (None or zeros:
-    the window is already the COM reference). The mode is a Python constant (no data-dependent
-    branch: compiles)."""
-    goals, rate = window.goals, window.rate
-    if ee_offset_b is not None:
-        pos_samples, vel = _ee_to_com_samples(goals, rate, ee_offset_b)
-    else:
-        pos_samples, vel = goals[..., :3], rate[:, :3]
-    yaw, yaw_rate = goals[:, 0, 3], rate[:, 3]
-    zeros = torch.zeros_like(vel)
-    if mode in ("none", "pid"):
-        return FlatReference(pos_samples[:, 0], vel, zeros, zeros, zeros, yaw, yaw_rate,
-                             torch.zeros_like(yaw))
-    if mode != "ff":
+    ee_offset_b: (3,) EE offset of a manipulator whose window is the EE reference (None: the
+    window is already the COM reference)."""
+    if mode not in MODE_CODES:
         raise ValueError(f"reference mode must be 'ff', 'none' or 'pid', got '{mode}'")
+    goals = window.goals
+    n, dtype, device = goals.shape[0], goals.dtype, goals.device
     horizon = goals.shape[1] - 1
-    if weights is None:
-        weights = fit_weights(horizon, dt, device=goals.device, dtype=goals.dtype)
-    tau = torch.arange(1, horizon + 1, device=goals.device, dtype=goals.dtype) * dt
-    # Residuals after the known value and slope, (N, H, 4); yaw differences wrapped (a wrapped
-    # horizon from a ROS message unwraps the same way).
-    dpos = pos_samples[:, 1:] - pos_samples[:, :1] - tau[None, :, None] * vel[:, None]
-    dyaw = wrap_angle(goals[:, 1:, 3] - yaw[:, None]) - tau[None] * yaw_rate[:, None]
-    resid = torch.cat((dpos, dyaw[..., None]), -1)
-    d = torch.einsum("dk,nkc->ndc", weights, resid)                # (N, 3, 4): d2, d3, d4
-    return FlatReference(pos_samples[:, 0], vel, d[:, 0, :3], d[:, 1, :3], d[:, 2, :3],
-                         yaw, yaw_rate, d[:, 0, 3])
+    if mode != "ff":
+        weights = torch.zeros(3, max(horizon, 1), dtype=dtype, device=device)
+    elif weights is None:
+        weights = fit_weights(horizon, dt, device=device, dtype=dtype)
+    offset = (torch.zeros(3, dtype=dtype, device=device) if ee_offset_b is None
+              else ee_offset_b.to(dtype))
+    out = torch.empty(n, FLAT_SIZE, dtype=dtype, device=device)
+    _REFERENCE.launch(n, [goals, window.rate.to(dtype), weights.to(dtype), int(mode == "ff"),
+                          int(ee_offset_b is not None), offset, float(dt), out], dtype, device)
+    return unpack_flat(out)
 
 
 def reference_from_trajectory(trajectory: Trajectory, t: torch.Tensor | float,

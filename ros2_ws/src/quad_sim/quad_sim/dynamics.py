@@ -229,7 +229,8 @@ def _build(wp):
 _BUILT = {}
 
 
-def _kernels(wp):
+def kernel_parts(wp) -> dict:
+    """The Warp functions and kernels of this module (built once)."""
     if not _BUILT:
         _BUILT.update(_build(wp))
     return _BUILT
@@ -245,7 +246,7 @@ def _a2(wp, s):
 
 _GROUP = []
 _STEP = Kernel(
-    lambda wp: _kernels(wp)["step"],
+    lambda wp: kernel_parts(wp)["step"],
     lambda wp, s: [_a2(wp, s)] * 5 + [wp.array(dtype=wp.bool, ndim=1), _a2(wp, s),
                                       _a1(wp, s), _a2(wp, s), _a1(wp, s), _a1(wp, s),
                                       _a1(wp, s), _a2(wp, s), _a2(wp, s), s, s, s, s,
@@ -253,11 +254,11 @@ _STEP = Kernel(
                                       wp.array(dtype=wp.bool, ndim=1)],
     _GROUP,
 )
-_CLIP = Kernel(lambda wp: _kernels(wp)["clip"],
+_CLIP = Kernel(lambda wp: kernel_parts(wp)["clip"],
                lambda wp, s: [_a2(wp, s), _a1(wp, s), _a1(wp, s), _a2(wp, s)], _GROUP)
-_TARGETS = Kernel(lambda wp: _kernels(wp)["targets"],
+_TARGETS = Kernel(lambda wp: kernel_parts(wp)["targets"],
                   lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), s, _a2(wp, s)], _GROUP)
-_WRENCH = Kernel(lambda wp: _kernels(wp)["wrench"],
+_WRENCH = Kernel(lambda wp: kernel_parts(wp)["wrench"],
                  lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), _a2(wp, s)], _GROUP)
 
 

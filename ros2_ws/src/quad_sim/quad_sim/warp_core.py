@@ -226,3 +226,33 @@ def funcs(wp) -> dict:
 def array_type(wp, scalar, ndim: int):
     """wp.array of `scalar` with ndim dimensions."""
     return wp.array(dtype=scalar, ndim=ndim)
+
+
+_ROTATION = {}
+
+
+def rotation_funcs(wp) -> dict:
+    """quat_to_matrix as a Warp function (the formula of quad_sim.rotation.quat_to_matrix)."""
+    if _ROTATION:
+        return _ROTATION
+    from typing import Any
+
+    @wp.func
+    def quat_to_matrix(q: Any):
+        """R_wb of a unit quaternion q = (x, y, z, w)."""
+        one = type(q[0])(1.0)
+        two = type(q[0])(2.0)
+        x = q[0]
+        y = q[1]
+        z = q[2]
+        w = q[3]
+        xx = x * x
+        yy = y * y
+        zz = z * z
+        return wp.matrix_from_rows(
+            wp.vector(one - two * (yy + zz), two * (x * y - w * z), two * (x * z + w * y)),
+            wp.vector(two * (x * y + w * z), one - two * (xx + zz), two * (y * z - w * x)),
+            wp.vector(two * (x * z - w * y), two * (y * z + w * x), one - two * (xx + yy)))
+
+    _ROTATION.update(quat_to_matrix=quat_to_matrix)
+    return _ROTATION
