@@ -16,6 +16,7 @@ from quad_sim.tasks import (
     Trajectory,
     get_task,
 )
+from tests.oracle.tasks_torch import at as torch_at
 
 PI = math.pi
 
@@ -25,9 +26,12 @@ def lissajous(n=64, dtype=torch.float64):
 
 
 def autograd_derivatives(traj: Trajectory, t: torch.Tensor, order: int) -> list[torch.Tensor]:
-    """[g, g', ..., g^(order)] (each (N, 4)) by repeated autograd of traj.at(t)."""
+    """[g, g', ..., g^(order)] (each (N, 4)) by repeated autograd of g(t) = A sin(w t + phi) +
+    delta written in torch (tests/oracle/tasks_torch.py: the Warp kernels of Trajectory have no
+    torch autograd), so the analytic derivative kernels are checked against an independent
+    differentiation."""
     t = t.clone().requires_grad_(True)
-    out = [traj.at(t)]
+    out = [torch_at(traj, t)]
     for _ in range(order):
         prev = out[-1]
         grads = [torch.autograd.grad(prev[:, c].sum(), t, create_graph=True)[0] for c in range(4)]

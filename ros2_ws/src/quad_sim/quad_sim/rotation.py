@@ -1,9 +1,13 @@
 """Batched rotation helpers (torch). Quaternions are (x, y, z, w) as in geometry_msgs;
-rotation matrices map body vectors to the world frame (R_wb)."""
+rotation matrices map body vectors to the world frame (R_wb). quat_to_matrix is the Warp
+function the kernels use (quad_sim.warp_core.rotation_funcs), launched on any leading shape."""
 
 import math
+from typing import Any
 
 import torch
+
+from quad_sim.warp_core import Kernel, array_type, rotation_funcs
 
 
 def hat(v: torch.Tensor) -> torch.Tensor:
@@ -21,19 +25,30 @@ def vee(m: torch.Tensor) -> torch.Tensor:
     return torch.stack((m[..., 2, 1], m[..., 0, 2], m[..., 1, 0]), -1)
 
 
+def _build(wp):
+    quat_to_matrix_w = rotation_funcs(wp)["quat_to_matrix"]
+
+    @wp.kernel
+    def matrix_kernel(q: Any, out: Any):
+        """out (M, 3, 3) = R_wb of the quaternions q (M, 4)."""
+        i = wp.tid()
+        r = quat_to_matrix_w(wp.vector(q[i, 0], q[i, 1], q[i, 2], q[i, 3]))
+        for k in range(3):
+            for c in range(3):
+                out[i, k, c] = r[k, c]
+
+    return matrix_kernel
+
+
+_MATRIX = Kernel(_build, lambda wp, s: [array_type(wp, s, 2), array_type(wp, s, 3)], [])
+
+
 def quat_to_matrix(q: torch.Tensor) -> torch.Tensor:
     """Unit quaternions (..., 4) as (x, y, z, w) -> rotation matrices (..., 3, 3)."""
-    x, y, z, w = q.unbind(-1)
-    xx, yy, zz = x * x, y * y, z * z
-    xy, xz, yz, wx, wy, wz = x * y, x * z, y * z, w * x, w * y, w * z
-    return torch.stack(
-        (
-            torch.stack((1 - 2 * (yy + zz), 2 * (xy - wz), 2 * (xz + wy)), -1),
-            torch.stack((2 * (xy + wz), 1 - 2 * (xx + zz), 2 * (yz - wx)), -1),
-            torch.stack((2 * (xz - wy), 2 * (yz + wx), 1 - 2 * (xx + yy)), -1),
-        ),
-        -2,
-    )
+    flat = q.reshape(-1, 4)
+    out = torch.empty(flat.shape[0], 3, 3, dtype=q.dtype, device=q.device)
+    _MATRIX.launch(flat.shape[0], [flat, out], q.dtype, q.device)
+    return out.reshape(*q.shape[:-1], 3, 3)
 
 
 def matrix_to_quat(r: torch.Tensor) -> torch.Tensor:

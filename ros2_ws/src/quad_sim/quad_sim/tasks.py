@@ -2,12 +2,18 @@
 
 Hover is the special case A = 0. Ranges are those of SPEC.md; a task draws amplitude A,
 frequency w (rad/s), phase phi (rad) and offset delta (m or rad) uniformly and independently
-per component, plus the initial conditions of the vehicle relative to the reference."""
+per component, plus the initial conditions of the vehicle relative to the reference.
+
+g(t), its derivatives and the reference window are evaluated by Warp kernels (one thread per
+episode; tests/oracle/tasks_torch.py is the eager-torch oracle)."""
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import torch
+
+from quad_sim.warp_core import Kernel, array_type
 
 HORIZON = 10
 """Number of future reference waypoints (H) every controller sees in 'ff' mode."""
@@ -41,6 +47,7 @@ class TaskSpec:
 
 
 PI = math.pi
+HALF_PI = math.pi / 2
 HOVER = TaskSpec(
     name="hover",
     amplitude=((0.0, 0.0), (0.0, 0.0)),
@@ -72,6 +79,61 @@ def get_task(name: str) -> TaskSpec:
     return TASKS[name]
 
 
+def _build(wp):
+    @wp.func
+    def sinusoid(amplitude: Any, frequency: Any, phase: Any, t: Any, n: int):
+        """n-th time derivative of A sin(w t + phi): A w^n sin(w t + phi + n pi/2)."""
+        nf = type(t)(n)
+        return (amplitude * wp.pow(frequency, nf)
+                * wp.sin(frequency * t + phase + nf * type(t)(HALF_PI)))
+
+    @wp.kernel
+    def derivatives_kernel(amplitude: Any, frequency: Any, phase: Any, offset: Any, t: Any,
+                           order: int, out: Any):
+        """out (N, order + 1, 4): g and its derivatives at t[i] (m, rad, per s^n)."""
+        i = wp.tid()
+        for c in range(4):
+            for n in range(order + 1):
+                v = sinusoid(amplitude[i, c], frequency[i, c], phase[i, c], t[i], n)
+                if n == 0:
+                    v = v + offset[i, c]
+                out[i, n, c] = v
+
+    @wp.kernel
+    def window_kernel(amplitude: Any, frequency: Any, phase: Any, offset: Any, t: Any,
+                      horizon: int, dt: Any, goals: Any, rate: Any):
+        """goals (N, H + 1, 4) = g(t + k dt), k = 0..H; rate (N, 4) = g'(t)."""
+        i = wp.tid()
+        for c in range(4):
+            a = amplitude[i, c]
+            w = frequency[i, c]
+            for k in range(horizon + 1):
+                tk = t[i] + type(dt)(k) * dt
+                goals[i, k, c] = a * wp.sin(w * tk + phase[i, c]) + offset[i, c]
+            rate[i, c] = sinusoid(a, w, phase[i, c], t[i], 1)
+
+    return {"derivatives": derivatives_kernel, "window": window_kernel}
+
+
+_BUILT = {}
+
+
+def _kernel(name):
+    def build(wp):
+        if not _BUILT:
+            _BUILT.update(_build(wp))
+        return _BUILT[name]
+    return build
+
+
+_GROUP = []
+_DERIVATIVES = Kernel(_kernel("derivatives"), lambda wp, s: [
+    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, array_type(wp, s, 3)], _GROUP)
+_WINDOW = Kernel(_kernel("window"), lambda wp, s: [
+    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, s, array_type(wp, s, 3),
+                                 array_type(wp, s, 2)], _GROUP)
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """Sinusoidal goals of N episodes; each tensor is (N, 4) over (x, y, z, yaw)."""
@@ -90,15 +152,12 @@ class Trajectory:
         """g and its time derivatives up to `order` at times t (scalar or (N,)): (N, order+1, 4).
 
         d^n/dt^n [A sin(w t + phi)] = A w^n sin(w t + phi + n pi/2)."""
-        t = self.times(t).view(-1, 1, 1)
-        n = torch.arange(order + 1, dtype=t.dtype, device=t.device).view(1, -1, 1)
-        w = self.frequency[:, None, :]
-        out = (
-            self.amplitude[:, None, :]
-            * w.pow(n)
-            * torch.sin(w * t + self.phase[:, None, :] + n * (PI / 2))
-        )
-        return torch.cat((out[:, :1] + self.offset[:, None, :], out[:, 1:]), 1)
+        t = self.times(t)
+        a = self.amplitude
+        out = torch.empty(a.shape[0], order + 1, 4, dtype=a.dtype, device=a.device)
+        _DERIVATIVES.launch(a.shape[0], [a, self.frequency, self.phase, self.offset, t,
+                                         int(order), out], a.dtype, a.device)
+        return out
 
     def at(self, t: torch.Tensor | float) -> torch.Tensor:
         """g(t) (N, 4)."""
@@ -109,13 +168,13 @@ class Trajectory:
     ) -> "ReferenceWindow":
         """What a controller sees at time t: g(t + k dt) for k = 0..horizon, and g'(t)."""
         t = self.times(t)
-        times = t[:, None] + torch.arange(horizon + 1, dtype=t.dtype, device=t.device) * dt
-        goals = (
-            self.amplitude[:, None]
-            * torch.sin(self.frequency[:, None] * times[..., None] + self.phase[:, None])
-            + self.offset[:, None]
-        )
-        return ReferenceWindow(goals, self.derivatives(t, 1)[:, 1])
+        a = self.amplitude
+        n = a.shape[0]
+        goals = torch.empty(n, horizon + 1, 4, dtype=a.dtype, device=a.device)
+        rate = torch.empty(n, 4, dtype=a.dtype, device=a.device)
+        _WINDOW.launch(n, [a, self.frequency, self.phase, self.offset, t, int(horizon),
+                           float(dt), goals, rate], a.dtype, a.device)
+        return ReferenceWindow(goals, rate)
 
     def index(self, idx) -> "Trajectory":
         return Trajectory(
