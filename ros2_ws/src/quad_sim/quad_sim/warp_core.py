@@ -8,7 +8,6 @@ seeing torch tensors.
 * `init()` initialises Warp once, quietly. Compiled modules are cached on disk (by default in
   ~/.cache/warp); the first use of a module on a machine prints one line saying that it is
   compiling kernels once.
-* `view(t)` is the Warp array descriptor of a torch tensor (any strides).
 * `Kernel` launches one generic kernel on the dtype and device of its tensors, replaying a
   recorded launch so that a batch of one costs microseconds.
 """
@@ -54,17 +53,6 @@ def warp_device(device: torch.device | str) -> str:
     raise ValueError(f"Warp kernels run on 'cpu' or 'cuda', not '{device}'")
 
 
-def view(t: torch.Tensor):
-    """Warp array descriptor (array_t) of the torch tensor t: shares its memory and strides.
-
-    t must stay alive while a kernel that received the view runs (the callers below pass
-    tensors they hold)."""
-    from warp._src.types import array_t
-
-    size = t.element_size()
-    return array_t(t.data_ptr(), 0, t.dim(), t.shape, [s * size for s in t.stride()], 0)
-
-
 def _announce_compile(module, device: str) -> None:
     """Print once per module when its compiled binary is not in the kernel cache yet."""
     wp = init()
@@ -90,7 +78,7 @@ class Kernel:
 
     signature(wp, scalar) returns the concrete argument types of the kernel for a scalar type
     (wp.float32 or wp.float64); `launch(dim, args, dtype, device)` runs it with args given as
-    torch tensors (passed as views) or Python scalars.
+    torch tensors (passed as zero-copy descriptors, any strides) or Python scalars.
 
     group: the Kernel objects of one Python module (one Warp module). Every overload of the
     group is registered on the first use of any of them, so that the module's hash (its
@@ -139,36 +127,52 @@ class _Replay:
     """A recorded launch whose arguments are updated in place.
 
     Array arguments are array_t descriptors mutated in place (data pointer, and shape / strides
-    only when they change); scalars are re-packed only when their value changes. The
-    descriptors keep their addresses, which a CUDA launch's parameter table points to."""
+    only when they change); scalars are re-packed only when their value changes. On the CPU the
+    packed argument struct is kept too and the compiled kernel is called directly (what
+    warp's Launch.launch does for a CPU launch, without rebuilding the struct per call); on
+    CUDA the recorded launch is replayed (its parameter table points to the descriptors)."""
 
     def __init__(self, cmd, is_array):
         self.cmd = cmd
         self.is_array = is_array
         self.meta = [None] * len(is_array)
         self.dim = None
+        self.struct = None
+        if cmd.device.is_cpu and cmd.block_dim <= 1 and not cmd.adjoint:
+            import ctypes
+
+            fields = [(f"a{i}", type(p)) for i, p in enumerate(cmd.params[1:])]
+            self.struct = type("Args", (ctypes.Structure,), {"_fields_": fields})()
+            self.byref = ctypes.byref
+            self.targets = [getattr(self.struct, f"a{i}") if is_array[i] else None
+                            for i in range(len(is_array))]
 
     def __call__(self, dim: int, args: list) -> None:
-        cmd, meta = self.cmd, self.meta
+        cmd, meta, struct = self.cmd, self.meta, self.struct
         for i, a in enumerate(args):
             if self.is_array[i]:
-                c = cmd.params[i + 1]
-                shape = (a.shape, a.stride(), a.element_size())
-                if meta[i] != shape:
+                c = self.targets[i] if struct is not None else cmd.params[i + 1]
+                layout = (a.shape, a.stride())
+                if meta[i] != layout:
                     size = a.element_size()
                     c.ndim = a.dim()
                     for d in range(a.dim()):
                         c.shape[d] = a.shape[d]
                         c.strides[d] = a.stride(d) * size
-                    meta[i] = shape
+                    meta[i] = layout
                 c.data = a.data_ptr()
             elif meta[i] is None or meta[i][0] != a:
                 cmd.set_param_at_index(i, a)
+                if struct is not None:
+                    setattr(struct, f"a{i}", cmd.params[i + 1])
                 meta[i] = (a,)
         if dim != self.dim:
             cmd.set_dim(dim)
             self.dim = dim
-        cmd.launch()
+        if struct is not None:
+            cmd.hooks.forward(self.byref(cmd.bounds), self.byref(struct))
+        else:
+            cmd.launch()
 
 
 def _default(wp, t):
