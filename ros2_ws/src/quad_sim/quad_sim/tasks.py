@@ -102,14 +102,25 @@ def _build(wp):
     @wp.kernel
     def window_kernel(amplitude: Any, frequency: Any, phase: Any, offset: Any, t: Any,
                       horizon: int, dt: Any, goals: Any, rate: Any):
-        """goals (N, H + 1, 4) = g(t + k dt), k = 0..H; rate (N, 4) = g'(t)."""
+        """goals (N, H + 1, 4) = g(t + k dt), k = 0..H; rate (N, 4) = g'(t).
+
+        The phase advances by w dt per sample: (cos, sin) of the sample angle are rotated by
+        (cos w dt, sin w dt) instead of evaluating H + 1 sines (exact up to rounding, ~1e-16
+        relative per sample in float64)."""
         i = wp.tid()
         for c in range(4):
             a = amplitude[i, c]
             w = frequency[i, c]
+            angle = w * t[i] + phase[i, c]
+            sn = wp.sin(angle)
+            cs = wp.cos(angle)
+            step_c = wp.cos(w * dt)
+            step_s = wp.sin(w * dt)
             for k in range(horizon + 1):
-                tk = t[i] + type(dt)(k) * dt
-                goals[i, k, c] = a * wp.sin(w * tk + phase[i, c]) + offset[i, c]
+                goals[i, k, c] = a * sn + offset[i, c]
+                sn_next = sn * step_c + cs * step_s
+                cs = cs * step_c - sn * step_s
+                sn = sn_next
             rate[i, c] = sinusoid(a, w, phase[i, c], t[i], 1)
 
     return {"derivatives": derivatives_kernel, "window": window_kernel}
