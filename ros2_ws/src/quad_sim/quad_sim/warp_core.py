@@ -54,12 +54,11 @@ def warp_device(device: torch.device | str) -> str:
 
 
 def _announce_compile(module, device: str) -> None:
-    """Print once per module when its compiled binary is not in the kernel cache yet."""
+    """Say once per process, before the first build, that kernels are being compiled (their
+    binaries are not in the kernel cache yet: a fresh machine or a changed kernel)."""
     wp = init()
-    key = (module.name, device)
-    if key in _WARNED:
+    if _WARNED:
         return
-    _WARNED.add(key)
     try:
         from warp._src.context import _resolve_launch_block_dim
 
@@ -69,8 +68,9 @@ def _announce_compile(module, device: str) -> None:
     except Exception:  # pragma: no cover - cache layout is Warp-internal
         cached = True
     if not cached:
-        print(f"quad_sim: compiling Warp kernels once ({module.name}, {device}; cached in "
-              f"{wp.config.kernel_cache_dir})", file=sys.stderr, flush=True)
+        _WARNED.add(module.name)
+        print(f"quad_sim: compiling Warp kernels once for {device} (a few seconds per module; "
+              f"cached in {wp.config.kernel_cache_dir})", file=sys.stderr, flush=True)
 
 
 class Kernel:
@@ -123,6 +123,29 @@ class Kernel:
             replay(dim, args)
 
 
+PARALLEL_MIN = 1024
+"""CPU launches over at least this many vehicles are split across cpu_threads() threads."""
+_POOL = {}
+
+
+def cpu_threads() -> int:
+    """Threads for large CPU launches: QUAD_KERNEL_THREADS, else torch's intra-op threads."""
+    value = os.environ.get("QUAD_KERNEL_THREADS")
+    return max(1, int(value)) if value else torch.get_num_threads()
+
+
+def _pool():
+    """Worker threads for chunked CPU launches (the compiled call releases the GIL)."""
+    threads = cpu_threads()
+    if _POOL.get("threads") != threads:
+        from concurrent.futures import ThreadPoolExecutor
+
+        _POOL["executor"] = ThreadPoolExecutor(max_workers=max(1, threads - 1),
+                                               thread_name_prefix="quad-kernels")
+        _POOL["threads"] = threads
+    return _POOL["executor"]
+
+
 class _Replay:
     """A recorded launch whose arguments are updated in place.
 
@@ -169,10 +192,44 @@ class _Replay:
         if dim != self.dim:
             cmd.set_dim(dim)
             self.dim = dim
-        if struct is not None:
-            cmd.hooks.forward(self.byref(cmd.bounds), self.byref(struct))
-        else:
+        if cmd.device.is_cuda:   # on torch's current stream, ordered with the torch ops
+            cmd.launch(stream=_STATE["wp"].stream_from_torch(
+                torch.cuda.current_stream(cmd.device.ordinal)))
+        elif struct is None:
             cmd.launch()
+        elif dim >= PARALLEL_MIN and cpu_threads() > 1:
+            self._parallel(dim, args)
+        else:
+            cmd.hooks.forward(self.byref(cmd.bounds), self.byref(struct))
+
+    def _parallel(self, dim: int, args: list) -> None:
+        """Run the CPU kernel on contiguous chunks of the vehicles in cpu_threads() threads:
+        every array whose leading dimension is the launch dimension (per-vehicle data) is
+        offset to the chunk; the others (shared constants) are passed as they are. Vehicles are
+        independent, so the result equals one launch."""
+        import ctypes
+
+        from warp._src.context import _build_launch_bounds_from_tuple
+
+        threads = cpu_threads()
+        edges = [dim * k // threads for k in range(threads + 1)]
+        calls = []
+        for start, stop in zip(edges[:-1], edges[1:], strict=True):
+            chunk = type(self.struct).from_buffer_copy(self.struct)
+            for i, a in enumerate(args):
+                if self.is_array[i] and a.dim() > 0 and a.shape[0] == dim:
+                    c = getattr(chunk, f"a{i}")
+                    c.data = a.data_ptr() + start * a.stride(0) * a.element_size()
+                    c.shape[0] = stop - start
+            bounds = _build_launch_bounds_from_tuple((stop - start,),
+                                                     self.cmd.kernel.adj.kernel_dim)
+            calls.append((bounds, chunk))
+        forward = self.cmd.hooks.forward
+        futures = [_pool().submit(forward, ctypes.byref(b), ctypes.byref(c))
+                   for b, c in calls[1:]]
+        forward(ctypes.byref(calls[0][0]), ctypes.byref(calls[0][1]))
+        for f in futures:
+            f.result()
 
 
 def _default(wp, t):
