@@ -1,0 +1,92 @@
+#!/usr/bin/env python3
+"""Do the shipped gain sets and policies reproduce their recorded rewards with the Warp kernels?
+
+* GC-Opt gain sets: the recorded tuning objective (mean average reward over the set's `episodes`
+  'tune' episodes, seed `episode_seed`, under its task / vehicle / dynamics / DR), recomputed
+  with the kernels in float32 (what tune_gc ran) and in float64.
+* Policies: the recorded held-out mean reward (1000 'eval' episodes, seed 0), recomputed with
+  the kernels in float32 (training.train_rl.evaluate).
+
+Episodes whose float32 and float64 rewards differ by more than 1e-3 are listed: float32
+rounding moves single chaotic episodes (their float64 kernels agree with the float64 oracle,
+tests/quad_gc/test_geometric_kernel.py). Heavy (~10^7 vehicle-steps): run under the lock.
+
+    flock /work/main/.git/heavy.lock python bench/shipped_rewards.py
+"""
+
+import json
+import os
+import sys
+from pathlib import Path
+
+import torch
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
+                              for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
+
+from quad_gc.gains import list_gains, load_gains  # noqa: E402
+from quad_rl.policy import list_policies, load_policy  # noqa: E402
+from training.tune_gc import Evaluator, TuneConfig  # noqa: E402
+
+TOL = 1e-3
+
+
+def gain_rows():
+    rows = []
+    for vehicle in ("quadrotor", "aerial_manipulator"):
+        for name in list_gains(vehicle):
+            gains = load_gains(name, vehicle)
+            md = gains.metadata
+            if md.get("objective") is None:
+                continue
+            per = {}
+            for dtype in ("float32", "float64"):
+                cfg = TuneConfig(task=md["task"], vehicle=vehicle, dynamics=md["dynamics"],
+                                 dr=md["dr"], mode=gains.mode,
+                                 ff_derivatives=md.get("ff_derivatives", "full"),
+                                 episodes=md["episodes"], seed=md["episode_seed"],
+                                 steps=md.get("steps", 500), dtype=dtype)
+                per[dtype] = Evaluator(cfg).metrics([gains]).reward.double()
+            moved = ((per["float32"] - per["float64"]).abs() > TOL).nonzero().flatten().tolist()
+            row = {"kind": "gains", "vehicle": vehicle, "name": name,
+                   "recorded": md["objective"], "kernels_f32": per["float32"].mean().item(),
+                   "kernels_f64": per["float64"].mean().item(),
+                   "episodes_moved_by_f32": moved}
+            row["delta_f32"] = row["kernels_f32"] - row["recorded"]
+            rows.append(row)
+            print(json.dumps(row), flush=True)
+    return rows
+
+
+def policy_rows():
+    from training.rl_configs import config_from_dict
+    from training.train_rl import evaluate
+
+    rows = []
+    for entry in list_policies():
+        vehicle, name = entry.split("/")
+        policy = load_policy(name, vehicle_name=vehicle)
+        recorded = policy.metadata["eval"]
+        cfg = config_from_dict(policy.metadata["config"])
+        got = evaluate(policy, cfg, recorded["episodes"], recorded["seed"])
+        row = {"kind": "policy", "vehicle": vehicle, "name": name,
+               "recorded": recorded["reward_mean"], "kernels_f32": got["reward_mean"],
+               "recorded_failures": recorded["failures"], "failures": got["failures"]}
+        row["delta_f32"] = row["kernels_f32"] - row["recorded"]
+        rows.append(row)
+        print(json.dumps(row), flush=True)
+    return rows
+
+
+def main():
+    torch.set_num_threads(int(os.environ.get("QUAD_BENCH_THREADS", torch.get_num_threads())))
+    rows = gain_rows() + policy_rows()
+    out = ROOT / "bench" / "results" / "shipped_rewards.json"
+    out.write_text(json.dumps(rows, indent=2) + "\n")
+    worst = max(abs(r["delta_f32"]) for r in rows)
+    print(f"largest |kernels (float32) - recorded| = {worst:.2e} (target 1e-3); wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
