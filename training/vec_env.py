@@ -195,25 +195,27 @@ class QuadTrackingEnv(_VecEnvBase):
         self._rate_sum += flown_rate
         fail_fill = torch.where(failed, FAILURE_STEP_REWARD * remaining, torch.zeros_like(rate))
         episode_avg = (self._rate_sum + fail_fill) / self.time_limit.to(self.dtype)
-        full = dones  # every finished episode (the staggered first ones scored over their length)
+        # every finished episode (the staggered first ones scored over their length); integer
+        # ids + index_select: CPU boolean-mask indexing costs ~1.6 ms per call at N = 4096
+        done_ids = dones.nonzero().squeeze(1)
+        flying_ids = (~failed).nonzero().squeeze(1)
         extras = {
             "time_outs": time_outs,
             "log": {
                 "/curriculum/delta_p": delta_p,
-                "/step/reward_rate": rate[~failed].mean()
-                if bool((~failed).any())
+                "/step/reward_rate": rate.index_select(0, flying_ids).mean()
+                if flying_ids.numel() > 0
                 else torch.tensor(0.0),
                 "/step/failures": failed.float().mean(),
             },
             "episode": {
-                "avg_reward": episode_avg[full],
-                "failed": failed[full].float(),
+                "avg_reward": episode_avg.index_select(0, done_ids),
+                "failed": failed.index_select(0, done_ids).float(),
             }
-            if bool(full.any())
+            if done_ids.numel() > 0
             else {},
         }
         self.total_env_steps += self.num_envs
-        done_ids = dones.nonzero().squeeze(1)
         if done_ids.numel() > 0:
             self._reset_envs(done_ids)
         self._obs = self._observe()
