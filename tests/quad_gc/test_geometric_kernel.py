@@ -128,3 +128,23 @@ def test_closed_loop_500_steps_matches_the_oracle_in_float64(name, vehicle_name,
                     relative_error(state.quaternion_wb, ref_state.quaternion_wb))
     assert not state.failed.any()
     assert worst <= 1e-9
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device")
+def test_cuda_control_step_matches_cpu():
+    """The same kernels on CUDA (torch tensors on the GPU) give the CPU result in float64."""
+    gains = load_gains("GC-Opt-Liss-PID", "aerial_manipulator")
+    results = []
+    for device in ("cpu", "cuda"):
+        eps = make_episodes("lissajous", 0, range(256), purpose="val", device=device, dtype=F64)
+        plant = eps.plant(AERIAL_MANIPULATOR, 0.2)
+        state = eps.initial_state(plant, track_ee=True)
+        ctrl = GeometricController(gains, AERIAL_MANIPULATOR, device=device, dtype=F64)
+        ctrl.reset(torch.ones(256, dtype=torch.bool, device=device))
+        for k in range(50):
+            t = torch.full((256,), 0.02 * k, dtype=F64, device=device)
+            command = ctrl.act(observe(state, plant.ee_offset_b, eps.trajectory.window(t), t))
+            state = step(plant, state, command, DynamicsConfig(model="realistic"), 2)
+        results.append((command.cpu(), state.position_w.cpu()))
+    assert relative_error(results[1][0], results[0][0]) <= 1e-9
+    assert relative_error(results[1][1], results[0][1]) <= 1e-9
