@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Do the shipped gain sets and policies reproduce their recorded rewards with the Warp kernels?
 
-* GC-Opt gain sets: the recorded tuning objective (mean average reward over the set's `episodes`
-  'tune' episodes, seed `episode_seed`, under its task / vehicle / dynamics / DR), recomputed
-  with the kernels in float32 (what tune_gc ran) and in float64.
+* Gain sets: every recorded held-out summary (`metadata.eval`, `eval_<task>`: 1000 'eval'
+  episodes, seed 0, under the set's task / dynamics / DR), recomputed with the kernels in
+  float32 (what tune_gc ran) and in float64.
 * Policies: the recorded held-out mean reward (1000 'eval' episodes, seed 0), recomputed with
   the kernels in float32 (training.train_rl.evaluate).
 
@@ -33,29 +33,36 @@ TOL = 1e-3
 
 
 def gain_rows():
+    from quad_eval.metrics import summarize
+
     rows = []
     for vehicle in ("quadrotor", "aerial_manipulator"):
         for name in list_gains(vehicle):
             gains = load_gains(name, vehicle)
-            md = gains.metadata
-            if md.get("objective") is None:
-                continue
-            per = {}
-            for dtype in ("float32", "float64"):
-                cfg = TuneConfig(task=md["task"], vehicle=vehicle, dynamics=md["dynamics"],
-                                 dr=md["dr"], mode=gains.mode,
-                                 ff_derivatives=md.get("ff_derivatives", "full"),
-                                 episodes=md["episodes"], seed=md["episode_seed"],
-                                 steps=md.get("steps", 500), dtype=dtype)
-                per[dtype] = Evaluator(cfg).metrics([gains]).reward.double()
-            moved = ((per["float32"] - per["float64"]).abs() > TOL).nonzero().flatten().tolist()
-            row = {"kind": "gains", "vehicle": vehicle, "name": name,
-                   "recorded": md["objective"], "kernels_f32": per["float32"].mean().item(),
-                   "kernels_f64": per["float64"].mean().item(),
-                   "episodes_moved_by_f32": moved}
-            row["delta_f32"] = row["kernels_f32"] - row["recorded"]
-            rows.append(row)
-            print(json.dumps(row), flush=True)
+            seen = set()
+            for key, rec in sorted(gains.metadata.items()):
+                if not (key.startswith("eval") and isinstance(rec, dict)) or rec["task"] in seen:
+                    continue
+                seen.add(rec["task"])
+                per, summary = {}, None
+                for dtype in ("float32", "float64"):
+                    cfg = TuneConfig(task=rec["task"], vehicle=vehicle, dynamics=rec["dynamics"],
+                                     dr=float(rec["dr"]), mode=gains.mode,
+                                     ff_derivatives=gains.ff_derivatives, dtype=dtype)
+                    metrics = Evaluator(cfg, purpose=rec["purpose"], episodes=rec["episodes"],
+                                        seed=rec["seed"]).metrics([gains])
+                    per[dtype] = metrics.reward.double()
+                    if dtype == "float32":
+                        summary = summarize(metrics)
+                moved = ((per["float32"] - per["float64"]).abs() > TOL).nonzero()
+                row = {"kind": "gains", "vehicle": vehicle, "name": name, "task": rec["task"],
+                       "recorded": rec["reward_mean"], "kernels_f32": summary["reward_mean"],
+                       "kernels_f64": per["float64"].mean().item(),
+                       "recorded_failures": rec["failures"], "failures": summary["failures"],
+                       "episodes_moved_by_f32": moved.flatten().tolist()}
+                row["delta_f32"] = row["kernels_f32"] - row["recorded"]
+                rows.append(row)
+                print(json.dumps(row), flush=True)
     return rows
 
 
