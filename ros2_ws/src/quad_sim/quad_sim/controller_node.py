@@ -55,6 +55,7 @@ from quad_sim.ros_conversions import (
 )
 from quad_sim.tasks import CONTROL_DT, HORIZON
 from quad_sim.vehicles import load_vehicle
+from quad_sim.warp_core import warm_up
 
 COMMON_PARAMS = [
     Param("vehicle", "quadrotor", "vehicle the controller is built for (name or YAML)",
@@ -95,6 +96,7 @@ class ControllerNode(Node):
                 {p.name: get(p.name) for p in self.extra_params}, self.vehicle, self.dtype)
         except (ValueError, FileNotFoundError, KeyError, ImportError) as exc:
             raise StartupError(str(exc)) from None
+        warm_up()  # Warp kernels loaded now, not in the first control step
         self.pub_cmd = self.create_publisher(WrenchStamped, "cmd_wrench", COMMAND_QOS)
         self.pub_events = self.create_publisher(String, "events", EVENT_QOS)
         lockstep = self.clock_mode == "lockstep"

@@ -55,6 +55,7 @@ from quad_sim.ros_conversions import (
 )
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, TASKS
 from quad_sim.vehicles import load_vehicle, vehicle_to_dict
+from quad_sim.warp_core import warm_up
 
 FIRST_EPISODE_START_NS = 1_000_000_000
 """Sim time of the first episode (1 s: a zero /clock means 'time not set' in ROS)."""
@@ -123,6 +124,7 @@ class SimNode(Node):
         self.control_dt = get("control_dt")
         self.substeps = int(round(self.control_dt / self.physics_dt))
         torch.set_num_threads(1)
+        warm_up()  # Warp kernels loaded now, not in the first physics step
 
         self.pub_odom = self.create_publisher(Odometry, "odom", STATE_QOS)
         self.pub_ee = self.create_publisher(Odometry, "ee_odom", STATE_QOS)

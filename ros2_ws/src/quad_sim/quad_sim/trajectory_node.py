@@ -43,6 +43,7 @@ from quad_sim.ros_common import (
 )
 from quad_sim.ros_conversions import ns_to_stamp, reference_message, stamp_to_ns
 from quad_sim.tasks import CONTROL_DT, HORIZON
+from quad_sim.warp_core import warm_up
 
 PARAMS = [
     Param("clock_mode", "lockstep", "realtime | lockstep", one_of(*CLOCK_MODES), read_only=True),
@@ -61,6 +62,7 @@ class TrajectoryNode(Node):
         self.clock_mode = self.get_parameter("clock_mode").value
         self.horizon = self.get_parameter("horizon").value
         torch.set_num_threads(1)
+        warm_up()  # Warp kernels loaded now, not in the first reference
         self.pub_ref = self.create_publisher(MultiDOFJointTrajectory, "reference", STATE_QOS)
         self.pub_path = self.create_publisher(MarkerArray, "reference_markers", LATCHED_MARKER_QOS)
         self.pub_goal = self.create_publisher(MarkerArray, "goal_markers", MARKER_QOS)

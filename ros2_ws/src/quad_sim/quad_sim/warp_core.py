@@ -22,6 +22,7 @@ import torch
 _LOCK = threading.Lock()
 _STATE = {"wp": None}
 _WARNED = set()
+_ALL_KERNELS = []
 
 SCALARS = {torch.float32: "float32", torch.float64: "float64"}
 """Torch dtypes the kernels are instantiated for."""
@@ -91,6 +92,7 @@ class Kernel:
         self._launches = {}
         self._group = group
         group.append(self)
+        _ALL_KERNELS.append(self)
 
     def _register(self, wp):
         if self._overloads is None:
@@ -144,6 +146,17 @@ def _pool():
                                                thread_name_prefix="quad-kernels")
         _POOL["threads"] = threads
     return _POOL["executor"]
+
+
+def warm_up(device="cpu") -> None:
+    """Initialise Warp and load (compiling once, on a cold cache) the module of every kernel
+    imported so far, in both dtypes: a node calls this while it starts, so that its first
+    control step does not pay the ~1 s of Warp initialisation and module loading."""
+    device = warp_device(device)
+    for kernel in list(_ALL_KERNELS):
+        for dtype in SCALARS:
+            if (dtype, device) not in kernel._launches:
+                kernel._launches[(dtype, device)] = kernel._record(dtype, device)
 
 
 class _Replay:
