@@ -19,7 +19,7 @@ import torch
 
 from quad_sim.state import PointState
 from quad_sim.tasks import ReferenceWindow
-from quad_sim.warp_core import Kernel, array_type, funcs
+from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs
 
 MAX_REWARD = 15.0
 FAILURE_STEP_REWARD = -100.0
@@ -130,15 +130,15 @@ def tracking_errors(point: PointState, reference: ReferenceWindow) -> StepErrors
     n, dtype = position.shape[0], position.dtype
     out = torch.empty(n, 10, dtype=dtype, device=position.device)
     _ERRORS.launch(n, [position, point.velocity_w, point.yaw, point.omega_w,
-                       reference.goals.to(dtype), reference.rate.to(dtype), out],
+                       as_dtype(reference.goals, dtype), as_dtype(reference.rate, dtype), out],
                    dtype, position.device)
     return StepErrors(out[:, 0:3], out[:, 3], out[:, 4:7], out[:, 7:10])
 
 
 def _error_args(errors: StepErrors) -> list:
     dtype = errors.position.dtype
-    return [errors.position, errors.yaw.to(dtype), errors.velocity.to(dtype),
-            errors.omega.to(dtype)]
+    return [errors.position, as_dtype(errors.yaw, dtype), as_dtype(errors.velocity, dtype),
+            as_dtype(errors.omega, dtype)]
 
 
 def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:

@@ -30,7 +30,7 @@ from quad_sim.controller import Observation
 from quad_sim.state import make_plant
 from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
 from quad_sim.vehicles import VehicleParams
-from quad_sim.warp_core import Kernel, array_type, funcs, rotation_funcs
+from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
 
 
 def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=None,
@@ -124,17 +124,18 @@ def control_step(state, window, integral, gains: GainTensors, mass, inertia, pla
                          f"window of {window.goals.shape[1] - 1} future goals")
     out = torch.empty(n, geometric.OUTPUT_SIZE, dtype=dtype, device=device)
     integral_out = torch.empty(n, 3, dtype=dtype, device=device)
-    goals = window.goals.to(dtype)
+    goals = as_dtype(window.goals, dtype)
     offset = ee_offset_b if ee_offset_b is not None else _zeros3(dtype, device)
-    flat = pack_flat(analytic).to(dtype) if analytic is not None else out
+    flat = as_dtype(pack_flat(analytic), dtype) if analytic is not None else out
     _CONTROL.launch(n, [
         state.quaternion_wb, x, state.velocity_w, state.omega_b, goals,
-        window.rate.to(dtype), weights, int(mode == "ff"), int(ee_offset_b is not None),
-        offset.to(dtype), float(dt), flat, int(analytic is not None), int(mode == "pid"),
-        integral.to(dtype), *(gain_rows(getattr(gains, k)).to(dtype)
-                              for k in ("kp", "kv", "kR", "kw", "ki")),
-        float(mass), inertia.to(dtype), plant.max_thrust.to(dtype),
-        plant.moment_limits.to(dtype), int(ff_derivatives == "full"), out, integral_out,
+        as_dtype(window.rate, dtype), weights, int(mode == "ff"), int(ee_offset_b is not None),
+        as_dtype(offset, dtype), float(dt), flat, int(analytic is not None),
+        int(mode == "pid"), as_dtype(integral, dtype), gain_rows(gains.kp, dtype),
+        gain_rows(gains.kv, dtype), gain_rows(gains.kR, dtype), gain_rows(gains.kw, dtype),
+        gain_rows(gains.ki, dtype), float(mass), as_dtype(inertia, dtype),
+        as_dtype(plant.max_thrust, dtype), as_dtype(plant.moment_limits, dtype),
+        int(ff_derivatives == "full"), out, integral_out,
     ], dtype, device)
     return unpack_output(out), integral_out
 

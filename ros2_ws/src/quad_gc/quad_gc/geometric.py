@@ -351,9 +351,10 @@ class GeometricOutput(NamedTuple):
     """(N, 3) its time derivative, rad/s^2."""
 
 
-def gain_rows(t: torch.Tensor) -> torch.Tensor:
-    """A gain tensor (3,) or (N, 3) as the kernels' (1 or N, 3) array."""
-    return t.reshape(-1, 3)
+def gain_rows(t: torch.Tensor, dtype=None) -> torch.Tensor:
+    """A gain tensor (3,) or (N, 3) as the kernels' (1 or N, 3) array (in dtype if given)."""
+    t = t if t.dim() == 2 else t.unsqueeze(0)
+    return t if dtype is None or t.dtype == dtype else t.to(dtype)
 
 
 def unpack_output(out: torch.Tensor) -> GeometricOutput:

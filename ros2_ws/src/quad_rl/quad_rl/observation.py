@@ -33,7 +33,7 @@ import torch
 
 from quad_sim.controller import Observation
 from quad_sim.tasks import HORIZON, ReferenceWindow
-from quad_sim.warp_core import Kernel, array_type, funcs
+from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs
 
 MODES = ("ff", "none")
 POINTS = ("ee", "com")
@@ -262,9 +262,9 @@ def observation_from_point(
     n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
     out = torch.empty(n, layout.size, dtype=dtype, device=device)
     offset = (torch.zeros(3, dtype=dtype, device=device) if com_offset_b is None
-              else com_offset_b.to(dtype))
-    _OBSERVATION.launch(n, [position_w, velocity_w, yaw.to(dtype), omega_b.to(dtype),
-                            rotation_wb.to(dtype), goals.to(dtype),
-                            reference.rate.to(dtype), offset, int(com_offset_b is not None),
+              else as_dtype(com_offset_b, dtype))
+    _OBSERVATION.launch(n, [position_w, velocity_w, as_dtype(yaw, dtype), as_dtype(omega_b, dtype),
+                            as_dtype(rotation_wb, dtype), as_dtype(goals, dtype),
+                            as_dtype(reference.rate, dtype), offset, int(com_offset_b is not None),
                             h, out], dtype, device)
     return out

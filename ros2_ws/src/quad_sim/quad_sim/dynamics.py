@@ -29,7 +29,7 @@ import torch
 
 from quad_sim.state import Plant, State
 from quad_sim.vehicles import GRAVITY
-from quad_sim.warp_core import Kernel
+from quad_sim.warp_core import Kernel, as_dtype
 
 MODELS = ("simple", "realistic")
 
@@ -311,7 +311,7 @@ def step(
     tau, dt = plant.motor_time_constant, config.dt
     _STEP.launch(n, [
         x, state.velocity_w, state.quaternion_wb, state.omega_b, state.rotor_speed,
-        state.failed, command.to(dtype), plant.mass, plant.inertia, plant.max_thrust,
+        state.failed, as_dtype(command, dtype), plant.mass, plant.inertia, plant.max_thrust,
         plant.thrust_coefficient, plant.moment_limits, plant.allocation_unit,
         plant.allocation_unit_inv, plant.max_rotor_speed**2, math.exp(-dt / 2 / tau),
         math.exp(-dt / tau), dt, int(config.model == "realistic"), int(substeps), out, failed,

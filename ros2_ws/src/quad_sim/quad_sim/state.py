@@ -7,7 +7,7 @@ import torch
 
 from quad_sim.rotation import quat_to_matrix
 from quad_sim.vehicles import GRAVITY, VehicleParams
-from quad_sim.warp_core import Kernel, array_type, funcs, rotation_funcs
+from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
 
 
 @dataclass(frozen=True)
@@ -206,6 +206,6 @@ def point_state(state: State, offset_b: torch.Tensor) -> PointState:
     n, dtype = x.shape[0], x.dtype
     out = torch.empty(n, 19, dtype=dtype, device=x.device)
     _POINT.launch(n, [x, state.velocity_w, state.quaternion_wb, state.omega_b,
-                      offset_b.to(dtype), out], dtype, x.device)
+                      as_dtype(offset_b, dtype), out], dtype, x.device)
     return PointState(out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10],
                       out[:, 10:19].unflatten(1, (3, 3)))

@@ -54,6 +54,11 @@ def warp_device(device: torch.device | str) -> str:
     raise ValueError(f"Warp kernels run on 'cpu' or 'cuda', not '{device}'")
 
 
+def as_dtype(t: torch.Tensor, dtype) -> torch.Tensor:
+    """t in dtype (itself when it already is: cheaper than t.to on the batch-1 hot path)."""
+    return t if t.dtype == dtype else t.to(dtype)
+
+
 def _announce_compile(module, device: str) -> None:
     """Say once per process, before the first build, that kernels are being compiled (their
     binaries are not in the kernel cache yet: a fresh machine or a changed kernel)."""
