@@ -29,7 +29,8 @@ SCALARS = {torch.float32: "float32", torch.float64: "float64"}
 
 
 def init():
-    """The warp module, initialised once (quiet: no banner; no adjoint kernels)."""
+    """The warp module, initialised once (quiet: no banner; no adjoint kernels — a process-wide
+    Warp setting: these kernels are never differentiated)."""
     wp = _STATE["wp"]
     if wp is not None:
         return wp
@@ -179,6 +180,7 @@ class _Replay:
         self.meta = [None] * len(is_array)
         self.dim = None
         self.struct = None
+        self.lock = threading.Lock()
         if cmd.device.is_cpu and cmd.block_dim <= 1 and not cmd.adjoint:
             import ctypes
 
@@ -189,6 +191,10 @@ class _Replay:
                             for i in range(len(is_array))]
 
     def __call__(self, dim: int, args: list) -> None:
+        with self.lock:     # the descriptors are shared: one launch of this kernel at a time
+            self._launch(dim, args)
+
+    def _launch(self, dim: int, args: list) -> None:
         cmd, meta, struct = self.cmd, self.meta, self.struct
         for i, a in enumerate(args):
             if self.is_array[i]:
