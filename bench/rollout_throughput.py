@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Closed-loop throughput: dynamics + geometric controller + objective, in env-steps/s.
 
+Since issue 12 the step and the law are Warp kernels and 'compiled' is a no-op (both modes run
+the same kernels); bench/kernels.py compares the kernels with the former eager-torch code.
+
 One closed-loop env-step is one 50 Hz control step of one vehicle: the GC law (horizon fit,
 yaw-then-tilt R_d with its derivatives, moments), two 100 Hz RK4 physics steps and the reward
 (quad_eval.rollout.rollout, the loop used by tuning and evaluation). For N = 256, 1024, 4096 it

@@ -1,6 +1,9 @@
 #!/usr/bin/env python3
 """Throughput of the batched physics step (quad_sim.dynamics.step), in env-steps/s.
 
+Since issue 12 the step is a Warp kernel and 'compiled' is a no-op (both modes run the same
+kernel); bench/kernels.py compares the kernel with the former eager-torch step.
+
 For every device, execution mode (eager, compiled = DynamicsConfig(compiled=True), i.e.
 torch.compile), model (Simple, Realistic) and batch size N it times consecutive calls of
 `step(plant, state, command, config)` on N vehicles in float32 (by default) after a warm-up that
