@@ -296,6 +296,10 @@ def wrench_from_rotors(plant: Plant, rotor_speed: torch.Tensor) -> torch.Tensor:
     return out
 
 
+_FIELDS = (3, 3, 4, 3, 4)
+"""Columns of the step kernel's output: position, velocity, quaternion, omega_b, rotor speeds."""
+
+
 def step(
     plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig, substeps: int = 1
 ) -> State:
@@ -316,4 +320,4 @@ def step(
         plant.allocation_unit_inv, plant.max_rotor_speed**2, math.exp(-dt / 2 / tau),
         math.exp(-dt / tau), dt, int(config.model == "realistic"), int(substeps), out, failed,
     ], dtype, x.device)
-    return State(out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13], out[:, 13:17], failed)
+    return State(*out.split(_FIELDS, 1), failed)
