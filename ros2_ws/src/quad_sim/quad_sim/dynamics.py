@@ -29,7 +29,7 @@ import torch
 
 from quad_sim.state import Plant, State
 from quad_sim.vehicles import GRAVITY
-from quad_sim.warp_core import Kernel, as_dtype
+from quad_sim.warp_core import Kernel, as_dtype, funcs
 
 MODELS = ("simple", "realistic")
 
@@ -54,6 +54,7 @@ class DynamicsConfig:
 
 def _build(wp):
     """The Warp functions and kernels of this module (built on first use)."""
+    vec3_at, vec4_at = funcs(wp)["vec3_at"], funcs(wp)["vec4_at"]
 
     @wp.func
     def clip(f: Any, m: Any, f_max: Any, lim: Any):
@@ -102,14 +103,6 @@ def _build(wp):
     @wp.func
     def finite4(a: Any):
         return wp.isfinite(a[0]) and wp.isfinite(a[1]) and wp.isfinite(a[2]) and wp.isfinite(a[3])
-
-    @wp.func
-    def vec3_at(a: Any, i: int):
-        return wp.vector(a[i, 0], a[i, 1], a[i, 2])
-
-    @wp.func
-    def vec4_at(a: Any, i: int):
-        return wp.vector(a[i, 0], a[i, 1], a[i, 2], a[i, 3])
 
     @wp.kernel
     def step_kernel(position: Any, velocity: Any, quaternion: Any, omega: Any, rotor: Any,

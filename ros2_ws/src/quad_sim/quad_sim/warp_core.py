@@ -298,13 +298,19 @@ def funcs(wp) -> dict:
         return wp.vector(a[i, 0], a[i, 1], a[i, 2])
 
     @wp.func
+    def vec4_at(a: Any, i: int):
+        """Row i of an (N, 4) array as a vector."""
+        return wp.vector(a[i, 0], a[i, 1], a[i, 2], a[i, 3])
+
+    @wp.func
     def mat3_at(a: Any, i: int):
         """Entry i of an (N, 3, 3) array as a matrix."""
         return wp.matrix_from_rows(wp.vector(a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]),
                                    wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
                                    wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
 
-    _FUNCS.update(wrap=wrap, yaw_rotate=yaw_rotate, vec3_at=vec3_at, mat3_at=mat3_at)
+    _FUNCS.update(wrap=wrap, yaw_rotate=yaw_rotate, vec3_at=vec3_at, vec4_at=vec4_at,
+                  mat3_at=mat3_at)
     return _FUNCS
 
 
