@@ -186,3 +186,19 @@ def test_bad_arguments_are_usage_errors(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         train_rl.main(["--config", "RL-Opt-Liss-FF_quadrotor", *argv])
     assert exit_info.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_evaluate_policy_rewrites_the_held_out_summary_and_keeps_the_network(exported, tmp_path):
+    from training import evaluate_policy
+
+    path = tmp_path / "again.pt"
+    before = load_policy(exported[1])
+    save_policy(path, before.network, before.metadata)
+    summary = evaluate_policy.evaluate_file(path, episodes=3)
+    after = load_policy(path)
+    assert after.metadata["eval"] == summary and summary["episodes"] == 3
+    assert summary["purpose"] == "eval"
+    assert after.metadata["eval_previous"] == before.metadata["eval"]
+    assert after.metadata["eval_commit"]
+    for name, value in before.network.state_dict().items():
+        assert torch.equal(value, after.network.state_dict()[name]), name
