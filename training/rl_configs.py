@@ -133,23 +133,29 @@ CPU_PPO = PPOConfig(
     hidden_dims=(128, 128),
     num_learning_epochs=4,
     num_mini_batches=4,
-    init_std=0.3,
-    entropy_coef=0.0,
+    init_std=0.5,
+    max_std=1.0,
+    entropy_coef=0.005,
     hover_init=True,
     use_clipped_value_loss=False,
 )
-"""The CPU recipe of the headline quadrotor policy (run B of docs/notes/issue-4.md). The shipped
-aerial-manipulator policies were trained with the earlier variant 2x64 / init_std 0.2 / δ_p
-halved every 2.5 M steps (= --hidden-dims 64,64 --init-std 0.2 --delta-p-halve-every 2.5e6)."""
+"""The CPU recipe, variant B of bench/results/rl_sweep.md (chosen on 'val' episodes): an entropy
+bonus of 0.005 keeps the action noise from collapsing (the former recipe's std fell from 0.3 to
+0.015 while the adaptive learning rate sank to its floor), a ceiling of 1.0 keeps the bonus from
+inflating it (std 0.5 -> 1.76 in 25 min without one), init std 0.5."""
 CPU_SCHEDULE = ScheduleConfig(
     num_envs=1024,
     num_steps_per_env=32,
     max_iterations=100_000,
-    time_budget_s=25 * 60,
+    time_budget_s=15 * 60,
     save_every=10_000,
     save_every_s=60.0,
+    val_every_s=60.0,
+    val_episodes=200,
 )
-CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=1.5e6)
+CPU_CURRICULUM = CurriculumConfig(initial=0.8, final=0.1, halve_every=5e6)
+"""δ_p 0.8 -> 0.1 over the first 15 M steps (halved every 5 M), i.e. within the first ~6-8 minutes
+of the 15-minute budget on 2 cores (the paper halves every 50 M of 200 M steps)."""
 SCHEDULES = {
     "paper": (PAPER_PPO, PAPER_SCHEDULE, None),
     "cpu": (CPU_PPO, CPU_SCHEDULE, CPU_CURRICULUM),
