@@ -66,3 +66,14 @@ def test_verdicts_orient_rmse_and_reward():
     assert t.winner is None
     with pytest.raises(ValueError, match="A vs B"):
         paired_test("A", "B", "reward", base[:10], base, rng)
+
+
+@pytest.mark.parametrize("k,n", [(0, 100), (100, 100), (400, 400), (0, 400), (3, 500), (57, 100)])
+def test_wilson_interval_contains_the_rate_and_stays_in_the_unit_interval(k, n):
+    """At k = n the closed form's upper bound rounds to 1 - 1e-16 < p = 1: it must still
+    contain p (a negative error bar made the ball figure fail)."""
+    from quad_eval.experiments.tables import wilson
+
+    lo, hi = wilson(k, n)
+    assert 0.0 <= lo <= k / n <= hi <= 1.0
+    assert hi - lo > 0.005

@@ -202,3 +202,17 @@ def test_evaluate_policy_rewrites_the_held_out_summary_and_keeps_the_network(exp
     assert after.metadata["eval_commit"]
     for name, value in before.network.state_dict().items():
         assert torch.equal(value, after.network.state_dict()[name]), name
+
+
+def test_float64_batch_one_path_equals_the_batched_network_to_rounding(exported):
+    """The policy node runs batch 1 through the numpy copy of the network in the controller's
+    precision: in float64 it equals the batched torch network to 1e-12, so a float64 node and a
+    float64 rollout agree (the bag-vs-rollout parity)."""
+    controller = PolicyController(str(exported[1]), QUADROTOR, dtype=torch.float64)
+    ob = _observation(4)
+    obs = controller.observe(ob).double()
+    batch = controller.act_raw(obs)
+    for i in range(4):
+        single = torch.from_numpy(controller._numpy(obs[i : i + 1].numpy()))
+        assert single.dtype == torch.float64
+        torch.testing.assert_close(single, batch[i : i + 1], atol=1e-12, rtol=1e-12)

@@ -63,13 +63,16 @@ class PolicyNetwork(nn.Module):
 
 
 class NumpyMLP:
-    """The same deterministic actor in plain numpy (float32), for low-latency batch-1 calls:
-    eager torch costs ~10 µs per op, numpy matmuls of this size ~1-2 µs."""
+    """The same deterministic actor in plain numpy, in the network's precision (a float64
+    controller computes in float64, so a node's batch-1 path equals the batched torch path),
+    for low-latency batch-1 calls: eager torch costs ~10 µs per op, numpy matmuls of this size
+    ~1-2 µs."""
 
     def __init__(self, network: PolicyNetwork):
-        sd = {k: v.detach().cpu().float().numpy() for k, v in network.state_dict().items()}
-        self.mean = sd["obs_normalizer._mean"][0]
-        self.inv_std = (1.0 / (sd["obs_normalizer._std"][0] + network.norm_eps)).astype(np.float32)
+        sd = {k: v.detach().cpu().numpy() for k, v in network.state_dict().items()}
+        self.dtype = sd["mlp.0.weight"].dtype
+        self.mean = sd["obs_normalizer._mean"][0].astype(self.dtype)
+        self.inv_std = (1.0 / (sd["obs_normalizer._std"][0] + network.norm_eps)).astype(self.dtype)
         linears = [m for m in network.mlp if isinstance(m, nn.Linear)]
         self.layers = [
             (lin.weight.detach().cpu().numpy().T.copy(), lin.bias.detach().cpu().numpy().copy())
@@ -79,7 +82,7 @@ class NumpyMLP:
             raise ValueError("NumpyMLP implements the ELU network only")
 
     def __call__(self, obs: np.ndarray) -> np.ndarray:
-        x = (obs.astype(np.float32, copy=False) - self.mean) * self.inv_std
+        x = (obs.astype(self.dtype, copy=False) - self.mean) * self.inv_std
         for w, b in self.layers[:-1]:
             x = x @ w + b
             x = np.where(x > 0, x, np.expm1(np.minimum(x, 0)))
