@@ -169,7 +169,7 @@ def test_analyze_cli_side_by_side_and_corrupt_bag(run, tmp_path):
     res = run_cli("quad_eval.analyze_cli", [str(run["bag"]), str(bag2), "--out",
                                             str(tmp_path / "out")], new_domain())
     assert res.returncode == 0, res.stderr
-    assert "bag: GC-Opt-Liss-FF" in res.stdout and "copy: GC-Opt-Liss-FF" in res.stdout
+    assert "r: GC-Opt-Liss-FF" in res.stdout and "copy: GC-Opt-Liss-FF" in res.stdout
     assert (tmp_path / "out" / "metrics.csv").is_file()
     assert (tmp_path / "out" / "figures" / "error_over_time.png").is_file()
     # truncate the storage of a cleanly closed bag

@@ -57,6 +57,11 @@ class BagResult:
     """label -> EpisodeMetrics (with error_history) of the scored episodes."""
     warnings: list
     catches: dict = dataclasses.field(default_factory=dict)
+    errors: list = dataclasses.field(default_factory=list)
+    """What makes the results untrustworthy (a corrupt episode, a damaged bag): the report of
+    everything else is still written, and the CLIs exit non-zero."""
+    label: str = ""
+    """How the bag is named beside others (run name or --label; bag_labels)."""
     """(label, task) -> [per-episode catches] of the ball-catching episodes
     (quad_eval.ball_analysis.episode_catches)."""
 
@@ -129,6 +134,42 @@ def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None
     return acc.result()
 
 
+PHYSICAL_LIMITS = {"position": 1e6, "velocity": 1e4, "angular velocity": 1e5}
+"""Largest magnitude (m, m/s, rad/s) a recorded state may have: far beyond anything the
+platform can reach in an episode (3 g of thrust for 10 s is 300 m/s), far below what a flipped
+exponent bit gives (1e80). A value outside is a corrupt recording, never a bad flight."""
+QUATERNION_TOLERANCE = 1e-3
+REWARD_RANGE = (-100.0, 15.0)
+"""The average reward of any episode lies here (SPEC.md: max 15; a crash scores -100)."""
+
+
+def check_episode_ranges(rec: EpisodeRecord) -> str | None:
+    """Why the episode's recorded odometry is physically impossible (None: it is not). A
+    non-finite state is legitimate only from a failed episode's failure step on."""
+    failed_at = rec.end["failed_step"] if rec.status == "failed" else None
+    for k in sorted(rec.odom):
+        p, q, v, w = rec.odom[k]
+        values = (*p, *q, *v, *w)
+        if not all(math.isfinite(x) for x in values):
+            if failed_at is not None and k >= failed_at:
+                continue
+            return f"non-finite odometry at control step {k} of an episode that did not fail"
+        for name, vec in (("position", p), ("velocity", v), ("angular velocity", w)):
+            norm = math.sqrt(sum(x * x for x in vec))
+            if norm > PHYSICAL_LIMITS[name]:
+                return (f"odometry {name} of magnitude {norm:.3g} at control step {k} (physical "
+                        f"limit {PHYSICAL_LIMITS[name]:g})")
+        qn = math.sqrt(sum(x * x for x in q))
+        if abs(qn - 1.0) > QUATERNION_TOLERANCE:
+            return f"odometry quaternion of norm {qn:.6g} at control step {k} (must be 1)"
+    return None
+
+
+def _episode_name(bag_path, rec: EpisodeRecord) -> str:
+    return (f"bag '{bag_path}': episode {rec.start['episode_id']} ({rec.label}, index "
+            f"{rec.start['index']})")
+
+
 def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
                 objective: ObjectiveConfig | None = None) -> BagResult:
     """Per-episode metrics of every completed (or failed) episode of a bag, by label."""
@@ -142,9 +183,16 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
         raise BagError(f"bag '{bag.path}' holds no episode (no '{resolve(namespace, 'episode')}' "
                        "start event)")
     warnings = list(bag.warnings)
+    errors = list(bag.errors)
     rows, metrics = [], {}
     groups = {}
     for rec in records:
+        why = check_episode_ranges(rec)
+        if why is not None:
+            errors.append(f"{_episode_name(bag.path, rec)}: {why}: the recording is corrupt "
+                          "— not scored")
+            rows.append(_row(rec, None, None) | {"status": "corrupt"})
+            continue
         last = rec.start["steps"] if rec.status == "completed" else (rec.end or {}).get(
             "failed_step", -1)
         missing = [k for k in range(1, last + 1) if k not in rec.odom]
@@ -166,6 +214,21 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
             rows.append(_row(rec, None, None))
     for (label, *_), recs in groups.items():
         m = score(recs, objective)
+        lo, hi = REWARD_RANGE
+        bad = [i for i in range(len(recs))
+               if not lo - 1e-6 <= float(m.reward[i]) <= hi + 1e-6]
+        for i in bad:
+            errors.append(f"{_episode_name(bag.path, recs[i])}: average reward "
+                          f"{float(m.reward[i]):.6g} outside [{lo:g}, {hi:g}]: the recording is "
+                          "corrupt — not scored")
+            rows.append(_row(recs[i], None, None) | {"status": "corrupt"})
+        if bad:
+            keep = torch.tensor([i for i in range(len(recs)) if i not in bad], dtype=torch.long)
+            m = EpisodeMetrics(*(None if getattr(m, f.name) is None else getattr(m, f.name)[keep]
+                                 for f in dataclasses.fields(EpisodeMetrics)))
+            recs = [r for i, r in enumerate(recs) if i not in bad]
+            if not recs:
+                continue
         metrics[label] = m if label not in metrics else _concat(metrics[label], m)
         for i, rec in enumerate(recs):
             rows.append(_row(rec, m, i))
@@ -179,7 +242,8 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
             catches.setdefault((rec.label, rec.start["task"]), []).append(c)
             row |= {"throws": int(c["observed"].sum()), "catches": int(c["caught"].sum())}
     rows.sort(key=lambda r: r["episode_id"])
-    return BagResult(bag.path, run, records, rows, metrics, warnings, catches)
+    return BagResult(bag.path, run, records, rows, metrics, warnings, catches, errors,
+                     label=run_label(bag.path))
 
 
 def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
@@ -198,7 +262,82 @@ def _row(rec: EpisodeRecord, m: EpisodeMetrics | None, i: int | None) -> dict:
                 "yaw_rmse": float(m.yaw_rmse[i]), "failed": bool(m.failed[i])}
     faults = (rec.end or {}).get("faults", {})
     row |= {f"faults_{k}": v for k, v in sorted(faults.items())}
+    timing = (rec.end or {}).get("timing") or {}
+    if "dropped_commands" in timing:  # real time: what the deployment loop lost
+        row |= {"control_steps": rec.end.get("steps_done", 0),
+                "dropped_commands": timing["dropped_commands"],
+                "latency_p50_ms": (timing.get("latency_ms") or {}).get("p50"),
+                "latency_p99_ms": (timing.get("latency_ms") or {}).get("p99"),
+                "jitter_p99_ms": (timing.get("jitter_ms") or {}).get("p99")}
     return row
+
+
+# ----------------------------------------------------------------------------- labels
+def run_label(path) -> str:
+    """A bag's name beside others: its run's name for runs/<name>/bag, else the folder's."""
+    path = Path(path)
+    return path.parent.name if path.name == "bag" and path.parent.name else path.name
+
+
+def bag_labels(paths, explicit=None) -> list[str]:
+    """Unique labels of several bags: `explicit` (one per bag, unique) or the run names,
+    lengthened with parent folders until they differ (runs/A/bag, other/A/bag -> runs/A,
+    other/A); the same bag given twice gets '#2'."""
+    paths = [Path(p).resolve() for p in paths]
+    if explicit:
+        if len(explicit) != len(paths):
+            raise ValueError(f"--label: {len(explicit)} label(s) for {len(paths)} bag(s)")
+        if len(set(explicit)) != len(explicit):
+            raise ValueError(f"--label: labels must be unique, got {list(explicit)}")
+        return list(explicit)
+    parts = [p.parts[:-1] if p.name == "bag" and len(p.parts) > 2 else p.parts for p in paths]
+    distinct = list(dict.fromkeys(parts))
+    depth = 1
+    while True:
+        names = {q: "/".join(q[-depth:]) for q in distinct}
+        if len(set(names.values())) == len(distinct) or depth >= max(len(q) for q in distinct):
+            break
+        depth += 1
+    labels = [names[q] for q in parts]
+    seen, out = {}, []
+    for label in labels:
+        seen[label] = seen.get(label, 0) + 1
+        out.append(label if seen[label] == 1 else f"{label}#{seen[label]}")
+    return out
+
+
+# ----------------------------------------------------------------------------- timing
+def timing_summary(rows: list[dict]) -> list[dict]:
+    """Per controller label, over its real-time episodes: control steps, dropped commands and
+    their fraction, the worst episode's latency p99 and jitter p99 (ms)."""
+    out = {}
+    for r in rows:
+        if "dropped_commands" not in r:
+            continue
+        s = out.setdefault(r["label"], {"label": r["label"], "episodes": 0, "control_steps": 0,
+                                         "dropped_commands": 0, "latency_p99_ms": None,
+                                         "jitter_p99_ms": None})
+        s["episodes"] += 1
+        s["control_steps"] += int(r.get("control_steps") or 0)
+        s["dropped_commands"] += int(r["dropped_commands"] or 0)
+        for key in ("latency_p99_ms", "jitter_p99_ms"):
+            if r.get(key) is not None:
+                s[key] = r[key] if s[key] is None else max(s[key], r[key])
+    for s in out.values():
+        s["dropped_fraction"] = s["dropped_commands"] / max(s["control_steps"], 1)
+    return list(out.values())
+
+
+def format_timing_table(summaries: list[dict]) -> str:
+    fmt = lambda v: "n/a" if v is None else f"{v:.2f}"  # noqa: E731
+    lines = ["| controller | episodes | control steps | dropped commands | dropped (%) | "
+             "latency p99 (ms, worst episode) | jitter p99 (ms, worst episode) |",
+             "|" + "---|" * 7]
+    for s in summaries:
+        lines.append(f"| {s['label']} | {s['episodes']} | {s['control_steps']} | "
+                     f"{s['dropped_commands']} | {100 * s['dropped_fraction']:.1f} | "
+                     f"{fmt(s['latency_p99_ms'])} | {fmt(s['jitter_p99_ms'])} |")
+    return "\n".join(lines)
 
 
 # ----------------------------------------------------------------------------- reports
@@ -292,13 +431,19 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
     several = len(results) > 1
     rows, metrics = [], {}
     for res in results:
-        prefix = f"{res.path.name}: " if several else ""
+        name = res.label or run_label(res.path)
+        prefix = f"{name}: " if several else ""
         for r in res.rows:
-            rows.append(({"bag": res.path.name} if several else {}) | r)
+            rows.append(({"bag": name} if several else {}) | r)
         for label, m in res.metrics.items():
             metrics[prefix + label] = m
     write_csv(rows, out / "metrics.csv")
     table = format_table(summary_rows(metrics))
+    timing = timing_summary([r | {"label": (f"{r['bag']}: " if several else "") + r["label"]}
+                             for r in rows])
+    if timing:
+        table += ("\n\nReal-time loop (dropped commands, odometry -> command latency, physics "
+                  "period jitter):\n\n" + format_timing_table(timing))
     catch_rows = catch_summary({k: v for res in results for k, v in res.catches.items()})
     if catch_rows:
         table += "\n\nBall catching (catches counted from the bag):\n\n" + format_catch_table(
@@ -309,6 +454,7 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
         lines += [f"- bag `{res.path}`: task {run.get('task', '?')}, vehicle "
                   f"{run.get('vehicle', '?')}, dynamics {run.get('dynamics', '?')}, clock "
                   f"{run.get('clock_mode', '?')}, commit {run.get('commit', '?')}"]
+        lines += [f"  - ERROR: {e}" for e in res.errors]
         lines += [f"  - warning: {w}" for w in res.warnings]
     if metrics:
         dt = float(results[0].episodes[0].start["control_dt"])
@@ -317,7 +463,9 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
     for res in results:
         scored = [e for e in res.episodes if e.status in ("completed", "failed")]
         if scored:
-            name = f"path_3d_{res.path.name}.png" if several else "path_3d.png"
+            safe = "".join(c if c.isalnum() or c in "-_." else "_"
+                           for c in (res.label or run_label(res.path)))
+            name = f"path_3d_{safe}.png" if several else "path_3d.png"
             plot_path_3d(scored[0], out / "figures" / name)
             lines += [f"![3-D path](figures/{name})"]
     (out / "summary.md").write_text("\n".join(lines) + "\n")

@@ -12,7 +12,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from quad_eval.analysis import DEFAULT_NAMESPACE, analyze_bag, write_report
+from quad_eval.analysis import DEFAULT_NAMESPACE, analyze_bag, bag_labels, write_report
 from quad_eval.bag import BagError
 from quad_eval.objective import ObjectiveConfig
 
@@ -25,27 +25,48 @@ def build_parser():
     p.add_argument("--namespace", default=DEFAULT_NAMESPACE)
     p.add_argument("--kernel", default="squared", choices=("squared", "linear"))
     p.add_argument("--delta-p", type=float, default=0.1)
+    p.add_argument("--label", action="append", default=None,
+                   help="name of a bag in the tables (once per bag, in order; default: the run "
+                        "name, runs/<name>/bag -> <name>, lengthened until unique)")
     return p
 
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    objective = ObjectiveConfig(delta_p=args.delta_p, kernel=args.kernel)
+    try:
+        objective = ObjectiveConfig(delta_p=args.delta_p, kernel=args.kernel)
+        labels = bag_labels(args.bags, args.label)
+    except ValueError as exc:
+        print(f"analyze: ERROR: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out) if args.out else Path(args.bags[0]).resolve().parent / "analysis"
+    if out.exists() and not out.is_dir():
+        print(f"analyze: ERROR: --out '{out}' exists and is not a folder", file=sys.stderr)
+        return 2
     results = []
-    for bag in args.bags:
+    for bag, label in zip(args.bags, labels, strict=True):
         try:
-            results.append(analyze_bag(bag, args.namespace, objective))
+            res = analyze_bag(bag, args.namespace, objective)
         except BagError as exc:
             print(f"analyze: ERROR: {exc}", file=sys.stderr)
             return 1
+        res.label = label
+        results.append(res)
     for res in results:
         for w in res.warnings:
             print(f"analyze: warning: {w}", file=sys.stderr)
-    out = Path(args.out) if args.out else Path(args.bags[0]).resolve().parent / "analysis"
-    table = write_report(results, out, title="Analysis of " + ", ".join(args.bags))
+    try:
+        table = write_report(results, out, title="Analysis of " + ", ".join(args.bags))
+    except OSError as exc:
+        print(f"analyze: ERROR: cannot write the report to '{out}': {exc.strerror or exc}",
+              file=sys.stderr)
+        return 2
     print(table)
     print(f"\nwritten: {out}/metrics.csv, {out}/summary.md, {out}/figures/")
-    return 0
+    errors = [e for res in results for e in res.errors]
+    for e in errors:
+        print(f"analyze: ERROR: {e}", file=sys.stderr)
+    return 1 if errors else 0
 
 
 if __name__ == "__main__":

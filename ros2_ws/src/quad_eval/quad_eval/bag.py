@@ -9,15 +9,22 @@ Layout of a run bag (a rosbag2 directory, MCAP by default, SQLite 3 as an option
   'closed') and `quad_bench_run` (the run metadata JSON).
 
 Hard kills: the recorder writes a provisional metadata.yaml at start and, at every episode end
-and every flush period, closes the pending MCAP chunk and flushes the file. A bag whose
-recorder was killed therefore holds every message up to its last flush; `read_bag` recovers
-them (with a warning) from the chunks written so far. A bag that claims a clean close but whose
-storage cannot be read, or whose bytes are not a bag, is truncated or corrupt: BagError,
-naming it.
+and every flush period, closes the pending MCAP chunk (or commits the SQLite transaction) and
+flushes the file. A bag whose recorder was killed therefore holds every message up to its last
+flush; `read_bag` recovers them (with a warning): MCAP record by record up to the first
+incomplete one, SQLite from the committed rows.
+
+Integrity: rosbags writes every MCAP CRC as 0 ("not computed"); BagWriter fills them in (each
+chunk's uncompressed CRC when the chunk is closed, the data-section and summary CRCs at close)
+and `read_bag` checks them. A chunk whose CRC does not match is skipped (its episodes lack
+odometry and are not scored) and reported as an error; so is a cleanly closed bag whose file is
+truncated (the readable part is kept). Bytes that are not a bag at all: BagError naming it.
 """
 
 import json
 import os
+import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -73,6 +80,7 @@ class BagWriter:
         self.run_metadata = run_metadata or {}
         self.writer.set_custom_data("quad_bench_run", json.dumps(self.run_metadata, default=str))
         self.writer.open()
+        self._install_chunk_crc()
         self.connections = {}
         self.closed = False
         self._write_provisional_metadata()
@@ -89,6 +97,24 @@ class BagWriter:
                             "quad_bench_run": json.dumps(self.run_metadata, default=str)},
         }}
         (self.path / "metadata.yaml").write_text(yaml.safe_dump(info, sort_keys=False))
+
+    def _install_chunk_crc(self):
+        """Fill in the uncompressed CRC of every MCAP chunk rosbags closes (it writes 0)."""
+        storage = self.writer.storage
+        if not hasattr(storage, "close_chunk"):
+            return
+        close_chunk = storage.close_chunk
+
+        def close_chunk_with_crc():
+            data = storage.chunk.bio.getvalue()
+            start = storage.bio.tell()
+            close_chunk()
+            end = storage.bio.tell()
+            # Chunk record: opcode (1) length (8) start (8) end (8) uncompressed size (8) crc (4)
+            storage.bio.seek(start + 33)
+            storage.bio.write(struct.pack("<I", zlib.crc32(data)))
+            storage.bio.seek(end)
+        storage.close_chunk = close_chunk_with_crc
 
     def add_topic(self, topic: str, msgtype: str):
         if topic not in self.connections:
@@ -124,6 +150,28 @@ class BagWriter:
         self.closed = True
         self.writer.set_custom_data("quad_bench_state", "closed")
         self.writer.close()
+        if self.storage == "mcap":
+            write_mcap_section_crcs(self.path / f"{self.path.name}.mcap")
+
+
+def write_mcap_section_crcs(file: Path):
+    """Fill in the data-section CRC (DataEnd) and the summary CRC (Footer) of a closed MCAP
+    file written by rosbags, which leaves both 0."""
+    with open(file, "r+b") as f:
+        data = f.read()
+        footer = len(data) - 8 - 29          # Footer record (29 bytes) + closing magic (8)
+        if footer < 0 or data[footer] != 0x02:
+            return
+        summary_start = struct.unpack_from("<Q", data, footer + 9)[0]
+        data_end = summary_start - 13        # DataEnd record: opcode, length 4, crc (4)
+        if summary_start == 0 or data_end < 8 or data[data_end] != 0x0F:
+            return
+        f.seek(data_end + 9)
+        f.write(struct.pack("<I", zlib.crc32(data[:data_end])))
+        f.seek(footer + 25)
+        f.write(struct.pack("<I", zlib.crc32(data[summary_start:footer + 25])))
+        f.flush()
+        os.fsync(f.fileno())
 
 
 # ----------------------------------------------------------------------------- reading
@@ -138,6 +186,8 @@ class BagMessages:
     clean: bool = True
     """False for a bag whose recorder never closed it (recovered messages)."""
     warnings: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+    """Damage found while reading (CRC mismatch, truncated file): what was readable is kept."""
 
     def get(self, topic: str) -> list:
         return self.topics.get(topic, [])
@@ -157,7 +207,8 @@ def _read_metadata(path: Path) -> dict:
 
 def read_bag(path: str | Path, topics=None) -> BagMessages:
     """All messages of `topics` (None: all) of a run bag. Raises BagError naming the bag if it
-    is missing, truncated or corrupt; recovers (with a warning) an unclosed MCAP bag."""
+    is missing or holds no readable message; recovers (with a warning) an unclosed bag, and
+    keeps the readable part of a damaged one (with an error, see the module docstring)."""
     from rosbags.rosbag2 import Reader
 
     path = Path(path)
@@ -170,8 +221,13 @@ def read_bag(path: str | Path, topics=None) -> BagMessages:
     out = BagMessages(path=path, custom_data=custom)
     store = _typestore()
     wanted = None if topics is None else set(topics)
-    if custom.get("quad_bench_state") == "recording":
-        return _recover(path, info, out, store, wanted)
+    recording = custom.get("quad_bench_state") == "recording"
+    out.clean = not recording
+    storage = info.get("storage_identifier")
+    if storage == "mcap":
+        return _read_mcap(path, info, out, store, wanted, recording)
+    if recording:
+        return _recover_sqlite(path, info, out, store, wanted)
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
@@ -184,49 +240,108 @@ def read_bag(path: str | Path, topics=None) -> BagMessages:
     return out
 
 
-def _recover(path: Path, info: dict, out: BagMessages, store, wanted) -> BagMessages:
-    """Messages of an unclosed MCAP bag, read record by record up to the first incomplete one."""
-    from mcap.exceptions import McapError
-    from mcap.records import Channel, Message, Schema
-    from mcap.stream_reader import StreamReader
-
-    out.clean = False
+def _storage_file(path: Path, info: dict) -> Path:
     files = info.get("relative_file_paths") or []
-    if info.get("storage_identifier") != "mcap" or not files:
-        raise BagError(f"bag '{path}' was not closed and its storage "
-                       f"'{info.get('storage_identifier')}' cannot be recovered")
+    if not files:
+        raise BagError(f"bag '{path}': metadata.yaml names no storage file")
     file = path / files[0]
     if not file.is_file():
         raise BagError(f"bag '{path}': storage file '{file.name}' is missing")
+    return file
+
+
+def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
+               recording: bool) -> BagMessages:
+    """Every message of an MCAP bag, record by record, checking the CRCs: a chunk whose CRC
+    does not match is skipped; the file's end is either its footer, or (unclosed or truncated)
+    the first incomplete record."""
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Chunk, Footer, Message, Schema
+    from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
+
+    file = _storage_file(path, info)
     channels, schemas = {}, {}
-    count, tail_error = 0, None
+    count, tail_error, footer = 0, None, False
+    damaged: list[str] = []
+
+    def take(record):
+        nonlocal count
+        if isinstance(record, Schema):
+            schemas[record.id] = record.name
+        elif isinstance(record, Channel):
+            channels[record.id] = (record.topic, schemas.get(record.schema_id))
+        elif isinstance(record, Message):
+            topic, msgtype = channels[record.channel_id]
+            if wanted is None or topic in wanted:
+                msg = store.deserialize_cdr(record.data, msgtype)
+                out.topics.setdefault(topic, []).append((record.log_time, msg))
+            count += 1
+
     with open(file, "rb") as f:
+        reader = StreamReader(f, skip_magic=False, emit_chunks=True, validate_crcs=True)
         try:
-            for record in StreamReader(f, skip_magic=False).records:
-                if isinstance(record, Schema):
-                    schemas[record.id] = record.name
-                elif isinstance(record, Channel):
-                    channels[record.id] = (record.topic, schemas.get(record.schema_id))
-                elif isinstance(record, Message):
-                    topic, msgtype = channels[record.channel_id]
-                    if wanted is None or topic in wanted:
-                        msg = store.deserialize_cdr(record.data, msgtype)
-                        out.topics.setdefault(topic, []).append((record.log_time, msg))
-                    count += 1
-        except (McapError, EOFError, ValueError, KeyError, struct_error()) as exc:
+            for record in reader.records:
+                if isinstance(record, Chunk):
+                    try:
+                        inner = breakup_chunk(record, validate_crc=True)
+                    except CRCValidationError as exc:
+                        damaged.append(f"chunk of messages logged {record.message_start_time}.."
+                                       f"{record.message_end_time} ns ({exc})")
+                        continue
+                    for r in inner:
+                        take(r)
+                else:
+                    take(record)
+                    footer = footer or isinstance(record, Footer)
+        except CRCValidationError as exc:
+            if not damaged:  # the data-section CRC repeats a chunk error already named
+                damaged.append(str(exc))
+        except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
             tail_error = f"{type(exc).__name__}: {exc}"
     if count == 0:
-        raise BagError(f"bag '{path}' was not closed and holds no readable message"
+        state = "was not closed and holds" if recording else "is truncated or corrupt:"
+        raise BagError(f"bag '{path}' {state} no readable message"
                        + (f" ({tail_error})" if tail_error else ""))
-    out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
-                        f"{count} messages written before it stopped"
-                        + (f"; incomplete tail ignored ({tail_error})" if tail_error else ""))
+    for d in damaged:
+        out.errors.append(f"bag '{path}' is corrupt: CRC mismatch in a {d}: its messages are "
+                          "not used (the episodes they belong to are not scored)")
+    if recording:
+        out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
+                            f"{count} messages written before it stopped"
+                            + (f"; incomplete tail ignored ({tail_error})" if tail_error else ""))
+    elif not footer:
+        out.errors.append(f"bag '{path}' is truncated or corrupt ({tail_error or 'no footer'}): "
+                          f"kept the {count} messages before the damage")
     for topic in out.topics:
         out.topics[topic].sort(key=lambda x: x[0])
     return out
 
 
-def struct_error():
-    import struct
+def _recover_sqlite(path: Path, info: dict, out: BagMessages, store, wanted) -> BagMessages:
+    """The committed messages of an SQLite bag whose recorder never closed it."""
+    import sqlite3
 
-    return struct.error
+    file = _storage_file(path, info)
+    try:
+        con = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
+        try:
+            topics = {tid: (name, typ) for tid, name, typ in
+                      con.execute("SELECT id, name, type FROM topics")}
+            count = 0
+            for tid, stamp, data in con.execute(
+                    "SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id"):
+                topic, msgtype = topics[tid]
+                count += 1
+                if wanted is None or topic in wanted:
+                    out.topics.setdefault(topic, []).append(
+                        (stamp, store.deserialize_cdr(bytes(data), msgtype)))
+        finally:
+            con.close()
+    except (sqlite3.Error, KeyError) as exc:
+        raise BagError(f"bag '{path}' was not closed and its SQLite storage cannot be read: "
+                       f"{type(exc).__name__}: {exc}") from None
+    if count == 0:
+        raise BagError(f"bag '{path}' was not closed and holds no committed message")
+    out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
+                        f"{count} committed messages from its SQLite storage")
+    return out

@@ -14,6 +14,7 @@ it prints is computed from the bag (quad_eval.analysis), like `analyze` would.
 
 import argparse
 import json
+import math
 import os
 import signal
 import subprocess
@@ -21,6 +22,8 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from quad_eval.run_isolation import OWNER_ENV, DomainLease, child_preexec
 
 DEFAULT_GAINS = "GC-Opt-Liss-FF"
 DEFAULT_POLICY = "RL-Opt-Liss-FF"
@@ -76,6 +79,66 @@ def parse_controllers(text: str, gains: str, policy: str) -> list[ControllerSpec
     return specs
 
 
+MAX_EPISODES = 1_000_000
+"""Episodes per controller a run may ask for (a million lockstep episodes take months)."""
+MAX_INDEX = 2**63 - 1
+"""Seeds and episode indices are ROS int64 parameters and uint64 hash inputs."""
+MAX_STEPS = 1_000_000
+
+
+def check_args(args):
+    """Every option checked before anything starts (no node, no run directory): one line."""
+    from quad_sim.ball import parse_task
+    from quad_sim.tasks import TASKS
+
+    def finite_positive(name, value):
+        if not (math.isfinite(value) and value > 0):
+            raise BenchmarkError(f"{name} must be a positive number of seconds, got {value:g}")
+
+    try:
+        ball = parse_task(args.task)
+    except ValueError as exc:
+        raise BenchmarkError(f"--task: {exc}") from None
+    if ball is None and args.task not in TASKS:
+        raise BenchmarkError(f"--task must be one of {sorted(TASKS)} or ball-<time-to-catch s> "
+                             f"(e.g. ball-1.53), got '{args.task}'")
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        raise BenchmarkError(f"--episodes must be in 1..{MAX_EPISODES:,}, got {args.episodes}")
+    if not 0 <= args.seed <= MAX_INDEX:
+        raise BenchmarkError(f"--seed must be in 0..2^63-1, got {args.seed}")
+    if not 0 <= args.first_episode <= MAX_INDEX - args.episodes:
+        raise BenchmarkError(f"--first-episode must be in 0..2^63-1-episodes, got "
+                             f"{args.first_episode}")
+    if not 1 <= args.steps <= MAX_STEPS:
+        raise BenchmarkError(f"--steps must be in 1..{MAX_STEPS:,}, got {args.steps}")
+    if not (math.isfinite(args.dr_level) and 0.0 <= args.dr_level < 1.0):
+        raise BenchmarkError(f"--dr-level must be in [0, 1) (0.2 = 20 %), got {args.dr_level:g}")
+    finite_positive("--timeout", args.timeout)
+    finite_positive("--startup-timeout", args.startup_timeout)
+    if args.episode_timeout is not None:
+        finite_positive("--episode-timeout", args.episode_timeout)
+    if not (math.isfinite(args.max_dropped) and 0.0 <= args.max_dropped <= 1.0):
+        raise BenchmarkError(f"--max-dropped must be a fraction in [0, 1], got "
+                             f"{args.max_dropped:g}")
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise BenchmarkError(f"--domain-id must be in 0..232, got {args.domain_id}")
+    if not args.namespace.startswith("/") or args.namespace.rstrip("/") == "":
+        raise BenchmarkError(f"--namespace must be an absolute name like /quad, got "
+                             f"'{args.namespace}'")
+
+
+def episode_deadline(args) -> float:
+    """Wall seconds after which the benchmark gives up on an episode that has not ended: a
+    safety net behind the simulator's own per-step watchdog (--timeout), so it allows every
+    step its full --timeout (lockstep) or the episode's wall duration (real time), plus 30 s.
+    --episode-timeout overrides it."""
+    if args.episode_timeout is not None:
+        return args.episode_timeout
+    if args.clock == "lockstep":
+        return (args.steps + 1) * args.timeout + 30.0
+    return 2 * args.steps * 0.02 + 4 * args.timeout + 30.0
+
+
 def validate(args, specs: list[ControllerSpec]):
     """Fail before starting anything: unknown vehicle, missing gains / policy."""
     from quad_sim.vehicles import load_vehicle
@@ -102,22 +165,32 @@ def validate(args, specs: list[ControllerSpec]):
     return vehicle
 
 
+def run_dir_for(args) -> Path:
+    """runs/<name>/, refused before anything starts when its bag exists already."""
+    name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
+    if not name or "/" in name or name in (".", ".."):
+        raise BenchmarkError(f"--name must be a plain folder name, got '{name}'")
+    run_dir = Path(args.runs_dir) / name
+    if (run_dir / "bag").exists():
+        raise BenchmarkError(f"{run_dir / 'bag'} exists already: choose another --name")
+    if run_dir.exists() and not run_dir.is_dir():
+        raise BenchmarkError(f"{run_dir} exists and is not a folder: choose another --name")
+    return run_dir
+
+
 # ----------------------------------------------------------------------------- node hosting
 def _raise_interrupt(signum, frame):
     raise KeyboardInterrupt
 
 
-def _default_signals():
-    """Children get the default SIGINT handling even when this process was started with SIGINT
-    ignored (a background job of a non-interactive shell), so SIGINT stops them like Ctrl-C."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
 class ProcessHost:
     """Each node a child process (python -m MODULE --ros-args ...), logs in runs/<name>/logs."""
 
-    def __init__(self, run_dir: Path, namespace: str):
+    def __init__(self, run_dir: Path, namespace: str, env: dict | None = None,
+                 remaps: tuple = ()):
         self.run_dir, self.namespace = run_dir, namespace
+        self.env = dict(os.environ if env is None else env, **{OWNER_ENV: str(os.getpid())})
+        self.remaps = list(remaps)
         (run_dir / "logs").mkdir(parents=True, exist_ok=True)
         (run_dir / "params").mkdir(parents=True, exist_ok=True)
         self.procs: dict[str, subprocess.Popen] = {}
@@ -129,10 +202,10 @@ class ProcessHost:
         pfile.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
         log = open(self.run_dir / "logs" / f"{name}.log", "w")
         cmd = [sys.executable, "-m", NODE_MODULES[name], "--ros-args", "-r",
-               f"__ns:={self.namespace}", "--params-file", str(pfile)]
+               f"__ns:={self.namespace}", *[a for r in self.remaps for a in ("-r", r)],
+               "--params-file", str(pfile)]
         self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                            env=os.environ.copy(), start_new_session=True,
-                                            preexec_fn=_default_signals)
+                                            env=self.env, preexec_fn=child_preexec(os.getpid()))
 
     def check(self, during: str):
         for name, p in self.procs.items():
@@ -171,8 +244,9 @@ class ProcessHost:
 class InProcessHost:
     """All nodes in this process, on the orchestrator's single executor."""
 
-    def __init__(self, executor, namespace: str):
-        self.executor, self.namespace = executor, namespace
+    def __init__(self, executor, namespace: str, context=None, remaps: tuple = ()):
+        self.executor, self.namespace, self.context = executor, namespace, context
+        self.remaps = list(remaps)
         self.nodes = {}
 
     def start(self, name: str, params: dict):
@@ -185,8 +259,10 @@ class InProcessHost:
                "recorder_node": "RecorderNode", "gc_node": "GcNode",
                "policy_node": "PolicyNode", "controller_node": "FactoryControllerNode"}[name]
         overrides = [Parameter(k, value=v) for k, v in params.items()]
+        cli = ["--ros-args", *[a for r in self.remaps for a in ("-r", r)]] if self.remaps else None
         try:
-            node = getattr(module, cls)(namespace=self.namespace, parameter_overrides=overrides)
+            node = getattr(module, cls)(namespace=self.namespace, parameter_overrides=overrides,
+                                        context=self.context, cli_args=cli)
         except Exception as exc:
             raise BenchmarkError(f"node '{name}' failed to start: {exc}") from None
         self.nodes[name] = node
@@ -214,8 +290,11 @@ class Orchestrator:
     node: object
     executor: object
     namespace: str
+    run_id: str = ""
     ends: dict = field(default_factory=dict)
     events: list = field(default_factory=list)
+    foreign: list = field(default_factory=list)
+    """Episode events of another run seen on our topics (another simulator in our graph)."""
 
     def __post_init__(self):
         from rcl_interfaces.srv import SetParameters
@@ -232,23 +311,48 @@ class Orchestrator:
 
     def _on_episode(self, msg):
         data = json.loads(msg.data)
+        if data.get("run_id", "") != self.run_id:
+            self.foreign.append(data)
+            return
         if data.get("event") == "end":
             self.ends[data["episode_id"]] = data
 
     def _on_event(self, msg):
         self.events.append(json.loads(msg.data))
 
+    def check_foreign(self):
+        if self.foreign:
+            other = self.foreign[0]
+            raise BenchmarkError(
+                f"foreign episode event on {self.namespace.rstrip('/')}/episode from run "
+                f"'{other.get('run_id', '')}' (this run is '{self.run_id}'): another simulator "
+                "shares this ROS domain and namespace, so commands and episodes would mix; use "
+                "the default isolated domain or another --domain-id / --namespace")
+
+    def spin_once(self, timeout: float):
+        """One executor turn; an exception raised by a node of this process (--single-process)
+        becomes one line naming it instead of a traceback."""
+        try:
+            self.executor.spin_once(timeout_sec=timeout)
+        except (KeyboardInterrupt, BenchmarkError):
+            raise
+        except Exception as exc:
+            raise BenchmarkError(_in_process_failure(exc)) from None
+        self.check_foreign()
+
     def spin(self, seconds: float):
         """Run the executor (this thread) for about `seconds`."""
         deadline = time.monotonic() + seconds
         while True:
-            self.executor.spin_once(timeout_sec=max(0.0, min(0.05, deadline - time.monotonic())))
+            self.spin_once(max(0.0, min(0.05, deadline - time.monotonic())))
             if time.monotonic() >= deadline:
                 return
 
     def call(self, client, request, timeout: float, what: str):
         future = client.call_async(request)
-        self.executor.spin_until_future_complete(future, timeout_sec=timeout)
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            self.spin_once(min(0.05, max(0.0, deadline - time.monotonic())))
         if not future.done():
             raise BenchmarkError(f"{what}: no answer from {client.srv_name} within {timeout} s")
         return future.result()
@@ -261,6 +365,11 @@ class Orchestrator:
             missing = []
             for topic, (pubs, subs) in expect.items():
                 p, s = self.node.count_publishers(topic), self.node.count_subscribers(topic)
+                if topic.endswith("/odom") and p > 1:
+                    raise BenchmarkError(
+                        f"{p} simulators publish {topic}: another run shares this ROS domain "
+                        "and namespace; use the default isolated domain or another "
+                        "--domain-id / --namespace")
                 if p < pubs or s < subs:
                     missing.append(f"{topic} ({p}/{pubs} publishers, {s}/{subs} subscribers)")
             if not missing:
@@ -319,13 +428,28 @@ class Orchestrator:
         deadline = time.monotonic() + timeout
         last_check = time.monotonic()
         while eid not in self.ends:
-            self.executor.spin_once(timeout_sec=0.05)
+            self.spin_once(0.05)
             if time.monotonic() - last_check > 0.2:
                 last_check = time.monotonic()
                 host.check(f"during episode {params.get('episode_index')} ({params.get('label')})")
                 if time.monotonic() > deadline:
-                    raise BenchmarkError(f"episode {eid} did not end within {timeout} s")
+                    raise BenchmarkError(
+                        f"episode {params.get('episode_index')} ({params.get('label')}) did not "
+                        f"end within {timeout:g} s (--episode-timeout; default (steps + 1) x "
+                        "--timeout + 30 s in lockstep) although the simulator's per-step "
+                        "watchdog did not fire")
         return self.ends[eid]
+
+
+def _in_process_failure(exc: Exception) -> str:
+    """One line for an exception a node raised inside this process: where and what."""
+    import traceback
+
+    frames = traceback.extract_tb(exc.__traceback__)
+    ours = [f for f in frames if "/rclpy/" not in f.filename] or frames
+    where = f" at {Path(ours[-1].filename).name}:{ours[-1].lineno}" if ours else ""
+    return (f"a node in this process (--single-process) raised {type(exc).__name__}: {exc}"
+            f"{where}")
 
 
 def reference_node(task: str) -> str:
@@ -367,6 +491,16 @@ def build_parser():
     p.add_argument("--timeout", type=float, default=5.0,
                    help="lockstep: seconds the simulator waits for a command")
     p.add_argument("--startup-timeout", type=float, default=60.0)
+    p.add_argument("--episode-timeout", type=float, default=None,
+                   help="wall seconds before an episode that has not ended is given up "
+                        "(default: lockstep (steps + 1) x --timeout + 30, real time "
+                        "2 x steps x 0.02 + 4 x --timeout + 30)")
+    p.add_argument("--max-dropped", type=float, default=0.01,
+                   help="real time: a controller whose dropped commands exceed this fraction "
+                        "of its control steps fails the run (default 0.01 = 1 %%)")
+    p.add_argument("--domain-id", type=int, default=None,
+                   help="ROS_DOMAIN_ID of the run (default: a free one of its own, 140..232, "
+                        "with discovery on this machine only)")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
     p.add_argument("--no-report", action="store_true", help="skip figures and summary")
     p.add_argument("--quiet", action="store_true", help="no per-episode progress")
@@ -375,6 +509,7 @@ def build_parser():
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    signal.signal(signal.SIGTERM, _raise_interrupt)
     try:
         return run(args)
     except BenchmarkError as exc:
@@ -388,23 +523,47 @@ def main(argv=None) -> int:
 def run(args) -> int:
     from quad_eval.run_metadata import run_metadata
 
+    check_args(args)
     specs = parse_controllers(args.controllers, args.gains, args.policy)
-    if args.episodes < 1:
-        raise BenchmarkError("--episodes must be >= 1")
     validate(args, specs)
     reference_node(args.task)
-    name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
-    run_dir = Path(args.runs_dir) / name
+    run_dir = run_dir_for(args)
     bag_dir = run_dir / "bag"
-    if bag_dir.exists():
-        raise BenchmarkError(f"{bag_dir} exists already: choose another --name")
+    try:
+        lease = (DomainLease.acquire() if args.domain_id is None
+                 else DomainLease.fixed(args.domain_id))
+    except (RuntimeError, OSError) as exc:
+        raise BenchmarkError(str(exc)) from None
+    try:
+        return _run(args, specs, run_dir, bag_dir, lease, run_metadata)
+    finally:
+        lease.release()
+
+
+def _run(args, specs, run_dir: Path, bag_dir: Path, lease, run_metadata) -> int:
+    import uuid
+
+    # Isolation (docs/ros_interface.md): a ROS domain of this run's own, discovery on this
+    # machine only, /clock inside the namespace, and a run id every episode event carries.
+    if args.domain_id is None:
+        os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    os.environ["ROS_DOMAIN_ID"] = str(lease.domain_id)
+    run_id = f"{run_dir.name}-{uuid.uuid4().hex[:8]}"
+    ns = args.namespace.rstrip("/")
+    clock_topic = f"{ns}/clock"
+    remaps = (f"/clock:={clock_topic}",)
     run_dir.mkdir(parents=True, exist_ok=True)
     meta = run_metadata(
         controllers=[vars(s) for s in specs], task=args.task, seed=args.seed,
-        episodes=list(range(args.first_episode, args.first_episode + args.episodes)),
+        episodes={"first": args.first_episode, "count": args.episodes},
         vehicle=args.vehicle, dynamics=args.dynamics, dr_level=args.dr_level, steps=args.steps,
         clock_mode=args.clock, single_process=args.single_process, dtype=args.dtype,
-        storage=args.storage)
+        storage=args.storage, run_id=run_id, ros_domain_id=lease.domain_id,
+        namespace=args.namespace, clock_topic=clock_topic)
+    if not args.quiet:
+        print(f"benchmark: run {run_id} on ROS_DOMAIN_ID={lease.domain_id}"
+              + (" (isolated; --domain-id to choose)" if args.domain_id is None else "")
+              + f", namespace {args.namespace}, clock {clock_topic}", file=sys.stderr, flush=True)
 
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -412,20 +571,21 @@ def run(args) -> int:
     from quad_sim.ros_common import make_executor
 
     # Ctrl-C and SIGTERM unwind through `finally` below, which stops every node (the recorder
-    # closes the bag): rclpy's own handlers would only shut the context down.
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    # closes the bag), and the report is still written: rclpy's own handlers would only shut
+    # the context down.
+    rclpy.init(domain_id=lease.domain_id, signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGTERM, _raise_interrupt)
     executor = make_executor()
     orch_node = rclpy.create_node("benchmark", namespace=args.namespace,
                                   start_parameter_services=False)
     executor.add_node(orch_node)
-    orch = Orchestrator(orch_node, executor, args.namespace)
-    host = (InProcessHost(executor, args.namespace) if args.single_process
-            else ProcessHost(run_dir, args.namespace))
-    ns = args.namespace.rstrip("/")
+    orch = Orchestrator(orch_node, executor, args.namespace, run_id)
+    host = (InProcessHost(executor, args.namespace, remaps=remaps) if args.single_process
+            else ProcessHost(run_dir, args.namespace, remaps=remaps))
     common = {"clock_mode": args.clock}
     t_start = time.monotonic()
     error = None
+    interrupted = False
     steps_done = 0
     try:
         host.start("recorder_node", {"bag": str(bag_dir), "storage": args.storage,
@@ -433,13 +593,13 @@ def run(args) -> int:
         host.start("sim_node", common | {"vehicle": args.vehicle, "dynamics": args.dynamics,
                                          "dr_level": args.dr_level, "steps": args.steps,
                                          "lockstep_timeout": args.timeout, "dtype": args.dtype,
-                                         "min_subscribers": 2})
+                                         "min_subscribers": 2, "run_id": run_id})
         # ball catching ('ball-<T>'): the ball node serves the goals and publishes the ball
         host.start(reference_node(args.task), common)
         lockstep = args.clock == "lockstep"
         orch.wait_graph(host, {f"{ns}/odom": (1, 1), f"{ns}/episode": (1, 2),
                                f"{ns}/reference": (1, 1)}
-                        | ({"/clock": (1, 2)} if lockstep else {}),
+                        | ({clock_topic: (1, 2)} if lockstep else {}),
                         args.startup_timeout, "simulator, trajectory and recorder")
         for client in (orch.set_params, orch.reset):
             if not client.wait_for_service(timeout_sec=args.startup_timeout):
@@ -458,7 +618,7 @@ def run(args) -> int:
                 params = {"task": args.task, "seed": args.seed, "episode_index": index,
                           "label": spec.label}
                 t0 = time.monotonic()
-                end = orch.run_episode(host, params, timeout=args.timeout * 4 + args.steps * 0.5)
+                end = orch.run_episode(host, params, timeout=episode_deadline(args))
                 done += 1
                 steps_done += end["steps_done"]
                 if end["status"] == "aborted":
@@ -475,10 +635,23 @@ def run(args) -> int:
     except BenchmarkError as exc:
         error = exc
         print(f"benchmark: ERROR: {exc}", file=sys.stderr, flush=True)
+    except KeyboardInterrupt:
+        interrupted = True
+        error = BenchmarkError("interrupted (SIGINT / SIGTERM) after "
+                               f"{steps_done} control steps")
+        print(f"benchmark: {error}: stopping the nodes, keeping what was recorded",
+              file=sys.stderr, flush=True)
     finally:
-        host.stop_all()
-        orch_node.destroy_node()
-        rclpy.try_shutdown()
+        # a second Ctrl-C must not abandon the nodes half-stopped
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        try:
+            host.stop_all()
+            orch_node.destroy_node()
+            rclpy.try_shutdown()
+        finally:
+            signal.signal(signal.SIGINT, previous)
+            signal.signal(signal.SIGTERM, _raise_interrupt)
     wall = time.monotonic() - t_start
     faults = [e for e in orch.events
               if e.get("kind") not in ("controller_stats", "controller_ready")]
@@ -488,11 +661,19 @@ def run(args) -> int:
     if error is not None:
         print(f"benchmark: ERROR: {error}\nbenchmark: the bag keeps everything recorded before: "
               f"{bag_dir}", file=sys.stderr)
-    return report(args, run_dir, bag_dir, wall, steps_done, error)
+    code = report(args, run_dir, bag_dir, wall, steps_done, error)
+    return 130 if interrupted else code
 
 
 def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -> int:
-    from quad_eval.analysis import analyze_bag, format_table, summary_rows, write_report
+    from quad_eval.analysis import (
+        analyze_bag,
+        format_table,
+        format_timing_table,
+        summary_rows,
+        timing_summary,
+        write_report,
+    )
     from quad_eval.bag import BagError
 
     try:
@@ -502,17 +683,30 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -
         return 1
     for w in result.warnings:
         print(f"benchmark: warning: {w}", file=sys.stderr)
+    timing = timing_summary(result.rows)
     if args.no_report:
         from quad_eval.analysis import write_csv
 
         write_csv(result.rows, run_dir / "metrics.csv")
         table = format_table(summary_rows(result.metrics))
+        if timing:
+            table += "\n\n" + format_timing_table(timing)
     else:
         table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}")
     print(table)
     print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
-          f"including start-up); results in {run_dir}/")
-    return 1 if error is not None else 0
+          f"including start-up); results in {run_dir}/ (bag: {bag_dir})")
+    failures = list(result.errors)
+    for s in timing:
+        if s["dropped_fraction"] > args.max_dropped:
+            failures.append(
+                f"{s['label']}: {s['dropped_commands']} of {s['control_steps']} commands "
+                f"dropped in real time ({100 * s['dropped_fraction']:.1f} % > --max-dropped "
+                f"{100 * args.max_dropped:g} %; latency p99 {s['latency_p99_ms'] or 0:.1f} ms): "
+                "the controller does not keep up, the results are not those of a 50 Hz loop")
+    for f in failures:
+        print(f"benchmark: ERROR: {f}", file=sys.stderr)
+    return 1 if error is not None or failures else 0
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@ QoS (chosen on purpose, documented in docs/ros_interface.md):
 import json
 import math
 import sys
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,7 @@ from typing import Any
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from quad_sim.process_owner import owner_alive, owner_pid
 from quad_sim.vehicles import load_vehicle
 
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
@@ -224,8 +226,15 @@ def run_node(make_node: Callable[[], Any], name: str, args=None) -> int:
         executor.add_node(node)
         # spin_once in a loop, not spin(): the EventsExecutor's spin() does not return when
         # SIGINT / SIGTERM shut the context down; rclpy.ok() turns False then.
+        owner, next_check = owner_pid(), 0.0
         while rclpy.ok():
             executor.spin_once(timeout_sec=0.1)
+            if owner and time.monotonic() >= next_check:
+                next_check = time.monotonic() + 0.5
+                if not owner_alive(owner):
+                    print(f"[{name}] the run that started this node (pid {owner}) is gone: "
+                          "shutting down", file=sys.stderr, flush=True)
+                    break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (StartupError, ValueError, FileNotFoundError, KeyError) as exc:

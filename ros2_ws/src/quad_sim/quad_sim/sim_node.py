@@ -99,6 +99,8 @@ PARAMS = [
     Param("dtype", "float64", "simulation dtype: float64 | float32", one_of(*DTYPES),
           read_only=True),
     Param("label", "", "free text copied into episode events (e.g. the controller label)"),
+    Param("run_id", "", "id of the run, copied into every episode event (the benchmark refuses "
+          "an event of another run: a second simulator in its graph)", read_only=True),
     Param("marker_period", 0.1, "sim seconds between vehicle markers (0: none)", non_negative),
     Param("autostart", False, "start an episode at start-up (demos in realtime)"),
     Param("min_subscribers", 0, "reset refuses to start an episode until `odom` has this many "
@@ -209,7 +211,8 @@ class SimNode(Node):
             vehicle_params=vehicle_to_dict(vehicle), dynamics=p["dynamics"],
             dr_level=p["dr_level"], track=track, steps=p["steps"], start_ns=start_ns,
             control_dt=self.control_dt, physics_dt=self.physics_dt, clock_mode=self.clock_mode,
-            dtype=str(self.dtype).replace("torch.", ""), label=p["label"])
+            dtype=str(self.dtype).replace("torch.", ""), label=p["label"],
+            run_id=self._param("run_id"))
         text = episode_event(**self.episode)
         self.pub_episode.publish(String(data=text))
         self._publish_state()
@@ -240,7 +243,7 @@ class SimNode(Node):
                      steps_done=k_ctrl, failed_step=failed_step,
                      end_ns=self.start_ns + self.k_phys * self.physics_dt_ns,
                      faults=dict(self.faults), timing=timing, label=self.episode["label"],
-                     index=self.episode["index"])
+                     index=self.episode["index"], run_id=self.episode["run_id"])
         self.episode = None
         self.awaiting_ns = None
         # The next episode starts one control period after the last stamp (monotonic clock).

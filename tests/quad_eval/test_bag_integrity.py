@@ -1,0 +1,190 @@
+"""Bags that cannot lie (issue 11): MCAP CRCs written and checked, physical-range checks that
+name the episode, a killed recorder's SQLite bag and a truncated closed MCAP keep what was
+recorded, unique labels for `analyze`, the real-time loop's dropped commands in the report.
+No ROS graph: the bags are written with BagWriter from messages the nodes' own conversion code
+builds, laid out exactly like a recorder's."""
+
+import dataclasses
+import json
+import zlib
+
+import pytest
+import torch
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
+
+from quad_eval.analysis import analyze_bag, bag_labels, timing_summary, write_report
+from quad_eval.analyze_cli import main as analyze_main
+from quad_eval.bag import BagError, BagWriter, read_bag
+from quad_sim.episodes import make_episodes
+from quad_sim.ros_common import episode_event
+from quad_sim.ros_conversions import odometry_pair
+from quad_sim.vehicles import QUADROTOR, vehicle_to_dict
+
+NS = "/quad"
+STEPS = 10
+DT_NS = 20_000_000
+
+
+def _start(eid, index, start_ns, label="pd", clock="lockstep"):
+    return dict(event="start", episode_id=eid, task="lissajous", seed=0, index=index,
+                purpose="eval", vehicle="quadrotor", vehicle_params=vehicle_to_dict(QUADROTOR),
+                dynamics="simple", dr_level=0.0, track="com", steps=STEPS, start_ns=start_ns,
+                control_dt=0.02, physics_dt=0.01, clock_mode=clock, dtype="float64",
+                label=label, run_id="r")
+
+
+def _end(eid, index, start_ns, label="pd", timing=None):
+    return dict(event="end", episode_id=eid, status="completed", error=None, steps_done=STEPS,
+                failed_step=-1, end_ns=start_ns + STEPS * DT_NS,
+                faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
+                timing=timing or {"wall_s": 1.0}, label=label, index=index, run_id="r")
+
+
+def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timing=None,
+                  velocity_at=None, flush_each=False):
+    """A recorder-like bag: run_metadata, per episode a start event, the COM odometry of the
+    episode's initial state held at every control step, an end event. `velocity_at` =
+    (episode, step, value) writes an impossible velocity there."""
+    w = BagWriter(path, storage, {"run": "synthetic"})
+    w.write_string(f"{NS}/run_metadata", 1, json.dumps({"task": "lissajous"}))
+    w.add_topic(f"{NS}/episode", "std_msgs/msg/String")
+    w.add_topic(f"{NS}/odom", "nav_msgs/msg/Odometry")
+    t = 10
+    for e in range(episodes):
+        start_ns = 1_000_000_000 + e * (STEPS + 1) * DT_NS
+        eps = make_episodes("lissajous", 0, [e], dtype=torch.float64)
+        state = eps.initial_state(eps.plant(QUADROTOR))
+        w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(
+            **_start(e, e, start_ns, label)))))
+        for k in range(STEPS + 1):
+            s = state
+            if velocity_at is not None and velocity_at[:2] == (e, k):
+                s = dataclasses.replace(state, velocity_w=torch.full_like(state.velocity_w,
+                                                                          velocity_at[2]))
+            com, _ = odometry_pair(s, (0.0, 0.0, 0.0), start_ns + k * DT_NS)
+            t += 1
+            w.write_raw(f"{NS}/odom", t, serialize_message(com))
+        t += 1
+        w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(
+            **_end(e, e, start_ns, label, timing)))))
+        if flush_each:
+            w.flush()
+    w.flush()
+    if close:
+        w.close()
+    return w
+
+
+def _mcap(path):
+    return next(path.glob("*.mcap"))
+
+
+def test_mcap_crcs_are_written_and_valid(tmp_path):
+    from mcap.records import Chunk, DataEnd, Footer
+    from mcap.stream_reader import StreamReader
+
+    write_run_bag(tmp_path / "b")
+    with open(_mcap(tmp_path / "b"), "rb") as f:
+        records = list(StreamReader(f, emit_chunks=True, validate_crcs=True).records)
+    chunks = [r for r in records if isinstance(r, Chunk)]
+    assert chunks and all(c.uncompressed_crc != 0 for c in chunks)
+    assert next(r for r in records if isinstance(r, DataEnd)).data_section_crc != 0
+    footer = next(r for r in records if isinstance(r, Footer))
+    data = _mcap(tmp_path / "b").read_bytes()
+    end = len(data) - 8 - 29
+    assert footer.summary_crc == zlib.crc32(data[footer.summary_start:end + 25])
+    # rosbags' own reader checks the chunk CRC too, and reads the bag
+    assert read_bag(tmp_path / "b").clean and not read_bag(tmp_path / "b").errors
+
+
+def test_bit_flip_inside_a_closed_bag_is_an_error_and_other_episodes_are_kept(tmp_path):
+    bag = tmp_path / "b"
+    write_run_bag(bag, flush_each=True)  # one chunk per episode
+    clean = analyze_bag(bag)
+    data = bytearray(_mcap(bag).read_bytes())
+    # flip one bit in the middle of the second chunk's odometry (the second episode's)
+    marker = data.find(b"base_link", len(data) // 2 - 200)
+    data[marker - 40] ^= 0x40
+    _mcap(bag).write_bytes(bytes(data))
+    res = analyze_bag(bag)
+    assert res.errors and "CRC mismatch" in res.errors[0] and str(bag) in res.errors[0]
+    scored = [r for r in res.rows if r["reward"] != ""]
+    assert [r["index"] for r in scored] == [0]
+    assert scored[0]["reward"] == pytest.approx(
+        next(r for r in clean.rows if r["index"] == 0)["reward"], rel=0, abs=0)
+    assert analyze_main([str(bag), "--out", str(tmp_path / "out")]) == 1
+    assert (tmp_path / "out" / "metrics.csv").is_file()
+
+
+def test_physically_impossible_value_names_the_episode(tmp_path):
+    # SQLite bags carry no CRC: the range check is what catches a flipped exponent there
+    bag = tmp_path / "b"
+    write_run_bag(bag, "sqlite3", velocity_at=(1, 4, 1.7e81))
+    res = analyze_bag(bag)
+    assert len(res.errors) == 1
+    assert "episode 1 (pd, index 1)" in res.errors[0] and "velocity" in res.errors[0]
+    assert {r["index"]: r["status"] for r in res.rows} == {0: "completed", 1: "corrupt"}
+    assert all(-100 <= float(r) <= 15 for r in res.metrics["pd"].reward)
+
+
+def test_killed_recorders_sqlite_bag_is_recovered(tmp_path):
+    bag = tmp_path / "b"
+    write_run_bag(bag, "sqlite3", close=False, flush_each=True)
+    contents = read_bag(bag)
+    assert not contents.clean and "recovered" in contents.warnings[0]
+    assert len(contents.get(f"{NS}/odom")) == 2 * (STEPS + 1)
+    res = analyze_bag(bag)
+    assert [r["status"] for r in res.rows] == ["completed", "completed"] and not res.errors
+
+
+def test_truncated_closed_mcap_keeps_the_readable_part(tmp_path):
+    bag = tmp_path / "b"
+    write_run_bag(bag, episodes=4, flush_each=True)
+    data = _mcap(bag).read_bytes()
+    _mcap(bag).write_bytes(data[: int(len(data) * 0.6)])
+    contents = read_bag(bag)
+    assert contents.errors and "truncated or corrupt" in contents.errors[0]
+    res = analyze_bag(bag)
+    assert [r["index"] for r in res.rows if r["status"] == "completed"] == [0, 1]
+    assert analyze_main([str(bag), "--out", str(tmp_path / "out")]) == 1
+    assert "| pd |" in (tmp_path / "out" / "summary.md").read_text()
+    with pytest.raises(BagError, match="truncated or corrupt"):
+        _mcap(bag).write_bytes(data[:200])
+        read_bag(bag)
+
+
+def test_analyze_labels_bags_of_the_same_folder_name_uniquely(tmp_path, capsys):
+    a, b = tmp_path / "runs" / "A" / "bag", tmp_path / "runs" / "B" / "bag"
+    a.parent.mkdir(parents=True)
+    b.parent.mkdir(parents=True)
+    write_run_bag(a, label="gc")
+    write_run_bag(b, label="gc", episodes=1)
+    assert bag_labels([a, b]) == ["A", "B"]
+    assert bag_labels([a, a]) == ["A", "A#2"]
+    assert bag_labels([tmp_path / "x" / "A" / "bag", a]) == ["x/A", "runs/A"]
+    assert analyze_main([str(a), str(b), "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "| A: gc | 2 |" in out and "| B: gc | 1 |" in out
+    rows = (tmp_path / "out" / "metrics.csv").read_text().splitlines()
+    assert sum(r.startswith("A,") for r in rows) == 2 and sum(r.startswith("B,") for r in rows) == 1
+    assert analyze_main([str(a), str(b), "--label", "x", "--label", "y", "--out",
+                         str(tmp_path / "o2")]) == 0
+    assert "| x: gc |" in capsys.readouterr().out
+    assert analyze_main([str(a), str(b), "--label", "x"]) == 2
+
+
+def test_realtime_dropped_commands_latency_and_jitter_are_reported(tmp_path):
+    timing = {"wall_s": 0.2, "dropped_commands": 9, "latency_ms": {"p50": 3.0, "p99": 41.5},
+              "jitter_ms": {"p50": 0.1, "p99": 7.25}, "period_ms": {}}
+    bag = tmp_path / "b"
+    write_run_bag(bag, timing=timing)
+    res = analyze_bag(bag)
+    assert all(r["dropped_commands"] == 9 and r["latency_p99_ms"] == 41.5 for r in res.rows)
+    (s,) = timing_summary(res.rows)
+    assert s["dropped_commands"] == 18 and s["control_steps"] == 2 * STEPS
+    assert s["dropped_fraction"] == pytest.approx(0.9)
+    table = write_report([res], tmp_path / "out")
+    assert "| pd | 2 | 20 | 18 | 90.0 | 41.50 | 7.25 |" in table
+    assert "dropped_commands" in (tmp_path / "out" / "metrics.csv").read_text().splitlines()[0]
+    assert "| pd | 2 | 20 | 18 | 90.0 |" in (tmp_path / "out" / "summary.md").read_text()
