@@ -67,3 +67,18 @@ class _Crash(PDController):
 
 def make_crash(vehicle, dtype):
     return _Crash(vehicle, dtype)
+
+
+class _Slow(PDController):
+    """Answers every control step 45 ms late: in real time (20 ms period) most commands miss
+    their control step."""
+
+    def act(self, obs):
+        import time
+
+        time.sleep(0.045)
+        return super().act(obs)
+
+
+def make_slow(vehicle, dtype):
+    return _Slow(vehicle, dtype)

@@ -40,13 +40,15 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         (result,) = client.set_params("sim_node", vehicle="no_such_vehicle")
         assert not result.successful and "no_such_vehicle" in result.reason
 
-        # NaN commands from control step 5 on: rejected, previous command held, flagged
+        # NaN commands from control step 5 on: reported and applied as in the batched
+        # rollouts (issue 11: not replaced by the previous command), so the episode fails
         assert client.spin_until(lambda: client.reset().success, 30, procs)
         assert client.spin_until(lambda: any(e["event"] == "end" for e in client.episodes), 60,
                                  procs)
         end = next(e for e in client.episodes if e["event"] == "end")
-        assert end["status"] == "completed" and end["faults"]["non_finite"] == 15
-        assert any(e.get("kind") == "rejected_command" for e in client.events)
+        assert end["status"] == "failed" and end["faults"]["non_finite"] == 1
+        assert end["failed_step"] == 5 and "non-finite command" in end["error"]
+        assert any(e.get("kind") == "non_finite_command" for e in client.events)
 
         # the controller dies: the simulator waits a bounded time, then aborts naming the topic
         stop(ctl, signal.SIGKILL)
@@ -72,8 +74,8 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     episodes = [json.loads(m.data)["event"] for _, m in contents.get(f"{NS}/episode")]
     assert episodes == ["start", "end", "start", "end"]
     events = [json.loads(m.data)["kind"] for _, m in contents.get(f"{NS}/events")]
-    assert "rejected_command" in events and "timeout" in events
-    assert len(contents.get(f"{NS}/odom")) >= 41
+    assert "non_finite_command" in events and "timeout" in events
+    assert len(contents.get(f"{NS}/odom")) >= 11
     # the independent MCAP reader reads the unclosed file record by record too
     mcap = next(bag.glob("*.mcap"))
     with open(mcap, "rb") as f:
@@ -86,7 +88,7 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     assert n > 100
     result = analyze_bag(bag)
     statuses = [r["status"] for r in result.rows]
-    assert statuses == ["completed", "aborted"]
+    assert statuses == ["failed", "aborted"]
     assert any("aborted" in w for w in result.warnings)
 
 

@@ -278,7 +278,9 @@ class SimNode(Node):
         if bool(self.state.failed[0]):
             self._publish_state()
             k = (self.k_phys - 1) // self.substeps
-            self._end_episode("failed", "non-finite state", failed_step=k)
+            why = ("non-finite state after a non-finite command" if self.faults["non_finite"]
+                   else "non-finite state")
+            self._end_episode("failed", why, failed_step=k)
             return
         self._publish_state()
         if self.k_phys % self.substeps == 0:
@@ -336,12 +338,15 @@ class SimNode(Node):
             self.faults["stale"] += 1
             return
         if not all(math.isfinite(x) for x in wrench):
+            # Reported, not replaced: the command acts as it does in the batched rollouts (the
+            # state turns non-finite, the episode fails and is scored as a crash), so a NaN
+            # controller scores the same through the nodes and offline.
             self.faults["non_finite"] += 1
             if self.faults["non_finite"] <= 5:  # the end event carries the full count
-                self._event("rejected_command", f"non-finite command {list(wrench)} on "
-                            f"{self.cmd_topic} at stamp {stamp}: rejected, previous command "
-                            "held", stamp)
-            self._apply(stamp, None)
+                self._event("non_finite_command", f"non-finite command {list(wrench)} on "
+                            f"{self.cmd_topic} at stamp {stamp}: applied as in the batched "
+                            "rollouts (the episode fails)", stamp)
+            self._apply(stamp, wrench)
             return
         limits = self.plant.moment_limits.tolist()
         thrust_max = float(self.plant.max_thrust[0])
