@@ -297,3 +297,29 @@ def test_vehicle_from_a_yaml_file(tmp_path):
                  "--commands", str(c), "--out", str(out), "--duration", "1"]) == 0
     _, table = read_states(out)
     assert table[-1, 10] == pytest.approx(7.848 / 1.6 - GRAVITY, abs=1e-12)
+
+
+# --------------------------------------------------------------------------- issue 11
+def _ms_files(tmp_path, bom=False):
+    rows = "".join(f"{20 * k},{0.8 * GRAVITY},0,0,0\n" for k in range(150))  # 3 s in ms
+    cmds = tmp_path / "cmds.csv"
+    cmds.write_bytes(("\ufeff" if bom else "").encode() + ("t,thrust,mx,my,mz\n" + rows).encode())
+    state = tmp_path / "state.json"
+    state.write_bytes(("\ufeff" if bom else "").encode() + (EXAMPLES / "state.json").read_bytes())
+    return ["--vehicle", "quadrotor", "--dynamics", "simple", "--initial", str(state),
+            "--commands", str(cmds), "--out", str(tmp_path / "out.csv")]
+
+
+def test_milliseconds_are_refused_in_one_line_and_converted_on_request(tmp_path, capsys):
+    argv = _ms_files(tmp_path)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "looks like milliseconds" in err and "--time-unit" in err
+    assert not (tmp_path / "out.csv").exists()
+    assert main(argv + ["--time-unit", "ms"]) == 0
+    assert "301 states, t = 0 .. 3 s" in capsys.readouterr().out
+
+
+def test_utf8_bom_is_not_part_of_the_first_column(tmp_path, capsys):
+    assert main(_ms_files(tmp_path, bom=True) + ["--time-unit", "ms"]) == 0
+    assert "301 states" in capsys.readouterr().out

@@ -139,3 +139,16 @@ def test_malformed_yaml_values_name_the_field(tmp_path, text, field):
 def test_non_sequence_vector_field_raises_naming_the_field():
     with pytest.raises(ValueError, match="field 'inertia'"):
         dataclasses.replace(QUADROTOR, inertia=5.0)
+
+
+def test_yaml_exponent_without_dot_is_a_number(tmp_path):
+    # PyYAML (YAML 1.1) reads `1e-9` as the string '1e-9' (issue 11)
+    f = tmp_path / "v.yaml"
+    f.write_text("base: quadrotor\nmass: 8e-1\nmotor_time_constant: 17e-3\n")
+    v = load_vehicle(f)
+    assert v.mass == 0.8 and v.motor_time_constant == 0.017
+    f.write_text("mass: 1e-9\ninertia: [3e-3, 2e-3, 4e-3]\n")
+    assert load_vehicle(f).mass == 1e-9 and load_vehicle(f).inertia == (0.003, 0.002, 0.004)
+    f.write_text("mass: '1e-9'\n")  # quoted: text, refused naming the field
+    with pytest.raises(ValueError, match="field 'mass'"):
+        load_vehicle(f)

@@ -128,7 +128,7 @@ def read_initial_state(path: str | Path) -> InitialState:
     if not path.is_file():
         raise ReplayError(f"initial state file '{path}' does not exist")
     try:
-        data = json.loads(path.read_text())
+        data = json.loads(path.read_text(encoding="utf-8-sig"))  # a BOM is not a key
     except json.JSONDecodeError as err:
         raise ReplayError(f"{path}: invalid JSON at line {err.lineno} column {err.colno}: "
                           f"{err.msg}") from None
@@ -188,10 +188,32 @@ def read_commands(path: str | Path) -> Commands:
     if not path.is_file():
         raise ReplayError(f"commands file '{path}' does not exist")
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8-sig")  # a BOM is not part of column 't'
     except UnicodeDecodeError:
         raise ReplayError(f"{path}: not a text (UTF-8) file") from None
     return parse_commands(text, str(path))
+
+
+MAX_STEPS_WITHOUT_CONFIRMATION = 100_000
+"""Physics steps (1000 s) above which a replay whose times look like milliseconds is refused."""
+
+
+def check_time_unit(commands: Commands, source: str = "CMDS.csv", dt: float = 0.01,
+                    duration: float | None = None) -> None:
+    """Refuse times that look like milliseconds: whole numbers, at least 10 apart, spanning
+    more than MAX_STEPS_WITHOUT_CONFIRMATION physics steps (`simulate --time-unit` says which
+    unit is meant)."""
+    t = commands.t
+    if duration is not None or len(t) < 2:
+        return
+    gaps = np.diff(t)
+    span_steps = (t[-1] - t[0] + float(np.median(gaps))) / dt
+    if (span_steps > MAX_STEPS_WITHOUT_CONFIRMATION and np.all(t == np.round(t))
+            and float(np.median(gaps)) >= 10):
+        raise ReplayError(
+            f"{source}: column 't' looks like milliseconds ({t[0]:g}, {t[1]:g}, ... "
+            f"{t[-1]:g}): read as seconds that is a {span_steps:,.0f}-step replay; times are in "
+            "seconds: pass --time-unit ms to convert, or --time-unit s to confirm")
 
 
 def command_steps(commands: Commands, dt: float, source: str = "CMDS.csv",

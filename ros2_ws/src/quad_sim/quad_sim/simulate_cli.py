@@ -10,6 +10,7 @@ exit with status 2. Example input: share/quad_sim/config/examples/ (state.json, 
 """
 
 import argparse
+import dataclasses
 import sys
 
 PROG = "simulate"
@@ -37,6 +38,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--duration", type=float, default=None, metavar="SECONDS",
                    help="simulated time from the first command (default: up to the end of the "
                         "last row, which is held as long as the row before it)")
+    p.add_argument("--time-unit", choices=("s", "ms"), default=None,
+                   help="unit of CMDS.csv's column t (default s; whole-number times at least "
+                        "10 apart spanning over 1000 s are refused as probable milliseconds "
+                        "unless the unit is given)")
     p.add_argument("--ee", action="store_true",
                    help="append the end-effector position and velocity (world): "
                         "ex,ey,ez,evx,evy,evz")
@@ -50,6 +55,7 @@ def main(argv=None) -> int:
 
         from quad_sim.replay import (
             ReplayError,
+            check_time_unit,
             format_states,
             read_commands,
             read_initial_state,
@@ -61,6 +67,10 @@ def main(argv=None) -> int:
             vehicle = load_vehicle(args.vehicle)
             initial = read_initial_state(args.initial)
             commands = read_commands(args.commands)
+            if args.time_unit == "ms":
+                commands = dataclasses.replace(commands, t=commands.t / 1000.0)
+            elif args.time_unit is None:
+                check_time_unit(commands, args.commands, duration=args.duration)
             result = replay(vehicle, args.dynamics, initial, commands, duration=args.duration,
                             dtype=getattr(torch, args.dtype), ee=args.ee, source=args.commands)
             text = format_states(result, float32=args.dtype == "float32")
