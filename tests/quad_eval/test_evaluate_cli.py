@@ -4,6 +4,7 @@ import csv
 import json
 
 import pytest
+import torch
 
 from quad_eval import evaluate_cli
 from quad_eval.controllers import build_controller
@@ -45,13 +46,86 @@ def test_gains_file_and_shipped_name_give_the_same_result(tmp_path):
     assert res[0] == res[1]
 
 
-def test_cli_errors_are_clear(tmp_path):
+def test_cli_errors_are_clear(tmp_path, capsys):
     with pytest.raises(SystemExit):
         evaluate_cli.main(["--controller", "gc", "--out", str(tmp_path)])     # no --gains
-    with pytest.raises(ValueError, match="key 'vehicle' is 'quadrotor'"):
-        evaluate_cli.main(["--controller", "gc", "--gains",
-                           str(__import__("quad_gc.gains").gains.find_gains("GC-Man", "quadrotor")),
-                           "--vehicle", "aerial_manipulator", "--episodes", "1", "--steps", "2",
-                           "--out", str(tmp_path), "--no-progress"])
+    assert evaluate_cli.main(["--controller", "gc", "--gains",
+                              str(__import__("quad_gc.gains").gains.find_gains("GC-Man",
+                                                                               "quadrotor")),
+                              "--vehicle", "aerial_manipulator", "--episodes", "1", "--steps",
+                              "2", "--out", str(tmp_path), "--no-progress"]) == 2
+    assert "key 'vehicle' is 'quadrotor'" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown controller kind"):
         build_controller("lqr", "x", QUADROTOR)
+
+
+# ----------------------------------------------------------------------------- issue 11
+@pytest.mark.parametrize("extra, needle", [
+    (["--seed", str(10**20)], "--seed"),
+    (["--seed", "-1"], "--seed"),
+    (["--episodes", "1000000000000"], "--episodes"),
+    (["--steps", "0"], "--steps"),
+    (["--dr", "5"], "--dr"),
+])
+def test_out_of_range_options_are_one_line(tmp_path, capsys, extra, needle):
+    with pytest.raises(SystemExit) as exc:
+        evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--out", str(tmp_path),
+                           *extra])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert needle in err[-1] and "Traceback" not in "".join(err)
+
+
+def test_output_path_errors_are_one_line(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    for out, needle in ((blocker, "is not a folder"), (blocker / "sub", "cannot write there")):
+        code = evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--episodes", "1",
+                                  "--steps", "2", "--out", str(out), "--no-progress"])
+        err = capsys.readouterr().err.strip()
+        assert code == 2 and len(err.splitlines()) == 1 and needle in err, err
+
+
+def _policy_variant(tmp_path, name, edit):
+    from quad_rl.policy import resolve_policy_path
+
+    blob = torch.load(resolve_policy_path("RL-Opt-Liss-FF", "quadrotor"), weights_only=True)
+    edit(blob)
+    path = tmp_path / f"{name}.pt"
+    torch.save(blob, path)
+    return path
+
+
+def test_bad_policy_files_are_one_line(tmp_path, capsys):
+    from quad_rl.policy import resolve_policy_path
+
+    good = resolve_policy_path("RL-Opt-Liss-FF", "quadrotor").read_bytes()
+    (tmp_path / "truncated.pt").write_bytes(good[: len(good) // 2])
+    (tmp_path / "random.pt").write_bytes(bytes(range(256)) * 8)
+
+    def three_actions(b):
+        b["network"]["num_actions"] = 3
+        last = max(k for k in b["state_dict"] if k.startswith("mlp.") and k.endswith("weight"))
+        b["state_dict"][last] = b["state_dict"][last][:3]
+        b["state_dict"][last.replace("weight", "bias")] = \
+            b["state_dict"][last.replace("weight", "bias")][:3]
+
+    def wrong_shape(b):
+        b["state_dict"]["mlp.0.weight"] = b["state_dict"]["mlp.0.weight"][:, :5]
+
+    def nan_weights(b):
+        b["state_dict"]["mlp.0.weight"][0, 0] = float("nan")
+
+    cases = {
+        tmp_path / "truncated.pt": "not a readable policy file",
+        tmp_path / "random.pt": "not a readable policy file",
+        _policy_variant(tmp_path, "three", three_actions): "has 3 actions",
+        _policy_variant(tmp_path, "shape", wrong_shape): "do not fit the network",
+        _policy_variant(tmp_path, "nan", nan_weights): "non-finite values in the weights",
+    }
+    for path, needle in cases.items():
+        code = evaluate_cli.main(["--controller", "rl", "--policy", str(path), "--episodes", "1",
+                                  "--steps", "2", "--out", str(tmp_path / "o"), "--no-progress"])
+        err = capsys.readouterr().err.strip()
+        assert code == 2 and len(err.splitlines()) == 1 and needle in err, (path, err)
+        assert str(path) in err

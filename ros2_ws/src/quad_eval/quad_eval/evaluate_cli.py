@@ -15,6 +15,7 @@ Episodes are (task, seed, index) with purpose 'eval', which never coincide with 
 import argparse
 import csv
 import json
+import math
 import shlex
 import sys
 from pathlib import Path
@@ -31,6 +32,8 @@ from quad_sim.episodes import make_episodes
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS
 from quad_sim.vehicles import load_vehicle
 
+MAX_EPISODES = 100_000
+"""Episodes of one evaluate run (one batch: 1e5 x 500 steps of error history is ~0.4 GB)."""
 SUMMARY_KEYS = ("episodes", "reward_mean", "reward_std", "pos_rmse_mean", "pos_rmse_std",
                 "yaw_rmse_mean", "yaw_rmse_std", "failures")
 
@@ -56,8 +59,15 @@ def parse_args(argv=None) -> argparse.Namespace:
     if source is None:
         need = "gains" if args.controller == "gc" else "policy"
         p.error(f"--controller {args.controller} needs --{need}")
-    if args.episodes < 1:
-        p.error("--episodes must be >= 1")
+    if not 1 <= args.episodes <= MAX_EPISODES:
+        p.error(f"--episodes must be in 1..{MAX_EPISODES:,} (all episodes run as one batch), "
+                f"got {args.episodes}")
+    if not 0 <= args.seed <= 2**63 - 1:
+        p.error(f"--seed must be in 0..2^63-1, got {args.seed}")
+    if not 1 <= args.steps <= 100_000:
+        p.error(f"--steps must be in 1..100000, got {args.steps}")
+    if not (math.isfinite(args.dr) and 0.0 <= args.dr < 1.0):
+        p.error(f"--dr must be in [0, 1), got {args.dr:g}")
     args.source = source
     args.argv = list(sys.argv[1:] if argv is None else argv)
     return args
@@ -67,7 +77,27 @@ def argv_list(args: argparse.Namespace) -> list[str]:
     return list(getattr(args, "argv", []))
 
 
+class EvaluateError(Exception):
+    """A reason evaluate cannot run or write its outputs (one line, exit 2)."""
+
+
+def prepare_output(out: Path) -> Path:
+    """Create --out (a folder) and prove it writable before any work is done."""
+    if out.exists() and not out.is_dir():
+        raise EvaluateError(f"--out '{out}' exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".evaluate-write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise EvaluateError(f"--out '{out}': cannot write there ({exc.strerror or exc})") \
+            from None
+    return out
+
+
 def evaluate(args: argparse.Namespace) -> dict:
+    out = prepare_output(Path(args.out))
     dtype = getattr(torch, args.dtype)
     vehicle = load_vehicle(args.vehicle)
     controller = build_controller(args.controller, args.source, vehicle, device=args.device,
@@ -87,8 +117,6 @@ def evaluate(args: argparse.Namespace) -> dict:
     if bar is not None:
         bar.close()
     m = result.metrics
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     with open(out / "metrics.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(("episode", "reward", "pos_rmse", "yaw_rmse", "failed"))
@@ -115,7 +143,15 @@ def evaluate(args: argparse.Namespace) -> dict:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    summary = evaluate(args)
+    try:
+        summary = evaluate(args)
+    except (EvaluateError, ValueError, FileNotFoundError, KeyError, NotImplementedError) as exc:
+        print(f"evaluate: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"evaluate: error: cannot write '{exc.filename}': {exc.strerror or exc}",
+              file=sys.stderr)
+        return 2
     print(json.dumps({k: summary[k] for k in SUMMARY_KEYS}))
     return 0
 

@@ -207,26 +207,52 @@ def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None
     """A shipped policy by NAME ('RL-Opt-Liss-FF' with vehicle_name, or
     'RL-Opt-Liss-FF_quadrotor') or a policy file path."""
     path = resolve_policy_path(name_or_path, vehicle_name)
-    blob = torch.load(path, map_location=device, weights_only=True)
+    try:
+        blob = torch.load(path, map_location=device, weights_only=True)
+    except Exception as exc:  # torch raises RuntimeError, UnpicklingError, EOFError, ...
+        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
+        raise ValueError(f"'{path}' is not a readable policy file (truncated, or not written by "
+                         f"quad_rl.policy.save_policy): {first}") from None
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"'{path}' is not a quad_rl policy file (format tag missing)")
     if int(blob.get("version", 0)) > VERSION:
         raise ValueError(
             f"'{path}' has policy format version {blob['version']}; this code reads <= {VERSION}"
         )
+    for key in ("network", "state_dict", "metadata"):
+        if not isinstance(blob.get(key), dict):
+            raise ValueError(f"'{path}': policy file lacks its '{key}' entry")
     spec = blob["network"]
-    net = PolicyNetwork(
-        spec["obs_size"],
-        spec["hidden_dims"],
-        spec["activation"],
-        spec["num_actions"],
-        spec.get("norm_eps", 1e-2),
-    )
-    net.load_state_dict(blob["state_dict"])
+    try:
+        if int(spec["num_actions"]) != NUM_ACTIONS:
+            raise ValueError(
+                f"'{path}': the policy has {spec['num_actions']} actions; the action of this "
+                f"project has {NUM_ACTIONS} (collective thrust + 3 body moments)")
+        net = PolicyNetwork(
+            spec["obs_size"],
+            spec["hidden_dims"],
+            spec["activation"],
+            spec["num_actions"],
+            spec.get("norm_eps", 1e-2),
+        )
+    except (KeyError, TypeError) as exc:
+        raise ValueError(f"'{path}': malformed 'network' entry ({type(exc).__name__}: {exc})") \
+            from None
+    try:
+        net.load_state_dict(blob["state_dict"])
+    except RuntimeError as exc:
+        detail = " ".join(str(exc).split())
+        raise ValueError(f"'{path}': the weights do not fit the network {spec}: "
+                         f"{detail[:300]}") from None
+    for name, tensor in net.state_dict().items():
+        if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
+            raise ValueError(f"'{path}': non-finite values in the weights ('{name}')")
     net.to(device).eval()
     for p in net.parameters():
         p.requires_grad_(False)
     meta = blob["metadata"]
+    if "observation" not in meta or "action" not in meta:
+        raise ValueError(f"'{path}': policy metadata lacks 'observation' or 'action'")
     layout = ObservationLayout.from_dict(meta["observation"])
     if layout.size != net.obs_size:
         raise ValueError(
