@@ -26,6 +26,7 @@ import shlex
 import subprocess
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,6 +53,8 @@ from quad_sim.tasks import EPISODE_STEPS
 from quad_sim.vehicles import load_vehicle
 
 TASK_LABELS = {"lissajous": "Liss", "hover": "Hover"}
+HEARTBEAT_S = 5
+"""Seconds between the heartbeats a worker records for the trials it is evaluating."""
 MODE_LABELS = {"ff": "FF", "none": "None", "pid": "PID"}
 
 
@@ -81,6 +84,11 @@ class TuneConfig:
     dtype: str = "float32"
     compiled: bool = False
     threads: int = 1
+    worker_index: int = 0
+    """Offset of this process's workers among all processes sharing the study (several
+    machines: 0, 1, 2, ...); seeds their samplers apart. Not part of the study's identity."""
+    heartbeat: int = HEARTBEAT_S
+    """Seconds between trial heartbeats (a dead worker's trials are retried after 6 x this)."""
 
     def study_name(self) -> str:
         if self.study:
@@ -166,10 +174,65 @@ def _sampler(seed: int) -> optuna.samplers.TPESampler:
     return optuna.samplers.TPESampler(seed=seed, constant_liar=True)
 
 
+GRACE_PERIODS = 6
+"""A RUNNING trial whose heartbeat is older than GRACE_PERIODS x heartbeat belongs to a dead
+worker (killed process or machine): another worker marks it FAIL and runs a retry of it with the
+same gains (optuna's RetryFailedTrialCallback), so a killed worker loses no trial."""
+
+
+def make_storage(url: str, heartbeat: int = HEARTBEAT_S) -> optuna.storages.RDBStorage:
+    """An RDB storage (SQLite file, PostgreSQL, MySQL URL) with heartbeats on."""
+    from optuna.storages import RDBStorage, RetryFailedTrialCallback
+
+    return RDBStorage(url, heartbeat_interval=heartbeat, grace_period=GRACE_PERIODS * heartbeat,
+                      heartbeat_stale_trial_callback=RetryFailedTrialCallback(max_retry=3))
+
+
 def open_study(cfg: TuneConfig, seed_offset: int = 0) -> optuna.Study:
-    return optuna.create_study(study_name=cfg.study_name(), storage=cfg.storage_url(),
+    return optuna.create_study(study_name=cfg.study_name(),
+                               storage=make_storage(cfg.storage_url(), cfg.heartbeat),
                                direction="maximize", load_if_exists=True,
                                sampler=_sampler(cfg.seed + seed_offset))
+
+
+class _Heartbeat:
+    """Records a heartbeat for the trials this worker is evaluating, every `interval` s, from a
+    thread (optuna does this itself only inside study.optimize; we ask and tell in batches)."""
+
+    def __init__(self, storage, interval: float):
+        import threading
+
+        self.storage, self.interval = storage, interval
+        self.ids: set[int] = set()
+        self.lock = threading.Lock()
+        self.stop = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _beat(self):
+        with self.lock:
+            ids = list(self.ids)
+        for trial_id in ids:
+            try:
+                self.storage.record_heartbeat(trial_id)
+            except Exception:  # a finished trial, a transient database error: next beat
+                pass
+
+    def _run(self):
+        while not self.stop.wait(self.interval):
+            self._beat()
+
+    def track(self, trial_ids):
+        with self.lock:
+            self.ids |= set(trial_ids)
+        self._beat()
+
+    def untrack(self, trial_ids):
+        with self.lock:
+            self.ids -= set(trial_ids)
+
+    def close(self):
+        self.stop.set()
 
 
 def _counted(study: optuna.Study) -> int:
@@ -201,20 +264,42 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
         from tqdm import tqdm
         bar = tqdm(total=cfg.trials, initial=min(_counted(study), cfg.trials), unit="trial",
                    desc=f"tune {cfg.study_name()}" + (f" [w{worker}]" if worker else ""))
+    heartbeat = _Heartbeat(study._storage, cfg.heartbeat)
     ran = 0
-    while True:
-        todo = min(cfg.batch, cfg.trials - _counted(study))
-        if todo <= 0:
-            break
-        trials = [study.ask() for _ in range(todo)]
-        sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
-        for trial, value in zip(trials, evaluator.score(sets), strict=True):
-            trial.set_user_attr("worker", worker)
-            study.tell(trial, value)
-        ran += todo
-        if bar is not None:
-            bar.update(todo)
-            bar.set_postfix(best=f"{study.best_value:.3f}")
+    quiet = warnings.catch_warnings()
+    quiet.__enter__()
+    # we record heartbeats ourselves (_Heartbeat) around ask/tell, and fail_stale_trials is
+    # "experimental" since optuna 2.9: neither warning is news to the user
+    warnings.filterwarnings("ignore", message="Heartbeat of storage is supposed")
+    warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)
+    try:
+        while True:
+            optuna.storages.fail_stale_trials(study)  # a dead worker's trials: FAIL + retry
+            waiting = len(study.get_trials(deepcopy=False,
+                                           states=(optuna.trial.TrialState.WAITING,)))
+            todo = min(cfg.batch, cfg.trials - _counted(study) + waiting)
+            if todo <= 0:
+                running = study.get_trials(deepcopy=False,
+                                           states=(optuna.trial.TrialState.RUNNING,))
+                if not running:
+                    break
+                time.sleep(cfg.heartbeat)  # another worker's trials: done, or stale and retried
+                continue
+            trials = [study.ask() for _ in range(todo)]
+            heartbeat.track(t._trial_id for t in trials)
+            for trial in trials:
+                trial.set_user_attr("worker", worker)
+            sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
+            for trial, value in zip(trials, evaluator.score(sets), strict=True):
+                study.tell(trial, value)
+            heartbeat.untrack(t._trial_id for t in trials)
+            ran += todo
+            if bar is not None:
+                bar.update(todo)
+                bar.set_postfix(best=f"{study.best_value:.3f}")
+    finally:
+        heartbeat.close()
+        quiet.__exit__(None, None, None)
     if bar is not None:
         bar.close()
     return ran
@@ -319,11 +404,12 @@ def tune(cfg: TuneConfig, workers: int = 1, progress: bool = True) -> optuna.Stu
     if cfg.mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got '{cfg.mode}'")
     open_study(cfg)                                   # create once before the workers race
+    first = cfg.worker_index * workers
     if workers <= 1:
-        run_worker(cfg, 0, progress)
+        run_worker(cfg, first, progress)
     else:
         ctx = mp.get_context("spawn")
-        procs = [ctx.Process(target=_worker_main, args=(cfg, w, progress and w == 0))
+        procs = [ctx.Process(target=_worker_main, args=(cfg, first + w, progress and w == 0))
                  for w in range(workers)]
         for p in procs:
             p.start()
@@ -364,6 +450,12 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
     p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
+    p.add_argument("--worker-index", type=int, default=0,
+                   help="machines sharing one study (--storage URL): 0, 1, 2, ... so that their "
+                        "samplers propose different points (the episodes stay the same)")
+    p.add_argument("--heartbeat", type=int, default=HEARTBEAT_S,
+                   help="seconds between trial heartbeats; a dead worker's RUNNING trials are "
+                        "retried by the others after 6 x this")
     p.add_argument("--val-top-k", type=int, default=VAL_TOP_K,
                    help="best trials (on the tuning episodes) re-scored on 'val' to choose one")
     p.add_argument("--val-episodes", type=int, default=VAL_EPISODES,
@@ -375,6 +467,8 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
                    help="before starting, mark RUNNING trials left by a killed run as FAIL "
                         "(only when no other worker is using the study)")
     args = p.parse_args(argv)
+    if args.worker_index < 0 or args.heartbeat < 1:
+        p.error("--worker-index must be >= 0 and --heartbeat >= 1")
     if args.trials < 1 or args.episodes < 1 or args.batch < 1 or args.workers < 1:
         p.error("--trials, --episodes, --batch and --workers must be >= 1")
     if args.val_top_k < 1 or args.val_episodes < 1 or args.eval_episodes < 0:
