@@ -94,7 +94,11 @@ def test_mcap_crcs_are_written_and_valid(tmp_path):
     data = _mcap(tmp_path / "b").read_bytes()
     end = len(data) - 8 - 29
     assert footer.summary_crc == zlib.crc32(data[footer.summary_start:end + 25])
-    # rosbags' own reader checks the chunk CRC too, and reads the bag
+    # rosbags' own reader checks the chunk CRCs too, and reads every message
+    from rosbags.rosbag2 import Reader
+
+    with Reader(tmp_path / "b") as reader:
+        assert sum(1 for _ in reader.messages()) == reader.message_count == 1 + 2 * (STEPS + 3)
     assert read_bag(tmp_path / "b").clean and not read_bag(tmp_path / "b").errors
 
 

@@ -199,7 +199,7 @@ def test_realtime_mode_measures_jitter_and_latency(tmp_path):
     res = run_cli("quad_eval.benchmark_cli",
                   ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
                    "150", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
-                   "--no-report"], new_domain())
+                   "--no-report", "--max-dropped", "0.2"], new_domain())
     assert res.returncode == 0, res.stderr
     contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
     end = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")][-1]
