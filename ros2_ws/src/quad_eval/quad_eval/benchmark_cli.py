@@ -499,8 +499,8 @@ def build_parser():
                    help="real time: a controller whose dropped commands exceed this fraction "
                         "of its control steps fails the run (default 0.01 = 1 %%)")
     p.add_argument("--domain-id", type=int, default=None,
-                   help="ROS_DOMAIN_ID of the run (default: a free one of its own, 140..232, "
-                        "with discovery on this machine only)")
+                   help="ROS_DOMAIN_ID of the run (default: a free one of its own, 210..232 or "
+                        "101..109, with discovery on this machine only)")
     p.add_argument("--dtype", default="float64", choices=("float64", "float32"))
     p.add_argument("--no-report", action="store_true", help="skip figures and summary")
     p.add_argument("--quiet", action="store_true", help="no per-episode progress")

@@ -22,9 +22,10 @@ from pathlib import Path
 
 from quad_sim.process_owner import OWNER_ENV, owner_alive  # noqa: F401 (re-exported)
 
-DOMAIN_RANGE = range(140, 233)
-"""Domain IDs a benchmark picks from. Fast DDS maps domain d to UDP ports 7400 + 250 d + ...,
-valid up to d = 232; 0 (the default) and the low ids people choose by hand are left alone."""
+DOMAIN_RANGE = tuple(range(210, 233)) + tuple(range(101, 110))
+"""Domain IDs a benchmark picks from (32 runs at once). Fast DDS maps domain d to UDP ports
+7400 + 250 d + ..., valid up to d = 232; 0 (the default) and the low ids people choose by hand
+are left alone, and so are the test suite's (1..100 per session, 110..209 per test)."""
 PR_SET_PDEATHSIG = 1
 
 
@@ -57,8 +58,8 @@ class DomainLease:
             os.ftruncate(fd, 0)
             os.write(fd, f"{os.getpid()}\n".encode())
             return cls(d, fd, path)
-        raise RuntimeError(f"no free ROS domain id in {ids[0]}..{ids[-1]}: {len(ids)} runs are "
-                           f"active (locks in {lock_dir}); pass --domain-id")
+        raise RuntimeError(f"no free ROS domain id: all {len(ids)} of the benchmark's are "
+                           f"held by active runs (locks in {lock_dir}); pass --domain-id")
 
     @classmethod
     def fixed(cls, domain_id: int) -> "DomainLease":
