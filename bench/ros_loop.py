@@ -125,7 +125,8 @@ def main():
                         "single")
         results["lockstep_single_process"] = episode_timing(bag)
         bag = benchmark(["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
-                         "--episodes", "1", "--clock", "realtime"], runs, "realtime")
+                         "--episodes", "1", "--clock", "realtime", "--max-dropped", "1"],
+                        runs, "realtime")  # a measurement: record the drops, do not fail
         results["realtime_separate_processes"] = episode_timing(bag)
     if args.parity_episodes > 0:
         bag = benchmark(common + ["--episodes", str(args.parity_episodes)], runs, "parity")
