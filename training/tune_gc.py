@@ -467,6 +467,8 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
                    help="before starting, mark RUNNING trials left by a killed run as FAIL "
                         "(only when no other worker is using the study)")
     args = p.parse_args(argv)
+    if not 0 <= args.seed <= 2**63 - 1:
+        p.error(f"--seed must be in 0..2^63-1, got {args.seed}")
     if args.worker_index < 0 or args.heartbeat < 1:
         p.error("--worker-index must be >= 0 and --heartbeat >= 1")
     if args.trials < 1 or args.episodes < 1 or args.batch < 1 or args.workers < 1:

@@ -131,3 +131,15 @@ def test_range_scale_widens_every_upper_bound():
     wide = tune_gc.search_ranges("pid", 2.0)
     assert base["kR_xy"] == (0.0, 1000.0) and wide["kR_xy"] == (0.0, 2000.0)
     assert all(wide[k] == (lo, 2 * hi) for k, (lo, hi) in base.items())
+
+
+def test_out_of_range_seed_and_worker_options_are_one_line(capsys):
+    # issue 11: a huge --seed overflowed the episode hash with a traceback
+    from training.tune_gc import parse_args
+
+    for argv, needle in ((["--seed", str(10**20)], "--seed"), (["--seed", "-1"], "--seed"),
+                         (["--worker-index", "-1"], "--worker-index"),
+                         (["--heartbeat", "0"], "--heartbeat")):
+        with pytest.raises(SystemExit) as exc:
+            parse_args(argv)
+        assert exc.value.code == 2 and needle in capsys.readouterr().err
