@@ -240,14 +240,15 @@ def read_bag(path: str | Path, topics=None) -> BagMessages:
     return out
 
 
-def _storage_file(path: Path, info: dict) -> Path:
+def _storage_files(path: Path, info: dict) -> list[Path]:
     files = info.get("relative_file_paths") or []
     if not files:
         raise BagError(f"bag '{path}': metadata.yaml names no storage file")
-    file = path / files[0]
-    if not file.is_file():
-        raise BagError(f"bag '{path}': storage file '{file.name}' is missing")
-    return file
+    out = [path / f for f in files]
+    for file in out:
+        if not file.is_file():
+            raise BagError(f"bag '{path}': storage file '{file.name}' is missing")
+    return out
 
 
 def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
@@ -259,7 +260,6 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
     from mcap.records import Channel, Chunk, Footer, Message, Schema
     from mcap.stream_reader import CRCValidationError, StreamReader, breakup_chunk
 
-    file = _storage_file(path, info)
     channels, schemas = {}, {}
     count, tail_error, footer = 0, None, False
     damaged: list[str] = []
@@ -277,27 +277,38 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
                 out.topics.setdefault(topic, []).append((record.log_time, msg))
             count += 1
 
-    with open(file, "rb") as f:
-        reader = StreamReader(f, skip_magic=False, emit_chunks=True, validate_crcs=True)
-        try:
-            for record in reader.records:
-                if isinstance(record, Chunk):
-                    try:
-                        inner = breakup_chunk(record, validate_crc=True)
-                    except CRCValidationError as exc:
-                        damaged.append(f"chunk of messages logged {record.message_start_time}.."
-                                       f"{record.message_end_time} ns ({exc})")
-                        continue
-                    for r in inner:
-                        take(r)
-                else:
-                    take(record)
-                    footer = footer or isinstance(record, Footer)
-        except CRCValidationError as exc:
-            if not damaged:  # the data-section CRC repeats a chunk error already named
-                damaged.append(str(exc))
-        except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
-            tail_error = f"{type(exc).__name__}: {exc}"
+    def read_file(file: Path):
+        nonlocal footer, tail_error
+        footer = False
+        channels.clear()
+        schemas.clear()
+        with open(file, "rb") as f:
+            reader = StreamReader(f, skip_magic=False, emit_chunks=True, validate_crcs=True)
+            try:
+                for record in reader.records:
+                    if isinstance(record, Chunk):
+                        try:
+                            inner = breakup_chunk(record, validate_crc=True)
+                        except CRCValidationError as exc:
+                            damaged.append(f"chunk of messages logged {record.message_start_time}"
+                                           f"..{record.message_end_time} ns of {file.name} ({exc})")
+                            continue
+                        for r in inner:
+                            take(r)
+                    else:
+                        take(record)
+                        footer = footer or isinstance(record, Footer)
+            except CRCValidationError as exc:
+                if not damaged:  # the data-section CRC repeats a chunk error already named
+                    damaged.append(f"{file.name}: {exc}")
+            except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
+                tail_error = f"{file.name}: {type(exc).__name__}: {exc}"
+
+    complete = True
+    for file in _storage_files(path, info):
+        read_file(file)
+        complete = complete and footer
+    footer = complete
     if count == 0:
         state = "was not closed and holds" if recording else "is truncated or corrupt:"
         raise BagError(f"bag '{path}' {state} no readable message"
@@ -321,7 +332,7 @@ def _recover_sqlite(path: Path, info: dict, out: BagMessages, store, wanted) -> 
     """The committed messages of an SQLite bag whose recorder never closed it."""
     import sqlite3
 
-    file = _storage_file(path, info)
+    file = _storage_files(path, info)[0]
     try:
         con = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
         try:
