@@ -71,23 +71,31 @@ class DomainLease:
             self._fd = None
 
 
+def _prctl():
+    """libc's prctl, or None where there is none (not Linux)."""
+    try:
+        return ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+
+
 def set_parent_death_signal(sig: int = signal.SIGTERM) -> bool:
     """Ask the kernel to send `sig` to this process when its parent dies (Linux); False where
     prctl is unavailable."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        return libc.prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
-    except (OSError, AttributeError):
-        return False
+    prctl = _prctl()
+    return prctl is not None and prctl(PR_SET_PDEATHSIG, int(sig), 0, 0, 0) == 0
 
 
 def child_preexec(parent_pid: int):
-    """A preexec_fn for subprocess.Popen (see the module docstring)."""
+    """A preexec_fn for subprocess.Popen (see the module docstring). libc is looked up here, in
+    the parent: between fork and exec the child of a threaded process (rclpy) must not dlopen."""
+    prctl = _prctl()
 
     def preexec():
         os.setpgid(0, 0)
         signal.signal(signal.SIGINT, signal.SIG_DFL)
-        set_parent_death_signal(signal.SIGTERM)
+        if prctl is not None:
+            prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
         if os.getppid() != parent_pid:  # the parent died before prctl took effect
             os.kill(os.getpid(), signal.SIGTERM)
     return preexec
