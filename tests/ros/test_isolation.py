@@ -23,10 +23,14 @@ ARGS = ["--controllers", "factory:pd_controller:make", "--episodes", "2", "--ste
         "--no-report", "--quiet"]
 
 
+def _default_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _popen(args, domain, **kw):
     return subprocess.Popen([sys.executable, "-m", "quad_eval.benchmark_cli", *args],
                             env=child_env(domain), cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, **kw)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint, **kw)
 
 
 def _rewards(run_dir):
