@@ -511,8 +511,8 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     # SIGINT and SIGTERM end the run keeping what was recorded, even when this process was
     # started with SIGINT ignored (a background job of a non-interactive shell)
-    signal.signal(signal.SIGINT, signal.default_int_handler)
-    signal.signal(signal.SIGTERM, _raise_interrupt)
+    previous = (signal.signal(signal.SIGINT, signal.default_int_handler),
+                signal.signal(signal.SIGTERM, _raise_interrupt))
     try:
         return run(args)
     except BenchmarkError as exc:
@@ -521,6 +521,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         print("benchmark: interrupted", file=sys.stderr)
         return 130
+    finally:
+        signal.signal(signal.SIGINT, previous[0])
+        signal.signal(signal.SIGTERM, previous[1])
 
 
 def run(args) -> int:
