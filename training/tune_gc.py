@@ -265,7 +265,7 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
         bar = tqdm(total=cfg.trials, initial=min(_counted(study), cfg.trials), unit="trial",
                    desc=f"tune {cfg.study_name()}" + (f" [w{worker}]" if worker else ""))
     heartbeat = _Heartbeat(study._storage, cfg.heartbeat)
-    ran = 0
+    ran, waited = 0, None
     quiet = warnings.catch_warnings()
     quiet.__enter__()
     # we record heartbeats ourselves (_Heartbeat) around ask/tell, and fail_stale_trials is
@@ -283,8 +283,18 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
                                            states=(optuna.trial.TrialState.RUNNING,))
                 if not running:
                     break
-                time.sleep(cfg.heartbeat)  # another worker's trials: done, or stale and retried
+                # another worker's trials: they complete, or go stale and are retried here
+                waited = waited or time.monotonic()
+                if time.monotonic() - waited > 4 * GRACE_PERIODS * cfg.heartbeat:
+                    # a worker killed between ask and its first heartbeat leaves a RUNNING
+                    # trial that never goes stale: do not wait for it forever
+                    print(f"tune_gc: warning: trial(s) {[t.number for t in running]} still "
+                          "RUNNING without a live worker's heartbeat; `--fail-stale` (with no "
+                          "other worker running) marks them FAIL", file=sys.stderr)
+                    break
+                time.sleep(cfg.heartbeat)
                 continue
+            waited = None
             trials = [study.ask() for _ in range(todo)]
             heartbeat.track(t._trial_id for t in trials)
             for trial in trials:

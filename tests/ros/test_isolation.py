@@ -85,7 +85,8 @@ def test_second_simulator_on_the_same_domain_and_namespace_is_an_error(tmp_path)
 
 
 def _children_of(run_dir) -> list[int]:
-    out = subprocess.run(["ps", "-eo", "pid=,args="], capture_output=True, text=True).stdout
+    out = subprocess.run(["ps", "-eww", "-o", "pid=,args="], capture_output=True,
+                         text=True).stdout  # -ww: full command lines, not cut at 80 columns
     return [int(line.split()[0]) for line in out.splitlines() if str(run_dir) in line
             and "--params-file" in line]
 

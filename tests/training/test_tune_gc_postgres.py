@@ -78,7 +78,7 @@ def postgres_url():
 def _worker(url: str, index: int, trials: int) -> subprocess.Popen:
     env = dict(os.environ, OMP_NUM_THREADS="1")
     cmd = [sys.executable, "-m", "training.tune_gc", "--storage", url, "--study", "shared",
-           "--trials", str(trials), "--episodes", "8", "--steps", "40", "--batch", "3",
+           "--trials", str(trials), "--episodes", "32", "--steps", "60", "--batch", "3",
            "--worker-index", str(index), "--heartbeat", "1", "--eval-episodes", "0",
            "--val-episodes", "4", "--val-top-k", "2", "--no-progress",
            "--out", str(Path(tempfile.gettempdir()) / f"quad-pg-gains-{os.getpid()}-{index}.yaml")]
@@ -93,20 +93,27 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
     trials = 24
     a, b = _worker(postgres_url, 0, trials), _worker(postgres_url, 1, trials)
     try:
-        # kill worker 0 in the middle of a batch: it has told some trials and holds RUNNING ones
+        # kill worker 0 in the middle of a batch: it has told some trials and holds RUNNING
+        # ones. SIGSTOP first, so that the RUNNING trials seen are the ones it dies with.
+        def worker0():
+            try:
+                study = optuna.load_study(study_name="shared", storage=postgres_url)
+            except KeyError:  # the study does not exist yet
+                return []
+            return [t for t in study.get_trials(deepcopy=False)
+                    if t.user_attrs.get("worker") == 0]
+
         deadline = time.monotonic() + 300
         while True:
             assert a.poll() is None, a.stdout.read()
             assert time.monotonic() < deadline, "worker 0 never had a trial running"
-            try:
-                study = optuna.load_study(study_name="shared", storage=postgres_url)
-                mine = [t for t in study.get_trials(deepcopy=False)
-                        if t.user_attrs.get("worker") == 0]
-            except KeyError:  # the study does not exist yet
-                mine = []
+            mine = worker0()
             if (any(t.state == TrialState.COMPLETE for t in mine)
                     and any(t.state == TrialState.RUNNING for t in mine)):
-                break
+                a.send_signal(signal.SIGSTOP)
+                if any(t.state == TrialState.RUNNING for t in worker0()):
+                    break
+                a.send_signal(signal.SIGCONT)  # it told them meanwhile: try the next batch
             time.sleep(0.05)
         a.send_signal(signal.SIGKILL)
         a.wait(30)
