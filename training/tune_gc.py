@@ -297,9 +297,9 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
             waited = None
             trials = [study.ask() for _ in range(todo)]
             heartbeat.track(t._trial_id for t in trials)
+            sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
             for trial in trials:
                 trial.set_user_attr("worker", worker)
-            sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
             for trial, value in zip(trials, evaluator.score(sets), strict=True):
                 study.tell(trial, value)
             heartbeat.untrack(t._trial_id for t in trials)

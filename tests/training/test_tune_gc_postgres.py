@@ -88,6 +88,7 @@ def _worker(url: str, index: int, trials: int) -> subprocess.Popen:
 
 def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(postgres_url):
     import optuna
+    from optuna.storages import RetryFailedTrialCallback
     from optuna.trial import TrialState
 
     trials = 24
@@ -133,6 +134,8 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
     assert {t.user_attrs.get("worker") for t in complete} == {0, 1}
     # none lost: every trial the killed worker left running was retried with its gains
     assert failed, "the killed worker left no RUNNING trial behind"
+    retried = {RetryFailedTrialCallback.retried_trial_number(c): c for c in complete}
     for f in failed:
-        assert any(c.params == f.params for c in complete), f.number
+        assert f.number in retried, f"trial {f.number} of the killed worker was not retried"
+        assert retried[f.number].params == f.params
     assert "chosen trial" in out
