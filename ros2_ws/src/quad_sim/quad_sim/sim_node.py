@@ -100,6 +100,8 @@ PARAMS = [
     Param("dtype", "float64", "simulation dtype: float64 | float32", one_of(*DTYPES),
           read_only=True),
     Param("label", "", "free text copied into episode events (e.g. the controller label)"),
+    Param("run_id", "", "id of the run, copied into every episode event (the benchmark refuses "
+          "an event of another run: a second simulator in its graph)", read_only=True),
     Param("marker_period", 0.1, "sim seconds between vehicle markers (0: none)", non_negative),
     Param("autostart", False, "start an episode at start-up (demos in realtime)"),
     Param("min_subscribers", 0, "reset refuses to start an episode until `odom` has this many "
@@ -211,7 +213,8 @@ class SimNode(Node):
             vehicle_params=vehicle_to_dict(vehicle), dynamics=p["dynamics"],
             dr_level=p["dr_level"], track=track, steps=p["steps"], start_ns=start_ns,
             control_dt=self.control_dt, physics_dt=self.physics_dt, clock_mode=self.clock_mode,
-            dtype=str(self.dtype).replace("torch.", ""), label=p["label"])
+            dtype=str(self.dtype).replace("torch.", ""), label=p["label"],
+            run_id=self._param("run_id"))
         text = episode_event(**self.episode)
         self.pub_episode.publish(String(data=text))
         self._publish_state()
@@ -242,7 +245,7 @@ class SimNode(Node):
                      steps_done=k_ctrl, failed_step=failed_step,
                      end_ns=self.start_ns + self.k_phys * self.physics_dt_ns,
                      faults=dict(self.faults), timing=timing, label=self.episode["label"],
-                     index=self.episode["index"])
+                     index=self.episode["index"], run_id=self.episode["run_id"])
         self.episode = None
         self.awaiting_ns = None
         # The next episode starts one control period after the last stamp (monotonic clock).
@@ -277,7 +280,9 @@ class SimNode(Node):
         if bool(self.state.failed[0]):
             self._publish_state()
             k = (self.k_phys - 1) // self.substeps
-            self._end_episode("failed", "non-finite state", failed_step=k)
+            why = ("non-finite state after a non-finite command" if self.faults["non_finite"]
+                   else "non-finite state")
+            self._end_episode("failed", why, failed_step=k)
             return
         self._publish_state()
         if self.k_phys % self.substeps == 0:
@@ -335,12 +340,15 @@ class SimNode(Node):
             self.faults["stale"] += 1
             return
         if not all(math.isfinite(x) for x in wrench):
+            # Reported, not replaced: the command acts as it does in the batched rollouts (the
+            # state turns non-finite, the episode fails and is scored as a crash), so a NaN
+            # controller scores the same through the nodes and offline.
             self.faults["non_finite"] += 1
             if self.faults["non_finite"] <= 5:  # the end event carries the full count
-                self._event("rejected_command", f"non-finite command {list(wrench)} on "
-                            f"{self.cmd_topic} at stamp {stamp}: rejected, previous command "
-                            "held", stamp)
-            self._apply(stamp, None)
+                self._event("non_finite_command", f"non-finite command {list(wrench)} on "
+                            f"{self.cmd_topic} at stamp {stamp}: applied as in the batched "
+                            "rollouts (the episode fails)", stamp)
+            self._apply(stamp, wrench)
             return
         limits = self.plant.moment_limits.tolist()
         thrust_max = float(self.plant.max_thrust[0])
