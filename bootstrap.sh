@@ -2,7 +2,8 @@
 # quad-bench bootstrap: one command from a fresh clone to a working workspace.
 #
 #   ./bootstrap.sh setup              create .venv, install requirements.lock, colcon build
-#   ./bootstrap.sh test [PYTEST ARGS] setup, then python -m pytest from the repository root
+#   ./bootstrap.sh test [PYTEST ARGS] setup (and, as root, the PostgreSQL server binaries of
+#                                     the shared-study test), then python -m pytest
 #   ./bootstrap.sh benchmark [ARGS]   setup, then ros2 run quad_eval benchmark ARGS
 #
 # Idempotent: requirements.lock is installed only when it changed since the last install
@@ -149,6 +150,24 @@ setup() {
     log "setup complete; 'source env.sh' to use the workspace in a shell"
 }
 
+# The PostgreSQL server binaries of tests/training/test_tune_gc_postgres.py (the test starts its
+# own cluster in a temporary folder on a loopback port): Debian's package, installed once when
+# running as root with apt-get; otherwise that one test is skipped with its reason.
+ensure_test_services() {
+    if command -v initdb >/dev/null 2>&1 || ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1; then
+        return 0
+    fi
+    if [ "$(id -u)" -eq 0 ] && command -v apt-get >/dev/null 2>&1; then
+        log "installing Debian's postgresql package (for the shared-study tuning test)"
+        DEBIAN_FRONTEND=noninteractive apt-get update -qq >/dev/null \
+            && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+                postgresql >/dev/null \
+            || log "WARNING: could not install postgresql; its test will be skipped"
+    else
+        log "no PostgreSQL server and no root apt-get: the shared-study tuning test is skipped"
+    fi
+}
+
 cmd="${1:-}"
 if [ $# -gt 0 ]; then shift; fi
 case "$cmd" in
@@ -158,6 +177,7 @@ case "$cmd" in
         ;;
     test)
         setup
+        ensure_test_services
         # shellcheck source=env.sh
         source "$ROOT/env.sh"
         cd "$ROOT"
