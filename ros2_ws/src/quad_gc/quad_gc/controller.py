@@ -161,6 +161,9 @@ class GeometricController:
     compiled: kept for the callers of the former torch.compile path (the step is always one
     fused kernel)."""
 
+    step_function = staticmethod(control_step)
+    """The control step it runs (tests/oracle swaps in the eager-torch transcription)."""
+
     def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
                  mode: str | None = None, device=None, dtype=torch.float32, compiled: bool = False,
                  reference_point: str | None = None, trajectory: Trajectory | None = None,
@@ -231,8 +234,8 @@ class GeometricController:
                                                  self.ee_offset_b)
             if self.mode != "ff":
                 analytic = None
-        out, self.integral = control_step(state, observation.reference, self.integral, self.gains,
-                                self.mass, self.inertia, self.plant, self.weights,
-                                self.ee_offset_b, self.mode, self.control_dt, analytic,
-                                self.ff_derivatives)
+        out, self.integral = self.step_function(
+            state, observation.reference, self.integral, self.gains, self.mass, self.inertia,
+            self.plant, self.weights, self.ee_offset_b, self.mode, self.control_dt, analytic,
+            self.ff_derivatives)
         return out
