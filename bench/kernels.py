@@ -31,6 +31,7 @@ sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
                               for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
 
 from quad_eval import objective  # noqa: E402
+from quad_eval.run_metadata import commit_label  # noqa: E402
 from quad_gc.controller import GeometricController  # noqa: E402
 from quad_gc.gains import load_gains  # noqa: E402
 from quad_sim import dynamics  # noqa: E402
@@ -220,8 +221,7 @@ def main(argv=None):
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(),
                     "torch": torch.__version__, "torch_threads": torch.get_num_threads()},
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT,
-                                 capture_output=True, text=True).stdout.strip(),
+        "commit": commit_label(),
     }
     print(f"load average before / after: {load_before} / {os.getloadavg()}")
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)

@@ -26,7 +26,6 @@ import datetime
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -38,6 +37,7 @@ sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
                               for p in ("quad_sim", "quad_gc", "quad_eval")]
 
 from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
+from quad_eval.run_metadata import commit_label  # noqa: E402
 from quad_gc.controller import GeometricController  # noqa: E402
 from quad_gc.gains import load_gains  # noqa: E402
 from quad_sim.dynamics import DynamicsConfig  # noqa: E402
@@ -94,14 +94,6 @@ def recorded_tuning():
                                    "command", "date")}
 
 
-def commit():
-    try:
-        return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, text=True,
-                              capture_output=True, check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--sizes", default="256,1024,4096")
@@ -150,7 +142,7 @@ def main(argv=None):
         "machine": {"platform": platform.platform(), "cpus": os.cpu_count(),
                     "threads": args.threads, "device": args.device, "dtype": args.dtype,
                     "torch": torch.__version__, "load_average_at_end": load},
-        "commit": commit(),
+        "commit": commit_label(),
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "note": "the CPU was shared with other jobs while measuring (see load_average_at_end)",
     }

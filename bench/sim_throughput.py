@@ -25,7 +25,6 @@ import datetime
 import json
 import os
 import platform
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -33,8 +32,9 @@ from pathlib import Path
 import torch
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "ros2_ws" / "src" / "quad_sim")]
+sys.path[:0] = [str(ROOT / "ros2_ws" / "src" / p) for p in ("quad_sim", "quad_eval")]
 
+from quad_eval.run_metadata import commit_label  # noqa: E402
 from quad_sim.dynamics import DynamicsConfig, step  # noqa: E402
 from quad_sim.rotation import yaw_to_quat  # noqa: E402
 from quad_sim.state import make_plant, make_state  # noqa: E402
@@ -124,18 +124,6 @@ def machine_info(devices):
     return info
 
 
-def git_commit():
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=ROOT, capture_output=True,
-                                text=True, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                "ros2_ws/src/quad_sim"], cwd=ROOT, capture_output=True,
-                               text=True).stdout.strip()
-        return commit + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return None
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--device", default="cpu", choices=("cpu", "cuda", "all"))
@@ -195,7 +183,7 @@ def main(argv=None):
     result = {
         "benchmark": "sim_throughput",
         "date_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-        "commit": git_commit(),
+        "commit": commit_label(),
         "command": " ".join(["bench/sim_throughput.py", *(sys.argv[1:] if argv is None else argv)]),
         "dtype": args.dtype,
         "seconds_per_case": args.seconds,

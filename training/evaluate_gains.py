@@ -14,8 +14,9 @@ from pathlib import Path
 
 import yaml
 
+from quad_eval.run_metadata import commit_label
 from quad_gc.gains import gains_from_dict, save_gains
-from training.tune_gc import EVAL_EPISODES, TuneConfig, git_commit, held_out_metrics
+from training.tune_gc import EVAL_EPISODES, TuneConfig, held_out_metrics
 
 
 def _header(path: Path) -> str | None:
@@ -41,7 +42,7 @@ def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES) -
         results[task] = held_out_metrics(cfg, gains, episodes)
         md[f"eval_{task}"] = results[task]
     md["eval"] = results[tasks[0]]
-    md["eval_commit"] = git_commit()   # the code that measured them (the file may be older)
+    md["eval_commit"] = commit_label()   # the code that measured them (the file may be older)
     save_gains(gains.with_values(metadata=md), path, header=_header(path))
     return results
 

@@ -14,9 +14,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from quad_eval.run_metadata import commit_label
 from quad_rl.policy import load_policy, save_policy
 from training.rl_configs import config_from_dict
-from training.train_rl import evaluate, git_commit
+from training.train_rl import evaluate
 
 
 def evaluate_file(path: Path, episodes: int = 1000) -> dict:
@@ -27,7 +28,7 @@ def evaluate_file(path: Path, episodes: int = 1000) -> dict:
     if "eval" in meta:
         meta["eval_previous"] = meta["eval"]
     meta["eval"] = summary
-    meta["eval_commit"] = git_commit()
+    meta["eval_commit"] = commit_label()
     save_policy(path, policy.network, meta)
     return summary
 

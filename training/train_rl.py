@@ -18,7 +18,6 @@ import json
 import math
 import os
 import shlex
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -36,6 +35,7 @@ if str(REPO) not in sys.path:
 from quad_eval.metrics import summarize  # noqa: E402
 from quad_eval.objective import ObjectiveConfig  # noqa: E402
 from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
+from quad_eval.run_metadata import commit_label  # noqa: E402
 from quad_rl.action import ActionScaling  # noqa: E402
 from quad_rl.controller import PolicyController  # noqa: E402
 from quad_rl.policy import (  # noqa: E402
@@ -184,22 +184,6 @@ def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, dev
         }
     )
     return out
-
-
-def git_commit() -> str:
-    try:
-        sha = subprocess.run(
-            ["git", "rev-parse", "HEAD"], cwd=REPO, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--", "training", "ros2_ws/src"],
-            cwd=REPO,
-            capture_output=True,
-            text=True,
-        ).stdout.strip()
-        return sha + ("+dirty" if dirty else "")
-    except Exception:
-        return "unknown"
 
 
 def _identity(config: dict) -> dict:
@@ -416,7 +400,7 @@ class Trainer:
         meta = {
             "command": command,
             "command_history": list(self.commands) or [command],
-            "commit": git_commit(),
+            "commit": commit_label(),
             "seed": self.seed,
             "training": {
                 "iterations": self.iteration,
@@ -564,7 +548,7 @@ def main(argv=None) -> int:
             {
                 "config": cfg.to_dict(),
                 "command": command,
-                "commit": git_commit(),
+                "commit": commit_label(),
                 "pid": os.getpid(),
             },
             indent=1,

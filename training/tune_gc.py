@@ -23,7 +23,6 @@ import math
 import multiprocessing as mp
 import os
 import shlex
-import subprocess
 import sys
 import time
 import warnings
@@ -36,6 +35,7 @@ import torch
 from quad_eval.metrics import EpisodeMetrics, summarize
 from quad_eval.objective import ObjectiveConfig
 from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.run_metadata import commit_label
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import (
     GAIN_NAMES,
@@ -319,21 +319,6 @@ def _worker_main(cfg: TuneConfig, worker: int, progress: bool):
     run_worker(cfg, worker, progress)
 
 
-def git_commit() -> str:
-    try:
-        root = Path(__file__).resolve().parent.parent
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True,
-                             text=True, check=True).stdout.strip()
-        # Shipped gain and policy files are outputs, not code: a study that writes one must not
-        # make the next study's provenance '-dirty'.
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no", "--",
-                                ".", ":!*/config/gains/*", ":!*/config/policies/*"], cwd=root,
-                               capture_output=True, text=True, check=True).stdout.strip()
-        return sha + ("-dirty" if dirty else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 VAL_TOP_K = 5
 """The best trials on the tuning episodes that are re-scored on 'val' episodes to choose one."""
 VAL_EPISODES = 256
@@ -390,7 +375,7 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
         "episode_purpose": "tune", "steps": cfg.steps, "batch": cfg.batch,
         "sampler": f"TPESampler(seed={cfg.seed}, constant_liar=True)",
         "dtype": cfg.dtype, "device": cfg.device,
-        "command": command, "commit": git_commit(),
+        "command": command, "commit": commit_label(),
         "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
     if elapsed_s is not None:

@@ -6,18 +6,34 @@ import subprocess
 import sys
 from pathlib import Path
 
+OUTPUT_PATHSPECS = (":!*/config/gains/*", ":!*/config/policies/*")
+"""Shipped gain and policy files are outputs, not code: writing one (a tuning study, a training
+run) must not make the next run's provenance dirty."""
+
 
 def git_commit(start: Path | None = None) -> dict:
-    """{'commit': sha or None, 'dirty': bool or None} of the repository holding `start`."""
+    """{'commit': sha or None, 'dirty': bool or None} of the repository holding `start`.
+
+    'dirty' means a tracked file other than a shipped gain or policy file differs from HEAD."""
     cwd = str(start or Path(__file__).resolve().parent)
     try:
         sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
                              text=True, timeout=5).stdout.strip() or None
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                                cwd=cwd, capture_output=True, text=True, timeout=5).stdout
+        status = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", ":/",
+             *OUTPUT_PATHSPECS],
+            cwd=cwd, capture_output=True, text=True, timeout=5).stdout
         return {"commit": sha, "dirty": bool(status.strip()) if sha else None}
     except (OSError, subprocess.SubprocessError):
         return {"commit": None, "dirty": None}
+
+
+def commit_label(start: Path | None = None) -> str:
+    """'<sha>', '<sha>-dirty' or 'unknown': the one-string form of git_commit()."""
+    info = git_commit(start)
+    if info["commit"] is None:
+        return "unknown"
+    return info["commit"] + ("-dirty" if info["dirty"] else "")
 
 
 def versions() -> dict:

@@ -1,0 +1,43 @@
+"""Provenance: one git helper, where shipped gain/policy files do not make a tree dirty."""
+
+import subprocess
+
+from quad_eval.run_metadata import commit_label, git_commit
+
+
+def _git(repo, *args):
+    subprocess.run(["git", *args], cwd=repo, check=True, capture_output=True)
+
+
+def _repo(tmp_path):
+    for rel in ("pkg/config/policies/p.pt", "pkg/config/gains/g.yaml", "pkg/code.py"):
+        f = tmp_path / rel
+        f.parent.mkdir(parents=True, exist_ok=True)
+        f.write_text("0\n")
+    _git(tmp_path, "init", "-q")
+    _git(tmp_path, "add", ".")
+    _git(tmp_path, "-c", "user.email=ci@example.org", "-c", "user.name=ci", "commit", "-qm", "x")
+    return tmp_path
+
+
+def test_clean_tree_then_outputs_changed_stays_clean(tmp_path):
+    repo = _repo(tmp_path)
+    info = git_commit(repo / "pkg")
+    assert info["dirty"] is False and len(info["commit"]) == 40
+    (repo / "pkg/config/policies/p.pt").write_text("1\n")
+    (repo / "pkg/config/gains/g.yaml").write_text("1\n")
+    (repo / "untracked.txt").write_text("new\n")
+    assert git_commit(repo)["dirty"] is False
+    assert commit_label(repo) == info["commit"]
+
+
+def test_code_change_makes_it_dirty_from_any_subfolder(tmp_path):
+    repo = _repo(tmp_path)
+    (repo / "pkg/code.py").write_text("1\n")
+    assert git_commit(repo / "pkg/config")["dirty"] is True
+    assert commit_label(repo).endswith("-dirty")
+
+
+def test_outside_a_repository_is_unknown(tmp_path):
+    assert git_commit(tmp_path) == {"commit": None, "dirty": None}
+    assert commit_label(tmp_path) == "unknown"
