@@ -36,7 +36,7 @@ from quad_gc.controller import GeometricController  # noqa: E402
 from quad_gc.gains import load_gains  # noqa: E402
 from quad_sim import dynamics  # noqa: E402
 from quad_sim import state as state_mod  # noqa: E402
-from quad_sim.controller import Observation, observe  # noqa: E402
+from quad_sim.control_interface import Observation, observe  # noqa: E402
 from quad_sim.episodes import make_episodes  # noqa: E402
 from quad_sim.vehicles import QUADROTOR  # noqa: E402
 from tests.oracle import (  # noqa: E402
@@ -149,7 +149,7 @@ import sys; sys.path[:0] = {paths!r}
 import torch
 from quad_gc.controller import GeometricController
 from quad_gc.gains import load_gains
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import QUADROTOR

@@ -80,7 +80,6 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     from quad_eval.analysis import analyze_bag
     from quad_eval.controllers import build_controller
     from quad_eval.rollout import RolloutConfig, rollout
-    from quad_rl.policy_node import policy_source
     from quad_sim.episodes import make_episodes
     from quad_sim.vehicles import QUADROTOR
 
@@ -88,8 +87,7 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     result = analyze_bag(bag, NS)
     out = {}
     for kind, label in (("gc", "GC-Opt-Liss-FF"), ("rl", "RL-Opt-Liss-FF")):
-        source = policy_source(label, "quadrotor") if kind == "rl" else label
-        ctrl = build_controller(kind, source, QUADROTOR, dtype=torch.float64)
+        ctrl = build_controller(kind, label, QUADROTOR, dtype=torch.float64)
         ref = rollout(ctrl, make_episodes("lissajous", 0, range(episodes), dtype=torch.float64),
                       RolloutConfig(QUADROTOR, steps=steps)).metrics
         ros = result.metrics[label]

@@ -40,7 +40,7 @@ def oracle_rewards(act, episodes, vehicle, dynamics, dr, horizon, track_ee):
     wrench. Mirrors quad_eval.rollout (the initial state is the kernels', the same as there)."""
     from quad_eval import metrics
     from quad_eval.objective import ObjectiveConfig
-    from quad_sim.controller import Observation
+    from quad_sim.control_interface import Observation
     from quad_sim.dynamics import DynamicsConfig
     from tests.oracle import dynamics_torch, objective_torch, state_torch, tasks_torch
 

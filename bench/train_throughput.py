@@ -36,7 +36,7 @@ sys.path.insert(0, str(REPO))
 
 from quad_rl.controller import PolicyController  # noqa: E402
 from quad_rl.policy import load_policy  # noqa: E402
-from quad_sim.controller import observe  # noqa: E402
+from quad_sim.control_interface import observe  # noqa: E402
 from quad_sim.episodes import make_episodes  # noqa: E402
 from quad_sim.vehicles import load_vehicle  # noqa: E402
 from training.rl_configs import get_config  # noqa: E402

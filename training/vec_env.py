@@ -36,7 +36,7 @@ from quad_eval.objective import (
 )
 from quad_rl.action import NUM_ACTIONS, ActionScaling
 from quad_rl.observation import ObservationLayout, build_observation
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import make_episodes
 from quad_sim.state import Plant, State, point_state

@@ -1,7 +1,7 @@
 """Test oracle: the former eager-torch quad_gc.controller (not a production path).
 
 GeometricController: the batched GC behind the shared Controller interface
-(quad_sim.controller): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
+(quad_sim.control_interface): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
 
 It holds constants (gains as tensors, the NOMINAL vehicle model: mass, inertia, limits — never
 the randomised plant) and its per-vehicle memory (the position-error integral of mode 'pid').

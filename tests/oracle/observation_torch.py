@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import torch
 
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.rotation import rot_z, wrap_angle
 from quad_sim.tasks import HORIZON, ReferenceWindow
 

@@ -17,8 +17,8 @@ from quad_eval.analysis import analyze_bag, bag_labels, timing_summary, write_re
 from quad_eval.analyze_cli import main as analyze_main
 from quad_eval.bag import BagError, BagWriter, read_bag
 from quad_sim.episodes import make_episodes
-from quad_sim.ros_common import episode_event
-from quad_sim.ros_conversions import odometry_pair
+from quad_sim.lockstep import episode_event
+from quad_sim.ros.conversions import odometry_pair
 from quad_sim.vehicles import QUADROTOR, vehicle_to_dict
 
 NS = "/quad"

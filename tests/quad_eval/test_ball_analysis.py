@@ -7,7 +7,7 @@ from nav_msgs.msg import Odometry
 from quad_eval.analysis import EpisodeRecord
 from quad_eval.ball_analysis import catch_summary, episode_catches
 from quad_sim.ball import BallConfig, make_throws
-from quad_sim.ros_conversions import fill_odometry
+from quad_sim.ros.conversions import fill_odometry
 from quad_sim.vehicles import load_vehicle, vehicle_to_dict
 
 START_NS, DT = 1_000_000_000, 0.02

@@ -5,7 +5,7 @@ import torch
 
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import GainSet, load_gains
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
 

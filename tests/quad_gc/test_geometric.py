@@ -10,7 +10,7 @@ from quad_gc.controller import GeometricController
 from quad_gc.gains import GainSet, load_gains
 from quad_gc.geometric import MIN_THRUST_ACC, desired_attitude
 from quad_gc.reference_derivatives import reference_from_trajectory
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import EpisodeBatch, make_episodes
 from quad_sim.rotation import matrix_to_quat, vee, yaw_of, yaw_to_quat

@@ -10,7 +10,7 @@ from quad_gc import geometric
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import load_gains
 from quad_gc.reference_derivatives import reference_from_window
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import make_episodes
 from quad_sim.state import make_plant, make_state

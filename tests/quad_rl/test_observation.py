@@ -7,7 +7,7 @@ import torch
 
 from quad_rl.action import ActionScaling
 from quad_rl.observation import ObservationLayout, build_observation, com_reference
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.rotation import yaw_to_quat
 from quad_sim.state import make_state
 from quad_sim.tasks import ReferenceWindow

@@ -5,7 +5,7 @@ import pytest
 import torch
 
 from quad_rl import observation as obs
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.state import make_state
 from quad_sim.tasks import ReferenceWindow
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR

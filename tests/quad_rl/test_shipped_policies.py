@@ -8,7 +8,7 @@ import torch
 
 from quad_eval.controllers import build_controller
 from quad_rl.policy import list_policies, load_policy, resolve_policy_path
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import load_vehicle
 

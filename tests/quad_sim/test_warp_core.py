@@ -6,7 +6,7 @@ import torch
 from quad_gc.controller import GeometricController
 from quad_gc.gains import load_gains
 from quad_sim import warp_core
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR

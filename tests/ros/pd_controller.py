@@ -3,7 +3,7 @@
 
 import torch
 
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.rotation import vee
 from quad_sim.vehicles import GRAVITY, VehicleParams
 

@@ -74,7 +74,7 @@ class Client:
         from rclpy.executors import SingleThreadedExecutor
         from std_msgs.msg import String
 
-        from quad_sim.ros_common import EVENT_QOS
+        from quad_sim.ros.qos import EVENT_QOS
 
         self.json = json
         self.context = rclpy.Context()

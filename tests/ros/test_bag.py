@@ -50,7 +50,7 @@ def test_unclosed_mcap_is_recovered_and_garbage_fails(tmp_path):
 def test_recorder_closes_the_bag_on_sigterm(tmp_path):
     from ros_helpers import new_domain, start_node, stop
 
-    proc = start_node("quad_eval.recorder_node", {"bag": str(tmp_path / "bag")}, new_domain(),
+    proc = start_node("quad_eval.ros.recorder_node", {"bag": str(tmp_path / "bag")}, new_domain(),
                       tmp_path / "logs", "recorder")
     log = tmp_path / "logs" / "recorder.log"
     deadline = time.monotonic() + 60

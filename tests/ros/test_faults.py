@@ -17,13 +17,13 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     logs = tmp_path / "logs"
     bag = tmp_path / "bag"
     common = {"clock_mode": "lockstep"}
-    rec = start_node("quad_eval.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
+    rec = start_node("quad_eval.ros.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
                                                  "flush_period": 0.2}, domain, logs, "recorder")
-    sim = start_node("quad_sim.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
+    sim = start_node("quad_sim.ros.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
                                                     "min_subscribers": 2},
                      domain, logs, "sim")
-    traj = start_node("quad_sim.trajectory_node", common, domain, logs, "traj")
-    ctl = start_node("quad_sim.controller_node", common | {"factory": "pd_controller:make_nan",
+    traj = start_node("quad_sim.ros.trajectory_node", common, domain, logs, "traj")
+    ctl = start_node("quad_sim.ros.controller_node", common | {"factory": "pd_controller:make_nan",
                                                           "min_command_subscribers": 2},
                      domain, logs, "ctl")
     procs = [rec, sim, traj, ctl]
@@ -112,11 +112,11 @@ def test_startup_errors_are_clear(tmp_path):
     domain = new_domain()
     logs = tmp_path / "logs"
     cases = {
-        "vehicle": ("quad_sim.sim_node", {"vehicle": "no_such_vehicle"}, "no_such_vehicle"),
-        "param": ("quad_sim.sim_node", {"bogus_parameter": 3}, "unknown parameter"),
-        "range": ("quad_sim.sim_node", {"dr_level": 3.0}, "dr_level"),
-        "gains": ("quad_gc.gc_node", {"gains": "NO-SUCH-GAINS"}, "NO-SUCH-GAINS"),
-        "policy": ("quad_rl.policy_node", {"policy": "/nonexistent/policy.pt"}, "policy.pt"),
+        "vehicle": ("quad_sim.ros.sim_node", {"vehicle": "no_such_vehicle"}, "no_such_vehicle"),
+        "param": ("quad_sim.ros.sim_node", {"bogus_parameter": 3}, "unknown parameter"),
+        "range": ("quad_sim.ros.sim_node", {"dr_level": 3.0}, "dr_level"),
+        "gains": ("quad_gc.ros.gc_node", {"gains": "NO-SUCH-GAINS"}, "NO-SUCH-GAINS"),
+        "policy": ("quad_rl.ros.policy_node", {"policy": "/nonexistent/policy.pt"}, "policy.pt"),
     }
     procs = {k: start_node(m, p, domain, logs, k) for k, (m, p, _) in cases.items()}
     for key, proc in procs.items():

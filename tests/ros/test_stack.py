@@ -21,9 +21,7 @@ NS = "/quad"
 def _policy_available():
     try:
         from quad_rl.policy import resolve_policy_path
-        from quad_rl.policy_node import policy_source
-
-        resolve_policy_path(policy_source("RL-Opt-Liss-FF", "quadrotor"))
+        resolve_policy_path("RL-Opt-Liss-FF", "quadrotor")
         return True
     except Exception:
         return False
@@ -139,10 +137,6 @@ def _rollout_metrics(spec):
     if kind == "factory":
         controller = PDController(QUADROTOR, torch.float64)
     else:
-        if kind == "rl":
-            from quad_rl.policy_node import policy_source
-
-            source = policy_source(source, "quadrotor")
         controller = build_controller(kind, source, QUADROTOR, dtype=torch.float64)
     episodes = make_episodes("lissajous", 0, range(EPISODES), dtype=torch.float64)
     return rollout(controller, episodes, RolloutConfig(QUADROTOR, steps=STEPS)).metrics

@@ -8,7 +8,7 @@ import torch
 
 from quad_rl.controller import PolicyController
 from quad_rl.policy import load_policy, save_policy
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
 from training import train_rl

@@ -40,7 +40,7 @@ setup(
             "benchmark = quad_eval.benchmark_cli:main",
             "analyze = quad_eval.analyze_cli:main",
             "experiments = quad_eval.experiments_cli:main",
-            "recorder_node = quad_eval.recorder_node:main",
+            "recorder_node = quad_eval.ros.recorder_node:main",
         ],
     },
 )

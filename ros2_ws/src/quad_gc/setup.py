@@ -36,7 +36,7 @@ setup(
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [
-            "gc_node = quad_gc.gc_node:main",
+            "gc_node = quad_gc.ros.gc_node:main",
         ],
     },
 )

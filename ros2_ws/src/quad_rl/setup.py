@@ -36,7 +36,7 @@ setup(
     license="BSD-3-Clause",
     entry_points={
         "console_scripts": [
-            "policy_node = quad_rl.policy_node:main",
+            "policy_node = quad_rl.ros.policy_node:main",
         ],
     },
 )

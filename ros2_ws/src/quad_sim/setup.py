@@ -38,9 +38,9 @@ setup(
     entry_points={
         "console_scripts": [
             "simulate = quad_sim.simulate_cli:main",
-            "sim_node = quad_sim.sim_node:main",
-            "trajectory_node = quad_sim.trajectory_node:main",
-            "ball_node = quad_sim.ball_node:main",
+            "sim_node = quad_sim.ros.sim_node:main",
+            "trajectory_node = quad_sim.ros.trajectory_node:main",
+            "ball_node = quad_sim.ros.ball_node:main",
         ],
     },
 )

@@ -21,7 +21,7 @@ from quad_eval.ball_analysis import catch_summary, episode_catches, format_catch
 from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics, summarize
 from quad_eval.objective import ObjectiveConfig, tracking_errors
 from quad_sim.ball import GoalSequence, task_episodes
-from quad_sim.ros_conversions import odometry_arrays, stamp_to_ns, state_from_arrays
+from quad_sim.ros.conversions import odometry_arrays, stamp_to_ns, state_from_arrays
 from quad_sim.state import point_state
 from quad_sim.tasks import Trajectory
 from quad_sim.vehicles import VehicleParams

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from quad_sim.ball import make_throws, miss_distances, parse_task
-from quad_sim.ros_conversions import odometry_arrays, stamp_to_ns, state_from_arrays
+from quad_sim.ros.conversions import odometry_arrays, stamp_to_ns, state_from_arrays
 from quad_sim.state import point_state
 
 BALL_TOLERANCE = 1e-6

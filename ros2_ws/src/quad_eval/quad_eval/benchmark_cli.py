@@ -28,13 +28,13 @@ from quad_eval.run_isolation import OWNER_ENV, DomainLease, child_preexec
 DEFAULT_GAINS = "GC-Opt-Liss-FF"
 DEFAULT_POLICY = "RL-Opt-Liss-FF"
 NODE_MODULES = {
-    "sim_node": "quad_sim.sim_node",
-    "trajectory_node": "quad_sim.trajectory_node",
-    "ball_node": "quad_sim.ball_node",
-    "recorder_node": "quad_eval.recorder_node",
-    "gc_node": "quad_gc.gc_node",
-    "policy_node": "quad_rl.policy_node",
-    "controller_node": "quad_sim.controller_node",
+    "sim_node": "quad_sim.ros.sim_node",
+    "trajectory_node": "quad_sim.ros.trajectory_node",
+    "ball_node": "quad_sim.ros.ball_node",
+    "recorder_node": "quad_eval.ros.recorder_node",
+    "gc_node": "quad_gc.ros.gc_node",
+    "policy_node": "quad_rl.ros.policy_node",
+    "controller_node": "quad_sim.ros.controller_node",
 }
 
 
@@ -152,10 +152,6 @@ def validate(args, specs: list[ControllerSpec]):
     for spec in specs:
         if spec.kind == "factory":
             continue
-        if spec.kind == "rl":
-            from quad_rl.policy_node import policy_source
-
-            spec.source = policy_source(spec.source, vehicle.name)
         try:
             from quad_eval.controllers import build_controller
 
@@ -301,7 +297,7 @@ class Orchestrator:
         from std_msgs.msg import String
         from std_srvs.srv import Trigger
 
-        from quad_sim.ros_common import EVENT_QOS
+        from quad_sim.ros.qos import EVENT_QOS
 
         ns = self.namespace.rstrip("/")
         self.set_params = self.node.create_client(SetParameters, f"{ns}/sim_node/set_parameters")
@@ -574,7 +570,7 @@ def _run(args, specs, run_dir: Path, bag_dir: Path, lease, run_metadata) -> int:
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    from quad_sim.ros_common import make_executor
+    from quad_sim.ros.spin import make_executor
 
     # Ctrl-C and SIGTERM unwind through `finally` below, which stops every node (the recorder
     # closes the bag), and the report is still written: rclpy's own handlers would only shut

@@ -10,7 +10,7 @@ in the installed share directory of quad_gc (ament index) and then in the source
 
 import torch
 
-from quad_sim.controller import Controller
+from quad_sim.control_interface import Controller
 from quad_sim.vehicles import VehicleParams
 
 KINDS = ("gc", "rl")

@@ -10,7 +10,7 @@ import torch
 
 from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics
 from quad_eval.objective import ObjectiveConfig, tracking_errors
-from quad_sim.controller import Controller, observe
+from quad_sim.control_interface import Controller, observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import EpisodeBatch
 from quad_sim.state import State, point_state

@@ -8,7 +8,7 @@
   SIGINT, and PR_SET_PDEATHSIG = SIGTERM, so a child is told to shut down (cleanly: the recorder
   closes its bag) as soon as the benchmark dies, however it dies.
 * `OWNER_ENV`: the benchmark's pid in each child's environment; `owner_alive` is the heartbeat
-  every node checks (quad_sim.ros_common.run_node) in case the death signal was lost (a wrapper
+  every node checks (quad_sim.ros.spin.run_node) in case the death signal was lost (a wrapper
   process between the two, a non-Linux kernel).
 """
 

@@ -1,5 +1,5 @@
 """GeometricController: the batched GC behind the shared Controller interface
-(quad_sim.controller): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
+(quad_sim.control_interface): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
 
 It holds constants (gains as tensors, the NOMINAL vehicle model: mass, inertia, limits — never
 the randomised plant) and its per-vehicle memory (the position-error integral of mode 'pid').
@@ -26,7 +26,7 @@ from quad_gc.reference_derivatives import (
     pack_flat,
     reference_from_trajectory,
 )
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.state import make_plant
 from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
 from quad_sim.vehicles import VehicleParams

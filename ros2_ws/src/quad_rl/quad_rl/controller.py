@@ -9,7 +9,7 @@ import torch
 from quad_rl.action import ActionScaling
 from quad_rl.observation import ObservationLayout, build_observation
 from quad_rl.policy import NumpyMLP, Policy, load_policy
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.vehicles import VehicleParams, vehicle_to_dict
 
 # Vehicle fields that must match between the policy's training vehicle and the one it flies.

@@ -31,7 +31,7 @@ from typing import Any
 
 import torch
 
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.tasks import HORIZON, ReferenceWindow
 from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs
 

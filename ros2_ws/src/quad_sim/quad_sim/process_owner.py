@@ -1,7 +1,7 @@
 """The heartbeat that ties a node to the run that started it (pure: no rclpy).
 
 A benchmark puts its pid in each child's environment (OWNER_ENV); every node started through
-quad_sim.ros_common.run_node checks `owner_alive` twice a second and shuts down (cleanly: the
+quad_sim.ros.spin.run_node checks `owner_alive` twice a second and shuts down (cleanly: the
 recorder closes its bag) once the owner is gone, so a `kill -9`ed benchmark leaves no node
 behind even where the parent-death signal (quad_eval.run_isolation) was lost.
 """

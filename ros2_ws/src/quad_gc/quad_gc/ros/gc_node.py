@@ -1,11 +1,12 @@
 """gc_node: the geometric controller (quad_gc.controller.GeometricController) at 50 Hz behind the
-shared controller glue (quad_sim.controller_node): subscribes odom + reference, publishes
+shared controller glue (quad_sim.ros.controller_node): subscribes odom + reference, publishes
 cmd_wrench. Parameters: `gains` (a shipped gain-set NAME or a YAML file), `mode` (reference
 information 'ff' | 'none' | 'pid'; empty = the gain set's own) and the common ones (vehicle,
 clock_mode, trigger, input, dtype, horizon)."""
 
-from quad_sim.controller_node import ControllerNode
-from quad_sim.ros_common import Param, one_of, run_node
+from quad_sim.ros.controller_node import ControllerNode
+from quad_sim.ros.params import Param, one_of
+from quad_sim.ros.spin import run_node
 
 DEFAULT_GAINS = "GC-Opt-Liss-FF"
 

@@ -29,31 +29,26 @@ from visualization_msgs.msg import Marker, MarkerArray
 from quad_sim.ball import parse_task, task_episodes
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import PURPOSES
-from quad_sim.ros_common import (
-    CLOCK_MODES,
-    COMMAND_QOS,
-    DTYPES,
-    EVENT_QOS,
-    MARKER_QOS,
-    STATE_QOS,
-    WORLD_FRAME,
-    Param,
-    StartupError,
-    declare_parameters,
-    dt_ns,
-    episode_event,
-    non_negative,
-    one_of,
-    positive,
-    run_node,
-    vehicle_check,
-)
-from quad_sim.ros_conversions import (
+from quad_sim.lockstep import CLOCK_MODES, dt_ns, episode_event
+from quad_sim.names import WORLD_FRAME
+from quad_sim.ros.conversions import (
     ns_to_stamp,
     odometry_pair,
     stamp_to_ns,
     wrench_values,
 )
+from quad_sim.ros.params import (
+    DTYPES,
+    Param,
+    StartupError,
+    declare_parameters,
+    non_negative,
+    one_of,
+    positive,
+    vehicle_check,
+)
+from quad_sim.ros.qos import COMMAND_QOS, EVENT_QOS, MARKER_QOS, STATE_QOS
+from quad_sim.ros.spin import run_node
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, TASKS
 from quad_sim.vehicles import load_vehicle, vehicle_to_dict
 from quad_sim.warp_core import warm_up

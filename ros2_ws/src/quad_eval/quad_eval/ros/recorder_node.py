@@ -13,18 +13,9 @@ import time
 from rclpy.node import Node
 
 from quad_eval.bag import RUN_METADATA_TOPIC, STORAGES, TOPIC_TYPES, BagWriter, resolve
-from quad_sim.ros_common import (
-    EVENT_QOS,
-    LATCHED_MARKER_QOS,
-    MARKER_QOS,
-    STATE_QOS,
-    Param,
-    StartupError,
-    declare_parameters,
-    one_of,
-    positive,
-    run_node,
-)
+from quad_sim.ros.params import Param, StartupError, declare_parameters, one_of, positive
+from quad_sim.ros.qos import EVENT_QOS, LATCHED_MARKER_QOS, MARKER_QOS, STATE_QOS
+from quad_sim.ros.spin import run_node
 
 
 def _import_type(name: str):

@@ -2,7 +2,7 @@
 
 A ControllerNode declares the common parameters, subscribes `odom` (or `ee_odom`),
 `reference` and `episode`, publishes `cmd_wrench`, and at each control step builds the same
-Observation the batched rollout builds (quad_sim.controller.observe) and calls the Controller
+Observation the batched rollout builds (quad_sim.control_interface.observe) and calls the Controller
 (batch 1). The command is stamped with the odometry stamp it answers — the lockstep handshake:
 the simulator steps when the command stamped t_k arrives.
 
@@ -14,7 +14,7 @@ Clock modes, one code path (`_try_act(stamp)`):
   latest reference held (zero-order hold) — the lowest odom -> command latency;
   trigger 'timer': a wall timer at the control rate acts on the latest odometry.
 
-Subclasses (or `python -m quad_sim.controller_node -p factory:=module:function`) provide
+Subclasses (or `python -m quad_sim.ros.controller_node -p factory:=module:function`) provide
 `make_controller(values, vehicle, dtype) -> (Controller, info dict)`.
 """
 
@@ -28,31 +28,25 @@ from rclpy.node import Node
 from std_msgs.msg import String
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from quad_sim.controller import observe
-from quad_sim.ros_common import (
-    CLOCK_MODES,
-    COMMAND_QOS,
-    DTYPES,
-    EVENT_QOS,
-    LATEST_QOS,
-    STATE_QOS,
-    EpisodeInfo,
-    Param,
-    StartupError,
-    declare_parameters,
-    episode_event,
-    one_of,
-    parse_event,
-    run_node,
-    vehicle_check,
-)
-from quad_sim.ros_conversions import (
+from quad_sim.control_interface import observe
+from quad_sim.lockstep import CLOCK_MODES, EpisodeInfo, episode_event, parse_event
+from quad_sim.ros.conversions import (
     com_arrays_from_odometry,
     stamp_to_ns,
     state_from_arrays,
     window_from_reference,
     wrench_message,
 )
+from quad_sim.ros.params import (
+    DTYPES,
+    Param,
+    StartupError,
+    declare_parameters,
+    one_of,
+    vehicle_check,
+)
+from quad_sim.ros.qos import COMMAND_QOS, EVENT_QOS, LATEST_QOS, STATE_QOS
+from quad_sim.ros.spin import run_node
 from quad_sim.tasks import CONTROL_DT, HORIZON
 from quad_sim.vehicles import load_vehicle
 from quad_sim.warp_core import warm_up

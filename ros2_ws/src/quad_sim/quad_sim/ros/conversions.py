@@ -15,7 +15,7 @@ from geometry_msgs.msg import Transform, Twist, WrenchStamped
 from nav_msgs.msg import Odometry
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
-from quad_sim.ros_common import BASE_FRAME, EE_FRAME, WORLD_FRAME
+from quad_sim.names import BASE_FRAME, EE_FRAME, WORLD_FRAME
 from quad_sim.state import State
 from quad_sim.tasks import ReferenceWindow
 

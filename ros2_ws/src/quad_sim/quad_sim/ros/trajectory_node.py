@@ -25,24 +25,12 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
 
 from quad_sim.ball import task_episodes
-from quad_sim.ros_common import (
-    BASE_FRAME,
-    CLOCK_MODES,
-    EE_FRAME,
-    EVENT_QOS,
-    LATCHED_MARKER_QOS,
-    MARKER_QOS,
-    STATE_QOS,
-    WORLD_FRAME,
-    EpisodeInfo,
-    Param,
-    declare_parameters,
-    one_of,
-    parse_event,
-    positive,
-    run_node,
-)
-from quad_sim.ros_conversions import ns_to_stamp, reference_message, stamp_to_ns
+from quad_sim.lockstep import CLOCK_MODES, EpisodeInfo, parse_event
+from quad_sim.names import BASE_FRAME, EE_FRAME, WORLD_FRAME
+from quad_sim.ros.conversions import ns_to_stamp, reference_message, stamp_to_ns
+from quad_sim.ros.params import Param, declare_parameters, one_of, positive
+from quad_sim.ros.qos import EVENT_QOS, LATCHED_MARKER_QOS, MARKER_QOS, STATE_QOS
+from quad_sim.ros.spin import run_node
 from quad_sim.tasks import CONTROL_DT, HORIZON
 from quad_sim.warp_core import warm_up
 

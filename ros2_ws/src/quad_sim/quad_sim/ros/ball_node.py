@@ -17,9 +17,11 @@ from nav_msgs.msg import Odometry
 from visualization_msgs.msg import Marker, MarkerArray
 
 from quad_sim.ball import make_throws, parse_task
-from quad_sim.ros_common import MARKER_QOS, STATE_QOS, WORLD_FRAME, run_node
-from quad_sim.ros_conversions import fill_odometry, ns_to_stamp
-from quad_sim.trajectory_node import TrajectoryNode
+from quad_sim.names import WORLD_FRAME
+from quad_sim.ros.conversions import fill_odometry, ns_to_stamp
+from quad_sim.ros.qos import MARKER_QOS, STATE_QOS
+from quad_sim.ros.spin import run_node
+from quad_sim.ros.trajectory_node import TrajectoryNode
 
 BALL_FRAME = "ball"
 BALL_DIAMETER = 0.07

@@ -1,29 +1,14 @@
 """policy_node: a trained RL policy (quad_rl.controller.PolicyController) at 50 Hz behind the
-shared controller glue (quad_sim.controller_node): subscribes odom + reference, publishes
+shared controller glue (quad_sim.ros.controller_node): subscribes odom + reference, publishes
 cmd_wrench. Parameters: `policy` (a shipped policy NAME or a .pt file), optional expectations
 `mode` ('ff' | 'none') and `point` ('ee' | 'com') that a mismatched policy fails at start-up,
 and the common ones (vehicle, clock_mode, trigger, input, dtype, horizon)."""
 
-from quad_sim.controller_node import ControllerNode
-from quad_sim.ros_common import Param, one_of, run_node
+from quad_sim.ros.controller_node import ControllerNode
+from quad_sim.ros.params import Param, one_of
+from quad_sim.ros.spin import run_node
 
 DEFAULT_POLICY = "RL-Opt-Liss-FF"
-
-
-def policy_source(name: str, vehicle_name: str) -> str:
-    """A shipped NAME may omit the vehicle: 'RL-Opt-Liss-FF' -> 'RL-Opt-Liss-FF_quadrotor'."""
-    from quad_rl.policy import resolve_policy_path
-
-    try:
-        resolve_policy_path(name)
-        return name
-    except (FileNotFoundError, ValueError):
-        candidate = f"{name}_{vehicle_name}"
-        try:
-            resolve_policy_path(candidate)
-            return candidate
-        except (FileNotFoundError, ValueError):
-            return name  # let the controller report the original name
 
 
 class PolicyNode(ControllerNode):
@@ -58,7 +43,7 @@ class PolicyNode(ControllerNode):
         from quad_rl.controller import PolicyController
 
         controller = PolicyController(
-            policy_source(values["policy"], vehicle.name),
+            values["policy"],  # a shipped NAME is looked up for this vehicle
             vehicle,
             dtype=dtype,
             mode=values["mode"] or None,

@@ -1,0 +1,1 @@
+"""ROS 2 glue of quad_rl: the policy_node (a ControllerNode around PolicyController)."""
