@@ -184,7 +184,13 @@ def test_analyze_cli_side_by_side_and_corrupt_bag(run, tmp_path):
 def test_rl_policy_in_the_comparison(run):
     if not _policy_available():
         pytest.skip("no shipped RL-Opt-Liss-FF policy for the quadrotor yet")
-    assert "rl:RL-Opt-Liss-FF" in run["specs"]
+    from quad_eval.analysis import analyze_bag
+
+    metrics = analyze_bag(run["bag"], NS).metrics
+    rl, gc = metrics["RL-Opt-Liss-FF"], metrics["GC-Opt-Liss-FF"]
+    assert len(rl.reward) == EPISODES and torch.isfinite(rl.reward).all()
+    assert not torch.equal(rl.reward, gc.reward)  # another controller flew these episodes
+    assert "RL-Opt-Liss-FF" in (run["dir"] / "summary.md").read_text()
 
 
 def test_realtime_mode_measures_jitter_and_latency(tmp_path):
