@@ -77,7 +77,7 @@ def episode_timing(bag: Path) -> dict:
 def parity(bag: Path, episodes: int, steps: int) -> dict:
     import torch
 
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
     from quad_eval.controllers import build_controller
     from quad_eval.rollout import RolloutConfig, rollout
     from quad_sim.episodes import make_episodes
@@ -129,7 +129,7 @@ def main():
     if args.parity_episodes > 0:
         bag = benchmark(common + ["--episodes", str(args.parity_episodes)], runs, "parity")
         results["parity"] = parity(bag, args.parity_episodes, args.steps)
-        from quad_eval.analysis import analyze_bag
+        from quad_eval.bag_metrics import analyze_bag
 
         results["parity_bag_warnings"] = analyze_bag(bag, NS).warnings
     results["load_average_at_end"] = os.getloadavg()

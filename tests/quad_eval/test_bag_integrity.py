@@ -13,9 +13,10 @@ import torch
 from rclpy.serialization import serialize_message
 from std_msgs.msg import String
 
-from quad_eval.analysis import analyze_bag, bag_labels, timing_summary, write_report
 from quad_eval.analyze_cli import main as analyze_main
 from quad_eval.bag import BagError, BagWriter, read_bag
+from quad_eval.bag_metrics import analyze_bag, bag_labels, timing_summary
+from quad_eval.bag_report import write_report
 from quad_sim.episodes import make_episodes
 from quad_sim.lockstep import episode_event
 from quad_sim.ros.conversions import odometry_pair

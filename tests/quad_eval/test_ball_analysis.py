@@ -4,7 +4,7 @@ throws regenerated from the episode, the recorded ball checked against its close
 import numpy as np
 from nav_msgs.msg import Odometry
 
-from quad_eval.analysis import EpisodeRecord
+from quad_eval.bag_metrics import EpisodeRecord
 from quad_eval.ball_analysis import catch_summary, episode_catches
 from quad_sim.ball import BallConfig, make_throws
 from quad_sim.ros.conversions import fill_odometry

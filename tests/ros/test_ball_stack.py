@@ -41,7 +41,7 @@ def test_bag_holds_the_ball_and_its_markers(run):
 
 
 def test_catches_from_the_bag_equal_the_offline_evaluation(run):
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
     from quad_eval.controllers import build_controller
     from quad_eval.experiments.ball import evaluate_ball
     from quad_sim.vehicles import load_vehicle

@@ -66,8 +66,8 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         for p in (sim, traj, ctl):
             stop(p)
 
-    from quad_eval.analysis import analyze_bag
     from quad_eval.bag import read_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     contents = read_bag(bag)
     assert not contents.clean and "not closed cleanly" in contents.warnings[0]

@@ -101,8 +101,8 @@ def _wait_for(predicate, timeout):
 
 
 def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
-    from quad_eval.analysis import analyze_bag
     from quad_eval.bag import read_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     run_dir = tmp_path / "k"
     proc = _popen(["--controllers", "factory:pd_controller:make", "--episodes", "50",

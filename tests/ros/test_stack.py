@@ -143,7 +143,7 @@ def _rollout_metrics(spec):
 
 
 def test_parity_with_batched_rollout(run):
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     result = analyze_bag(run["bag"], NS)
     for spec in run["specs"]:

@@ -12,8 +12,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from quad_eval.analysis import DEFAULT_NAMESPACE, analyze_bag, bag_labels, write_report
 from quad_eval.bag import BagError
+from quad_eval.bag_metrics import DEFAULT_NAMESPACE, analyze_bag, bag_labels
+from quad_eval.bag_report import write_report
 from quad_eval.objective import ObjectiveConfig
 
 

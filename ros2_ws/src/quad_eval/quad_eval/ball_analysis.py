@@ -22,7 +22,7 @@ def is_ball(record) -> bool:
 
 def episode_catches(record, ball_msgs=()) -> tuple[dict, list]:
     """({'distances' (J,) m, 'caught' (J,) bool, 'observed' (J,) bool}, warnings) of one
-    ball-catching episode record (quad_eval.analysis.EpisodeRecord). `observed`: the crossing
+    ball-catching episode record (quad_eval.bag_metrics.EpisodeRecord). `observed`: the crossing
     lies inside the recorded episode (a throw crossing after its end is not counted)."""
     s = record.start
     config = parse_task(s["task"])

@@ -5,7 +5,7 @@ Starts the recorder, sim_node, trajectory_node and, one after the other, each co
 as separate processes (default) or all in this process on one executor (--single-process) —
 runs the episodes (task, seed, indices) in lockstep (default) or real time, records everything
 into one bag and writes runs/<name>/: bag/, metrics.csv, summary.md, figures/, logs/. The table
-it prints is computed from the bag (quad_eval.analysis), like `analyze` would.
+it prints is computed from the bag (quad_eval.bag_metrics), like `analyze` would.
 
     ros2 run quad_eval benchmark                       # GC-Opt-Liss-FF vs RL-Opt-Liss-FF, 20 eps
     ros2 run quad_eval benchmark --controllers gc:GC-Man-Liss-FF,gc,rl --episodes 5
@@ -668,15 +668,9 @@ def _run(args, specs, run_dir: Path, bag_dir: Path, lease, run_metadata) -> int:
 
 
 def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -> int:
-    from quad_eval.analysis import (
-        analyze_bag,
-        format_table,
-        format_timing_table,
-        summary_rows,
-        timing_summary,
-        write_report,
-    )
     from quad_eval.bag import BagError
+    from quad_eval.bag_metrics import analyze_bag, timing_summary
+    from quad_eval.bag_report import format_table, format_timing_table, summary_rows, write_report
 
     try:
         result = analyze_bag(bag_dir, args.namespace)
@@ -687,7 +681,7 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -
         print(f"benchmark: warning: {w}", file=sys.stderr)
     timing = timing_summary(result.rows)
     if args.no_report:
-        from quad_eval.analysis import write_csv
+        from quad_eval.bag_report import write_csv
 
         write_csv(result.rows, run_dir / "metrics.csv")
         table = format_table(summary_rows(result.metrics))

@@ -135,9 +135,9 @@ def evaluate(args: argparse.Namespace) -> dict:
         "summary": full,
     }
     (out / "run.json").write_text(json.dumps(run, indent=2) + "\n")
-    plot_error_over_time(m.error_history.cpu().numpy(), CONTROL_DT, out / "errors.png",
+    plot_error_over_time({args.source: m.error_history}, CONTROL_DT, out / "errors.png",
                          title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
-                               f" · DR {args.dr:g}", label=args.source)
+                               f" · DR {args.dr:g}")
     return summary
 
 

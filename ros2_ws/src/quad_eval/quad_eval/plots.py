@@ -1,5 +1,8 @@
-"""Figures of evaluation runs (matplotlib, Agg backend: no display needed)."""
+"""Figures of evaluation runs (matplotlib, Agg backend: no display needed): the tracking error
+over time of one or several controllers, drawn the same way for offline evaluations
+(`evaluate`, the experiments) and for bags (`analyze`, `benchmark`)."""
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import matplotlib
@@ -7,6 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+ERROR_TITLE = "tracking error over time: median and IQR over episodes"
 
 
 def error_bands(history: np.ndarray) -> dict:
@@ -17,16 +22,30 @@ def error_bands(history: np.ndarray) -> dict:
     return {"q25": q[0], "median": q[1], "q75": q[2]}
 
 
-def plot_error_over_time(history, control_dt: float, path: str | Path, title: str = "",
-                         label: str | None = None) -> Path:
-    """PNG of the position and yaw error over time: median with inter-quartile band."""
-    history = np.asarray(history, dtype=np.float64)
-    bands = error_bands(history)
-    t = (np.arange(history.shape[1]) + 1) * control_dt
-    fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
-    for ax, k, ylabel in ((axes[0], 0, "position error (m)"), (axes[1], 1, "yaw error (rad)")):
-        ax.fill_between(t, bands["q25"][:, k], bands["q75"][:, k], alpha=0.3, label="IQR")
-        ax.plot(t, bands["median"][:, k], lw=1.5, label=label or "median")
+def _as_array(history) -> np.ndarray:
+    if hasattr(history, "detach"):  # a torch tensor, on any device
+        history = history.detach().cpu().numpy()
+    return np.asarray(history, dtype=np.float64)
+
+
+def plot_error_over_time(histories: Mapping, control_dt: float, path: str | Path,
+                         title: str = ERROR_TITLE) -> Path:
+    """PNG of the position and yaw error over time, per controller: the median over episodes
+    with its inter-quartile band (log scale).
+
+    histories: controller label -> (N, T, 2) per-step |position error| (m) and |yaw error|
+    (rad), NaN after a failure (EpisodeMetrics.error_history; numpy or torch). Step k is
+    drawn at t = (k + 1) * control_dt (s), the time it was scored at."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for label, history in histories.items():
+        history = _as_array(history)
+        bands = error_bands(history)
+        t = (np.arange(history.shape[1]) + 1) * control_dt
+        for ax, k in zip(axes, (0, 1), strict=True):
+            line, = ax.plot(t, bands["median"][:, k], lw=1.5, label=f"{label} (median)")
+            ax.fill_between(t, bands["q25"][:, k], bands["q75"][:, k], alpha=0.25,
+                            color=line.get_color())
+    for ax, ylabel in zip(axes, ("position error (m)", "|yaw error| (rad)"), strict=True):
         ax.set_ylabel(ylabel)
         ax.set_yscale("log")
         ax.grid(True, which="both", alpha=0.3)

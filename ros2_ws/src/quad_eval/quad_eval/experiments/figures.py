@@ -1,5 +1,5 @@
 """The figures SPEC.md names (matplotlib, Agg): ablation gap bars, error over time per
-controller (quad_eval.analysis.plot_error_over_time), ball success rates, train -> eval change."""
+controller (quad_eval.plots.plot_error_over_time), ball success rates, train -> eval change."""
 
 from pathlib import Path
 
@@ -9,10 +9,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from quad_eval.analysis import plot_error_over_time  # noqa: E402
 from quad_eval.experiments.registry import tags  # noqa: E402
 from quad_eval.experiments.tables import wilson  # noqa: E402
 from quad_eval.objective import MAX_REWARD  # noqa: E402
+from quad_eval.plots import plot_error_over_time  # noqa: E402
 from quad_sim.tasks import CONTROL_DT  # noqa: E402
 
 COLORS = {"RL": "tab:blue", "GC": "tab:orange"}
@@ -72,13 +72,11 @@ def ablation_gap(result, path: Path) -> Path:
 
 def errors_over_time(result, cond, path: Path) -> Path | None:
     """Position and yaw error over time, median and IQR band, per controller, on cond."""
-    metrics = {m.label: result.metrics[(m.key, cond)] for m, c in result.experiment.cells
-               if c == cond and result.has(m)}
-    if not metrics:
+    histories = {m.label: result.metrics[(m.key, cond)].error_history
+                 for m, c in result.experiment.cells if c == cond and result.has(m)}
+    if not histories:
         return None
-    path.parent.mkdir(parents=True, exist_ok=True)
-    plot_error_over_time(metrics, CONTROL_DT, path)
-    return path
+    return plot_error_over_time(histories, CONTROL_DT, path)
 
 
 def ball_success(result, path: Path) -> Path:

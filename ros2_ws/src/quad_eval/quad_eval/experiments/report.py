@@ -5,7 +5,7 @@ import json
 import os
 from pathlib import Path
 
-from quad_eval.analysis import write_csv
+from quad_eval.bag_report import write_csv
 from quad_eval.experiments import figures
 from quad_eval.experiments.stats import ALPHA, BOOTSTRAP
 from quad_eval.experiments.tables import (

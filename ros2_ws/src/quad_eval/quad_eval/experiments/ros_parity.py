@@ -32,7 +32,7 @@ def _offline(model, vehicle_name: str, episodes: int, seed: int, steps: int):
 def ros_parity(result, out: Path, episodes: int, timeout_s: float = 3600.0) -> tuple[str, bool]:
     """Run the parity for every vehicle of the best-of-the-best result; returns (Markdown
     section, passed). Writes <out>/best/ros_parity.json and the runs under <out>/best/ros/."""
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     o = result.options
     runs = out / "best" / "ros"

@@ -1,11 +1,11 @@
 """Tables of an experiment: per cell mean ± std, median [IQR] and failures (the format of
-quad_eval.analysis.format_table), ball success rates, changes and the paired statistics."""
+quad_eval.bag_report.format_table), ball success rates, changes and the paired statistics."""
 
 import math
 
 import numpy as np
 
-from quad_eval.analysis import format_table
+from quad_eval.bag_report import format_table
 from quad_eval.experiments.stats import NAMES, describe
 from quad_eval.metrics import summarize
 
