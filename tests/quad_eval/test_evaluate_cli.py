@@ -8,6 +8,7 @@ import torch
 
 from quad_eval import evaluate_cli
 from quad_eval.controllers import build_controller
+from quad_eval.metrics_csv import COLUMNS
 from quad_sim.vehicles import QUADROTOR
 
 SUMMARY_KEYS = {"episodes", "reward_mean", "reward_std", "pos_rmse_mean", "pos_rmse_std",
@@ -22,8 +23,11 @@ def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):
                             "--steps", "60", "--no-progress"])
     assert rc == 0
     rows = list(csv.DictReader(open(out / "metrics.csv")))
-    assert [r["episode"] for r in rows] == ["0", "1", "2"]
-    assert set(rows[0]) == {"episode", "reward", "pos_rmse", "yaw_rmse", "failed"}
+    assert [r["index"] for r in rows] == ["0", "1", "2"]
+    assert list(rows[0]) == list(COLUMNS)
+    assert {(r["run"], r["label"], r["task"], r["seed"], r["purpose"], r["dynamics"],
+             r["dr_level"]) for r in rows} == {("run", "GC-Man", "hover", "7", "eval",
+                                                "realistic", "0.2")}
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == SUMMARY_KEYS and summary["episodes"] == 3
     run = json.loads((out / "run.json").read_text())

@@ -20,6 +20,7 @@ import torch
 from quad_eval.bag import BagError, BagMessages, read_bag, resolve
 from quad_eval.ball_analysis import episode_catches, is_ball
 from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics
+from quad_eval.metrics_csv import FAULT_KINDS
 from quad_eval.objective import ObjectiveConfig, tracking_errors
 from quad_sim.ball import GoalSequence, task_episodes
 from quad_sim.ros.conversions import odometry_arrays, stamp_to_ns, state_from_arrays
@@ -254,15 +255,19 @@ def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
 
 
 def _row(rec: EpisodeRecord, m: EpisodeMetrics | None, i: int | None) -> dict:
+    """The episode's metrics.csv row (quad_eval.metrics_csv.COLUMNS, less `run`, which the
+    report fills in with the bag's label)."""
     s = rec.start
-    row = {"episode_id": s["episode_id"], "label": rec.label, "task": s["task"], "seed": s["seed"],
-           "index": s["index"], "vehicle": s["vehicle"], "status": rec.status,
+    row = {"label": rec.label, "vehicle": s["vehicle"], "task": s["task"], "seed": s["seed"],
+           "index": s["index"], "purpose": s.get("purpose", ""),
+           "dynamics": s.get("dynamics", ""), "dr_level": s.get("dr_level", ""),
+           "episode_id": s["episode_id"], "status": rec.status,
            "reward": "", "pos_rmse": "", "yaw_rmse": "", "failed": ""}
     if m is not None:
         row |= {"reward": float(m.reward[i]), "pos_rmse": float(m.pos_rmse[i]),
                 "yaw_rmse": float(m.yaw_rmse[i]), "failed": bool(m.failed[i])}
     faults = (rec.end or {}).get("faults", {})
-    row |= {f"faults_{k}": v for k, v in sorted(faults.items())}
+    row |= {f"faults_{k}": faults[k] for k in FAULT_KINDS if k in faults}
     timing = (rec.end or {}).get("timing") or {}
     if "dropped_commands" in timing:  # real time: what the deployment loop lost
         row |= {"control_steps": rec.end.get("steps_done", 0),

@@ -1,8 +1,7 @@
 """Rendering of bag metrics (quad_eval.bag_metrics) for `analyze` and `benchmark`: the
-Markdown tables (accuracy per controller, the real-time loop, ball catching), metrics.csv,
-summary.md and figures/ (error over time, 3-D path)."""
+Markdown tables (accuracy per controller, the real-time loop, ball catching), metrics.csv
+(quad_eval.metrics_csv), summary.md and figures/ (error over time, 3-D path)."""
 
-import csv
 from pathlib import Path
 
 import torch
@@ -10,6 +9,7 @@ import torch
 from quad_eval.bag_metrics import BagResult, EpisodeRecord, run_label, timing_summary
 from quad_eval.ball_analysis import catch_summary, format_catch_table
 from quad_eval.metrics import summarize
+from quad_eval.metrics_csv import write_metrics_csv
 from quad_sim.ball import task_episodes
 
 
@@ -46,14 +46,9 @@ def format_table(summaries: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def write_csv(rows: list[dict], path: Path):
-    keys = []
-    for r in rows:
-        keys += [k for k in r if k not in keys]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
+def metrics_rows(results: list[BagResult]) -> list[dict]:
+    """The metrics.csv rows of one or several bags, `run` being each bag's label."""
+    return [{"run": res.label or run_label(res.path)} | r for res in results for r in res.rows]
 
 
 def plot_path_3d(rec: EpisodeRecord, path: Path):
@@ -88,17 +83,15 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
     out.mkdir(parents=True, exist_ok=True)
     (out / "figures").mkdir(exist_ok=True)
     several = len(results) > 1
-    rows, metrics = [], {}
+    metrics = {}
     for res in results:
-        name = res.label or run_label(res.path)
-        prefix = f"{name}: " if several else ""
-        for r in res.rows:
-            rows.append(({"bag": name} if several else {}) | r)
+        prefix = f"{res.label or run_label(res.path)}: " if several else ""
         for label, m in res.metrics.items():
             metrics[prefix + label] = m
-    write_csv(rows, out / "metrics.csv")
+    rows = metrics_rows(results)
+    write_metrics_csv(rows, out / "metrics.csv")
     table = format_table(summary_rows(metrics))
-    timing = timing_summary([r | {"label": (f"{r['bag']}: " if several else "") + r["label"]}
+    timing = timing_summary([r | {"label": (f"{r['run']}: " if several else "") + r["label"]}
                              for r in rows])
     if timing:
         table += ("\n\nReal-time loop (dropped commands, odometry -> command latency, physics "

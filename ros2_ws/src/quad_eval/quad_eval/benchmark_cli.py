@@ -681,9 +681,10 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -
         print(f"benchmark: warning: {w}", file=sys.stderr)
     timing = timing_summary(result.rows)
     if args.no_report:
-        from quad_eval.bag_report import write_csv
+        from quad_eval.bag_report import metrics_rows
+        from quad_eval.metrics_csv import write_metrics_csv
 
-        write_csv(result.rows, run_dir / "metrics.csv")
+        write_metrics_csv(metrics_rows([result]), run_dir / "metrics.csv")
         table = format_table(summary_rows(result.metrics))
         if timing:
             table += "\n\n" + format_timing_table(timing)

@@ -5,7 +5,7 @@
 
 Episodes are (task, seed, index) with purpose 'eval', which never coincide with the 'tune' or
 'train' episodes used for optimisation. Writes into --out:
-  metrics.csv    episode, reward, pos_rmse, yaw_rmse, failed
+  metrics.csv    one row per episode (quad_eval.metrics_csv: the columns every run writes)
   summary.json   exactly: episodes, reward_mean, reward_std, pos_rmse_mean, pos_rmse_std,
                  yaw_rmse_mean, yaw_rmse_std, failures
   run.json       provenance (options, command) and the full summary (medians, IQRs)
@@ -13,7 +13,6 @@ Episodes are (task, seed, index) with purpose 'eval', which never coincide with 
 """
 
 import argparse
-import csv
 import json
 import math
 import shlex
@@ -24,6 +23,7 @@ import torch
 
 from quad_eval.controllers import build_controller
 from quad_eval.metrics import summarize
+from quad_eval.metrics_csv import offline_rows, write_metrics_csv
 from quad_eval.objective import ObjectiveConfig
 from quad_eval.plots import plot_error_over_time
 from quad_eval.rollout import RolloutConfig, rollout
@@ -117,13 +117,11 @@ def evaluate(args: argparse.Namespace) -> dict:
     if bar is not None:
         bar.close()
     m = result.metrics
-    with open(out / "metrics.csv", "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(("episode", "reward", "pos_rmse", "yaw_rmse", "failed"))
-        for i, r, p, y, fl in zip(episodes.indices.tolist(), m.reward.tolist(),
-                                  m.pos_rmse.tolist(), m.yaw_rmse.tolist(), m.failed.tolist(),
-                                  strict=True):
-            w.writerow((i, f"{r:.6f}", f"{p:.6f}", f"{y:.6f}", int(fl)))
+    write_metrics_csv(offline_rows(m, run=out.resolve().name, label=args.source,
+                                   vehicle=vehicle.name, task=args.task, seed=args.seed,
+                                   indices=episodes.indices.tolist(), purpose="eval",
+                                   dynamics=args.dynamics, dr_level=args.dr),
+                      out / "metrics.csv")
     full = summarize(m)
     summary = {k: full[k] for k in SUMMARY_KEYS}
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")

@@ -5,8 +5,9 @@
 
 Evaluates every model an experiment needs on the same 'eval' episodes (batched; a cell that two
 experiments share runs once), and writes <out>/<experiment>/: README.md (table, figure, the
-paired statistics and the sentences they support), table.md, table.csv, stats.csv, figures
-(PNG) and provenance.json (commit, model files and their SHA-256). With several experiments
+paired statistics and the sentences they support), table.md, table.csv, stats.csv,
+metrics.csv (every episode, quad_eval.metrics_csv), figures (PNG) and provenance.json (commit,
+model files and their SHA-256). With several experiments
 (--experiment all) it also writes the report <out>/README.md.
 
 With --ros (best of the best) the first --ros-episodes of the same episodes also run through

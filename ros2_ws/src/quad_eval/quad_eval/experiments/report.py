@@ -1,22 +1,25 @@
 """Outputs of the experiments: per experiment <out>/<name>/ (README.md, table.md, table.csv,
-stats.csv, figures, provenance.json) and, for several, the report <out>/README.md."""
+stats.csv, metrics.csv, figures, provenance.json) and, for several, the report
+<out>/README.md."""
 
 import json
 import os
 from pathlib import Path
 
-from quad_eval.bag_report import write_csv
 from quad_eval.experiments import figures
 from quad_eval.experiments.stats import ALPHA, BOOTSTRAP
 from quad_eval.experiments.tables import (
     cell_rows,
     change_markdown,
     change_rows,
+    episode_rows,
     metrics_markdown,
     sentences,
     test_rows,
     tests_markdown,
+    write_csv,
 )
+from quad_eval.metrics_csv import write_metrics_csv
 from quad_eval.run_metadata import run_metadata
 
 STATS_NOTE = (
@@ -65,6 +68,7 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
     (d / "provenance.json").write_text(json.dumps(prov, indent=2, default=str) + "\n")
     commit = f"{meta.get('commit')}{' (dirty)' if meta.get('dirty') else ''}"
     write_csv(cell_rows(result), d / "table.csv")
+    write_metrics_csv(episode_rows(result), d / "metrics.csv")
     if result.tests:
         write_csv(test_rows(result), d / "stats.csv")
     table = metrics_markdown(result)
@@ -95,7 +99,7 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
     parts += [f"- {s}" for s in sentences(result)]
     parts += ["", "<details><summary>Paired tests</summary>\n", tests_markdown(result),
               "</details>\n", f"Files: [`{exp.name}/`]({exp.name}/) (table.md, table.csv, "
-              "stats.csv, provenance.json).\n"]
+              "stats.csv, metrics.csv, provenance.json).\n"]
     section = "\n".join(parts)
     (d / "README.md").write_text(section.replace(f"({exp.name}/", "(") + "\n" + STATS_NOTE + "\n")
     return section

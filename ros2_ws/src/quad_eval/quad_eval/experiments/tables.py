@@ -1,13 +1,18 @@
 """Tables of an experiment: per cell mean ± std, median [IQR] and failures (the format of
-quad_eval.bag_report.format_table), ball success rates, changes and the paired statistics."""
+quad_eval.bag_report.format_table), ball success rates, changes and the paired statistics;
+the per-episode rows of its metrics.csv (quad_eval.metrics_csv)."""
 
+import csv
 import math
+from pathlib import Path
 
 import numpy as np
 
 from quad_eval.bag_report import format_table
 from quad_eval.experiments.stats import NAMES, describe
 from quad_eval.metrics import summarize
+from quad_eval.metrics_csv import offline_rows
+from quad_sim.ball import task_name
 
 MEASURE_KEYS = ("reward", "pos_rmse", "yaw_rmse")
 
@@ -38,6 +43,39 @@ def cell_rows(result) -> list:
                     f"{k}_q75": s[f"{k}_iqr"][1]}
         rows.append(row)
     return rows
+
+
+def episode_rows(result) -> list[dict]:
+    """metrics.csv rows: every episode of every cell that ran (ball catching: one row per
+    evaluation and time-to-catch, with its throws and catches)."""
+    name, seed = result.experiment.name, result.options.seed
+    rows = []
+    for model, cond in result.experiment.cells:
+        if not result.has(model):
+            continue
+        common = dict(run=name, label=model.label, vehicle=cond.vehicle, seed=seed,
+                      purpose="eval", dynamics=cond.dynamics, dr_level=cond.dr)
+        if cond.task == "ball":
+            for t, c in sorted(result.ball[model.key].items()):
+                rows += [common | {"task": task_name(t), "index": e, "status": "completed",
+                                   "throws": int(c.shape[1]), "catches": int(c[e].sum())}
+                         for e in range(c.shape[0])]
+            continue
+        m = result.metrics[(model.key, cond)]
+        rows += offline_rows(m, task=cond.task, indices=range(len(m.reward)), **common)
+    return rows
+
+
+def write_csv(rows: list[dict], path: Path):
+    """A table (table.csv, stats.csv, change.csv) as CSV: the union of the rows' keys, in
+    first-seen order."""
+    keys = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
 
 
 def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
