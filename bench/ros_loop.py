@@ -34,7 +34,7 @@ NS = "/quad"
 def benchmark(args: list, runs: Path, name: str) -> Path:
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(p) for p in SRC))
     env.setdefault("ROS_LOG_DIR", str(runs / "roslog"))
-    cmd = [sys.executable, "-m", "quad_eval.benchmark_cli", "--runs-dir", str(runs), "--name",
+    cmd = [sys.executable, "-m", "quad_eval.benchmark.cli", "--runs-dir", str(runs), "--name",
            name, "--no-report", "--quiet", *args]
     print("$", " ".join(cmd[1:]), flush=True)
     res = subprocess.run(cmd, env=env, capture_output=True, text=True)

@@ -9,8 +9,9 @@ import time
 
 import pytest
 
-from quad_eval import benchmark_cli
-from quad_eval.benchmark_cli import build_parser, episode_deadline
+from quad_eval.benchmark import cli as benchmark_cli
+from quad_eval.benchmark.cli import build_parser
+from quad_eval.benchmark.orchestration import episode_deadline
 from quad_eval.run_isolation import DomainLease, child_preexec, owner_alive
 
 

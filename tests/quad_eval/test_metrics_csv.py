@@ -44,7 +44,7 @@ def test_the_writer_writes_the_columns_in_order_and_refuses_others(tmp_path):
 def test_every_command_writes_exactly_the_header(tmp_path, capsys):
     from quad_eval import evaluate_cli
     from quad_eval.analyze_cli import main as analyze_main
-    from quad_eval.benchmark_cli import report as benchmark_report
+    from quad_eval.benchmark.report import report as benchmark_report
     from quad_eval.experiments_cli import main as experiments_main
 
     written = {}

@@ -17,7 +17,7 @@ GC = "GC-Opt-Hover-None"
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ball")
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
                    f"gc:{GC}", "--episodes", str(EVALUATIONS), "--runs-dir", str(out),
                    "--name", "b"], new_domain())

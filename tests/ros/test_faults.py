@@ -93,7 +93,7 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
 
 
 def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
                    "--steps", "50", "--timeout", "3", "--runs-dir", str(tmp_path), "--name", "r"],
                   new_domain())
@@ -123,9 +123,9 @@ def test_startup_errors_are_clear(tmp_path):
         assert proc.wait(120) == 2, key
         text = (logs / f"{key}.log").read_text()
         assert "ERROR" in text and cases[key][2] in text, text
-    res = run_cli("quad_eval.benchmark_cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
+    res = run_cli("quad_eval.benchmark.cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
                                               str(tmp_path)], domain)
     assert res.returncode == 1 and "no_such_vehicle" in res.stderr
-    res = run_cli("quad_eval.benchmark_cli", ["--controllers", "gc:NOPE", "--runs-dir",
+    res = run_cli("quad_eval.benchmark.cli", ["--controllers", "gc:NOPE", "--runs-dir",
                                               str(tmp_path)], domain)
     assert res.returncode == 1 and "NOPE" in res.stderr

@@ -28,7 +28,7 @@ def _default_sigint():
 
 
 def _popen(args, domain, **kw):
-    return subprocess.Popen([sys.executable, "-m", "quad_eval.benchmark_cli", *args],
+    return subprocess.Popen([sys.executable, "-m", "quad_eval.benchmark.cli", *args],
                             env=child_env(domain), cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint, **kw)
 
@@ -58,7 +58,7 @@ def test_parallel_benchmarks_are_isolated_and_match_a_solo_run(tmp_path):
         outs = [p.communicate(timeout=400) for p in procs]
         for p, (out, err) in zip(procs, outs, strict=True):
             assert p.returncode == 0, out + err
-    solo = run_cli("quad_eval.benchmark_cli", ARGS + ["--name", "solo", "--runs-dir", str(runs)],
+    solo = run_cli("quad_eval.benchmark.cli", ARGS + ["--name", "solo", "--runs-dir", str(runs)],
                    domain)
     assert solo.returncode == 0, solo.stdout + solo.stderr
     expected = _rewards(runs / "solo")
@@ -145,7 +145,7 @@ def test_sigint_keeps_and_reports_what_was_recorded(tmp_path):
 
 
 def test_realtime_slow_controller_fails_with_dropped_commands(tmp_path):
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_slow", "--episodes", "1",
                    "--steps", "100", "--clock", "realtime", "--runs-dir", str(tmp_path),
                    "--name", "rt", "--no-report"], new_domain())
@@ -163,7 +163,7 @@ def test_nan_command_is_scored_as_offline(tmp_path):
     from quad_sim.episodes import make_episodes
     from quad_sim.vehicles import QUADROTOR
 
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_nan", "--episodes", "1",
                    "--steps", "30", "--runs-dir", str(tmp_path), "--name", "n", "--no-report"],
                   new_domain())
@@ -178,7 +178,7 @@ def test_nan_command_is_scored_as_offline(tmp_path):
 
 
 def test_single_process_controller_exception_is_one_line(tmp_path):
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
                    "--steps", "30", "--single-process", "--runs-dir", str(tmp_path),
                    "--name", "c", "--no-report"], new_domain())

@@ -38,7 +38,7 @@ def _controllers():
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     specs = _controllers()
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", ",".join(specs), "--episodes", str(EPISODES),
                    "--steps", str(STEPS), "--runs-dir", str(out), "--name", "r"], new_domain())
     assert res.returncode == 0, res.stdout + res.stderr
@@ -190,7 +190,7 @@ def test_rl_policy_in_the_comparison(run):
 def test_realtime_mode_measures_jitter_and_latency(tmp_path):
     from quad_eval.bag import read_bag
 
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
                    "150", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
                    "--no-report", "--max-dropped", "0.2"], new_domain())

@@ -37,7 +37,7 @@ setup(
     entry_points={
         "console_scripts": [
             "evaluate = quad_eval.evaluate_cli:main",
-            "benchmark = quad_eval.benchmark_cli:main",
+            "benchmark = quad_eval.benchmark.cli:main",
             "analyze = quad_eval.analyze_cli:main",
             "experiments = quad_eval.experiments_cli:main",
             "recorder_node = quad_eval.ros.recorder_node:main",

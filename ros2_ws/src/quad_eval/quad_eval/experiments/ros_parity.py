@@ -52,7 +52,7 @@ def ros_parity(result, out: Path, episodes: int, timeout_s: float = 3600.0) -> t
         name = f"{cond.vehicle}-{o.seed}-{episodes}"
         bag = runs / name / "bag"
         if not bag.exists():
-            cmd = [sys.executable, "-m", "quad_eval.benchmark_cli", "--controllers",
+            cmd = [sys.executable, "-m", "quad_eval.benchmark.cli", "--controllers",
                    ",".join(f"{m.kind}:{m.name}" for m in models), "--vehicle", cond.vehicle,
                    "--task", "lissajous", "--seed", str(o.seed), "--episodes", str(episodes),
                    "--steps", str(o.steps), "--runs-dir", str(runs), "--name", name,

@@ -1,0 +1,53 @@
+"""The end of a benchmark run: everything reported is read back from the bag
+(quad_eval.bag_metrics, like `analyze`): the table printed, metrics.csv (and, unless
+--no-report, summary.md and figures: quad_eval.bag_report), the real-time loop checked
+against --max-dropped, and the exit code."""
+
+import sys
+from pathlib import Path
+
+from quad_eval.bag import BagError
+from quad_eval.bag_metrics import analyze_bag, timing_summary
+from quad_eval.bag_report import (
+    format_table,
+    format_timing_table,
+    metrics_rows,
+    summary_rows,
+    write_report,
+)
+from quad_eval.metrics_csv import write_metrics_csv
+
+
+def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -> int:
+    """Report the run from its bag; args: namespace, no_report, max_dropped of the options.
+    Returns 1 when the run failed (error), the bag has an untrustworthy episode or a
+    controller dropped more than --max-dropped of its commands in real time, else 0."""
+    try:
+        result = analyze_bag(bag_dir, args.namespace)
+    except BagError as exc:
+        print(f"benchmark: ERROR: {exc}", file=sys.stderr)
+        return 1
+    for w in result.warnings:
+        print(f"benchmark: warning: {w}", file=sys.stderr)
+    timing = timing_summary(result.rows)
+    if args.no_report:
+        write_metrics_csv(metrics_rows([result]), run_dir / "metrics.csv")
+        table = format_table(summary_rows(result.metrics))
+        if timing:
+            table += "\n\n" + format_timing_table(timing)
+    else:
+        table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}")
+    print(table)
+    print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
+          f"including start-up); results in {run_dir}/ (bag: {bag_dir})")
+    failures = list(result.errors)
+    for s in timing:
+        if s["dropped_fraction"] > args.max_dropped:
+            failures.append(
+                f"{s['label']}: {s['dropped_commands']} of {s['control_steps']} commands "
+                f"dropped in real time ({100 * s['dropped_fraction']:.1f} % > --max-dropped "
+                f"{100 * args.max_dropped:g} %; latency p99 {s['latency_p99_ms'] or 0:.1f} ms): "
+                "the controller does not keep up, the results are not those of a 50 Hz loop")
+    for f in failures:
+        print(f"benchmark: ERROR: {f}", file=sys.stderr)
+    return 1 if error is not None or failures else 0

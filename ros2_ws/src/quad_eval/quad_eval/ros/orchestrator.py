@@ -1,0 +1,196 @@
+"""The benchmark's client of the ROS graph: the 'benchmark' node on the run's domain, which sets
+sim_node's episode parameters, calls reset, follows the episode and event topics, waits for
+the graph (publishers, subscribers, nodes, a controller's readiness) and refuses a foreign
+run sharing its domain and namespace."""
+
+import json
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import rclpy
+from rcl_interfaces.msg import Parameter as ParameterMsg
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from quad_eval.benchmark import BenchmarkError
+from quad_sim.ros.qos import EVENT_QOS
+from quad_sim.ros.spin import make_executor
+
+
+@dataclass
+class Orchestrator:
+    """Talks to the graph: sets the sim's parameters, calls reset, waits for episode ends."""
+
+    node: object
+    executor: object
+    namespace: str
+    run_id: str = ""
+    ends: dict = field(default_factory=dict)
+    events: list = field(default_factory=list)
+    foreign: list = field(default_factory=list)
+    """Episode events of another run seen on our topics (another simulator in our graph)."""
+
+    @classmethod
+    def start(cls, domain_id: int, namespace: str, run_id: str) -> "Orchestrator":
+        """rclpy initialised on the run's domain without its signal handlers (Ctrl-C and
+        SIGTERM are the benchmark's to handle), one executor, and the 'benchmark' node on it."""
+        rclpy.init(domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
+        executor = make_executor()
+        node = rclpy.create_node("benchmark", namespace=namespace,
+                                 start_parameter_services=False)
+        executor.add_node(node)
+        return cls(node, executor, namespace, run_id)
+
+    def close(self):
+        """Destroy the node and shut rclpy down (the nodes are stopped by their host first)."""
+        self.node.destroy_node()
+        rclpy.try_shutdown()
+
+    def __post_init__(self):
+        ns = self.namespace.rstrip("/")
+        self.set_params = self.node.create_client(SetParameters, f"{ns}/sim_node/set_parameters")
+        self.reset = self.node.create_client(Trigger, f"{ns}/reset")
+        self.node.create_subscription(String, f"{ns}/episode", self._on_episode, EVENT_QOS)
+        self.node.create_subscription(String, f"{ns}/events", self._on_event, EVENT_QOS)
+
+    def _on_episode(self, msg):
+        data = json.loads(msg.data)
+        if data.get("run_id", "") != self.run_id:
+            self.foreign.append(data)
+            return
+        if data.get("event") == "end":
+            self.ends[data["episode_id"]] = data
+
+    def _on_event(self, msg):
+        self.events.append(json.loads(msg.data))
+
+    def check_foreign(self):
+        if self.foreign:
+            other = self.foreign[0]
+            raise BenchmarkError(
+                f"foreign episode event on {self.namespace.rstrip('/')}/episode from run "
+                f"'{other.get('run_id', '')}' (this run is '{self.run_id}'): another simulator "
+                "shares this ROS domain and namespace, so commands and episodes would mix; use "
+                "the default isolated domain or another --domain-id / --namespace")
+
+    def spin_once(self, timeout: float):
+        """One executor turn; an exception raised by a node of this process (--single-process)
+        becomes one line naming it instead of a traceback."""
+        try:
+            self.executor.spin_once(timeout_sec=timeout)
+        except (KeyboardInterrupt, BenchmarkError):
+            raise
+        except Exception as exc:
+            raise BenchmarkError(_in_process_failure(exc)) from None
+        self.check_foreign()
+
+    def spin(self, seconds: float):
+        """Run the executor (this thread) for about `seconds`."""
+        deadline = time.monotonic() + seconds
+        while True:
+            self.spin_once(max(0.0, min(0.05, deadline - time.monotonic())))
+            if time.monotonic() >= deadline:
+                return
+
+    def call(self, client, request, timeout: float, what: str):
+        future = client.call_async(request)
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            self.spin_once(min(0.05, max(0.0, deadline - time.monotonic())))
+        if not future.done():
+            raise BenchmarkError(f"{what}: no answer from {client.srv_name} within {timeout} s")
+        return future.result()
+
+    def wait_graph(self, host, expect: dict, timeout: float, what: str):
+        """Wait until each topic has at least the given (publishers, subscribers)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            host.check(f"while waiting for {what}")
+            missing = []
+            for topic, (pubs, subs) in expect.items():
+                p, s = self.node.count_publishers(topic), self.node.count_subscribers(topic)
+                if topic.endswith("/odom") and p > 1:
+                    raise BenchmarkError(
+                        f"{p} simulators publish {topic}: another run shares this ROS domain "
+                        "and namespace; use the default isolated domain or another "
+                        "--domain-id / --namespace")
+                if p < pubs or s < subs:
+                    missing.append(f"{topic} ({p}/{pubs} publishers, {s}/{subs} subscribers)")
+            if not missing:
+                return
+            if time.monotonic() > deadline:
+                raise BenchmarkError(f"{what}: not ready within {timeout} s: {', '.join(missing)}")
+            self.spin(0.05)
+
+    def wait_node(self, host, name: str, present: bool, timeout: float):
+        """Wait until node `name` is (or is no longer) in the graph."""
+        ns = "/" + self.namespace.strip("/")
+        deadline = time.monotonic() + timeout
+        while ((name, ns) in self.node.get_node_names_and_namespaces()) != present:
+            host.check(f"while waiting for node {name}")
+            if time.monotonic() > deadline:
+                what = "did not appear" if present else "did not leave"
+                raise BenchmarkError(f"node {name} {what} within {timeout} s")
+            self.spin(0.05)
+
+    def wait_ready(self, host, node: str, timeout: float):
+        """Wait for the controller's 'controller_ready' event (its command reaches sim and
+        recorder), so that no command of the first episode is lost to discovery."""
+        deadline = time.monotonic() + timeout
+        seen = len(self.events)
+        while not any(e.get("kind") == "controller_ready" and e.get("node") == node
+                      for e in self.events[seen:]):
+            host.check(f"while waiting for {node} to be ready")
+            if time.monotonic() > deadline:
+                raise BenchmarkError(f"{node} not ready within {timeout} s")
+            self.spin(0.05)
+
+    def run_episode(self, host, params: dict, timeout: float) -> dict:
+        """Set the episode's parameters on sim_node, reset it (retried while discovery still
+        matches subscribers) and wait for the episode's end event; returns it."""
+        req = SetParameters.Request()
+        req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in params.items()]
+        assert all(isinstance(p, ParameterMsg) for p in req.parameters)
+        res = self.call(self.set_params, req, 10.0, "setting the episode parameters")
+        bad = [r.reason for r in res.results if not r.successful]
+        if bad:
+            raise BenchmarkError(f"sim_node refused the episode parameters: {'; '.join(bad)}")
+        deadline = time.monotonic() + 30.0
+        while True:
+            res = self.call(self.reset, Trigger.Request(), 10.0, "resetting the simulator")
+            if res.success or not res.message.startswith("not ready"):
+                break
+            if time.monotonic() > deadline:
+                break
+            self.spin(0.1)  # discovery still matching subscribers: retry
+        if not res.success:
+            raise BenchmarkError(f"sim_node could not start the episode: {res.message}")
+        eid = json.loads(res.message)["episode_id"]
+        deadline = time.monotonic() + timeout
+        last_check = time.monotonic()
+        while eid not in self.ends:
+            self.spin_once(0.05)
+            if time.monotonic() - last_check > 0.2:
+                last_check = time.monotonic()
+                host.check(f"during episode {params.get('episode_index')} ({params.get('label')})")
+                if time.monotonic() > deadline:
+                    raise BenchmarkError(
+                        f"episode {params.get('episode_index')} ({params.get('label')}) did not "
+                        f"end within {timeout:g} s (--episode-timeout; default (steps + 1) x "
+                        "--timeout + 30 s in lockstep) although the simulator's per-step "
+                        "watchdog did not fire")
+        return self.ends[eid]
+
+
+def _in_process_failure(exc: Exception) -> str:
+    """One line for an exception a node raised inside this process: where and what."""
+    frames = traceback.extract_tb(exc.__traceback__)
+    ours = [f for f in frames if "/rclpy/" not in f.filename] or frames
+    where = f" at {Path(ours[-1].filename).name}:{ours[-1].lineno}" if ours else ""
+    return (f"a node in this process (--single-process) raised {type(exc).__name__}: {exc}"
+            f"{where}")
