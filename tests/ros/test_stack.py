@@ -184,7 +184,7 @@ def test_analyze_cli_side_by_side_and_corrupt_bag(run, tmp_path):
 def test_rl_policy_in_the_comparison(run):
     if not _policy_available():
         pytest.skip("no shipped RL-Opt-Liss-FF policy for the quadrotor yet")
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     metrics = analyze_bag(run["bag"], NS).metrics
     rl, gc = metrics["RL-Opt-Liss-FF"], metrics["GC-Opt-Liss-FF"]
