@@ -99,8 +99,8 @@ def test_non_numeric_gain_fails(tmp_path, value):
 
 def test_wrong_vehicle_fails(tmp_path):
     path = _write(tmp_path, _good(vehicle="aerial_manipulator"))
-    with pytest.raises(ValueError, match=rf"'{path}'.*key 'vehicle' is 'aerial_manipulator'.*"
-                                         r"'quadrotor'"):
+    with pytest.raises(ValueError, match=rf"'{path}'.*key 'vehicle'.*for vehicle "
+                                         r"'aerial_manipulator', not 'quadrotor'"):
         load_gains(path, "quadrotor")
 
 

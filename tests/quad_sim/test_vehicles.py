@@ -11,6 +11,7 @@ from quad_sim.vehicles import (
     QUADROTOR,
     VehicleParams,
     load_vehicle,
+    vehicle_mismatch,
     vehicle_to_dict,
 )
 
@@ -152,3 +153,23 @@ def test_yaml_exponent_without_dot_is_a_number(tmp_path):
     f.write_text("mass: '1e-9'\n")  # quoted: text, refused naming the field
     with pytest.raises(ValueError, match="field 'mass'"):
         load_vehicle(f)
+
+
+# The one rule for 'may a controller made for vehicle A fly vehicle B' (gains and policies).
+def test_recorded_parameters_must_agree_field_by_field_whatever_the_name():
+    recorded = vehicle_to_dict(QUADROTOR)
+    assert vehicle_mismatch(recorded, dataclasses.replace(QUADROTOR, name="my_copy")) is None
+    heavier = dataclasses.replace(QUADROTOR, mass=QUADROTOR.mass * 1.01)
+    why = vehicle_mismatch(recorded, heavier)
+    assert "mass" in why and "inertia" not in why
+    why = vehicle_mismatch(vehicle_to_dict(AERIAL_MANIPULATOR), QUADROTOR)
+    assert "'aerial_manipulator', not 'quadrotor'" in why and "ee_offset" in why
+    assert vehicle_mismatch({"name": "quadrotor"}, QUADROTOR).count("None vs") >= 1
+
+
+def test_a_name_only_record_compares_names():
+    assert vehicle_mismatch("quadrotor", QUADROTOR) is None
+    assert vehicle_mismatch("quadrotor", "quadrotor") is None
+    assert vehicle_mismatch("aerial_manipulator", "quadrotor") == (
+        "made for vehicle 'aerial_manipulator', not 'quadrotor'")
+    assert vehicle_mismatch(vehicle_to_dict(QUADROTOR), "quadrotor") is None

@@ -19,7 +19,7 @@ import torch
 
 from quad_sim.state import PointState
 from quad_sim.tasks import ReferenceWindow
-from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs
+from quad_sim.warp_core import KernelModule, array_type, as_dtype, funcs
 
 MAX_REWARD = 15.0
 FAILURE_STEP_REWARD = -100.0
@@ -104,25 +104,16 @@ def _build(wp):
     return {"errors": errors_kernel, "reward": reward_kernel, "diverged": diverged_kernel}
 
 
-_BUILT = {}
 
 
-def _kernel(name):
-    def build(wp):
-        if not _BUILT:
-            _BUILT.update(_build(wp))
-        return _BUILT[name]
-    return build
-
-
-_GROUP = []
-_ERRORS = Kernel(_kernel("errors"), lambda wp, s: [array_type(wp, s, n) for n in
-                                                  (2, 2, 1, 2, 3, 2, 2)], _GROUP)
-_REWARD = Kernel(_kernel("reward"), lambda wp, s: [array_type(wp, s, n) for n in (2, 1, 2, 2)]
-                 + [s, wp.int32, array_type(wp, s, 1)], _GROUP)
-_DIVERGED = Kernel(_kernel("diverged"), lambda wp, s: [array_type(wp, s, n) for n in
+_MODULE = KernelModule(_build)
+_ERRORS = _MODULE.kernel("errors", lambda wp, s: [array_type(wp, s, n) for n in
+                                                  (2, 2, 1, 2, 3, 2, 2)])
+_REWARD = _MODULE.kernel("reward", lambda wp, s: [array_type(wp, s, n) for n in (2, 1, 2, 2)]
+                 + [s, wp.int32, array_type(wp, s, 1)])
+_DIVERGED = _MODULE.kernel("diverged", lambda wp, s: [array_type(wp, s, n) for n in
                                                       (2, 1, 2, 2)]
-                   + [s, array_type(wp, wp.bool, 1)], _GROUP)
+                   + [s, array_type(wp, wp.bool, 1)])
 
 
 def tracking_errors(point: PointState, reference: ReferenceWindow) -> StepErrors:

@@ -25,6 +25,7 @@ from pathlib import Path
 import yaml
 
 from quad_gc.geometric import FF_DERIVATIVES
+from quad_sim.vehicles import vehicle_mismatch
 
 MODES = ("ff", "none", "pid")
 """Reference information: 'ff' (horizon feedforward), 'none' (g, g' only), 'pid' (integral)."""
@@ -139,9 +140,10 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
     vehicle, mode, values = data["vehicle"], data["mode"], data["gains"]
     if mode not in MODES:
         raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {mode!r}")
-    if vehicle_name is not None and vehicle != vehicle_name:
-        raise ValueError(f"{source}: key 'vehicle' is '{vehicle}' but the controller is for "
-                         f"'{vehicle_name}' (gains are tuned per vehicle)")
+    why = None if vehicle_name is None else vehicle_mismatch(vehicle, vehicle_name)
+    if why:
+        raise ValueError(f"{source}: key 'vehicle': the gains were {why} (gains are tuned per "
+                         "vehicle)")
     if not isinstance(values, dict):
         raise ValueError(f"{source}: key 'gains' must be a mapping of gain names to numbers")
     required = GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())

@@ -49,7 +49,7 @@ from quad_gc.reference_derivatives import FlatReference, pack_flat
 from quad_sim.dynamics import kernel_parts as dynamics_parts
 from quad_sim.state import Plant
 from quad_sim.vehicles import GRAVITY
-from quad_sim.warp_core import Kernel, array_type, funcs
+from quad_sim.warp_core import KernelModule, array_type, funcs
 
 F_EPS = 1e-3
 """Smallest desired-force norm used for the thrust direction (N)."""
@@ -299,25 +299,19 @@ def _build(wp):
             "attitude_kernel": attitude_kernel, "integral_kernel": integral_kernel}
 
 
-_BUILT = {}
 
 
-def kernel_parts(wp) -> dict:
-    """The Warp functions and kernels of this module (built once)."""
-    if not _BUILT:
-        _BUILT.update(_build(wp))
-    return _BUILT
-
-
-_GROUP = []
-_LAW = Kernel(lambda wp: kernel_parts(wp)["law_kernel"], lambda wp, s: [
+_MODULE = KernelModule(_build)
+kernel_parts = _MODULE.parts
+"""The Warp functions and kernels of this module (built once)."""
+_LAW = _MODULE.kernel("law_kernel", lambda wp, s: [
     array_type(wp, s, n) for n in (3, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2)] + [s] + [
-    array_type(wp, s, 1)] * 3 + [wp.int32, array_type(wp, s, 2)], _GROUP)
-_ATTITUDE = Kernel(lambda wp: kernel_parts(wp)["attitude_kernel"], lambda wp, s: [
-    array_type(wp, s, n) for n in (2, 2, 2, 1, 1, 1, 2)], _GROUP)
-_INTEGRAL = Kernel(lambda wp: kernel_parts(wp)["integral_kernel"], lambda wp, s: [
+    array_type(wp, s, 1)] * 3 + [wp.int32, array_type(wp, s, 2)])
+_ATTITUDE = _MODULE.kernel("attitude_kernel", lambda wp, s: [
+    array_type(wp, s, n) for n in (2, 2, 2, 1, 1, 1, 2)])
+_INTEGRAL = _MODULE.kernel("integral_kernel", lambda wp, s: [
     array_type(wp, s, 2), array_type(wp, s, 2), array_type(wp, s, 2), s,
-    array_type(wp, s, 2)], _GROUP)
+    array_type(wp, s, 2)])
 
 OUTPUT_SIZE = 22
 """Columns of the packed law output: wrench (4), R_d (9), e_R, w_d, dw_d (3 each)."""

@@ -30,7 +30,7 @@ from typing import Any
 import torch
 
 from quad_sim.tasks import CONTROL_DT, HORIZON, ReferenceWindow, Trajectory
-from quad_sim.warp_core import Kernel, array_type, funcs
+from quad_sim.warp_core import KernelModule, array_type, funcs
 
 FIT_DEGREE = 5
 """Degree of the local polynomial fit of the horizon. Measured on 1000 SPEC Lissajous references
@@ -91,23 +91,13 @@ def _yaw_offset(yaw: torch.Tensor, r: torch.Tensor, quarter_turns: int = 0) -> t
 
 MODE_CODES = {"ff": 0, "none": 1, "pid": 2}
 """Reference information mode as the kernels' integer argument."""
-HALF_PI = math.pi / 2
 FLAT_SIZE = 18
 """Columns of a packed FlatReference: p, v, a, j, s (3 each), psi, psi', psi''."""
 
 
 def _build(wp):
     f = funcs(wp)
-    wrap, yaw_rotate = f["wrap"], f["yaw_rotate"]
-
-    @wp.func
-    def com_sample(goals: Any, i: int, k: int, convert: int, r: Any):
-        """Position (m, world) of sample k; with convert, the COM of the EE sample:
-        p_ee - Rz(psi_d) r."""
-        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
-        if convert != 0:
-            p = p - yaw_rotate(goals[i, k, 3], r)
-        return p
+    wrap, com_sample, com_velocity = f["wrap"], f["com_goal"], f["com_goal_velocity"]
 
     @wp.func
     def window_reference(goals: Any, rate: Any, weights: Any, i: int, ff: int, convert: int,
@@ -118,10 +108,7 @@ def _build(wp):
         p0 = com_sample(goals, i, 0, convert, r)
         yaw = goals[i, 0, 3]
         yaw_rate = rate[i, 3]
-        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
-        if convert != 0:
-            turn = yaw_rotate(yaw + type(dt)(HALF_PI), r)     # d/dpsi of Rz(psi) r
-            v = v - yaw_rate * wp.vector(turn[0], turn[1], zero)
+        v = com_velocity(goals, rate, i, convert, r)
         a = wp.vector(zero, zero, zero)
         j = wp.vector(zero, zero, zero)
         s = wp.vector(zero, zero, zero)
@@ -158,20 +145,14 @@ def _build(wp):
     return {"window_reference": window_reference, "reference": reference_kernel}
 
 
-_BUILT = {}
 
 
-def kernel_parts(wp) -> dict:
-    """The Warp functions and kernels of this module (built once)."""
-    if not _BUILT:
-        _BUILT.update(_build(wp))
-    return _BUILT
-
-
-_GROUP = []
-_REFERENCE = Kernel(lambda wp: kernel_parts(wp)["reference"], lambda wp, s: [
+_MODULE = KernelModule(_build)
+kernel_parts = _MODULE.parts
+"""The Warp functions and kernels of this module (built once)."""
+_REFERENCE = _MODULE.kernel("reference", lambda wp, s: [
     array_type(wp, s, 3), array_type(wp, s, 2), array_type(wp, s, 2), wp.int32, wp.int32,
-    array_type(wp, s, 1), s, array_type(wp, s, 2)], _GROUP)
+    array_type(wp, s, 1), s, array_type(wp, s, 2)])
 
 
 def pack_flat(ref: FlatReference) -> torch.Tensor:

@@ -2,7 +2,6 @@
 in the policy node). Observation -> network -> clipped, scaled wrench, with the same code as
 training (quad_rl.observation, quad_rl.action)."""
 
-import math
 
 import torch
 
@@ -10,35 +9,14 @@ from quad_rl.action import ActionScaling
 from quad_rl.observation import ObservationLayout, build_observation
 from quad_rl.policy import NumpyMLP, Policy, load_policy
 from quad_sim.control_interface import Observation
-from quad_sim.vehicles import VehicleParams, vehicle_to_dict
-
-# Vehicle fields that must match between the policy's training vehicle and the one it flies.
-_VEHICLE_FIELDS = ("mass", "inertia", "thrust_to_weight", "moment_limits", "ee_offset")
+from quad_sim.vehicles import VehicleParams, vehicle_mismatch
 
 
 def check_vehicle(policy: Policy, vehicle: VehicleParams) -> None:
-    """Refuse a policy trained for another vehicle (clear error naming the differing fields)."""
-    trained = policy.metadata.get("vehicle", {})
-    here = vehicle_to_dict(vehicle)
-    diff = []
-    for f in _VEHICLE_FIELDS:
-        a, b = trained.get(f), here[f]
-        a_list = a if isinstance(a, list) else [a]
-        b_list = b if isinstance(b, list) else [b]
-        if (
-            a is None
-            or len(a_list) != len(b_list)
-            or not all(
-                math.isclose(float(x), float(y), rel_tol=1e-6, abs_tol=1e-9)
-                for x, y in zip(a_list, b_list, strict=True)
-            )
-        ):
-            diff.append(f"{f}: policy {a} vs requested {b}")
-    if diff:
-        raise ValueError(
-            f"policy '{policy.name}' was trained for vehicle '{trained.get('name')}', "
-            f"not '{vehicle.name}': " + "; ".join(diff)
-        )
+    """Refuse a policy trained for another vehicle (quad_sim.vehicles.vehicle_mismatch)."""
+    why = vehicle_mismatch(policy.metadata.get("vehicle", {}), vehicle)
+    if why:
+        raise ValueError(f"policy '{policy.name}' was {why}")
 
 
 class PolicyController:

@@ -33,7 +33,7 @@ import torch
 
 from quad_sim.control_interface import Observation
 from quad_sim.tasks import HORIZON, ReferenceWindow
-from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs
+from quad_sim.warp_core import KernelModule, array_type, as_dtype, funcs
 
 MODES = ("ff", "none")
 POINTS = ("ee", "com")
@@ -108,25 +108,8 @@ class ObservationLayout:
 
 def _build(wp):
     f = funcs(wp)
-    wrap, yaw_rotate, vec3_at, mat3_at = f["wrap"], f["yaw_rotate"], f["vec3_at"], f["mat3_at"]
-
-    @wp.func
-    def goal_position(goals: Any, i: int, k: int, convert: int, r: Any):
-        """Position of goal k (m, world); with convert, of the COM under a level vehicle at the
-        goal yaw: p_ee - Rz(psi_d) r."""
-        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
-        if convert != 0:
-            p = p - yaw_rotate(goals[i, k, 3], r)
-        return p
-
-    @wp.func
-    def goal_velocity(goals: Any, rate: Any, i: int, convert: int, r: Any):
-        """v_d (m/s, world); with convert, v_ee - psi_d' z x (Rz(psi_d) r)."""
-        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
-        if convert != 0:
-            arm = yaw_rotate(goals[i, 0, 3], r)
-            v = v - wp.vector(-rate[i, 3] * arm[1], rate[i, 3] * arm[0], type(arm[0])(0.0))
-        return v
+    wrap, vec3_at, mat3_at = f["wrap"], f["vec3_at"], f["mat3_at"]
+    goal_position, goal_velocity = f["com_goal"], f["com_goal_velocity"]
 
     @wp.kernel
     def observation_kernel(position: Any, velocity: Any, yaw: Any, omega_b: Any, rotation: Any,
@@ -181,23 +164,14 @@ def _build(wp):
     return {"observation": observation_kernel, "com_reference": com_reference_kernel}
 
 
-_BUILT = {}
 
 
-def _kernel(name):
-    def build(wp):
-        if not _BUILT:
-            _BUILT.update(_build(wp))
-        return _BUILT[name]
-    return build
-
-
-_GROUP = []
-_OBSERVATION = Kernel(_kernel("observation"), lambda wp, s: [
+_MODULE = KernelModule(_build)
+_OBSERVATION = _MODULE.kernel("observation", lambda wp, s: [
     array_type(wp, s, n) for n in (2, 2, 1, 2, 3, 3, 2, 1)] + [wp.int32, wp.int32,
-                                                               array_type(wp, s, 2)], _GROUP)
-_COM_REFERENCE = Kernel(_kernel("com_reference"), lambda wp, s: [
-    array_type(wp, s, n) for n in (3, 2, 1, 3, 2)], _GROUP)
+                                                               array_type(wp, s, 2)])
+_COM_REFERENCE = _MODULE.kernel("com_reference", lambda wp, s: [
+    array_type(wp, s, n) for n in (3, 2, 1, 3, 2)])
 
 
 def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> ReferenceWindow:

@@ -29,7 +29,7 @@ import torch
 
 from quad_sim.state import Plant, State
 from quad_sim.vehicles import GRAVITY
-from quad_sim.warp_core import Kernel, as_dtype, funcs
+from quad_sim.warp_core import KernelModule, as_dtype, funcs
 
 MODELS = ("simple", "realistic")
 
@@ -219,14 +219,6 @@ def _build(wp):
             "wrench": rotor_wrench_kernel, "clip_func": clip}
 
 
-_BUILT = {}
-
-
-def kernel_parts(wp) -> dict:
-    """The Warp functions and kernels of this module (built once)."""
-    if not _BUILT:
-        _BUILT.update(_build(wp))
-    return _BUILT
 
 
 def _a1(wp, s):
@@ -237,22 +229,21 @@ def _a2(wp, s):
     return wp.array(dtype=s, ndim=2)
 
 
-_GROUP = []
-_STEP = Kernel(
-    lambda wp: kernel_parts(wp)["step"],
+_MODULE = KernelModule(_build)
+kernel_parts = _MODULE.parts
+"""The Warp functions and kernels of this module (built once)."""
+_STEP = _MODULE.kernel(
+    "step",
     lambda wp, s: [_a2(wp, s)] * 5 + [wp.array(dtype=wp.bool, ndim=1), _a2(wp, s),
                                       _a1(wp, s), _a2(wp, s), _a1(wp, s), _a1(wp, s),
                                       _a1(wp, s), _a2(wp, s), _a2(wp, s), s, s, s, s,
                                       wp.int32, wp.int32, _a2(wp, s),
                                       wp.array(dtype=wp.bool, ndim=1)],
-    _GROUP,
 )
-_CLIP = Kernel(lambda wp: kernel_parts(wp)["clip"],
-               lambda wp, s: [_a2(wp, s), _a1(wp, s), _a1(wp, s), _a2(wp, s)], _GROUP)
-_TARGETS = Kernel(lambda wp: kernel_parts(wp)["targets"],
-                  lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), s, _a2(wp, s)], _GROUP)
-_WRENCH = Kernel(lambda wp: kernel_parts(wp)["wrench"],
-                 lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), _a2(wp, s)], _GROUP)
+_CLIP = _MODULE.kernel("clip", lambda wp, s: [_a2(wp, s), _a1(wp, s), _a1(wp, s), _a2(wp, s)])
+_TARGETS = _MODULE.kernel("targets",
+                          lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), s, _a2(wp, s)])
+_WRENCH = _MODULE.kernel("wrench", lambda wp, s: [_a2(wp, s), _a1(wp, s), _a2(wp, s), _a2(wp, s)])
 
 
 def _like(plant: Plant, t: torch.Tensor) -> torch.Tensor:

@@ -13,7 +13,7 @@ from typing import Any
 
 import torch
 
-from quad_sim.warp_core import Kernel, array_type
+from quad_sim.warp_core import KernelModule, array_type
 
 HORIZON = 10
 """Number of future reference waypoints (H) every controller sees in 'ff' mode."""
@@ -126,23 +126,14 @@ def _build(wp):
     return {"derivatives": derivatives_kernel, "window": window_kernel}
 
 
-_BUILT = {}
 
 
-def _kernel(name):
-    def build(wp):
-        if not _BUILT:
-            _BUILT.update(_build(wp))
-        return _BUILT[name]
-    return build
-
-
-_GROUP = []
-_DERIVATIVES = Kernel(_kernel("derivatives"), lambda wp, s: [
-    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, array_type(wp, s, 3)], _GROUP)
-_WINDOW = Kernel(_kernel("window"), lambda wp, s: [
+_MODULE = KernelModule(_build)
+_DERIVATIVES = _MODULE.kernel("derivatives", lambda wp, s: [
+    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, array_type(wp, s, 3)])
+_WINDOW = _MODULE.kernel("window", lambda wp, s: [
     array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, s, array_type(wp, s, 3),
-                                 array_type(wp, s, 2)], _GROUP)
+                                 array_type(wp, s, 2)])
 
 
 @dataclass(frozen=True)

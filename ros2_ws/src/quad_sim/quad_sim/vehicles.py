@@ -165,3 +165,34 @@ def vehicle_to_dict(vehicle: VehicleParams) -> dict:
     return {
         k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(vehicle).items()
     }
+
+
+PHYSICAL_FIELDS = ("mass", "inertia", "thrust_to_weight", "moment_limits", "ee_offset")
+"""What must agree between the vehicle a controller was made for and the one it flies."""
+
+
+def vehicle_mismatch(recorded, vehicle) -> str | None:
+    """Why a controller made for `recorded` must not fly `vehicle`, or None when it may.
+
+    recorded: the vehicle name, or vehicle_to_dict() of the vehicle (as policy files store it);
+    vehicle: VehicleParams or a name. The one rule for gain sets and policies: with recorded
+    parameters every PHYSICAL_FIELDS value must agree (relative 1e-6; the name may differ, a
+    YAML copy of a vehicle is the same vehicle); with a name on either side, the names must."""
+    name = vehicle if isinstance(vehicle, str) else vehicle.name
+    if not isinstance(recorded, dict) or isinstance(vehicle, str):
+        recorded_name = recorded.get("name") if isinstance(recorded, dict) else recorded
+        if recorded_name == name:
+            return None
+        return f"made for vehicle '{recorded_name}', not '{name}'"
+    here = vehicle_to_dict(vehicle)
+    diff = []
+    for field in PHYSICAL_FIELDS:
+        a, b = recorded.get(field), here[field]
+        a_list, b_list = (a if isinstance(a, list) else [a]), (b if isinstance(b, list) else [b])
+        if a is None or len(a_list) != len(b_list) or not all(
+                math.isclose(float(x), float(y), rel_tol=1e-6, abs_tol=1e-9)
+                for x, y in zip(a_list, b_list, strict=True)):
+            diff.append(f"{field}: {a} vs {b}")
+    if diff:
+        return f"made for vehicle '{recorded.get('name')}', not '{name}': " + "; ".join(diff)
+    return None

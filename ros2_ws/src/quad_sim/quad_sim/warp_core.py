@@ -131,6 +131,25 @@ class Kernel:
             replay(dim, args)
 
 
+class KernelModule:
+    """The Warp functions and kernels of one Python module: `build(wp) -> {name: func or
+    kernel}` runs once, on first use; `kernel(name, signature)` declares one of them as a
+    launchable Kernel of the module's group (so its overloads are registered together)."""
+
+    def __init__(self, build):
+        self._build = build
+        self._parts: dict = {}
+        self.group: list = []
+
+    def parts(self, wp) -> dict:
+        if not self._parts:
+            self._parts.update(self._build(wp))
+        return self._parts
+
+    def kernel(self, name: str, signature) -> Kernel:
+        return Kernel(lambda wp: self.parts(wp)[name], signature, self.group)
+
+
 PARALLEL_MIN = 1024
 """CPU launches over at least this many vehicles are split across cpu_threads() threads."""
 _POOL = {}
@@ -309,8 +328,28 @@ def funcs(wp) -> dict:
                                    wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
                                    wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
 
+    @wp.func
+    def com_goal(goals: Any, i: int, k: int, convert: int, r: Any):
+        """Goal position k of vehicle i (m, world); with convert, that of the COM under a level
+        vehicle at the goal yaw holding its end-effector (body offset r) on the goal:
+        p_com = p_ee - Rz(psi_d) r (the EE -> COM reference conversion of GC and RL)."""
+        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
+        if convert != 0:
+            p = p - yaw_rotate(goals[i, k, 3], r)
+        return p
+
+    @wp.func
+    def com_goal_velocity(goals: Any, rate: Any, i: int, convert: int, r: Any):
+        """v_d of vehicle i (m/s, world); with convert, the COM's:
+        v_com = v_ee - psi_d' z_W x (Rz(psi_d) r) (the time derivative of com_goal)."""
+        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
+        if convert != 0:
+            arm = yaw_rotate(goals[i, 0, 3], r)
+            v = v - wp.vector(-rate[i, 3] * arm[1], rate[i, 3] * arm[0], type(arm[0])(0.0))
+        return v
+
     _FUNCS.update(wrap=wrap, yaw_rotate=yaw_rotate, vec3_at=vec3_at, vec4_at=vec4_at,
-                  mat3_at=mat3_at)
+                  mat3_at=mat3_at, com_goal=com_goal, com_goal_velocity=com_goal_velocity)
     return _FUNCS
 
 
