@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # quad-bench bootstrap: one command from a fresh clone to a working workspace.
 #
-#   ./bootstrap.sh setup              create .venv, install requirements.lock, colcon build
+#   ./bootstrap.sh setup              create .venv, install requirements.lock and this checkout's
+#                                     packages (editable), colcon build
 #   ./bootstrap.sh test [PYTEST ARGS] setup (and, as root, the PostgreSQL server binaries of
 #                                     the shared-study test), then python -m pytest
 #   ./bootstrap.sh benchmark [ARGS]   setup, then ros2 run quad_eval benchmark ARGS
 #
 # Idempotent: requirements.lock is installed only when it changed since the last install
-# (stamp in .venv/), and ros2_ws is rebuilt only when a package's metadata or config changed
-# (stamp in ros2_ws/install/). Environment: PYTHON=/path/to/python3.11 overrides the search.
+# (stamp in .venv/), the packages' path file is rewritten only when it differs, and ros2_ws is
+# rebuilt only when a package's metadata or config changed (stamp in ros2_ws/install/).
+# Environment: PYTHON=/path/to/python3.11 overrides the search.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
@@ -22,7 +24,7 @@ log() { printf '[bootstrap] %s\n' "$*" >&2; }
 die() { printf '[bootstrap] ERROR: %s\n' "$*" >&2; exit 1; }
 
 usage() {
-    sed -n '2,7s/^# \{0,1\}//p' "${BASH_SOURCE[0]}" >&2
+    sed -n '2,8s/^# \{0,1\}//p' "${BASH_SOURCE[0]}" >&2
     exit 2
 }
 
@@ -86,6 +88,58 @@ ensure_requirements() {
     echo "$want" > "$REQ_STAMP"
 }
 
+# The project's own Python packages, installed editable into .venv: quad_sim, quad_gc, quad_rl,
+# quad_eval (ros2_ws/src/<pkg>/<pkg>), training/ and the repo root's bench/ and tests/oracle (the
+# eager-torch oracle the benchmarks compare against). So `python training/train_rl.py`,
+# `python bench/<x>.py` and any `python -m ...` import them with no sys.path edit or PYTHONPATH.
+#
+# How: one path file, .venv/lib/python3.11/site-packages/quad_bench.pth, which puts the repo root
+# and ros2_ws/src/<pkg> at the end of sys.path -- what an editable install is (setuptools'
+# editable wheels do it with a .pth too), without `pip install -e ros2_ws/src/<pkg>`, whose
+# wheels would add each package's console scripts (evaluate, benchmark, analyze, sim_node, ...)
+# to .venv/bin, and so to every activated shell's PATH; ROS executables belong in
+# ros2_ws/install/<pkg>/lib/<pkg>, where colcon puts them and `ros2 run` looks.
+#
+# colcon build --symlink-install still works unchanged and does not conflict: its install space
+# adds ros2_ws/build/<pkg> to PYTHONPATH (ahead of site-packages), and build/<pkg>/<pkg> is a
+# symlink to the same ros2_ws/src/<pkg>/<pkg> sources; its egg-info there is what the console
+# scripts in install/<pkg>/lib/<pkg>/ read their entry points from.
+#
+# The checkout is $QUAD_BENCH_ROOT when set (env.sh exports it, and the test suite sets it for
+# the processes it starts), else the one that ran this setup: a git worktree that shares another
+# checkout's .venv then still imports its own sources.
+source_paths_file() {
+    "$VENV/bin/python" - "$ROOT" "$WS"/src/*/setup.py <<'EOF'
+import os, sys
+root, pkgs = sys.argv[1], sorted(os.path.basename(os.path.dirname(p)) for p in sys.argv[2:])
+print("# Written by bootstrap.sh (ensure_source_paths): this checkout's packages, editable.")
+print(f"import os, sys; r = os.environ.get('QUAD_BENCH_ROOT') or {root!r}; sys.path.extend("
+      f"p for p in [r] + [os.path.join(r, 'ros2_ws', 'src', k) for k in {tuple(pkgs)!r}] "
+      "if p not in sys.path)")
+EOF
+}
+
+ensure_source_paths() {
+    local site pth want
+    site="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" \
+        || die "could not locate the site-packages of $VENV"
+    pth="$site/quad_bench.pth"
+    want="$(source_paths_file)" || die "could not write the package paths of $ROOT"
+    if [ -f "$pth" ] && [ "$(cat "$pth")" = "$want" ]; then
+        log "project packages installed (editable: $pth)"
+        return 0
+    fi
+    log "installing the project packages into .venv (editable: $pth)"
+    printf '%s\n' "$want" > "$pth.tmp" && mv -f "$pth.tmp" "$pth"
+    # From / and without QUAD_BENCH_ROOT / PYTHONPATH: only the path file can make them found.
+    (cd / && env -u QUAD_BENCH_ROOT -u PYTHONPATH "$VENV/bin/python" -c '
+import importlib.util as u
+missing = [m for m in ("training", "quad_sim", "quad_gc", "quad_rl", "quad_eval")
+           if u.find_spec(m) is None]
+raise SystemExit(f"not importable: {missing}" if missing else 0)') \
+        || die "the project packages are not importable from .venv after writing $pth"
+}
+
 # Hash of what colcon turns into the install space: package metadata, resource markers and
 # config/ trees (with --symlink-install, Python sources are linked, so edits need no rebuild),
 # plus the interpreter the console scripts are bound to and the build mode.
@@ -145,6 +199,7 @@ setup() {
     fi
     ensure_venv
     ensure_requirements
+    ensure_source_paths
     ensure_workspace
     if command -v flock >/dev/null 2>&1; then exec 9>&-; fi
     log "setup complete; 'source env.sh' to use the workspace in a shell"

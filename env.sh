@@ -3,6 +3,8 @@
 #   source /path/to/quad-bench/env.sh
 #
 # - activates .venv (Python 3.11 with rclpy and the message packages from the ROS 2 wheels)
+# - QUAD_BENCH_ROOT: this checkout, whose quad_* and training packages .venv's path file
+#   (installed by ./bootstrap.sh setup) then imports, even from a .venv another checkout made
 # - AMENT_PREFIX_PATH: the venv prefix first (the wheels keep their ament index in
 #   .venv/share/ament_index), then the colcon workspace ros2_ws/install on top of it
 # - ROS_LOG_DIR defaults to ~/.ros/log (<repo>/.ros/log when HOME is unset)
@@ -29,6 +31,11 @@ set +eu
 
 # shellcheck source=/dev/null
 source "$_qb_root/.venv/bin/activate"
+export QUAD_BENCH_ROOT="$_qb_root"
+if ! compgen -G "$VIRTUAL_ENV/lib/python3*/site-packages/quad_bench.pth" >/dev/null; then
+    echo "env.sh: .venv lacks the project's packages (quad_bench.pth); run" \
+        "$_qb_root/bootstrap.sh setup" >&2
+fi
 
 case ":${AMENT_PREFIX_PATH:-}:" in
     *":$VIRTUAL_ENV:"*) ;;

@@ -9,23 +9,20 @@ oracle differ by whole reward points in float32, while in float64 they agree to 
     python bench/chaotic_episodes.py
 """
 
-import sys
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
-                              for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
+from bench.shipped_rewards import oracle_rewards
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_gc.controller import GeometricController
+from quad_gc.gains import load_gains
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import QUADROTOR
+from tests.oracle import gc_controller_torch
 
-from bench.shipped_rewards import oracle_rewards  # noqa: E402
-from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
-from quad_gc.controller import GeometricController  # noqa: E402
-from quad_gc.gains import load_gains  # noqa: E402
-from quad_sim.dynamics import DynamicsConfig  # noqa: E402
-from quad_sim.episodes import make_episodes  # noqa: E402
-from quad_sim.vehicles import QUADROTOR  # noqa: E402
-from tests.oracle import gc_controller_torch  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 CASES = [("GC-Opt-Liss-FF", [546, 59, 644, 661, 78], 0.0),
          ("GC-Opt-Liss-FF-DR40", [547, 30, 521], 0.4)]

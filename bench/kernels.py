@@ -26,26 +26,24 @@ from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
-                              for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
-
-from quad_eval import objective  # noqa: E402
-from quad_eval.run_metadata import commit_label  # noqa: E402
-from quad_gc.controller import GeometricController  # noqa: E402
-from quad_gc.gains import load_gains  # noqa: E402
-from quad_sim import dynamics  # noqa: E402
-from quad_sim import state as state_mod  # noqa: E402
-from quad_sim.control_interface import Observation, observe  # noqa: E402
-from quad_sim.episodes import make_episodes  # noqa: E402
-from quad_sim.vehicles import QUADROTOR  # noqa: E402
-from tests.oracle import (  # noqa: E402
+from quad_eval import objective
+from quad_eval.run_metadata import commit_label
+from quad_gc.controller import GeometricController
+from quad_gc.gains import load_gains
+from quad_sim import dynamics
+from quad_sim import state as state_mod
+from quad_sim.control_interface import Observation, observe
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import QUADROTOR
+from tests.oracle import (
     dynamics_torch,
     gc_controller_torch,
     objective_torch,
     state_torch,
     tasks_torch,
 )
+
+ROOT = Path(__file__).resolve().parents[1]
 
 TARGETS = {
     "dynamics N=4096 env-steps/s": 10e6, "dynamics N=1 steps/s": 5e4,
@@ -145,7 +143,6 @@ def bench_env(n, device, seconds):
 
 START_SCRIPT = """
 import time; t0 = time.perf_counter()
-import sys; sys.path[:0] = {paths!r}
 import torch
 from quad_gc.controller import GeometricController
 from quad_gc.gains import load_gains
@@ -169,11 +166,10 @@ print(time.perf_counter() - t0)
 def start_time(cache_dir: str | None) -> float:
     """Wall time (s) of a fresh process that imports the packages and runs every kernel once;
     cache_dir: a kernel cache to use (an empty one measures the cold compile)."""
-    paths = sys.path[:5]
     env = dict(os.environ)
     if cache_dir is not None:
         env["WARP_CACHE_PATH"] = cache_dir
-    out = subprocess.run([sys.executable, "-c", START_SCRIPT.format(paths=paths)], env=env,
+    out = subprocess.run([sys.executable, "-c", START_SCRIPT], env=env,
                          capture_output=True, text=True, check=True)
     return float(out.stdout.strip().splitlines()[-1])
 

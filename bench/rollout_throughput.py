@@ -32,17 +32,15 @@ from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
-                              for p in ("quad_sim", "quad_gc", "quad_eval")]
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.run_metadata import commit_label
+from quad_gc.controller import GeometricController
+from quad_gc.gains import load_gains
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import QUADROTOR
 
-from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
-from quad_eval.run_metadata import commit_label  # noqa: E402
-from quad_gc.controller import GeometricController  # noqa: E402
-from quad_gc.gains import load_gains  # noqa: E402
-from quad_sim.dynamics import DynamicsConfig  # noqa: E402
-from quad_sim.episodes import make_episodes  # noqa: E402
-from quad_sim.vehicles import QUADROTOR  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 TARGETS = ("issue 3 targets on 2 CPU cores: >= 2e6 closed-loop env-steps/s at N = 4096; "
            "250 trials of 256 ten-second episodes in <= 600 s")

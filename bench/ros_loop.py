@@ -26,13 +26,11 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SRC = [ROOT / "ros2_ws/src" / p for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
-sys.path[:0] = [str(p) for p in SRC]
 NS = "/quad"
 
 
 def benchmark(args: list, runs: Path, name: str) -> Path:
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(p) for p in SRC))
+    env = dict(os.environ)
     env.setdefault("ROS_LOG_DIR", str(runs / "roslog"))
     cmd = [sys.executable, "-m", "quad_eval.benchmark_cli", "--runs-dir", str(runs), "--name",
            name, "--no-report", "--quiet", *args]

@@ -18,18 +18,15 @@ and oracle means are compared. Float64 kernels vs float64 oracle: the parity tes
 
 import json
 import os
-import sys
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p)
-                              for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
+from quad_gc.gains import list_gains, load_gains
+from quad_rl.policy import list_policies, load_policy
+from training.tune_gc import Evaluator, TuneConfig
 
-from quad_gc.gains import list_gains, load_gains  # noqa: E402
-from quad_rl.policy import list_policies, load_policy  # noqa: E402
-from training.tune_gc import Evaluator, TuneConfig  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 TOL = 1e-3
 

@@ -31,14 +31,13 @@ from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "ros2_ws" / "src" / p) for p in ("quad_sim", "quad_eval")]
+from quad_eval.run_metadata import commit_label
+from quad_sim.dynamics import DynamicsConfig, step
+from quad_sim.rotation import yaw_to_quat
+from quad_sim.state import make_plant, make_state
+from quad_sim.vehicles import GRAVITY, QUADROTOR
 
-from quad_eval.run_metadata import commit_label  # noqa: E402
-from quad_sim.dynamics import DynamicsConfig, step  # noqa: E402
-from quad_sim.rotation import yaw_to_quat  # noqa: E402
-from quad_sim.state import make_plant, make_state  # noqa: E402
-from quad_sim.vehicles import GRAVITY, QUADROTOR  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 SIZES = (1, 64, 1024, 4096, 16384)
 TARGETS = ("issue 2 targets on 2 CPU cores: >= 5e6 env-steps/s at N = 4096 (Simple); "

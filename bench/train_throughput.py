@@ -29,19 +29,16 @@ from pathlib import Path
 
 import torch
 
-REPO = Path(__file__).resolve().parents[1]
-for _pkg in ("quad_sim", "quad_gc", "quad_rl", "quad_eval"):
-    sys.path.insert(0, str(REPO / "ros2_ws" / "src" / _pkg))
-sys.path.insert(0, str(REPO))
+from quad_rl.controller import PolicyController
+from quad_rl.policy import load_policy
+from quad_sim.control_interface import observe
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import load_vehicle
+from training.rl_configs import get_config
+from training.train_rl import Trainer, evaluate, policy_from_checkpoint
+from training.vec_env import QuadTrackingEnv
 
-from quad_rl.controller import PolicyController  # noqa: E402
-from quad_rl.policy import load_policy  # noqa: E402
-from quad_sim.control_interface import observe  # noqa: E402
-from quad_sim.episodes import make_episodes  # noqa: E402
-from quad_sim.vehicles import load_vehicle  # noqa: E402
-from training.rl_configs import get_config  # noqa: E402
-from training.train_rl import Trainer, evaluate, policy_from_checkpoint  # noqa: E402
-from training.vec_env import QuadTrackingEnv  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
 

@@ -7,7 +7,10 @@ subprocess) can initialise rclpy:
   after a failing one);
 - ROS_DOMAIN_ID: one per test session (and per pytest-xdist worker), 1..100 derived from the PID,
   so concurrent test runs on one machine do not see each other's nodes;
-- ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: test nodes never discover peers on the network.
+- ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST: test nodes never discover peers on the network;
+- QUAD_BENCH_ROOT: this checkout, so that every process a test starts (nodes, CLIs) imports the
+  packages under test through .venv's path file (./bootstrap.sh setup), also from a .venv that
+  another checkout made. In this process, pytest's `pythonpath` (pyproject.toml) does the same.
 
 torch is deliberately not touched here (no thread-count or default-dtype changes).
 """
@@ -15,6 +18,7 @@ torch is deliberately not touched here (no thread-count or default-dtype changes
 import os
 import shutil
 import tempfile
+from pathlib import Path
 
 import pytest
 
@@ -23,6 +27,7 @@ os.environ["ROS_LOG_DIR"] = _ROS_LOG_DIR
 os.environ["ROS_DOMAIN_ID"] = str(1 + os.getpid() % 100)
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_STATIC_PEERS", None)
+os.environ["QUAD_BENCH_ROOT"] = str(Path(__file__).resolve().parents[1])
 
 
 def pytest_report_header(config):

@@ -1,7 +1,6 @@
 """The enforced split: every module outside a package's `ros/` sub-package imports without
 rclpy (the pure floor), and ROS glue lives only under `ros/`."""
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -45,9 +44,9 @@ def test_every_pure_module_imports_with_rclpy_unimportable():
         "print('\\n'.join(bad))\n"
         "sys.exit(1 if bad else 0)\n"
     )
-    paths = [str(ROOT)] + [str(ROOT / "ros2_ws" / "src" / p) for p in PACKAGES]
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(paths + [os.environ.get("PYTHONPATH", "")]))
-    res = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+    # The installed packages (QUAD_BENCH_ROOT: tests/conftest.py); from / so that nothing is
+    # found through the working directory.
+    res = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True,
                          timeout=300)
     assert res.returncode == 0, f"pure modules that need rclpy:\n{res.stdout}{res.stderr[-2000:]}"
 
@@ -56,7 +55,7 @@ def test_the_check_catches_a_module_that_imports_rclpy(tmp_path):
     (tmp_path / "leaky.py").write_text("import rclpy.node\n")
     code = "import sys; sys.modules['rclpy'] = None; import leaky"
     res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
-                         text=True, env=dict(os.environ, PYTHONPATH=str(tmp_path)))
+                         text=True)  # `python -c` finds leaky.py in its working directory
     assert res.returncode != 0 and "rclpy" in res.stderr
 
 

@@ -24,31 +24,25 @@ from pathlib import Path
 
 import torch
 
-REPO = Path(__file__).resolve().parents[1]
-for _pkg in ("quad_sim", "quad_gc", "quad_rl", "quad_eval"):
-    _p = str(REPO / "ros2_ws" / "src" / _pkg)
-    if _p not in sys.path:
-        sys.path.insert(0, _p)
-if str(REPO) not in sys.path:
-    sys.path.insert(0, str(REPO))
-
-from quad_eval.metrics import summarize  # noqa: E402
-from quad_eval.objective import ObjectiveConfig  # noqa: E402
-from quad_eval.rollout import RolloutConfig, rollout  # noqa: E402
-from quad_eval.run_metadata import commit_label  # noqa: E402
-from quad_rl.action import ActionScaling  # noqa: E402
-from quad_rl.controller import PolicyController  # noqa: E402
-from quad_rl.policy import (  # noqa: E402
+from quad_eval.metrics import summarize
+from quad_eval.objective import ObjectiveConfig
+from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.run_metadata import commit_label
+from quad_rl.action import ActionScaling
+from quad_rl.controller import PolicyController
+from quad_rl.policy import (
     Policy,
     actor_state_to_network,
     load_policy,
     save_policy,
 )
-from quad_sim.dynamics import DynamicsConfig  # noqa: E402
-from quad_sim.episodes import make_episodes  # noqa: E402
-from quad_sim.vehicles import vehicle_to_dict  # noqa: E402
-from training.rl_configs import TrainConfig, config_from_dict, get_config  # noqa: E402
-from training.vec_env import QuadTrackingEnv  # noqa: E402
+from quad_sim.dynamics import DynamicsConfig
+from quad_sim.episodes import make_episodes
+from quad_sim.vehicles import vehicle_to_dict
+from training.rl_configs import TrainConfig, config_from_dict, get_config
+from training.vec_env import QuadTrackingEnv
+
+REPO = Path(__file__).resolve().parents[1]
 
 
 def rsl_cfg(cfg: TrainConfig) -> dict:

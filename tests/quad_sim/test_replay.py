@@ -2,7 +2,6 @@
 
 import json
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -276,12 +275,10 @@ def test_cli_usage_errors_exit_2_with_one_line(capsys):
 
 def test_cli_as_a_process_reports_malformed_input_without_traceback(tmp_path):
     s, c = write_inputs(tmp_path, commands="t,thrust,mx,my,mz\n0,1,0,0,0\n0.02,1,0,nan,0\n")
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(REPO / "ros2_ws" / "src" / "quad_sim"), os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.run(
         [sys.executable, "-m", "quad_sim.simulate_cli", "--vehicle", "quadrotor", "--dynamics",
          "simple", "--initial", str(s), "--commands", str(c), "--out", str(tmp_path / "o.csv")],
-        capture_output=True, text=True, env=env, timeout=120)
+        capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr == f"simulate: error: {c}: row 3, column 'my': not finite: 'nan'\n"
     assert not (tmp_path / "o.csv").exists()

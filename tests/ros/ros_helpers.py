@@ -12,9 +12,12 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
-PYTHONPATH = os.pathsep.join(str(ROOT / p) for p in (
-    "ros2_ws/src/quad_sim", "ros2_ws/src/quad_gc", "ros2_ws/src/quad_rl", "ros2_ws/src/quad_eval",
-    ".", "tests/ros"))
+# Children import the project's packages as installed (.venv's path file, QUAD_BENCH_ROOT set by
+# tests/conftest.py); only the test controllers of tests/ros (pd_controller, for `factory:`
+# specs and controller_node) are put on their PYTHONPATH.
+PYTHONPATH = os.pathsep.join(
+    [str(ROOT / "tests" / "ros")] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
+                                     if p])
 _domains = itertools.count()
 
 
