@@ -93,12 +93,13 @@ ensure_requirements() {
 # eager-torch oracle the benchmarks compare against). So `python training/train_rl.py`,
 # `python bench/<x>.py` and any `python -m ...` import them with no sys.path edit or PYTHONPATH.
 #
-# How: one path file, .venv/lib/python3.11/site-packages/quad_bench.pth, which puts the repo root
-# and ros2_ws/src/<pkg> at the end of sys.path -- what an editable install is (setuptools'
-# editable wheels do it with a .pth too), without `pip install -e ros2_ws/src/<pkg>`, whose
-# wheels would add each package's console scripts (evaluate, benchmark, analyze, sim_node, ...)
-# to .venv/bin, and so to every activated shell's PATH; ROS executables belong in
-# ros2_ws/install/<pkg>/lib/<pkg>, where colcon puts them and `ros2 run` looks.
+# How: a path file, .venv/lib/python3.11/site-packages/quad_bench.pth, that appends the repo root
+# and ros2_ws/src/<pkg> to sys.path at start-up (through quad_bench_paths.py next to it) -- what
+# an editable install is (setuptools' editable wheels use a .pth and a finder module too), but
+# not `pip install -e ros2_ws/src/<pkg>`, whose wheels would add each package's console scripts
+# (evaluate, benchmark, analyze, sim_node, ...) to .venv/bin, and so to every activated shell's
+# PATH; ROS executables belong in ros2_ws/install/<pkg>/lib/<pkg>, where colcon puts them and
+# `ros2 run` looks for them.
 #
 # colcon build --symlink-install still works unchanged and does not conflict: its install space
 # adds ros2_ws/build/<pkg> to PYTHONPATH (ahead of site-packages), and build/<pkg>/<pkg> is a
@@ -107,37 +108,73 @@ ensure_requirements() {
 #
 # The checkout is $QUAD_BENCH_ROOT when set (env.sh exports it, and the test suite sets it for
 # the processes it starts), else the one that ran this setup: a git worktree that shares another
-# checkout's .venv then still imports its own sources.
-source_paths_file() {
-    "$VENV/bin/python" - "$ROOT" "$WS"/src/*/setup.py <<'EOF'
-import os, sys
-root, pkgs = sys.argv[1], sorted(os.path.basename(os.path.dirname(p)) for p in sys.argv[2:])
-print("# Written by bootstrap.sh (ensure_source_paths): this checkout's packages, editable.")
-print(f"import os, sys; r = os.environ.get('QUAD_BENCH_ROOT') or {root!r}; sys.path.extend("
-      f"p for p in [r] + [os.path.join(r, 'ros2_ws', 'src', k) for k in {tuple(pkgs)!r}] "
-      "if p not in sys.path)")
-EOF
-}
-
+# checkout's .venv then still imports its own sources. Such a borrowed .venv (a symlink to
+# another checkout's) is left as it is: its default checkout stays its owner's.
 ensure_source_paths() {
-    local site pth want
-    site="$("$VENV/bin/python" -c 'import sysconfig; print(sysconfig.get_paths()["purelib"])')" \
-        || die "could not locate the site-packages of $VENV"
-    pth="$site/quad_bench.pth"
-    want="$(source_paths_file)" || die "could not write the package paths of $ROOT"
-    if [ -f "$pth" ] && [ "$(cat "$pth")" = "$want" ]; then
-        log "project packages installed (editable: $pth)"
+    local out
+    if [ "$(readlink -f "$VENV")" != "$(readlink -f "$ROOT")/.venv" ]; then
+        log "NOTE: .venv is $(readlink -f "$VENV"), another checkout's; not changing its package \
+paths (source env.sh here: QUAD_BENCH_ROOT then selects this checkout)"
         return 0
     fi
-    log "installing the project packages into .venv (editable: $pth)"
-    printf '%s\n' "$want" > "$pth.tmp" && mv -f "$pth.tmp" "$pth"
+    # Writes quad_bench_paths.py (the finder: which checkout, which packages) and quad_bench.pth
+    # (`import quad_bench_paths; quad_bench_paths.install()`, run by `site` at every start-up)
+    # into .venv's site-packages, each only when its content would change.
+    out="$(cd / && "$VENV/bin/python" - "$ROOT" "$WS"/src/*/setup.py <<'EOF'
+import os, sys, sysconfig
+
+root = sys.argv[1]
+pkgs = tuple(sorted(os.path.basename(os.path.dirname(p)) for p in sys.argv[2:]))
+site = sysconfig.get_paths()["purelib"]
+finder = f'''"""Written by quad-bench's bootstrap.sh (ensure_source_paths); do not edit.
+
+The editable install of a quad-bench checkout: appends its repo root (training, bench,
+tests.oracle) and ros2_ws/src/<pkg> (the ROS packages' sources) to sys.path. The checkout is
+$QUAD_BENCH_ROOT when set (env.sh sets it), else the one that ran the set-up.
+"""
+
+import os
+import sys
+
+DEFAULT_ROOT = {root!r}
+PACKAGES = {pkgs!r}
+
+
+def install():
+    root = os.environ.get("QUAD_BENCH_ROOT") or DEFAULT_ROOT
+    for path in [root] + [os.path.join(root, "ros2_ws", "src", pkg) for pkg in PACKAGES]:
+        if path not in sys.path:
+            sys.path.append(path)
+'''
+files = {"quad_bench_paths.py": finder,
+         "quad_bench.pth": "import quad_bench_paths; quad_bench_paths.install()\n"}
+changed = []
+for name, text in files.items():
+    path = os.path.join(site, name)
+    try:
+        with open(path) as f:
+            same = f.read() == text
+    except FileNotFoundError:
+        same = False
+    if not same:
+        with open(path + ".tmp", "w") as f:
+            f.write(text)
+        os.replace(path + ".tmp", path)
+        changed.append(name)
+print(("wrote " + " and ".join(changed) if changed else "unchanged") + " in " + site)
+EOF
+)" || die "could not install the project packages into $VENV"
+    case "$out" in
+        unchanged*) log "project packages installed (editable; ${out#unchanged in })"; return 0 ;;
+    esac
+    log "installed the project packages into .venv, editable (${out})"
     # From / and without QUAD_BENCH_ROOT / PYTHONPATH: only the path file can make them found.
     (cd / && env -u QUAD_BENCH_ROOT -u PYTHONPATH "$VENV/bin/python" -c '
 import importlib.util as u
 missing = [m for m in ("training", "quad_sim", "quad_gc", "quad_rl", "quad_eval")
            if u.find_spec(m) is None]
 raise SystemExit(f"not importable: {missing}" if missing else 0)') \
-        || die "the project packages are not importable from .venv after writing $pth"
+        || die "the project packages are not importable from .venv after installing them"
 }
 
 # Hash of what colcon turns into the install space: package metadata, resource markers and
