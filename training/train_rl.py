@@ -39,8 +39,22 @@ from quad_rl.policy import (
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import vehicle_to_dict
-from training.rl_configs import TrainConfig, config_from_dict, get_config
-from training.vec_env import QuadTrackingEnv
+from training.config_cli import (
+    add_config_options,
+    check_config_args,
+    config_options,
+    config_overrides,
+    name_given_options,
+)
+from training.rl_configs import (
+    PPOConfig,
+    ScheduleConfig,
+    TrainConfig,
+    apply_overrides,
+    config_from_dict,
+    get_config,
+)
+from training.vec_env import CurriculumConfig, QuadTrackingEnv
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -421,6 +435,17 @@ class Trainer:
         return policy
 
 
+CONFIG_OPTIONS = {
+    "PPO and network (PPOConfig)": config_options(PPOConfig, "ppo"),
+    "schedule (ScheduleConfig)": config_options(ScheduleConfig, "schedule"),
+    "δ_p curriculum (CurriculumConfig)": config_options(CurriculumConfig, "curriculum",
+                                                        prefix="delta-p-"),
+}
+"""The config options, generated from the dataclasses' fields (training/config_cli.py); each
+defaults to the value of the named config under --schedule."""
+ALL_CONFIG_OPTIONS = [opt for group in CONFIG_OPTIONS.values() for opt in group]
+
+
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -432,34 +457,8 @@ def parse_args(argv=None):
     ap.add_argument(
         "--iterations", type=int, help="number of PPO updates (default: the schedule's)"
     )
-    ap.add_argument("--time-budget-min", type=float, help="training wall-clock budget, minutes")
-    ap.add_argument("--num-envs", type=int)
-    ap.add_argument("--num-steps-per-env", type=int)
-    ap.add_argument(
-        "--hidden-dims", type=lambda s: tuple(int(x) for x in s.split(",")), help="e.g. 128,128"
-    )
-    ap.add_argument("--num-learning-epochs", type=int)
-    ap.add_argument("--learning-rate", type=float)
-    ap.add_argument("--init-std", type=float)
-    ap.add_argument("--entropy-coef", type=float)
-    ap.add_argument("--std-type", choices=["scalar", "log"], help="action-std parameterisation")
-    ap.add_argument("--min-std", type=float, help="floor of the action std")
-    ap.add_argument("--max-std", type=float, help="ceiling of the action std")
-    ap.add_argument("--num-mini-batches", type=int)
-    ap.add_argument("--desired-kl", type=float, help="adaptive learning-rate KL target")
-    ap.add_argument("--lr-schedule", choices=["adaptive", "fixed"], help="learning-rate schedule")
-    ap.add_argument("--val-every-min", type=float,
-                    help="score the policy on 'val' episodes every this many training minutes")
-    ap.add_argument("--val-episodes", type=int, help="validation episodes per score")
     ap.add_argument("--select", choices=["best_val", "last"], default="best_val",
                     help="which policy is exported: the best on 'val' (default) or the last")
-    ap.add_argument(
-        "--hover-init", type=int, choices=[0, 1], help="override the hover initialisation"
-    )
-    ap.add_argument(
-        "--clipped-value-loss", type=int, choices=[0, 1], help="override the value clipping"
-    )
-    ap.add_argument("--delta-p-halve-every", type=float, help="env steps between δ_p halvings")
     ap.add_argument("--compile-env", action="store_true", help="torch.compile the physics step")
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     ap.add_argument("--run-dir", type=Path)
@@ -469,11 +468,12 @@ def parse_args(argv=None):
         "--eval-episodes", type=int, default=1000, help="held-out episodes for the metadata"
     )
     ap.add_argument("--no-tensorboard", action="store_true")
+    for title, options in CONFIG_OPTIONS.items():
+        add_config_options(ap, options, f"{title}; default: the named config's value")
     args = ap.parse_args(argv)
     if args.iterations is not None and args.iterations < 1:
         ap.error(f"--iterations must be >= 1, got {args.iterations}")
-    if args.time_budget_min is not None and not args.time_budget_min > 0:
-        ap.error(f"--time-budget-min must be positive, got {args.time_budget_min}")
+    check_config_args(ap, args, ALL_CONFIG_OPTIONS)
     if args.eval_episodes < 0 or args.threads < 1:
         ap.error("--eval-episodes must be >= 0 and --threads >= 1")
     if args.resume is not None and not args.resume.is_file():
@@ -482,37 +482,14 @@ def parse_args(argv=None):
 
 
 def config_from_args(args) -> TrainConfig:
-    """The TrainConfig of the command line (ValueError naming a bad value)."""
-    cfg = get_config(
-        args.config,
-        args.schedule,
-        num_envs=args.num_envs,
-        num_steps_per_env=args.num_steps_per_env,
-        hidden_dims=args.hidden_dims,
-        num_learning_epochs=args.num_learning_epochs,
-        learning_rate=args.learning_rate,
-        init_std=args.init_std,
-        entropy_coef=args.entropy_coef,
-        hover_init=None if args.hover_init is None else bool(args.hover_init),
-        use_clipped_value_loss=None
-        if args.clipped_value_loss is None
-        else bool(args.clipped_value_loss),
-        time_budget_s=None if args.time_budget_min is None else args.time_budget_min * 60,
-        std_type=args.std_type,
-        min_std=args.min_std,
-        max_std=args.max_std,
-        num_mini_batches=args.num_mini_batches,
-        desired_kl=args.desired_kl,
-        val_every_s=None if args.val_every_min is None else args.val_every_min * 60,
-        val_episodes=args.val_episodes,
-    )
-    if args.lr_schedule is not None:
-        cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, schedule=args.lr_schedule))
+    """The TrainConfig of the command line (ValueError naming a bad value and its option)."""
+    cfg = get_config(args.config, args.schedule)
+    try:
+        cfg = apply_overrides(cfg, **config_overrides(args, ALL_CONFIG_OPTIONS))
+    except ValueError as exc:
+        raise ValueError(name_given_options(str(exc), args, ALL_CONFIG_OPTIONS)) from exc
     if args.compile_env:
         cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, compiled=True))
-    if args.delta_p_halve_every is not None:
-        cur = dataclasses.replace(cfg.env.curriculum, halve_every=args.delta_p_halve_every)
-        cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, curriculum=cur))
     return cfg
 
 
