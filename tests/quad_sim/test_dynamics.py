@@ -128,30 +128,13 @@ def test_torque_free_asymmetric_body_conserves_angular_momentum_and_energy():
     assert ((e1 - e0).abs() / e0).max() < 1e-6
 
 
-def test_rotation_orthonormality_error_does_not_grow():
-    """Fast companion of the 10^5-step test below: the R^T R - I error of tumbling float32
-    vehicles is the same few ulps after 100 and after 1000 steps (renormalised every step, so
-    nothing accumulates)."""
-    n = 16
-    omega = 8 * (torch.rand(n, 3, generator=torch.Generator().manual_seed(0)) - 0.5)
-    plant = make_plant(QUADROTOR, n, dtype=F32)
-    state = rest_state(n, F32, omega=omega)
-    eye = torch.eye(3)
-    errors = []
-    for k in range(1000):
-        state = step(plant, state, torch.zeros(n, 4), SIMPLE)
-        if k + 1 in (100, 1000):
-            rot = state.rotation_wb
-            errors.append(float((rot.transpose(1, 2) @ rot - eye).abs().max()))
-    assert max(errors) < 1e-6
-
-
-@pytest.mark.slow
-def test_rotation_stays_orthonormal_over_1e5_steps():
-    """R^T R = I (to 1e-5 in float32, i.e. a few ulps) and det R = 1 after 10^5 consecutive
-    physics steps (1000 s) of tumbling vehicles under changing moments. Marked slow: 10^5
-    sequential eager steps take ~2-3 min on 2 cores (~1.4 ms per step at small N; a batch
-    does not shorten the chain)."""
+def test_rotation_stays_orthonormal_over_1e4_steps():
+    """R^T R = I to 1e-6 (a few float32 ulps) and det R = 1 after 100, 1000 and 10^4 consecutive
+    physics steps (100 s) of tumbling float32 vehicles under alternating moments: the quaternion
+    is renormalised every step, so the error stays at round-off instead of accumulating.
+    Without the renormalisation this fails at every checkpoint (measured on this scenario:
+    |R^T R - I| = 1.7e-6, 6.2e-6 and 2.0e-5; 4.8e-4 after 10^5 steps), so 10^4 steps are
+    enough; the former 10^5-step version took minutes and showed nothing more."""
     n = 16
     gen = torch.Generator().manual_seed(0)
     omega = 8 * (torch.rand(n, 3, generator=gen) - 0.5)
@@ -161,15 +144,15 @@ def test_rotation_stays_orthonormal_over_1e5_steps():
     commands[1][:, 1:] = 0.002 * (torch.rand(n, 3, generator=gen) - 0.5)
     commands[0][:, 1:] = -commands[1][:, 1:]
     eye = torch.eye(3)
-    worst = 0.0
-    for k in range(100_000):
+    errors = {}
+    for k in range(10_000):
         state = step(plant, state, commands[(k // 500) % 2], SIMPLE)
-        if k % 10_000 == 9_999:
+        if k + 1 in (100, 1000, 10_000):
             rot = state.rotation_wb
-            worst = max(worst, float((rot.transpose(1, 2) @ rot - eye).abs().max()))
+            errors[k + 1] = float((rot.transpose(1, 2) @ rot - eye).abs().max())
     assert not state.failed.any()
-    assert worst < 1e-5
-    assert torch.allclose(torch.linalg.det(state.rotation_wb), torch.ones(n), atol=1e-5)
+    assert max(errors.values()) < 1e-6, errors
+    assert torch.allclose(torch.linalg.det(state.rotation_wb), torch.ones(n), atol=1e-6)
     assert state.omega_b.abs().max() > 1.0  # still tumbling
 
 
