@@ -33,8 +33,9 @@ set +eu
 source "$_qb_root/.venv/bin/activate"
 export QUAD_BENCH_ROOT="$_qb_root"
 if ! compgen -G "$VIRTUAL_ENV/lib/python3*/site-packages/quad_bench.pth" >/dev/null; then
+    # (a borrowed .venv, a symlink to another checkout's, is set up by that checkout)
     echo "env.sh: .venv lacks the project's packages (quad_bench.pth); run" \
-        "$_qb_root/bootstrap.sh setup" >&2
+        "$(dirname "$(readlink -f "$_qb_root/.venv")")/bootstrap.sh setup" >&2
 fi
 
 case ":${AMENT_PREFIX_PATH:-}:" in

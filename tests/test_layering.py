@@ -70,3 +70,21 @@ def test_rclpy_is_imported_only_under_ros_subpackages():
             if "import rclpy" in text or "from rclpy" in text:
                 offenders.append(str(rel))
     assert offenders == [], f"rclpy imported outside ros/: {offenders}"
+
+
+def test_no_module_edits_sys_path():
+    """The packages are installed into .venv (./bootstrap.sh setup), so no script or module
+    puts the checkout on sys.path itself."""
+    import re
+
+    edit = re.compile(r"sys\.path(\.insert|\.append|\.extend|\[:0\]\s*=|\s*[+]?=)")
+    offenders = []
+    for folder in ("training", "bench", "tests", "tools", "ros2_ws/src"):
+        for path in sorted((ROOT / folder).rglob("*.py")):
+            if path == Path(__file__).resolve() or "/build/" in str(path):
+                continue
+            if edit.search(path.read_text()):
+                offenders.append(str(path.relative_to(ROOT)))
+    if edit.search((ROOT / "tools" / "ros2" / "ros2").read_text()):
+        offenders.append("tools/ros2/ros2")
+    assert offenders == [], f"sys.path edited in {offenders}"
