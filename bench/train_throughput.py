@@ -33,6 +33,7 @@ from quad_rl.controller import PolicyController
 from quad_rl.policy import load_policy
 from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
+from quad_sim.stats import percentiles
 from quad_sim.vehicles import load_vehicle
 from training.rl_configs import get_config
 from training.train_rl import Trainer, evaluate, policy_from_checkpoint
@@ -226,12 +227,8 @@ def latency(policy_path: str, calls: int) -> dict:
             t0 = time.perf_counter_ns()
             fn()
             samples.append((time.perf_counter_ns() - t0) / 1e3)
-        samples.sort()
-        return {
-            "p50_us": samples[len(samples) // 2],
-            "p99_us": samples[int(0.99 * len(samples))],
-            "mean_us": statistics.mean(samples),
-        }
+        q = percentiles(samples)
+        return {"p50_us": q["p50"], "p99_us": q["p99"], "mean_us": statistics.mean(samples)}
 
     xn = x.numpy()
     with torch.inference_mode():
