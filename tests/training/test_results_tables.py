@@ -37,3 +37,33 @@ def test_rows_carry_the_files_numbers_and_one_row_per_task_of_a_task_free_set():
     man_rows = [line for line in text.splitlines() if "| GC-Man |" in line]
     assert len(man_rows) == 2 and "hand-tuned" in man_rows[0]
     assert "12.000 ± 1.250" in man_rows[0] and "11.000 ± 1.250" in man_rows[1]
+
+
+def test_committed_rl_table_matches_the_shipped_policy_files():
+    assert results_tables.RL_TABLE.read_text() == results_tables.render_rl_table()
+
+
+def test_gc_counterpart_drops_only_the_observed_point():
+    assert results_tables.gc_counterpart("RL-Opt-Hover-None-EE_aerial_manipulator") == \
+        "GC-Opt-Hover-None"
+    assert results_tables.gc_counterpart("RL-Opt-Liss-FF-DR20_quadrotor") == \
+        "GC-Opt-Liss-FF-DR20"
+    assert results_tables.gc_counterpart("RL-Opt-Liss-FF-Realistic_quadrotor") == \
+        "GC-Opt-Liss-FF-Realistic"
+
+
+def test_rl_rows_carry_training_selection_held_out_and_the_gap_to_gc():
+    from types import SimpleNamespace
+
+    policy = SimpleNamespace(metadata={
+        "name": "RL-Opt-Liss-FF_quadrotor", "vehicle": {"name": "quadrotor"},
+        "task": "lissajous", "dynamics": "simple", "dr_level": 0.0, "commit": "feedbeef12345",
+        "training": {"env_steps": 30_000_000, "train_time_s": 900.0},
+        "selection": {"train_time_s": 840.0, "val_reward_mean": 13.4321},
+        "eval": _summary(13.5)})
+    gc = GainSet(**MAN, name="GC-Opt-Liss-FF", metadata={"eval": _summary(13.25)})
+    text = results_tables.render_rl_table([policy], [gc])
+    row = next(line for line in text.splitlines() if "| RL-Opt-Liss-FF |" in line)
+    for piece in ("15.0 min, 30.0 M, 33.3 k/s", "14.0 min: 13.432", "13.500 ± 1.250",
+                  "GC-Opt-Liss-FF: 13.250 (2 failures)", "| +0.250 |", "feedbeef12"):
+        assert piece in row, piece
