@@ -1,0 +1,133 @@
+"""Validation curves of every shipped RL model, next to its GC-Opt set.
+
+    python bench/rl_curves.py [--runs-dir runs/rl] [--out bench/results]
+
+For each training run of training/train_all_rl.sh (runs/rl/<model>-cpu-s0/) it reads val.jsonl:
+the in-training validation that chose the exported checkpoint (200 'val' episodes, seed 0,
+δ_p = 0.1, every training minute) and draws its mean reward against training minutes and
+env-steps. The GC-Opt set of the same task, reference information, dynamics and DR level
+(training.results_tables.gc_counterpart) is scored on the same episodes and drawn as a line.
+It reports where each curve is: its best, its last, and the change over the last third of the
+run ("flattened" when that change is under 0.3). Writes <out>/rl_curves.{json,png}; 'eval'
+episodes are never used here. Records the load average (a curve measured under load has fewer
+env-steps per minute).
+"""
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+import torch
+from train_throughput import gc_reference
+
+from quad_sim.stats import percentiles
+from training.results_tables import gc_counterpart
+from training.rl_configs import config_from_dict
+
+REPO = Path(__file__).resolve().parents[1]
+FLAT = 0.3
+"""A curve whose mean 'val' reward changed by less than this over the last third has flattened."""
+
+
+def read_run(run_dir: Path) -> dict | None:
+    val = run_dir / "val.jsonl"
+    config = run_dir / "config.json"
+    if not val.is_file() or not config.is_file():
+        return None
+    rows = [json.loads(line) for line in val.read_text().splitlines() if line.strip()]
+    if not rows:
+        return None
+    cfg = config_from_dict(json.loads(config.read_text())["config"])
+    points = [{"train_time_min": r["train_time_s"] / 60, "env_steps": r["env_steps"],
+               "reward_mean": r["val_reward_mean"], "failures": r["val_failures"]}
+              for r in rows]
+    last_third = [p for p in points if p["train_time_min"] >= 2 / 3 * points[-1]["train_time_min"]]
+    change = last_third[-1]["reward_mean"] - last_third[0]["reward_mean"]
+    best = max(points, key=lambda p: p["reward_mean"])
+    minutes = points[-1]["train_time_min"]
+    return {"model": cfg.name, "run_dir": str(run_dir.relative_to(REPO)
+                                               if run_dir.is_relative_to(REPO) else run_dir),
+            "cfg": cfg, "episodes": rows[0]["val_episodes"], "points": points,
+            "best": best, "last": points[-1],
+            "env_steps_per_s": points[-1]["env_steps"] / (minutes * 60) if minutes else None,
+            "last_third_change": change, "flattened": abs(change) < FLAT}
+
+
+def plot(curves: list[dict], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(curves)
+    cols = 3
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 3.4 * rows), squeeze=False)
+    for ax, c in zip(axes.flat, curves, strict=False):
+        x = [p["train_time_min"] for p in c["points"]]
+        y = [p["reward_mean"] for p in c["points"]]
+        ax.plot(x, y, "o-", ms=3, color="C0", label="RL, 'val' (δ_p = 0.1)")
+        gc = c.get("gc")
+        if gc:
+            ax.axhline(gc["reward_mean"], color="C3", ls="--",
+                       label=f"{gc['gains']} ({gc['reward_mean']:.2f})")
+        ax.set_ylim(max(-20.0, min(y) - 1), 15)
+        steps = c["last"]["env_steps"] / 1e6
+        ax.set_title(f"{c['model']}\n{steps:.0f} M steps, {c['env_steps_per_s'] / 1e3:.1f} k/s",
+                     fontsize=9)
+        ax.set_xlabel("training minutes")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="lower right")
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    axes[0][0].set_ylabel("mean reward (max 15)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--runs-dir", type=Path, default=REPO / "runs" / "rl")
+    ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
+    ap.add_argument("--threads", type=int, default=2)
+    args = ap.parse_args(argv)
+    if not args.runs_dir.is_dir():
+        ap.error(f"--runs-dir: '{args.runs_dir}' is not a directory (train with "
+                 "training/train_all_rl.sh first)")
+    torch.set_num_threads(args.threads)
+    load_before = os.getloadavg()
+    curves = [c for d in sorted(args.runs_dir.iterdir()) if (c := read_run(d)) is not None]
+    if not curves:
+        ap.error(f"no run with val.jsonl under '{args.runs_dir}'")
+    for c in curves:
+        vehicle = c["cfg"].env.vehicle
+        try:
+            c["gc"] = gc_reference(gc_counterpart(c["model"]), c["cfg"], c["episodes"])
+        except FileNotFoundError as exc:
+            print(f"{c['model']}: no GC counterpart ({exc})")
+        gap = c["best"]["reward_mean"] - c["gc"]["reward_mean"] if c.get("gc") else None
+        print(f"{c['model']:45s} {vehicle:18s} best {c['best']['reward_mean']:7.3f} at "
+              f"{c['best']['train_time_min']:5.1f} min, last {c['last']['reward_mean']:7.3f} "
+              f"at {c['last']['train_time_min']:5.1f} min, last-third change "
+              f"{c['last_third_change']:+.3f} ({'flat' if c['flattened'] else 'moving'}), "
+              f"{c['env_steps_per_s'] / 1e3:.1f} k steps/s"
+              + (f", GC {c['gc']['reward_mean']:.3f} (best − GC {gap:+.3f})" if gap is not None
+                 else ""))
+    args.out.mkdir(parents=True, exist_ok=True)
+    plot(curves, args.out / "rl_curves.png")
+    rates = [c["env_steps_per_s"] for c in curves if c["env_steps_per_s"]]
+    record = {
+        "load_average_before": load_before, "load_average_after": os.getloadavg(),
+        "env_steps_per_s": percentiles(rates, (0, 50, 100)),
+        "curves": [{k: v for k, v in c.items() if k != "cfg"} for c in curves],
+    }
+    (args.out / "rl_curves.json").write_text(json.dumps(record, indent=1) + "\n")
+    print(f"wrote {args.out / 'rl_curves.json'} and {args.out / 'rl_curves.png'} "
+          f"(load {load_before[0]:.1f})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
