@@ -69,7 +69,7 @@ def _stack(obs):
 
 
 def test_vehicle_mismatch_and_bad_options_fail():
-    with pytest.raises(ValueError, match="is for vehicle 'quadrotor', not 'aerial_manipulator'"):
+    with pytest.raises(ValueError, match="made for vehicle 'quadrotor', not 'aerial_manipulator'"):
         GeometricController(load_gains("GC-Man", "quadrotor"), AERIAL_MANIPULATOR)
     with pytest.raises(ValueError, match="mode is required"):
         GeometricController(gain_tensors(GainSet(**MAN)), QUADROTOR)

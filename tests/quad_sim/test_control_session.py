@@ -111,4 +111,27 @@ def test_timer_trigger_acts_on_the_latest_state_at_its_own_time():
     assert s.on_state(START + DT, "odom1") == []  # the timer decides
     [act] = s.on_timer()
     assert act.state == "odom1" and act.time_s == 0.02
-    assert s.on_timer() == []  # answered already, nothing new
+    s.sent("cmd1")
+    # no newer state: the timer offers the answered one again, so the command is re-sent
+    assert s.on_timer() == [Resend("cmd1")]
+    s.on_state(START + 2 * DT, "odom2")
+    assert [a.state for a in acts(s.on_timer())] == ["odom2"]
+
+
+def test_a_new_realtime_episode_forgets_the_held_reference():
+    s = ControlSession("realtime", False, "quadrotor")
+    s.on_episode(EPISODE)
+    s.on_reference(START, "ref of episode 0")
+    s.on_episode(dict(EPISODE, episode_id=1, start_ns=START + 4 * DT))
+    assert s.on_state(START + 5 * DT, "odom") == []  # no reference of episode 1 yet
+    s.on_reference(START + 5 * DT, "ref of episode 1")
+    [act] = s.on_state(START + 6 * DT, "odom")
+    assert act.reference == "ref of episode 1"
+
+
+def test_a_rejected_vehicle_then_a_valid_episode_acts_again():
+    s = lockstep()
+    s.on_episode(dict(EPISODE, vehicle="aerial_manipulator"))
+    assert s.on_episode(dict(EPISODE, episode_id=1)) == [Reset()]
+    s.on_reference(START, "ref0")
+    assert len(acts(s.on_state(START, "odom0"))) == 1

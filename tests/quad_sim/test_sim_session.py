@@ -6,6 +6,7 @@ import math
 import pytest
 import torch
 
+from quad_sim.dynamics import step
 from quad_sim.sim_session import (
     FIRST_EPISODE_START_NS,
     EpisodeEnd,
@@ -65,7 +66,15 @@ def test_the_awaited_command_runs_one_control_step_of_two_physics_ticks():
                                          FIRST_EPISODE_START_NS + 20_000_000]
     assert [o.control_step for o in out] == [False, True]
     assert s.awaiting_ns == FIRST_EPISODE_START_NS + 20_000_000
-    assert s.command.tolist() == [list(hover_command(s))]  # held until the next command
+    # zero-order hold: both physics ticks used the command, as two dynamics steps do
+    s2, _ = session()
+    s2.start(PARAMS)
+    expected = s2.state
+    command = torch.tensor([hover_command(s2)], dtype=torch.float64)
+    for _ in range(2):
+        expected = step(s2.plant, expected, command, s2.dynamics)
+    assert torch.equal(out[-1].state.position_w, expected.position_w)
+    assert torch.equal(out[-1].state.omega_b, expected.omega_b)
 
 
 def test_duplicate_command_and_command_for_the_wrong_step_are_stale():
@@ -128,7 +137,10 @@ def test_non_finite_command_fails_the_episode_as_the_batched_rollout_does():
     s.start(PARAMS)
     out = s.on_command(FIRST_EPISODE_START_NS, (math.nan, 0.0, 0.0, 0.0))
     assert isinstance(out[0], Event) and out[0].kind == "non_finite_command"
-    end = out[-1]
+    failed_state, end = out[-2], out[-1]
+    assert isinstance(failed_state, PublishState)  # the non-finite state is published, then
+    assert failed_state.stamp_ns == FIRST_EPISODE_START_NS + 10_000_000  # the episode ends
+    assert bool(failed_state.state.failed[0])  # (the dynamics freeze a failed vehicle)
     assert isinstance(end, EpisodeEnd) and end.event["status"] == "failed"
     assert end.event["failed_step"] == 0 and end.event["faults"]["non_finite"] == 1
     assert "non-finite command" in end.event["error"]
@@ -147,17 +159,21 @@ def test_out_of_range_command_is_reported_once_and_applied():
 
 def test_realtime_ticks_count_dropped_commands_and_latency():
     s, clock = session("realtime")
-    ok, _, out = s.start(dict(PARAMS, steps=4), now_ns=FIRST_EPISODE_START_NS + 5)
+    ok, _, out = s.start(dict(PARAMS, steps=4), now_ns=lambda: FIRST_EPISODE_START_NS + 5)
     assert s.start_ns == FIRST_EPISODE_START_NS + 5  # never starts in the past
     assert s.awaiting_ns is None
-    stamps = []
+    for o in out:  # what the node does right before publishing a state
+        if isinstance(o, PublishState):
+            s.publishing(o)
     for tick in range(8):
         clock.t += 0.01
         if tick == 1:  # answer control step 0 only (published at t = 0), at t = 23 ms
             clock.t += 0.003
             assert s.on_command(s.start_ns, HOVER) == []
         out = s.realtime_tick()
-        stamps += [o.stamp_ns for o in out if isinstance(o, PublishState)]
+        for o in out:
+            if isinstance(o, PublishState):
+                s.publishing(o)
     end = out[-1]
     assert isinstance(end, EpisodeEnd) and end.event["status"] == "completed"
     timing = end.event["timing"]
@@ -165,6 +181,8 @@ def test_realtime_ticks_count_dropped_commands_and_latency():
     assert timing["latency_ms"]["count"] == 1
     assert timing["latency_ms"]["p50"] == pytest.approx(23.0, abs=1e-6)
     assert timing["period_ms"]["count"] == 7
+    assert timing["period_ms"]["max"] == pytest.approx(13.0, abs=1e-6)  # the late tick
+    assert timing["jitter_ms"]["max"] == pytest.approx(3.0, abs=1e-6)
     assert s.on_command(0, HOVER) == []  # no episode: ignored
 
 
@@ -188,3 +206,17 @@ def test_start_event_carries_what_names_the_episode():
     assert (e["task"], e["vehicle"], e["track"], e["run_id"], e["label"]) == (
         "hover", "quadrotor", "com", "run-7", "test")
     assert e["control_dt"] == 0.02 and e["physics_dt"] == 0.01
+
+
+def test_stop_aborts_and_a_command_restarts_the_watchdog():
+    s, clock = session()
+    s.start(dict(PARAMS, steps=5))
+    clock.t = 2.0
+    s.on_command(FIRST_EPISODE_START_NS, hover_command(s))  # step 1 awaited from t = 2 s
+    clock.t = 4.0
+    assert s.watchdog(5.0) == []  # 2 s into the new wait: no re-send yet
+    clock.t = 4.6
+    assert kinds(s.watchdog(5.0)) == ["PublishState"]
+    [end] = s.end("aborted", "stopped by the stop service")
+    assert end.event["status"] == "aborted" and end.event["steps_done"] == 1
+    assert s.watchdog(5.0) == [] and s.end("aborted") == []

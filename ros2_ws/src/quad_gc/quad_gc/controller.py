@@ -29,7 +29,7 @@ from quad_gc.reference_derivatives import (
 from quad_sim.control_interface import Observation
 from quad_sim.state import make_plant
 from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
-from quad_sim.vehicles import VehicleParams
+from quad_sim.vehicles import VehicleParams, vehicle_mismatch
 from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
 
 
@@ -176,9 +176,9 @@ class GeometricController:
             if mode == "pid" and gains.mode != "pid":
                 raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
                                  f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
-            if gains.vehicle != vehicle.name:
-                raise ValueError(f"gain set '{gains.name}' is for vehicle '{gains.vehicle}', "
-                                 f"not '{vehicle.name}'")
+            why = vehicle_mismatch(gains.vehicle, vehicle)
+            if why:
+                raise ValueError(f"gain set '{gains.name}' was {why}")
             gains = gain_tensors(gains, device=device, dtype=dtype)
         else:
             self.gain_set = None

@@ -97,11 +97,13 @@ class SimSession:
         """Stamp of the current state."""
         return self.start_ns + self.k_phys * self.physics_dt_ns
 
-    def start(self, params: dict, now_ns: int = 0) -> tuple[bool, str, list]:
+    def start(self, params: dict, now_ns: Callable[[], int] = lambda: 0
+              ) -> tuple[bool, str, list]:
         """Start the episode `params` (EPISODE_FIELDS) name, aborting a running one.
 
-        now_ns: the node clock (realtime: an episode never starts in the past).
-        Returns (ok, start-event JSON or the reason it cannot start, outputs)."""
+        now_ns: the node clock, read once the episode is built (realtime: an episode never
+        starts in the past). Returns (ok, start-event JSON or the reason it cannot start,
+        outputs)."""
         out = []
         if self.episode is not None:
             out += self.end("aborted", "reset during the episode")
@@ -123,7 +125,7 @@ class SimSession:
         self.episode_id += 1
         self.start_ns = self.next_start_ns
         if self.clock_mode == "realtime":
-            self.start_ns = max(self.start_ns, now_ns)
+            self.start_ns = max(self.start_ns, now_ns())
         self.faults = {"non_finite": 0, "out_of_range": 0, "stale": 0}
         self.periods_ns, self.latencies_ns, self.dropped = [], [], 0
         self.answered: set[int] = set()
@@ -171,12 +173,15 @@ class SimSession:
 
     # ------------------------------------------------------------------ stepping
     def _publish(self) -> PublishState:
-        on_grid = self.k_phys % self.substeps == 0
-        if self.clock_mode == "realtime" and on_grid:
-            self.publish_wall[self.stamp_ns] = self.wall_ns()
+        return PublishState(self.stamp_ns, self.state, self.k_phys % self.substeps == 0)
+
+    def publishing(self, out: PublishState) -> None:
+        """The node is about to publish `out` (realtime: the latency of the command that
+        answers a control-step state is measured from this moment)."""
+        if self.clock_mode == "realtime" and out.control_step:
+            self.publish_wall[out.stamp_ns] = self.wall_ns()
             if len(self.publish_wall) > 8:
                 self.publish_wall.pop(next(iter(self.publish_wall)))
-        return PublishState(self.stamp_ns, self.state, on_grid)
 
     def physics_tick(self) -> list:
         """One physics step with the held command; close the control step when one is due."""

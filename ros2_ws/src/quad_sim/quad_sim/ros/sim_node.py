@@ -147,7 +147,7 @@ class SimNode(Node):
     def start_episode(self) -> tuple[bool, str]:
         """Start the episode the parameters name; returns (ok, JSON of the start event)."""
         ok, text, outputs = self.session.start({n: self._param(n) for n in EPISODE_FIELDS},
-                                               self.get_clock().now().nanoseconds)
+                                               lambda: self.get_clock().now().nanoseconds)
         self.last_marker_ns = None
         self._publish(outputs)
         if ok and self.timer is not None:
@@ -201,6 +201,7 @@ class SimNode(Node):
         com, ee = odometry_pair(out.state, self.session.plant.ee_offset_b.tolist(), out.stamp_ns)
         if self.pub_clock is not None:
             self.pub_clock.publish(Clock(clock=ns_to_stamp(out.stamp_ns)))
+        self.session.publishing(out)
         self.pub_odom.publish(com)
         self.pub_ee.publish(ee)
         period = self._param("marker_period")
