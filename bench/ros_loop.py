@@ -26,15 +26,13 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SRC = [ROOT / "ros2_ws/src" / p for p in ("quad_sim", "quad_gc", "quad_rl", "quad_eval")]
-sys.path[:0] = [str(p) for p in SRC]
 NS = "/quad"
 
 
 def benchmark(args: list, runs: Path, name: str) -> Path:
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(str(p) for p in SRC))
+    env = dict(os.environ)
     env.setdefault("ROS_LOG_DIR", str(runs / "roslog"))
-    cmd = [sys.executable, "-m", "quad_eval.benchmark_cli", "--runs-dir", str(runs), "--name",
+    cmd = [sys.executable, "-m", "quad_eval.benchmark.cli", "--runs-dir", str(runs), "--name",
            name, "--no-report", "--quiet", *args]
     print("$", " ".join(cmd[1:]), flush=True)
     res = subprocess.run(cmd, env=env, capture_output=True, text=True)
@@ -77,10 +75,9 @@ def episode_timing(bag: Path) -> dict:
 def parity(bag: Path, episodes: int, steps: int) -> dict:
     import torch
 
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
     from quad_eval.controllers import build_controller
     from quad_eval.rollout import RolloutConfig, rollout
-    from quad_rl.policy_node import policy_source
     from quad_sim.episodes import make_episodes
     from quad_sim.vehicles import QUADROTOR
 
@@ -88,8 +85,7 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     result = analyze_bag(bag, NS)
     out = {}
     for kind, label in (("gc", "GC-Opt-Liss-FF"), ("rl", "RL-Opt-Liss-FF")):
-        source = policy_source(label, "quadrotor") if kind == "rl" else label
-        ctrl = build_controller(kind, source, QUADROTOR, dtype=torch.float64)
+        ctrl = build_controller(kind, label, QUADROTOR, dtype=torch.float64)
         ref = rollout(ctrl, make_episodes("lissajous", 0, range(episodes), dtype=torch.float64),
                       RolloutConfig(QUADROTOR, steps=steps)).metrics
         ros = result.metrics[label]
@@ -131,7 +127,7 @@ def main():
     if args.parity_episodes > 0:
         bag = benchmark(common + ["--episodes", str(args.parity_episodes)], runs, "parity")
         results["parity"] = parity(bag, args.parity_episodes, args.steps)
-        from quad_eval.analysis import analyze_bag
+        from quad_eval.bag_metrics import analyze_bag
 
         results["parity_bag_warnings"] = analyze_bag(bag, NS).warnings
     results["load_average_at_end"] = os.getloadavg()

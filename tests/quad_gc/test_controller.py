@@ -5,7 +5,7 @@ import torch
 
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import GainSet, load_gains
-from quad_sim.controller import observe
+from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
 
@@ -69,7 +69,7 @@ def _stack(obs):
 
 
 def test_vehicle_mismatch_and_bad_options_fail():
-    with pytest.raises(ValueError, match="is for vehicle 'quadrotor', not 'aerial_manipulator'"):
+    with pytest.raises(ValueError, match="made for vehicle 'quadrotor', not 'aerial_manipulator'"):
         GeometricController(load_gains("GC-Man", "quadrotor"), AERIAL_MANIPULATOR)
     with pytest.raises(ValueError, match="mode is required"):
         GeometricController(gain_tensors(GainSet(**MAN)), QUADROTOR)

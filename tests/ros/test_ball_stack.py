@@ -17,7 +17,7 @@ GC = "GC-Opt-Hover-None"
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ball")
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
                    f"gc:{GC}", "--episodes", str(EVALUATIONS), "--runs-dir", str(out),
                    "--name", "b"], new_domain())
@@ -41,7 +41,7 @@ def test_bag_holds_the_ball_and_its_markers(run):
 
 
 def test_catches_from_the_bag_equal_the_offline_evaluation(run):
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
     from quad_eval.controllers import build_controller
     from quad_eval.experiments.ball import evaluate_ball
     from quad_sim.vehicles import load_vehicle

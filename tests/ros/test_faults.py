@@ -17,13 +17,13 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     logs = tmp_path / "logs"
     bag = tmp_path / "bag"
     common = {"clock_mode": "lockstep"}
-    rec = start_node("quad_eval.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
+    rec = start_node("quad_eval.ros.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
                                                  "flush_period": 0.2}, domain, logs, "recorder")
-    sim = start_node("quad_sim.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
+    sim = start_node("quad_sim.ros.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
                                                     "min_subscribers": 2},
                      domain, logs, "sim")
-    traj = start_node("quad_sim.trajectory_node", common, domain, logs, "traj")
-    ctl = start_node("quad_sim.controller_node", common | {"factory": "pd_controller:make_nan",
+    traj = start_node("quad_sim.ros.trajectory_node", common, domain, logs, "traj")
+    ctl = start_node("quad_sim.ros.controller_node", common | {"factory": "pd_controller:make_nan",
                                                           "min_command_subscribers": 2},
                      domain, logs, "ctl")
     procs = [rec, sim, traj, ctl]
@@ -66,8 +66,8 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         for p in (sim, traj, ctl):
             stop(p)
 
-    from quad_eval.analysis import analyze_bag
     from quad_eval.bag import read_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     contents = read_bag(bag)
     assert not contents.clean and "not closed cleanly" in contents.warnings[0]
@@ -93,7 +93,7 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
 
 
 def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
                    "--steps", "50", "--timeout", "3", "--runs-dir", str(tmp_path), "--name", "r"],
                   new_domain())
@@ -112,20 +112,20 @@ def test_startup_errors_are_clear(tmp_path):
     domain = new_domain()
     logs = tmp_path / "logs"
     cases = {
-        "vehicle": ("quad_sim.sim_node", {"vehicle": "no_such_vehicle"}, "no_such_vehicle"),
-        "param": ("quad_sim.sim_node", {"bogus_parameter": 3}, "unknown parameter"),
-        "range": ("quad_sim.sim_node", {"dr_level": 3.0}, "dr_level"),
-        "gains": ("quad_gc.gc_node", {"gains": "NO-SUCH-GAINS"}, "NO-SUCH-GAINS"),
-        "policy": ("quad_rl.policy_node", {"policy": "/nonexistent/policy.pt"}, "policy.pt"),
+        "vehicle": ("quad_sim.ros.sim_node", {"vehicle": "no_such_vehicle"}, "no_such_vehicle"),
+        "param": ("quad_sim.ros.sim_node", {"bogus_parameter": 3}, "unknown parameter"),
+        "range": ("quad_sim.ros.sim_node", {"dr_level": 3.0}, "dr_level"),
+        "gains": ("quad_gc.ros.gc_node", {"gains": "NO-SUCH-GAINS"}, "NO-SUCH-GAINS"),
+        "policy": ("quad_rl.ros.policy_node", {"policy": "/nonexistent/policy.pt"}, "policy.pt"),
     }
     procs = {k: start_node(m, p, domain, logs, k) for k, (m, p, _) in cases.items()}
     for key, proc in procs.items():
         assert proc.wait(120) == 2, key
         text = (logs / f"{key}.log").read_text()
         assert "ERROR" in text and cases[key][2] in text, text
-    res = run_cli("quad_eval.benchmark_cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
+    res = run_cli("quad_eval.benchmark.cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
                                               str(tmp_path)], domain)
     assert res.returncode == 1 and "no_such_vehicle" in res.stderr
-    res = run_cli("quad_eval.benchmark_cli", ["--controllers", "gc:NOPE", "--runs-dir",
+    res = run_cli("quad_eval.benchmark.cli", ["--controllers", "gc:NOPE", "--runs-dir",
                                               str(tmp_path)], domain)
     assert res.returncode == 1 and "NOPE" in res.stderr

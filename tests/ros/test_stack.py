@@ -21,9 +21,7 @@ NS = "/quad"
 def _policy_available():
     try:
         from quad_rl.policy import resolve_policy_path
-        from quad_rl.policy_node import policy_source
-
-        resolve_policy_path(policy_source("RL-Opt-Liss-FF", "quadrotor"))
+        resolve_policy_path("RL-Opt-Liss-FF", "quadrotor")
         return True
     except Exception:
         return False
@@ -40,7 +38,7 @@ def _controllers():
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     specs = _controllers()
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", ",".join(specs), "--episodes", str(EPISODES),
                    "--steps", str(STEPS), "--runs-dir", str(out), "--name", "r"], new_domain())
     assert res.returncode == 0, res.stdout + res.stderr
@@ -139,17 +137,13 @@ def _rollout_metrics(spec):
     if kind == "factory":
         controller = PDController(QUADROTOR, torch.float64)
     else:
-        if kind == "rl":
-            from quad_rl.policy_node import policy_source
-
-            source = policy_source(source, "quadrotor")
         controller = build_controller(kind, source, QUADROTOR, dtype=torch.float64)
     episodes = make_episodes("lissajous", 0, range(EPISODES), dtype=torch.float64)
     return rollout(controller, episodes, RolloutConfig(QUADROTOR, steps=STEPS)).metrics
 
 
 def test_parity_with_batched_rollout(run):
-    from quad_eval.analysis import analyze_bag
+    from quad_eval.bag_metrics import analyze_bag
 
     result = analyze_bag(run["bag"], NS)
     for spec in run["specs"]:
@@ -190,13 +184,19 @@ def test_analyze_cli_side_by_side_and_corrupt_bag(run, tmp_path):
 def test_rl_policy_in_the_comparison(run):
     if not _policy_available():
         pytest.skip("no shipped RL-Opt-Liss-FF policy for the quadrotor yet")
-    assert "rl:RL-Opt-Liss-FF" in run["specs"]
+    from quad_eval.bag_metrics import analyze_bag
+
+    metrics = analyze_bag(run["bag"], NS).metrics
+    rl, gc = metrics["RL-Opt-Liss-FF"], metrics["GC-Opt-Liss-FF"]
+    assert len(rl.reward) == EPISODES and torch.isfinite(rl.reward).all()
+    assert not torch.equal(rl.reward, gc.reward)  # another controller flew these episodes
+    assert "RL-Opt-Liss-FF" in (run["dir"] / "summary.md").read_text()
 
 
 def test_realtime_mode_measures_jitter_and_latency(tmp_path):
     from quad_eval.bag import read_bag
 
-    res = run_cli("quad_eval.benchmark_cli",
+    res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
                    "150", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
                    "--no-report", "--max-dropped", "0.2"], new_domain())

@@ -9,7 +9,7 @@ import numpy as np
 import torch
 
 from quad_sim.ball import make_throws, miss_distances, parse_task
-from quad_sim.ros_conversions import odometry_arrays, stamp_to_ns, state_from_arrays
+from quad_sim.ros.conversions import odometry_arrays, stamp_to_ns, state_from_arrays
 from quad_sim.state import point_state
 
 BALL_TOLERANCE = 1e-6
@@ -22,7 +22,7 @@ def is_ball(record) -> bool:
 
 def episode_catches(record, ball_msgs=()) -> tuple[dict, list]:
     """({'distances' (J,) m, 'caught' (J,) bool, 'observed' (J,) bool}, warnings) of one
-    ball-catching episode record (quad_eval.analysis.EpisodeRecord). `observed`: the crossing
+    ball-catching episode record (quad_eval.bag_metrics.EpisodeRecord). `observed`: the crossing
     lies inside the recorded episode (a throw crossing after its end is not counted)."""
     s = record.start
     config = parse_task(s["task"])

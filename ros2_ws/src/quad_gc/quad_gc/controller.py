@@ -1,5 +1,5 @@
 """GeometricController: the batched GC behind the shared Controller interface
-(quad_sim.controller): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
+(quad_sim.control_interface): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
 
 It holds constants (gains as tensors, the NOMINAL vehicle model: mass, inertia, limits — never
 the randomised plant) and its per-vehicle memory (the position-error integral of mode 'pid').
@@ -26,10 +26,10 @@ from quad_gc.reference_derivatives import (
     pack_flat,
     reference_from_trajectory,
 )
-from quad_sim.controller import Observation
+from quad_sim.control_interface import Observation
 from quad_sim.state import make_plant
 from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
-from quad_sim.vehicles import VehicleParams
+from quad_sim.vehicles import VehicleParams, vehicle_mismatch
 from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
 
 
@@ -176,9 +176,9 @@ class GeometricController:
             if mode == "pid" and gains.mode != "pid":
                 raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
                                  f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
-            if gains.vehicle != vehicle.name:
-                raise ValueError(f"gain set '{gains.name}' is for vehicle '{gains.vehicle}', "
-                                 f"not '{vehicle.name}'")
+            why = vehicle_mismatch(gains.vehicle, vehicle)
+            if why:
+                raise ValueError(f"gain set '{gains.name}' was {why}")
             gains = gain_tensors(gains, device=device, dtype=dtype)
         else:
             self.gain_set = None
