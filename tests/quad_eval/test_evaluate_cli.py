@@ -58,7 +58,7 @@ def test_cli_errors_are_clear(tmp_path, capsys):
                                                                                "quadrotor")),
                               "--vehicle", "aerial_manipulator", "--episodes", "1", "--steps",
                               "2", "--out", str(tmp_path), "--no-progress"]) == 2
-    assert "key 'vehicle' is 'quadrotor'" in capsys.readouterr().err
+    assert "made for vehicle 'quadrotor', not 'aerial_manipulator'" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown controller kind"):
         build_controller("lqr", "x", QUADROTOR)
 
