@@ -212,6 +212,10 @@ class SimSession:
             self.answered.discard(previous)
         return []
 
+    def timer_started(self) -> None:
+        """realtime: the node (re)started its physics timer; periods count from now."""
+        self.last_tick_ns = self.wall_ns()
+
     def realtime_tick(self) -> list:
         """realtime: the wall timer's physics step."""
         if self.episode is None:

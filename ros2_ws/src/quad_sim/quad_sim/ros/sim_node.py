@@ -151,7 +151,7 @@ class SimNode(Node):
         self.last_marker_ns = None
         self._publish(outputs)
         if ok and self.timer is not None:
-            self.session.last_tick_ns = self.session.wall_ns()
+            self.session.timer_started()
             self.timer.reset()
         return ok, text
 
