@@ -5,6 +5,10 @@
 # episodes (reported, never used to choose: the exported checkpoint is the best on 'val').
 #
 #   flock .git/heavy.lock training/train_all_rl.sh [NAME_vehicle ...]   # all, or only the named
+#   TRAIN_ARGS="--time-budget-min 30" flock .git/heavy.lock training/train_all_rl.sh NAME_vehicle
+#
+# TRAIN_ARGS: extra options of training/train_rl.py for every run (recorded in each policy's
+# metadata command), e.g. twice the recipe's 15-minute budget.
 #
 # Resumable: a run whose directory holds checkpoints but no policy.pt continues from its newest
 # checkpoint (training time already spent counts against the budget); a finished run is skipped.
@@ -12,10 +16,10 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source env.sh >/dev/null
-export PYTHONPATH="$PWD${PYTHONPATH:+:$PYTHONPATH}"
 POLICIES=ros2_ws/src/quad_rl/config/policies
 SCHEDULE=${SCHEDULE:-cpu}
 SEED=${SEED:-0}
+read -r -a EXTRA <<< "${TRAIN_ARGS:-}"
 
 MODELS=(
   RL-Opt-Liss-FF_quadrotor
@@ -46,5 +50,5 @@ for model in "${MODELS[@]}"; do
   [ -n "$latest" ] && resume=(--resume "$latest")
   echo "=== $model ($(date -u +%FT%TZ), load $(cut -d' ' -f1-3 /proc/loadavg)) ${resume[*]}"
   python training/train_rl.py --config "$model" --schedule "$SCHEDULE" --seed "$SEED" \
-    --threads 2 --export "$POLICIES/$vehicle/$name.pt" "${resume[@]}"
+    --threads 2 --export "$POLICIES/$vehicle/$name.pt" "${EXTRA[@]}" "${resume[@]}"
 done

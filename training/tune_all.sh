@@ -10,7 +10,6 @@
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 source env.sh >/dev/null
-export PYTHONPATH="$PWD${PYTHONPATH:+:$PYTHONPATH}"
 export TQDM_MININTERVAL=${TQDM_MININTERVAL:-20}
 GAINS=ros2_ws/src/quad_gc/config/gains
 
