@@ -2,10 +2,12 @@
 
     python bench/rl_curves.py [--runs-dir runs/rl] [--out bench/results]
 
-For each training run of training/train_all_rl.sh (runs/rl/<model>-cpu-s0/) it reads val.jsonl:
-the in-training validation that chose the exported checkpoint (200 'val' episodes, seed 0,
-δ_p = 0.1, every training minute) and draws its mean reward against training minutes and
-env-steps. The GC-Opt set of the same task, reference information, dynamics and DR level
+For each shipped RL policy it reads the in-training validation that chose the exported
+checkpoint (200 'val' episodes, seed 0, δ_p = 0.1, every training minute): from its run dir of
+training/train_all_rl.sh (runs/rl/<model>-cpu-s0/val.jsonl), else from the policy file
+(metadata['val_curve']), else from the previous rl_curves.json; a source counts only if it
+holds the shipped checkpoint. It draws the mean reward against training minutes and env-steps.
+The GC-Opt set of the same task, reference information, dynamics and DR level
 (training.results_tables.gc_counterpart) is scored on the same episodes and drawn as a line.
 It reports where each curve is: its best, its last, and the change over the last third of the
 run ("flattened" when that change is under 0.3). Writes <out>/rl_curves.{json,png}; 'eval'
@@ -22,7 +24,7 @@ import torch
 from train_throughput import gc_reference
 
 from quad_sim.stats import percentiles
-from training.results_tables import gc_counterpart
+from training.results_tables import gc_counterpart, load_all_policies
 from training.rl_configs import config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
@@ -30,28 +32,58 @@ FLAT = 0.3
 """A curve whose mean 'val' reward changed by less than this over the last third has flattened."""
 
 
-def read_run(run_dir: Path) -> dict | None:
-    val = run_dir / "val.jsonl"
-    config = run_dir / "config.json"
-    if not val.is_file() or not config.is_file():
-        return None
-    rows = [json.loads(line) for line in val.read_text().splitlines() if line.strip()]
-    if not rows:
-        return None
-    cfg = config_from_dict(json.loads(config.read_text())["config"])
+def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
+    """A curve from validation rows (val.jsonl's, or a policy file's metadata['val_curve']):
+    its points, best, last and the change over its last third."""
     points = [{"train_time_min": r["train_time_s"] / 60, "env_steps": r["env_steps"],
                "reward_mean": r["val_reward_mean"], "failures": r["val_failures"]}
               for r in rows]
     last_third = [p for p in points if p["train_time_min"] >= 2 / 3 * points[-1]["train_time_min"]]
     change = last_third[-1]["reward_mean"] - last_third[0]["reward_mean"]
-    best = max(points, key=lambda p: p["reward_mean"])
     minutes = points[-1]["train_time_min"]
-    return {"model": cfg.name, "run_dir": str(run_dir.relative_to(REPO)
-                                               if run_dir.is_relative_to(REPO) else run_dir),
-            "cfg": cfg, "episodes": rows[0]["val_episodes"], "points": points,
-            "best": best, "last": points[-1],
+    return {"model": model, "source": source, "cfg": cfg, "episodes": rows[0]["val_episodes"],
+            "points": points, "best": max(points, key=lambda p: p["reward_mean"]),
+            "last": points[-1],
             "env_steps_per_s": points[-1]["env_steps"] / (minutes * 60) if minutes else None,
             "last_third_change": change, "flattened": abs(change) < FLAT}
+
+
+def _read_jsonl(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def _holds_selection(points: list[dict], selection: dict) -> bool:
+    """Whether a curve passes through the checkpoint the policy file ships (same env-steps and
+    'val' reward), i.e. is the curve of that training run and not of another one."""
+    if "env_steps" not in selection:          # selection 'last iteration': its last point
+        return bool(points)
+    return any(p["env_steps"] == selection["env_steps"]
+               and abs(p["reward_mean"] - selection["val_reward_mean"]) < 1e-9 for p in points)
+
+
+def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
+    """The 'val' curve of a shipped policy, from the first source that holds the checkpoint it
+    ships: its run dir's val.jsonl, the file's metadata['val_curve'], or the curve of the
+    previous rl_curves.json (a checkout without the run dirs of earlier sessions)."""
+    md = policy.metadata
+    cfg = config_from_dict(md["config"])
+    model, selection = md["name"], md.get("selection", {})
+    run_dir = runs_dir / f"{model}-{cfg.schedule_name}-s{md['seed']}"
+    sources = []
+    if (run_dir / "val.jsonl").is_file():
+        rel = run_dir.relative_to(REPO) if run_dir.is_relative_to(REPO) else run_dir
+        sources.append((f"{rel}/val.jsonl", _read_jsonl(run_dir / "val.jsonl")))
+    if md.get("val_curve"):
+        sources.append(("policy file metadata['val_curve']", md["val_curve"]))
+    for source, rows in sources:
+        curve = summarize_curve(model, cfg, rows, source) if rows else None
+        if curve and _holds_selection(curve["points"], selection):
+            return curve
+    old = previous.get(model)
+    if old and _holds_selection(old["points"], selection):
+        return {**old, "cfg": cfg, "source": f"carried over from the previous rl_curves.json "
+                                              f"({old.get('source', old.get('run_dir'))})"}
+    return None
 
 
 def plot(curves: list[dict], path: Path) -> None:
@@ -93,14 +125,22 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args(argv)
-    if not args.runs_dir.is_dir():
-        ap.error(f"--runs-dir: '{args.runs_dir}' is not a directory (train with "
-                 "training/train_all_rl.sh first)")
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()
-    curves = [c for d in sorted(args.runs_dir.iterdir()) if (c := read_run(d)) is not None]
+    json_path = args.out / "rl_curves.json"
+    previous = ({c["model"]: c for c in json.loads(json_path.read_text())["curves"]}
+                if json_path.is_file() else {})
+    curves = []
+    for policy in load_all_policies():
+        curve = shipped_curve(policy, args.runs_dir, previous)
+        if curve is None:
+            print(f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "
+                  f"(no run dir under {args.runs_dir}, no metadata['val_curve'], none in "
+                  f"{json_path}); skipped")
+        else:
+            curves.append(curve)
     if not curves:
-        ap.error(f"no run with val.jsonl under '{args.runs_dir}'")
+        ap.error("no shipped RL policy has a 'val' curve (train with training/train_all_rl.sh)")
     for c in curves:
         vehicle = c["cfg"].env.vehicle
         try:

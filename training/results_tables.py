@@ -99,7 +99,8 @@ def render_gc_table(sets=None) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _load_all_policies() -> list:
+def load_all_policies() -> list:
+    """Every shipped RL policy (the package's config/policies), quadrotor first."""
     from quad_rl.policy import load_policy, policy_search_dirs
 
     source = policy_search_dirs()[-1]
@@ -142,7 +143,7 @@ def _rl_row(policy, gc_sets: dict) -> str:
 
 
 def render_rl_table(policies=None, gc_sets=None) -> str:
-    policies = _load_all_policies() if policies is None else policies
+    policies = load_all_policies() if policies is None else policies
     gc_sets = _load_all_gains() if gc_sets is None else gc_sets
     by_name = {(g.vehicle, g.name): g for g in gc_sets}
     lines = [

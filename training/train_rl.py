@@ -429,11 +429,20 @@ class Trainer:
                                             **self.best_val}
         else:
             policy.metadata["selection"] = {"rule": "last iteration"}
+        if self.val_path.is_file():
+            policy.metadata["val_curve"] = [
+                {k: row[k] for k in VAL_CURVE_KEYS}
+                for row in map(json.loads, self.val_path.read_text().splitlines()) if row]
         if eval_episodes > 0:
             policy.metadata["eval"] = evaluate(policy, self.cfg, eval_episodes)
         save_policy(path, policy.network, policy.metadata)
         return policy
 
+
+VAL_CURVE_KEYS = ("iteration", "env_steps", "train_time_s", "delta_p", "action_std",
+                  "val_episodes", "val_reward_mean", "val_failures")
+"""The columns of val.jsonl a policy file keeps as metadata['val_curve'] (its training curve on
+the 'val' episodes, so bench/rl_curves.py can redraw it from the shipped file alone)."""
 
 CONFIG_OPTIONS = {
     "PPO and network (PPOConfig)": config_options(PPOConfig, "ppo"),

@@ -159,6 +159,10 @@ def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
     again = train_rl.evaluate(policy, cfg, 3, purpose="val")
     assert again["reward_mean"] == pytest.approx(best["val_reward_mean"], abs=1e-5)
     assert policy.metadata["eval"]["purpose"] == "eval"
+    # the file carries its whole 'val' curve, so the curve can be redrawn without the run dir
+    curve = load_policy(tmp_path / "p.pt").metadata["val_curve"]
+    assert [r["val_reward_mean"] for r in curve] == [r["val_reward_mean"] for r in rows]
+    assert [r["env_steps"] for r in curve] == [r["env_steps"] for r in rows]
     last = trainer.export(tmp_path / "l.pt", eval_episodes=0, command="test", select="last")
     assert last.metadata["selection"] == {"rule": "last iteration"}
 
