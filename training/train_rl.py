@@ -241,6 +241,8 @@ class Trainer:
         self._ep_rewards: list[float] = []
         self.commands: list[str] = []
         """Command lines that trained this policy (the first run, then every --resume)."""
+        self.commits: list[str] = []
+        """The commit each of those command lines ran at (git_commit label, '-dirty' marked)."""
 
     # --- checkpoints --------------------------------------------------------------------------
     def save_checkpoint(self) -> Path:
@@ -255,6 +257,7 @@ class Trainer:
                     "config": self.cfg.to_dict(),
                     "seed": self.seed,
                     "commands": self.commands,
+                    "commits": self.commits,
                     "rng": torch.get_rng_state(),
                     "best_val": self.best_val,
                     "next_val": self._next_val,
@@ -277,6 +280,7 @@ class Trainer:
         self.env.load_state_dict(blob["infos"]["env"])
         torch.set_rng_state(blob["infos"]["rng"])
         self.commands = list(blob["infos"].get("commands", []))
+        self.commits = list(blob["infos"].get("commits", []))
         self.best_val = blob["infos"].get("best_val")
         self._next_val = blob["infos"].get("next_val")
         first = Path(path).parent / "config.json"
@@ -404,11 +408,14 @@ class Trainer:
                select: str = "best_val") -> Policy:
         """Write the policy file: the best checkpoint on the validation episodes (select
         'best_val', when validation ran) or the last one ('last'), with its provenance and its
-        metrics on `eval_episodes` held-out 'eval' episodes (reported, never used to choose)."""
+        metrics on `eval_episodes` held-out 'eval' episodes (reported, never used to choose).
+        Its commit is the one the latest command line trained at, not the tree at export."""
+        commit = self.commits[-1] if self.commits else commit_label()
         meta = {
             "command": command,
             "command_history": list(self.commands) or [command],
-            "commit": commit_label(),
+            "commit": commit,
+            "commit_history": list(self.commits) or [commit],
             "seed": self.seed,
             "training": {
                 "iterations": self.iteration,
@@ -523,12 +530,13 @@ def main(argv=None) -> int:
     argv_list = sys.argv[1:] if argv is None else list(argv)
     command = "python training/train_rl.py " + " ".join(shlex.quote(a) for a in argv_list)
     trainer.commands.append(command)
+    trainer.commits.append(commit_label())
     (run_dir / ("config-resume.json" if args.resume else "config.json")).write_text(
         json.dumps(
             {
                 "config": cfg.to_dict(),
                 "command": command,
-                "commit": commit_label(),
+                "commit": trainer.commits[-1],
                 "pid": os.getpid(),
             },
             indent=1,

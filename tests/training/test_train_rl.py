@@ -65,6 +65,9 @@ def test_two_iterations_export_and_load(exported):
     assert meta["observation"]["size"] == 61 and meta["vehicle"]["name"] == "quadrotor"
     assert meta["eval"]["episodes"] == 4 and meta["eval"]["purpose"] == "eval"
     assert "--config RL-Opt-Liss-FF_quadrotor" in meta["command"]
+    # the commit is the one training ran at (config.json's), one per command line
+    config = json.loads((tmp / "run" / "config.json").read_text())
+    assert meta["commit"] == config["commit"] and meta["commit_history"] == [config["commit"]]
     assert [f[0] for f in meta["observation"]["fields"]][-1] == "horizon"
 
 
