@@ -26,6 +26,7 @@ from train_throughput import gc_reference
 from quad_sim.stats import percentiles
 from training.results_tables import gc_counterpart, load_all_policies
 from training.rl_configs import config_from_dict
+from training.train_rl import read_jsonl
 
 REPO = Path(__file__).resolve().parents[1]
 FLAT = 0.3
@@ -48,10 +49,6 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
             "last_third_change": change, "flattened": abs(change) < FLAT}
 
 
-def _read_jsonl(path: Path) -> list[dict]:
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
-
-
 def _holds_selection(points: list[dict], selection: dict) -> bool:
     """Whether a curve passes through the checkpoint the policy file ships (same env-steps and
     'val' reward), i.e. is the curve of that training run and not of another one."""
@@ -69,20 +66,18 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     cfg = config_from_dict(md["config"])
     model, selection = md["name"], md.get("selection", {})
     run_dir = runs_dir / f"{model}-{cfg.schedule_name}-s{md['seed']}"
-    sources = []
-    if (run_dir / "val.jsonl").is_file():
-        rel = run_dir.relative_to(REPO) if run_dir.is_relative_to(REPO) else run_dir
-        sources.append((f"{rel}/val.jsonl", _read_jsonl(run_dir / "val.jsonl")))
-    if md.get("val_curve"):
-        sources.append(("policy file metadata['val_curve']", md["val_curve"]))
+    rel = run_dir.relative_to(REPO) if run_dir.is_relative_to(REPO) else run_dir
+    sources = [(f"{rel}/val.jsonl", read_jsonl(run_dir / "val.jsonl")),
+               ("policy file metadata['val_curve']", md.get("val_curve") or [])]
     for source, rows in sources:
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection):
             return curve
     old = previous.get(model)
     if old and _holds_selection(old["points"], selection):
-        return {**old, "cfg": cfg, "source": f"carried over from the previous rl_curves.json "
-                                              f"({old.get('source', old.get('run_dir'))})"}
+        # the source stays the one the curve was first read from (older files: its run_dir)
+        return {**old, "cfg": cfg, "source": old.get("source") or f"{old['run_dir']}/val.jsonl",
+                "carried_over": True}
     return None
 
 
@@ -121,10 +116,14 @@ def plot(curves: list[dict], path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs-dir", type=Path, default=REPO / "runs" / "rl")
+    ap.add_argument("--runs-dir", type=Path,
+                    help="run dirs of training/train_all_rl.sh (default runs/rl, if present)")
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args(argv)
+    if args.runs_dir is not None and not args.runs_dir.is_dir():
+        ap.error(f"--runs-dir: '{args.runs_dir}' is not a directory")
+    args.runs_dir = args.runs_dir or REPO / "runs" / "rl"
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()
     json_path = args.out / "rl_curves.json"

@@ -21,6 +21,8 @@ import sys
 import time
 from pathlib import Path
 
+from training.train_rl import read_jsonl
+
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
 BASE = ["--init-std", "0.5", "--delta-p-halve-every", "5e6"]
@@ -36,10 +38,6 @@ VARIANTS = {
     "F": ("B with 2048 envs x 32 steps per update",
           [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--num-envs", "2048"]),
 }
-
-
-def read_jsonl(path: Path) -> list[dict]:
-    return [json.loads(line) for line in path.read_text().splitlines()] if path.is_file() else []
 
 
 def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:

@@ -36,7 +36,7 @@ from quad_sim.episodes import make_episodes
 from quad_sim.stats import percentiles
 from quad_sim.vehicles import load_vehicle
 from training.rl_configs import get_config
-from training.train_rl import Trainer, evaluate, policy_from_checkpoint
+from training.train_rl import Trainer, evaluate, policy_from_checkpoint, read_jsonl
 from training.vec_env import QuadTrackingEnv
 
 REPO = Path(__file__).resolve().parents[1]
@@ -85,7 +85,7 @@ def bench_training(schedule: str, iterations: int, tmp: Path, device: str = "cpu
     cfg = get_config(CONFIG, schedule, time_budget_s=None)
     trainer = Trainer(cfg, tmp / f"bench-{schedule}", device=device, tensorboard=False, quiet=True)
     trainer.train(iterations)
-    rows = [json.loads(line) for line in (trainer.progress_path).read_text().splitlines()]
+    rows = read_jsonl(trainer.progress_path)
     collect = [r["collect_s"] for r in rows]
     learn = [r["learn_s"] for r in rows]
     per_it = [c + u for c, u in zip(collect, learn, strict=True)]
@@ -143,7 +143,7 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
             f"  {path.name}: {points[-1]['train_time_min']:.1f} min -> {ev['reward_mean']:.3f}",
             flush=True,
         )
-    progress = [json.loads(line) for line in (run_dir / "progress.jsonl").read_text().splitlines()]
+    progress = read_jsonl(run_dir / "progress.jsonl")
     train = [
         {
             "train_time_min": r["train_time_s"] / 60,

@@ -59,6 +59,14 @@ from training.vec_env import CurriculumConfig, QuadTrackingEnv
 REPO = Path(__file__).resolve().parents[1]
 
 
+def read_jsonl(path: Path) -> list[dict]:
+    """The rows of a JSON-lines file this trainer writes (progress.jsonl, val.jsonl); blank
+    lines skipped, [] when the file does not exist."""
+    if not Path(path).is_file():
+        return []
+    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
+
+
 def rsl_cfg(cfg: TrainConfig) -> dict:
     """The rsl_rl runner/algorithm dict for a TrainConfig (a fresh dict each call)."""
     p = cfg.ppo
@@ -436,10 +444,8 @@ class Trainer:
                                             **self.best_val}
         else:
             policy.metadata["selection"] = {"rule": "last iteration"}
-        if self.val_path.is_file():
-            policy.metadata["val_curve"] = [
-                {k: row[k] for k in VAL_CURVE_KEYS}
-                for row in map(json.loads, self.val_path.read_text().splitlines()) if row]
+        if rows := read_jsonl(self.val_path):
+            policy.metadata["val_curve"] = [{k: row[k] for k in VAL_CURVE_KEYS} for row in rows]
         if eval_episodes > 0:
             policy.metadata["eval"] = evaluate(policy, self.cfg, eval_episodes)
         save_policy(path, policy.network, policy.metadata)
