@@ -37,7 +37,17 @@ VARIANTS = {
           [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--hidden-dims", "256,256,256"]),
     "F": ("B with 2048 envs x 32 steps per update",
           [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--num-envs", "2048"]),
+    # B is the cpu schedule since; G-K vary it one setting at a time, G is its idle baseline.
+    "G": ("B (the cpu schedule) rerun on the idle machine: the baseline of H-K", []),
+    "H": ("B with 2 epochs x 2 mini-batches per update (half the update time per sample)",
+          ["--num-learning-epochs", "2", "--num-mini-batches", "2"]),
+    "I": ("B with adaptive-KL target 0.005 (was 0.01)", ["--desired-kl", "0.005"]),
+    "J": ("B with δ_p halved every 10 M steps (was 5 M)", ["--delta-p-halve-every", "1e7"]),
+    "K": ("B with γ 0.995 (was 0.99): the failure score reaches 4 s back, not 2 s",
+          ["--gamma", "0.995"]),
 }
+RESCORE_EPISODES = 1000
+"""'val' episodes on which a variant's exported checkpoint is re-scored (failures are rare)."""
 
 
 def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
@@ -60,6 +70,7 @@ def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
                            check=True, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
         wall = time.monotonic() - t0
     vals = read_jsonl(run_dir / "val.jsonl")
+    rescore = rescore_on_val(run_dir / "policy.pt", RESCORE_EPISODES)
     progress = read_jsonl(run_dir / "progress.jsonl")
     best = max(vals, key=lambda r: r["val_reward_mean"])
     return {
@@ -70,9 +81,28 @@ def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
         "final_action_std": progress[-1]["action_std"], "final_lr": progress[-1]["lr"],
         "best_val": best["val_reward_mean"], "best_val_at_min": best["train_time_s"] / 60,
         "final_val": vals[-1]["val_reward_mean"], "val_failures_final": vals[-1]["val_failures"],
+        "rescore_val": rescore,
         "loadavg_before": load_before, "loadavg_after": os.getloadavg(),
         "validations": vals,
     }
+
+
+def rescore_on_val(policy_path: Path, episodes: int) -> dict:
+    """The exported (best-on-200-'val') policy on `episodes` 'val' episodes: mean, failures."""
+    from quad_rl.policy import load_policy
+    from training.rl_configs import config_from_dict
+    from training.train_rl import evaluate
+
+    policy = load_policy(policy_path)
+    s = evaluate(policy, config_from_dict(policy.metadata["config"]), episodes, purpose="val")
+    return {"episodes": episodes, "reward_mean": s["reward_mean"],
+            "reward_median": s["reward_median"], "failures": s["failures"]}
+
+
+def merged(old: list[dict], new: list[dict]) -> list[dict]:
+    """Rows of `old` with those of `new` replacing the same variant, in variant order."""
+    rows = {r["variant"]: r for r in old} | {r["variant"]: r for r in new}
+    return [rows[k] for k in sorted(rows)]
 
 
 def markdown(rows: list[dict], budget_min: float) -> str:
@@ -85,8 +115,9 @@ def markdown(rows: list[dict], budget_min: float) -> str:
         "δ_p = 0.1), scored every training minute. No 'eval' episode was used.",
         "",
         "| variant | configuration | env-steps | train min | val @1 min | @3 min | @5 min | "
-        "val @3 M steps | @6 M steps | best val | final val | final std | load before |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "val @3 M steps | @6 M steps | best val | final val | final std | "
+        f"best on {RESCORE_EPISODES} val (failures) | load before |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
 
     def at(row, key, limit):
@@ -95,15 +126,20 @@ def markdown(rows: list[dict], budget_min: float) -> str:
         return f"{pts[-1]['val_reward_mean']:.2f}" if pts else "-"
 
     for r in rows:
+        big = r.get("rescore_val")
+        rescore = f"{big['reward_mean']:.3f} ({big['failures']})" if big else "-"
         by_min = " | ".join(at(r, "train_time_s", m * 60 + 30) for m in (1, 3, 5))
         by_steps = " | ".join(at(r, "env_steps", s) for s in (3e6, 6e6))
         lines.append(
             f"| {r['variant']} | {r['description']} | {r['env_steps'] / 1e6:.1f} M | "
             f"{r['train_time_s'] / 60:.1f} | {by_min} | {by_steps} | "
             f"**{r['best_val']:.3f}** | {r['final_val']:.3f} | {r['final_action_std']:.2f} | "
-            f"{r['loadavg_before'][0]:.2f} |")
+            f"{rescore} | {r['loadavg_before'][0]:.2f} |")
     lines += ["", "Validation is by training time, so under a shared CPU the same minute is a "
-              "different number of samples; the env-steps columns compare equal samples."]
+              "different number of samples; the env-steps columns compare equal samples. "
+              f"'best on {RESCORE_EPISODES} val': the exported checkpoint (best on the 200) "
+              f"re-scored on {RESCORE_EPISODES} 'val' episodes, where rare divergences show "
+              "(each costs ~0.1 of the mean); '-': not re-scored (run before this column)."]
     return "\n".join(lines) + "\n"
 
 
@@ -123,6 +159,8 @@ def main(argv=None) -> int:
         return 0
     args.runs.mkdir(parents=True, exist_ok=True)
     args.out.mkdir(parents=True, exist_ok=True)
+    out_json = args.out / "rl_sweep.json"
+    old = json.loads(out_json.read_text()) if out_json.is_file() else []
     rows = []
     for key in args.only or sorted(VARIANTS):
         print(f"variant {key}: {VARIANTS[key][0]} (load {os.getloadavg()[0]:.2f})", flush=True)
@@ -130,8 +168,9 @@ def main(argv=None) -> int:
         r = rows[-1]
         print(f"  {r['env_steps'] / 1e6:.1f} M steps, best val {r['best_val']:.3f} at "
               f"{r['best_val_at_min']:.1f} min, final {r['final_val']:.3f}", flush=True)
-        (args.out / "rl_sweep.json").write_text(json.dumps(rows, indent=1) + "\n")
-        (args.out / "rl_sweep.md").write_text(markdown(rows, args.budget_min))
+        all_rows = merged(old, rows)
+        out_json.write_text(json.dumps(all_rows, indent=1) + "\n")
+        (args.out / "rl_sweep.md").write_text(markdown(all_rows, args.budget_min))
     return 0
 
 
