@@ -42,6 +42,8 @@ from training.vec_env import QuadTrackingEnv
 REPO = Path(__file__).resolve().parents[1]
 
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
+DEFAULT_CURVE_NAME = "reward_vs_wallclock"
+"""The shipped policy's curve, the one train_throughput.json points to."""
 
 
 def machine() -> dict:
@@ -266,7 +268,7 @@ def main(argv=None) -> int:
     ap.add_argument("--latency-calls", type=int, default=5000)
     ap.add_argument("--gc-gains", default="GC-Opt-Liss-FF",
                     help="GC set drawn next to the curve, scored on the same 'val' episodes")
-    ap.add_argument("--curve-name", default="reward_vs_wallclock",
+    ap.add_argument("--curve-name", default=DEFAULT_CURVE_NAME,
                     help="file stem of the curve's JSON and PNG under --out")
     ap.add_argument("--skip", nargs="*", default=[], choices=["env", "e2e", "curve", "latency"])
     ap.add_argument("--threads", type=int, default=1)
@@ -280,7 +282,8 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     result_path = args.out / "train_throughput.json"
     result = json.loads(result_path.read_text()) if result_path.is_file() else {}
-    result["machine"] = machine()
+    if any(s not in args.skip for s in ("latency", "env", "e2e")):
+        result["machine"] = machine()  # only a run that re-measures them restamps the machine
 
     def save():
         result_path.write_text(json.dumps(result, indent=1))
@@ -314,12 +317,13 @@ def main(argv=None) -> int:
     if "curve" not in args.skip and args.run_dir:
         curve = reward_curve(args.run_dir, args.curve_episodes, args.out, args.curve_min_gap_min,
                              args.gc_gains, args.curve_name)
-        result["curve"] = {
-            "json": f"{args.curve_name}.json",
-            "png": f"{args.curve_name}.png",
-            "points": len(curve["points"]),
-        }
-        save()
+        if args.curve_name == DEFAULT_CURVE_NAME:  # another name is a side curve: its own JSON
+            result["curve"] = {
+                "json": f"{args.curve_name}.json",
+                "png": f"{args.curve_name}.png",
+                "points": len(curve["points"]),
+            }
+            save()
     return 0
 
 
