@@ -62,6 +62,10 @@ class PPOConfig:
     """Floor of the action std (0: none): keeps the exploration noise from collapsing."""
     max_std: float = 1e6
     """Ceiling of the action std: keeps an entropy bonus from inflating the noise."""
+    final_max_std: float | None = None
+    """Ceiling of the action std once δ_p has reached its final value (None: max_std
+    throughout): less exploration noise in the fine-tracking phase, so the deterministic policy
+    flies the states it was trained near."""
     learning_rate: float = 5e-4
     """Adam learning rate (the start value under the adaptive schedule)."""
     schedule: str = field(default="adaptive",
@@ -104,6 +108,11 @@ class PPOConfig:
         if not (0.0 <= self.min_std < self.init_std <= self.max_std):
             raise ValueError(f"ppo action std must satisfy 0 <= min_std < init_std <= max_std, "
                              f"got {self.min_std}, {self.init_std}, {self.max_std}")
+        if self.final_max_std is not None and not (
+                self.min_std < self.final_max_std <= self.max_std):
+            raise ValueError(f"ppo 'final_max_std' must satisfy min_std < final_max_std <= "
+                             f"max_std, got {self.final_max_std} (min_std {self.min_std}, "
+                             f"max_std {self.max_std})")
         for name in ("learning_rate", "desired_kl", "clip_param"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ppo '{name}' must be positive, got {getattr(self, name)!r}")

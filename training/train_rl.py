@@ -124,6 +124,18 @@ def build_ppo(env: QuadTrackingEnv, cfg: TrainConfig, device: str):
     return alg
 
 
+def set_std_ceiling(distribution, ceiling: float) -> None:
+    """Move the clamp ceiling of rsl_rl's GaussianDistribution action std to CEILING and pull
+    the learnt std parameter under it (so the PPO gradient acts on it again at once)."""
+    distribution.std_range[1] = ceiling
+    distribution.log_std_range[1] = math.log(ceiling)
+    with torch.no_grad():
+        if distribution.std_type == "scalar":
+            distribution.std_param.clamp_(max=ceiling)
+        else:
+            distribution.log_std_param.clamp_(max=math.log(ceiling))
+
+
 def policy_metadata(cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> dict:
     return {
         "name": cfg.name,
@@ -203,8 +215,9 @@ def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, dev
 
 
 def _identity(config: dict) -> dict:
-    """A config without the fields a resume may change (budget, iteration count)."""
-    out = copy.deepcopy(config)
+    """A config without the fields a resume may change (budget, iteration count); fields a
+    checkpoint predates read as their defaults."""
+    out = config_from_dict(config).to_dict()
     for key in ("time_budget_s", "max_iterations"):
         out["schedule"].pop(key, None)
     return out
@@ -245,6 +258,7 @@ class Trainer:
         self.val_path = self.run_dir / "val.jsonl"
         self.best_val: dict | None = None
         """The best validation row so far; its policy is run_dir/best_val.pt."""
+        self._final_std_applied = False
         self._next_val: float | None = None
         self._ep_rewards: list[float] = []
         self.commands: list[str] = []
@@ -308,6 +322,7 @@ class Trainer:
             self._next_val = self.train_time + val_every
         end_it = self.iteration + iterations
         while self.iteration < end_it and (budget is None or self.train_time < budget):
+            self._apply_final_std_ceiling()
             t0 = time.perf_counter()
             with torch.inference_mode():
                 for _ in range(sched.num_steps_per_env):
@@ -338,6 +353,16 @@ class Trainer:
         if val_every is not None:
             self.validate()
         self.save_checkpoint()
+
+    def _apply_final_std_ceiling(self) -> None:
+        """Once δ_p has reached its final value, lower the action-std ceiling to
+        ppo.final_max_std (when set); also after a resume past that point."""
+        final = self.cfg.ppo.final_max_std
+        if (final is None or self._final_std_applied
+                or self.env.delta_p > self.cfg.env.curriculum.final):
+            return
+        set_std_ceiling(self.alg.get_policy().distribution, final)
+        self._final_std_applied = True
 
     def validate(self) -> dict:
         """Score the current deterministic actor on the validation episodes (purpose 'val',

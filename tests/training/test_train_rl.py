@@ -223,3 +223,42 @@ def test_float64_batch_one_path_equals_the_batched_network_to_rounding(exported)
         single = torch.from_numpy(controller._numpy(obs[i : i + 1].numpy()))
         assert single.dtype == torch.float64
         torch.testing.assert_close(single, batch[i : i + 1], atol=1e-12, rtol=1e-12)
+
+
+def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
+    """final_max_std caps the action std from the iteration at which δ_p reaches its final
+    value (here from the start), survives a resume, and leaves a run before that point alone;
+    a checkpoint written before the field existed still resumes."""
+    from training.rl_configs import apply_overrides
+
+    def action_std(tr):                                     # what the actor samples with
+        dist = tr.alg.get_policy().distribution
+        return dist.std_param.detach().clamp(*dist.std_range)
+
+    def trainer(final_max_std, initial, name):
+        cfg = get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
+                         hidden_dims=(16,), init_std=0.5, final_max_std=final_max_std)
+        cfg = apply_overrides(cfg, curriculum={"initial": initial})
+        return train_rl.Trainer(cfg, tmp_path / name, seed=3, tensorboard=False, quiet=True)
+
+    capped = trainer(0.2, 0.1, "capped")
+    capped.train(2)
+    std = action_std(capped)
+    assert std.max().item() <= 0.2 + 1e-7 and std.min().item() > 0.1
+    early = trainer(0.2, 0.8, "early")                      # δ_p still 0.8: no cap yet
+    early.train(2)
+    assert action_std(early).min().item() > 0.4
+    resumed = trainer(0.2, 0.1, "resumed")
+    resumed.load_checkpoint(tmp_path / "capped" / "model_2.pt")
+    assert resumed.alg.get_policy().distribution.std_range[1] == 1.0   # as built ...
+    resumed.train(1)
+    assert resumed.alg.get_policy().distribution.std_range[1] == 0.2   # ... capped again
+    assert action_std(resumed).max().item() <= 0.2 + 1e-7
+    blob = torch.load(tmp_path / "early" / "model_2.pt", weights_only=False)
+    del blob["infos"]["config"]["ppo"]["final_max_std"]       # as written before the field
+    torch.save(blob, tmp_path / "old.pt")
+    old = trainer(None, 0.8, "old")
+    old.load_checkpoint(tmp_path / "old.pt")
+    assert old.iteration == 2
+    with pytest.raises(ValueError, match="final_max_std"):
+        get_config("RL-Opt-Liss-FF_quadrotor", "cpu", final_max_std=1.5)
