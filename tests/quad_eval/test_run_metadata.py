@@ -28,6 +28,7 @@ def test_clean_tree_then_outputs_changed_stays_clean(tmp_path):
     (repo / "pkg/config/gains/g.yaml").write_text("1\n")
     (repo / "untracked.txt").write_text("new\n")
     assert git_commit(repo)["dirty"] is False
+    assert git_commit(repo / "pkg")["dirty"] is False       # the default start is a package dir
     assert commit_label(repo) == info["commit"]
 
 
