@@ -128,7 +128,9 @@ def markdown(result: dict) -> str:
             f"{r['env_steps'] / 1e6:.1f} M | **{r['best_val']:.3f}** ({r['best_val_failures']}) | "
             f"{r['best_val_at_min']:.1f} | {half} | {r['final_val']:.3f} | "
             f"{r['final_val'] - r['best_val']:+.3f} | {r['final_action_std']:.2f} |")
-    lines += ["", "| variant | seeds | mean of best val | min | max |", "|---|---|---|---|---|"]
+    lines += ["", "Until a change acts (L: until δ_p reaches 0.1), its runs run the recipe's code, "
+              f"so the gap at {budget / 2:g} min between rows is run-to-run spread.",
+              "", "| variant | seeds | mean of best val | min | max |", "|---|---|---|---|---|"]
     for variant in VARIANTS:
         best = [r["best_val"] for r in rows if r["variant"] == variant]
         if best:
