@@ -5,8 +5,10 @@
 For each shipped RL policy it reads the in-training validation that chose the exported
 checkpoint (200 'val' episodes, seed 0, δ_p = 0.1, every training minute): from its run dir of
 training/train_all_rl.sh (runs/rl/<model>-cpu-s0/val.jsonl), else from the policy file
-(metadata['val_curve']), else from the previous rl_curves.json; a source counts only if it
-holds the shipped checkpoint. It draws the mean reward against training minutes and env-steps.
+(metadata['val_curve']), else from bench/train_throughput.py's checkpoints re-scored on 'val'
+(bench/results/reward_vs_wallclock*.json), else from the previous rl_curves.json; a source
+counts only if it holds the shipped checkpoint. It draws the mean reward against training
+minutes and env-steps.
 The GC-Opt set of the same task, reference information, dynamics and DR level
 (training.results_tables.gc_counterpart) is scored on the same episodes and drawn as a line.
 It reports where each curve is: its best, its last, and the change over the last third of the
@@ -58,6 +60,30 @@ def _holds_selection(points: list[dict], selection: dict) -> bool:
                and abs(p["reward_mean"] - selection["val_reward_mean"]) < 1e-9 for p in points)
 
 
+RESCORE_TOLERANCE = 1e-3
+"""How close a re-scored checkpoint's 'val' reward must be to the one recorded at selection
+(bench/train_throughput.py re-scores later, with code whose float rounding may differ)."""
+
+
+def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | None:
+    """The curve of bench/train_throughput.py's checkpoints re-scored on 'val'
+    (bench/results/reward_vs_wallclock*.json) of the run named RUN_NAME, if it passes through
+    the shipped checkpoint (same env-steps, 'val' reward within RESCORE_TOLERANCE)."""
+    for path in sorted((REPO / "bench" / "results").glob("reward_vs_wallclock*.json")):
+        data = json.loads(path.read_text())
+        if data.get("purpose") != "val" or Path(data.get("run_dir", "")).name != run_name:
+            continue
+        rows = [{"train_time_s": p["train_time_min"] * 60, "env_steps": p["env_steps"],
+                 "val_reward_mean": p["reward_mean"], "val_failures": p["failures"],
+                 "val_episodes": data["episodes"]} for p in data["points"]]
+        if rows and any(r["env_steps"] == selection.get("env_steps") and
+                        abs(r["val_reward_mean"] - selection["val_reward_mean"])
+                        < RESCORE_TOLERANCE for r in rows):
+            rel = path.relative_to(REPO)
+            return summarize_curve(model, cfg, rows, f"{rel} (checkpoints re-scored on 'val')")
+    return None
+
+
 def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     """The 'val' curve of a shipped policy, from the first source that holds the checkpoint it
     ships: its run dir's val.jsonl, the file's metadata['val_curve'], or the curve of the
@@ -73,6 +99,9 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection):
             return curve
+    rescored = rescored_curve(model, cfg, run_dir.name, selection)
+    if rescored:
+        return rescored
     old = previous.get(model)
     if old and _holds_selection(old["points"], selection):
         # the source stays the one the curve was first read from (older files: its run_dir)
