@@ -41,6 +41,8 @@ VARIANTS = {
     "recipe": ("the cpu schedule (variant B of rl_sweep.md)", []),
     "L": ("recipe + action-std ceiling 0.2 once δ_p has reached 0.1 (from ~15 M steps)",
           ["--final-max-std", "0.2"]),
+    "M": ("recipe + γ 0.995: a divergence 2.5-5 s after the manoeuvre that starts a tumble is "
+          "discounted by 0.28-0.53 instead of 0.08-0.28", ["--gamma", "0.995"]),
 }
 
 
@@ -148,7 +150,7 @@ def plot(result: dict, path: Path) -> None:
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    styles = {"recipe": "-", "L": "--"}
+    styles = {"recipe": "-", "L": "--", "M": "-."}
     for r in result["rows"]:
         v = r["validations"]
         ax.plot([p["train_time_s"] / 60 for p in v], [p["val_reward_mean"] for p in v],
