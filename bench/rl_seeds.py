@@ -31,7 +31,7 @@ from rl_sweep import rescore_on_val
 from train_throughput import gc_reference
 
 from training.rl_configs import get_config
-from training.train_rl import read_jsonl
+from training.train_rl import checkpoints, read_jsonl
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -55,7 +55,7 @@ def train(variant: str, seed: int, budget_min: float, val_episodes: int, run_dir
             "--time-budget-min", f"{budget_min:g}", "--val-every-min", "1",
             "--val-episodes", str(val_episodes), "--eval-episodes", "0", "--threads", "2",
             "--no-tensorboard", "--run-dir", str(run_dir)]
-    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    ckpts = checkpoints(run_dir)
     if ckpts:
         argv += ["--resume", str(ckpts[-1])]
     t0 = time.monotonic()

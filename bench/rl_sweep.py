@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from training.train_rl import read_jsonl
+from training.train_rl import checkpoints, read_jsonl
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -60,10 +60,9 @@ def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
     load_before = os.getloadavg()
     wall = None
     if not (run_dir / "policy.pt").is_file():
-        if run_dir.exists():
-            ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
-            if ckpts:
-                argv += ["--resume", str(ckpts[-1])]
+        ckpts = checkpoints(run_dir)
+        if ckpts:
+            argv += ["--resume", str(ckpts[-1])]
         t0 = time.monotonic()
         with open(runs / f"{key}.log", "a") as log:
             subprocess.run([sys.executable, str(ROOT / "training" / "train_rl.py"), *argv],

@@ -36,7 +36,7 @@ from quad_sim.episodes import make_episodes
 from quad_sim.stats import percentiles
 from quad_sim.vehicles import load_vehicle
 from training.rl_configs import get_config
-from training.train_rl import Trainer, evaluate, policy_from_checkpoint, read_jsonl
+from training.train_rl import Trainer, checkpoints, evaluate, policy_from_checkpoint, read_jsonl
 from training.vec_env import QuadTrackingEnv
 
 REPO = Path(__file__).resolve().parents[1]
@@ -119,7 +119,7 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
     """Validation reward of the run's checkpoints against training time and env-steps, next to
     the GC set's on the same episodes -> <out>/<name>.{json,png}."""
     load = os.getloadavg()[0]
-    ckpts = sorted(run_dir.glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+    ckpts = checkpoints(run_dir)
     points = []
     last = -1e9
     for k, path in enumerate(ckpts):

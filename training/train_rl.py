@@ -67,6 +67,12 @@ def read_jsonl(path: Path) -> list[dict]:
     return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
 
 
+def checkpoints(run_dir: Path) -> list[Path]:
+    """The checkpoints model_<it>.pt this trainer wrote into RUN_DIR, oldest iteration first
+    ([] when there are none or the directory does not exist)."""
+    return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
+
+
 def rsl_cfg(cfg: TrainConfig) -> dict:
     """The rsl_rl runner/algorithm dict for a TrainConfig (a fresh dict each call)."""
     p = cfg.ppo

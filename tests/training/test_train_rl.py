@@ -126,6 +126,8 @@ def test_seeded_training_is_reproducible(tmp_path):
         states.append(trainer.alg.get_policy().state_dict())
     for name, value in states[0].items():
         assert torch.equal(value, states[1][name]), name
+    assert train_rl.checkpoints(tmp_path / "r1") == [tmp_path / "r1" / "model_2.pt"]
+    assert train_rl.checkpoints(tmp_path / "none") == []
     resumed = train_rl.Trainer(cfg, tmp_path / "r2", seed=5, tensorboard=False, quiet=True)
     resumed.load_checkpoint(tmp_path / "r1" / "model_2.pt")
     assert resumed.iteration == 2 and resumed.env.total_env_steps == 2 * 8 * 4
