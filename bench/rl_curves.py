@@ -51,13 +51,14 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
             "last_third_change": change, "flattened": abs(change) < FLAT}
 
 
-def _holds_selection(points: list[dict], selection: dict) -> bool:
+def _holds_selection(points: list[dict], selection: dict, tolerance: float = 1e-9) -> bool:
     """Whether a curve passes through the checkpoint the policy file ships (same env-steps and
-    'val' reward), i.e. is the curve of that training run and not of another one."""
+    'val' reward within TOLERANCE), i.e. is the curve of that training run and not of another."""
     if "env_steps" not in selection:          # selection 'last iteration': its last point
         return bool(points)
     return any(p["env_steps"] == selection["env_steps"]
-               and abs(p["reward_mean"] - selection["val_reward_mean"]) < 1e-9 for p in points)
+               and abs(p["reward_mean"] - selection["val_reward_mean"]) < tolerance
+               for p in points)
 
 
 RESCORE_TOLERANCE = 1e-3
@@ -68,7 +69,10 @@ RESCORE_TOLERANCE = 1e-3
 def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | None:
     """The curve of bench/train_throughput.py's checkpoints re-scored on 'val'
     (bench/results/reward_vs_wallclock*.json) of the run named RUN_NAME, if it passes through
-    the shipped checkpoint (same env-steps, 'val' reward within RESCORE_TOLERANCE)."""
+    the shipped checkpoint (same env-steps, 'val' reward within RESCORE_TOLERANCE); never for a
+    policy shipped as its run's last iteration (no checkpoint to match)."""
+    if "env_steps" not in selection:
+        return None
     for path in sorted((REPO / "bench" / "results").glob("reward_vs_wallclock*.json")):
         data = json.loads(path.read_text())
         if data.get("purpose") != "val" or Path(data.get("run_dir", "")).name != run_name:
@@ -76,11 +80,10 @@ def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | No
         rows = [{"train_time_s": p["train_time_min"] * 60, "env_steps": p["env_steps"],
                  "val_reward_mean": p["reward_mean"], "val_failures": p["failures"],
                  "val_episodes": data["episodes"]} for p in data["points"]]
-        if rows and any(r["env_steps"] == selection.get("env_steps") and
-                        abs(r["val_reward_mean"] - selection["val_reward_mean"])
-                        < RESCORE_TOLERANCE for r in rows):
-            rel = path.relative_to(REPO)
-            return summarize_curve(model, cfg, rows, f"{rel} (checkpoints re-scored on 'val')")
+        source = f"{path.relative_to(REPO)} (checkpoints re-scored on 'val')"
+        curve = summarize_curve(model, cfg, rows, source) if rows else None
+        if curve and _holds_selection(curve["points"], selection, RESCORE_TOLERANCE):
+            return curve
     return None
 
 

@@ -41,6 +41,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 LARGE_YAW_ERROR = 2.0
 """Initial yaw error (rad) above which an episode counts as a large turn."""
+HALF_SECOND = round(0.5 / CONTROL_DT)
+"""The control step 0.5 s into an episode, where the remaining yaw error is read."""
 TILTED_RZZ = 0.5
 """Body z axis below this (tilt beyond 60°) in the first second counts as turning by tilting."""
 
@@ -71,7 +73,6 @@ def turning_by_tilting(rl, gc, rl_watch: AttitudeWatch, gc_watch: AttitudeWatch,
     there (and on the other episodes), the policy's failures there and elsewhere, and the time
     the yaw moment alone needs for such a turn (bang-bang from rest, s)."""
     large = rl.error_history[:, 0, 1].abs() > LARGE_YAW_ERROR
-    k = round(0.5 / CONTROL_DT)
     yaw_accel = vehicle.moment_limits[2] / vehicle.inertia[2]
     out = {"threshold_rad": LARGE_YAW_ERROR, "episodes": int(large.sum()),
            "yaw_moment_only_turn_s": 2 * math.sqrt(LARGE_YAW_ERROR / yaw_accel),
@@ -80,7 +81,7 @@ def turning_by_tilting(rl, gc, rl_watch: AttitudeWatch, gc_watch: AttitudeWatch,
     for name, m, w in (("rl", rl, rl_watch), ("gc", gc, gc_watch)):
         tilted = w.early_lowest_rzz < TILTED_RZZ
         out |= {f"{name}_yaw_error_after_0p5s_median": float(
-                    m.error_history[large, k, 1].abs().nanmedian()),
+                    m.error_history[large, HALF_SECOND, 1].abs().nanmedian()),
                 f"{name}_lowest_rzz_first_s_median": float(w.early_lowest_rzz[large].median()),
                 f"{name}_tilted_share": float(tilted[large].double().mean()),
                 f"{name}_tilted_share_rest": float(tilted[~large].double().mean())}
@@ -127,7 +128,7 @@ def failure_rows(model: str, episodes: int) -> tuple[list[dict], dict]:
             "peak_reference_accel_norm_mps2": float(peak[i].norm()),
             "lowest_body_z_up": float(lowest_rzz[i]),
             "lowest_body_z_up_first_s": float(rl_watch.early_lowest_rzz[i]),
-            "yaw_error_after_0p5s_rad": float(m.error_history[i, round(0.5 / CONTROL_DT), 1]),
+            "yaw_error_after_0p5s_rad": float(m.error_history[i, HALF_SECOND, 1]),
             "highest_omega_radps": float(highest_omega[i]),
             "rl_reward": float(m.reward[i]),
             "gc": gains, "gc_reward": float(gc.metrics.reward[i]),
