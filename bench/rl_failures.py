@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
-"""How a shipped RL policy fails: its diverged 'val' episodes, one row each, beside GC-Opt.
+"""How an RL policy (shipped, or a candidate file) fails: its diverged 'val' episodes vs GC-Opt.
 
-    python bench/rl_failures.py [--model RL-Opt-Liss-FF_quadrotor] [--episodes 2000]
+    python bench/rl_failures.py [--model RL-Opt-Liss-FF_quadrotor | FILE.pt] [--episodes 2000]
 
 Runs the policy on 'val' episodes 0..N-1 (seed 0, δ_p = 0.1; never 'eval') and, for every
 diverged one: the control step it diverged at, the initial yaw error (rad), the reference's peak
@@ -89,7 +89,8 @@ def turning_by_tilting(rl, gc, rl_watch: AttitudeWatch, gc_watch: AttitudeWatch,
 
 
 def failure_rows(model: str, episodes: int) -> tuple[list[dict], dict]:
-    """One row per diverged 'val' episode of the shipped `model`, and a summary."""
+    """One row per diverged 'val' episode of `model` (a shipped NAME_vehicle or a policy file,
+    e.g. a candidate run's policy.pt), and a summary."""
     policy = load_policy(resolve_policy_path(model))
     cfg = config_from_dict(policy.metadata["config"])
     vehicle = load_vehicle(cfg.env.vehicle)
@@ -101,7 +102,7 @@ def failure_rows(model: str, episodes: int) -> tuple[list[dict], dict]:
         m = rollout(PolicyController(policy, vehicle), eps, rc, observer=rl_watch).metrics
     lowest_rzz, highest_omega = rl_watch.lowest_rzz, rl_watch.highest_omega
     failed = torch.nonzero(m.failed).flatten().tolist()
-    gains = gc_counterpart(model)
+    gains = gc_counterpart(policy.metadata["name"])
     with torch.inference_mode():
         gc = rollout(build_controller("gc", gains, vehicle), eps,
                      RolloutConfig(vehicle=vehicle, dynamics=rc.dynamics, dr_level=rc.dr_level,
@@ -139,7 +140,8 @@ def failure_rows(model: str, episodes: int) -> tuple[list[dict], dict]:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--model", default="RL-Opt-Liss-FF_quadrotor", help="NAME_vehicle")
+    ap.add_argument("--model", default="RL-Opt-Liss-FF_quadrotor",
+                    help="shipped NAME_vehicle, or a policy file (a candidate run's policy.pt)")
     ap.add_argument("--episodes", type=int, default=2000, help="'val' episodes 0..N-1")
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     args = ap.parse_args(argv)
@@ -176,7 +178,9 @@ def main(argv=None) -> int:
               f"{r['lowest_body_z_up']:.2f}, max |ω| {r['highest_omega_radps']:.0f} rad/s; "
               f"{r['gc']} {r['gc_reward']:.2f}{' (failed)' if r['gc_failed'] else ''}")
     args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / f"rl_failures_{args.model}_{args.episodes}val.json"
+    file = Path(args.model)
+    label = f"{file.parent.name}_{file.stem}" if file.suffix == ".pt" else args.model
+    path = args.out / f"rl_failures_{label}_{args.episodes}val.json"
     path.write_text(json.dumps({"model": args.model, "purpose": "val", "seed": 0, **summary,
                                 "loadavg": load, "rows": rows}, indent=1) + "\n")
     print(f"wrote {path} (load {load[0]:.2f})")
