@@ -125,7 +125,11 @@ def test_bag_with_rosbags(run):
     assert {t: c for t, c in counts.items() if c} == mcap_counts
 
 
-def _rollout_metrics(spec):
+def _rollout_metrics(spec, position_jitter_m: float = 0.0):
+    """The batched float64 rollout of `spec` on the bag's episodes; position_jitter_m shifts
+    every initial position by that much (m) to measure the closed loop's round-off sensitivity."""
+    import dataclasses
+
     from pd_controller import PDController
 
     from quad_eval.controllers import build_controller
@@ -139,10 +143,28 @@ def _rollout_metrics(spec):
     else:
         controller = build_controller(kind, source, QUADROTOR, dtype=torch.float64)
     episodes = make_episodes("lissajous", 0, range(EPISODES), dtype=torch.float64)
+    if position_jitter_m:
+        episodes = dataclasses.replace(
+            episodes, position_offset=episodes.position_offset + position_jitter_m)
     return rollout(controller, episodes, RolloutConfig(QUADROTOR, steps=STEPS)).metrics
 
 
+PARITY_RTOL = 1e-6
+"""Bag vs batched rollout, float64: the node and the batched path differ only in round-off."""
+ROUNDOFF_JITTER_M = 1e-12
+"""Initial-position shift (m) that probes whether an episode's closed loop amplifies round-off:
+an aggressive policy manoeuvre (turning the heading by tilting) turns 1e-16 differences into
+1e-4 of the reward within 2 s, where no two implementations agree to PARITY_RTOL."""
+CHAOTIC_RTOL = 1e-2
+"""Bag vs rollout on such an episode: the same flight (a different implementation, e.g. a
+missing horizon point or a float32 path, moves the reward by far more on the others)."""
+
+
 def test_parity_with_batched_rollout(run):
+    """Per episode, the bag equals the batched rollout to PARITY_RTOL — unless a
+    ROUNDOFF_JITTER_M shift of the start already moves the rollout by more than that (a chaotic
+    episode), which is then held to CHAOTIC_RTOL; every controller keeps at least one episode
+    checked strictly."""
     from quad_eval.bag_metrics import analyze_bag
 
     result = analyze_bag(run["bag"], NS)
@@ -150,10 +172,17 @@ def test_parity_with_batched_rollout(run):
         label = spec.split(":")[-1]
         ros = result.metrics[label]
         ref = _rollout_metrics(spec)
+        jittered = _rollout_metrics(spec, ROUNDOFF_JITTER_M)
+        scale = ref.reward.abs().clamp(min=1e-12)
+        strict = (jittered.reward - ref.reward).abs() / scale <= PARITY_RTOL
+        assert strict.any(), f"{label}: every episode amplifies round-off; no strict check left"
+        tolerance = torch.where(strict, PARITY_RTOL, CHAOTIC_RTOL)
         for name in ("reward", "pos_rmse", "yaw_rmse"):
             a, b = getattr(ros, name), getattr(ref, name)
-            rel = ((a - b).abs() / b.abs().clamp(min=1e-12)).max().item()
-            assert rel <= 1e-6, f"{label} {name}: bag {a.tolist()} vs rollout {b.tolist()}"
+            rel = (a - b).abs() / b.abs().clamp(min=1e-12)
+            assert (rel <= tolerance).all(), (
+                f"{label} {name}: bag {a.tolist()} vs rollout {b.tolist()} (relative "
+                f"{rel.tolist()}, allowed {tolerance.tolist()})")
         assert torch.equal(ros.failed, ref.failed)
 
 
