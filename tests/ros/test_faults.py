@@ -48,7 +48,9 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         end = next(e for e in client.episodes if e["event"] == "end")
         assert end["status"] == "failed" and end["faults"]["non_finite"] == 1
         assert end["failed_step"] == 5 and "non-finite command" in end["error"]
-        assert any(e.get("kind") == "non_finite_command" for e in client.events)
+        # the fault event comes on its own topic: no order with the episode's end is promised
+        assert client.spin_until(lambda: any(e.get("kind") == "non_finite_command"
+                                             for e in client.events), 10, procs)
 
         # the controller dies: the simulator waits a bounded time, then aborts naming the topic
         stop(ctl, signal.SIGKILL)
