@@ -1,0 +1,157 @@
+"""Where an iteration of the CPU recipe spends its time, and which levers move it.
+
+    flock .git/heavy.lock python bench/ppo_update_profile.py [--config NAME] [--threads 2]
+
+Measures on the real Trainer (cpu recipe, 1024 envs x 32 steps, 2x128 ELU, 4 epochs x 4
+mini-batches), each printed and written to bench/results/ppo_update_profile.json:
+
+  baseline   collection and PPO-update seconds per iteration, end-to-end env-steps/s
+  ops        the update's torch-profiler breakdown (self CPU time per aten op, top 12)
+  matmul     the update's dense-matmul FLOPs, their achieved GFLOP/s, and the end-to-end
+             env-steps/s bound if everything but collection and the matmuls took no time
+  levers     the update time with torch.compile (rsl_rl's torch_compile_mode 'default') and
+             with a fused Adam, each on the same rollout sizes (the learning maths unchanged)
+
+Never asserts on time; every figure records the load average.
+"""
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import statistics
+import tempfile
+import time
+from pathlib import Path
+
+import torch
+
+from quad_eval.run_metadata import run_metadata
+from training import train_rl
+from training.rl_configs import get_config
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def make_trainer(config: str, run_dir: Path, compile_mode: str | None = None) -> train_rl.Trainer:
+    cfg = get_config(config, "cpu", val_every_s=1e9, save_every_s=1e9, time_budget_s=None)
+    if compile_mode is None:
+        return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
+    plain = train_rl.rsl_cfg
+    train_rl.rsl_cfg = lambda c: {**plain(c), "torch_compile_mode": compile_mode}
+    try:
+        return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
+    finally:
+        train_rl.rsl_cfg = plain
+
+
+def collect(trainer: train_rl.Trainer, obs: torch.Tensor) -> tuple[torch.Tensor, float]:
+    """One rollout of the recipe's length into the PPO storage; (last obs, seconds)."""
+    alg, env = trainer.alg, trainer.env
+    t0 = time.perf_counter()
+    with torch.inference_mode():
+        for _ in range(trainer.cfg.schedule.num_steps_per_env):
+            obs, rewards, dones, extras = env.step(alg.act(obs))
+            alg.process_env_step(obs, rewards, dones, extras)
+        alg.compute_returns(obs)
+    return obs, time.perf_counter() - t0
+
+
+def time_iterations(trainer: train_rl.Trainer, iterations: int, warmup: int = 2) -> dict:
+    """Median collection and update seconds over ITERATIONS after WARMUP iterations."""
+    obs = trainer.env.get_observations()
+    trainer.alg.train_mode()
+    collect_s, update_s = [], []
+    for k in range(warmup + iterations):
+        obs, c = collect(trainer, obs)
+        t0 = time.perf_counter()
+        trainer.alg.update()
+        u = time.perf_counter() - t0
+        if k >= warmup:
+            collect_s.append(c)
+            update_s.append(u)
+    c, u = statistics.median(collect_s), statistics.median(update_s)
+    return {"collect_s": round(c, 4), "update_s": round(u, 4),
+            "env_steps_per_s": round(trainer.cfg.steps_per_iteration / (c + u)),
+            "iterations": iterations, "loadavg_1min": os.getloadavg()[0]}
+
+
+def op_breakdown(trainer: train_rl.Trainer, top: int = 12) -> list[dict]:
+    from torch.profiler import ProfilerActivity, profile
+
+    obs, _ = collect(trainer, trainer.env.get_observations())
+    with profile(activities=[ProfilerActivity.CPU]) as prof:
+        trainer.alg.update()
+    rows = sorted(prof.key_averages(), key=lambda e: e.self_cpu_time_total, reverse=True)
+    total = sum(e.self_cpu_time_total for e in rows)
+    return [{"op": e.key, "self_ms": round(e.self_cpu_time_total / 1e3, 2),
+             "share": round(e.self_cpu_time_total / total, 3), "calls": e.count}
+            for e in rows[:top]]
+
+
+def matmul_flops(trainer: train_rl.Trainer) -> float:
+    """Dense-matmul FLOPs of one PPO update: per sample and pass, forward 2·in·out per layer of
+    actor and critic, backward twice that except the first layer's input gradient."""
+    cfg = trainer.cfg
+    widths = [trainer.env.obs_size, *cfg.ppo.hidden_dims]
+    actor = list(zip(widths, [*cfg.ppo.hidden_dims, trainer.env.num_actions], strict=True))
+    critic = list(zip(widths, [*cfg.ppo.hidden_dims, 1], strict=True))
+    per_sample = 0.0
+    for layers in (actor, critic):
+        for k, (n_in, n_out) in enumerate(layers):
+            per_sample += 2 * n_in * n_out * (2 if k == 0 else 3)
+    return per_sample * cfg.steps_per_iteration * cfg.ppo.num_learning_epochs
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--config", default="RL-Opt-Liss-FF_quadrotor")
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--iterations", type=int, default=8)
+    ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
+    args = ap.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    out: dict = run_metadata(config=args.config, torch_threads=args.threads,
+                             loadavg_at_start=os.getloadavg())
+    with tempfile.TemporaryDirectory() as tmp:
+        trainer = make_trainer(args.config, Path(tmp) / "base")
+        out["baseline"] = base = time_iterations(trainer, args.iterations)
+        print(f"baseline: collect {base['collect_s']:.3f} s, update {base['update_s']:.3f} s, "
+              f"{base['env_steps_per_s']} env-steps/s", flush=True)
+        out["ops"] = op_breakdown(trainer)
+        for row in out["ops"]:
+            print(f"  {row['op']:28s} {row['self_ms']:8.1f} ms  {row['share']:.1%}")
+        mm_ms = sum(r["self_ms"] for r in out["ops"] if r["op"] in ("aten::mm", "aten::addmm"))
+        flops = matmul_flops(trainer)
+        bound = trainer.cfg.steps_per_iteration / (base["collect_s"] + mm_ms / 1e3)
+        out["matmul"] = {"gflop_per_update": round(flops / 1e9, 2), "ms": round(mm_ms, 1),
+                         "gflop_per_s": round(flops / mm_ms / 1e6, 1),
+                         "env_steps_per_s_bound_collect_plus_matmul": round(bound)}
+        print(f"matmuls: {flops / 1e9:.1f} GFLOP in {mm_ms:.0f} ms = "
+              f"{flops / mm_ms / 1e6:.0f} GFLOP/s; collection + matmuls alone bound the "
+              f"recipe at {bound:.0f} env-steps/s", flush=True)
+
+        levers = {}
+        adam = trainer.alg.optimizer
+        trainer.alg.optimizer = torch.optim.Adam(adam.param_groups[0]["params"],
+                                                 lr=trainer.alg.learning_rate, fused=True)
+        levers["fused_adam"] = time_iterations(trainer, args.iterations)
+        with contextlib.redirect_stderr(io.StringIO()):
+            compiled = make_trainer(args.config, Path(tmp) / "compiled", "default")
+            levers["torch_compile_default"] = time_iterations(compiled, args.iterations, warmup=3)
+        for name, row in levers.items():
+            print(f"{name}: update {row['update_s']:.3f} s (baseline {base['update_s']:.3f}), "
+                  f"{row['env_steps_per_s']} env-steps/s", flush=True)
+        out["levers"] = levers
+    out["loadavg_at_end"] = os.getloadavg()
+    args.out.mkdir(parents=True, exist_ok=True)
+    path = args.out / "ppo_update_profile.json"
+    path.write_text(json.dumps(out, indent=1) + "\n")
+    print(f"written {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
