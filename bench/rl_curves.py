@@ -28,7 +28,7 @@ from train_throughput import gc_reference
 from quad_sim.stats import percentiles
 from training.results_tables import gc_counterpart, load_all_policies
 from training.rl_configs import config_from_dict
-from training.train_rl import read_jsonl
+from training.runs import read_jsonl
 
 REPO = Path(__file__).resolve().parents[1]
 FLAT = 0.3

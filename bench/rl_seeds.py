@@ -31,7 +31,7 @@ from rl_sweep import rescore_on_val
 from train_throughput import gc_reference
 
 from training.rl_configs import get_config
-from training.train_rl import checkpoints, read_jsonl
+from training.runs import checkpoints, read_jsonl
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"

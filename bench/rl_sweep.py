@@ -21,7 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-from training.train_rl import checkpoints, read_jsonl
+from training.runs import checkpoints, read_jsonl
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"

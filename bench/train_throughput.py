@@ -36,7 +36,8 @@ from quad_sim.episodes import make_episodes
 from quad_sim.stats import percentiles
 from quad_sim.vehicles import load_vehicle
 from training.rl_configs import get_config
-from training.train_rl import Trainer, checkpoints, evaluate, policy_from_checkpoint, read_jsonl
+from training.runs import checkpoints, read_jsonl
+from training.train_rl import Trainer, evaluate, policy_from_checkpoint
 from training.vec_env import QuadTrackingEnv
 
 REPO = Path(__file__).resolve().parents[1]

@@ -143,13 +143,36 @@ class ScheduleConfig:
     this much training time has passed (and at the end); the best one is what gets exported."""
     val_episodes: int = 200
     """Validation episodes per score."""
+    val_every_steps: int | None = None
+    """Also validate whenever this many env-steps have passed since the last validation: a
+    clock that does not depend on the machine's speed (the campaign's)."""
+    keep_checkpoints: int | None = None
+    """Keep only this many newest checkpoints in the run directory (None: all)."""
+    max_env_steps: int | None = None
+    """Stop at the first iteration with at least this many env-steps."""
+    plateau_gain: float | None = None
+    """Stop at the first validation with >= plateau_min_env_steps env-steps where the best 'val'
+    reward gained less than this over the last third of the run (training/plateau.py)."""
+    plateau_min_env_steps: int = 100_000_000
+    """No plateau is declared before this many env-steps."""
 
     def __post_init__(self):
         for name in ("num_envs", "num_steps_per_env", "max_iterations", "save_every",
-                     "val_episodes"):
+                     "val_episodes", "plateau_min_env_steps"):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise ValueError(f"schedule '{name}' must be an integer >= 1, got {value!r}")
+        for name in ("val_every_steps", "keep_checkpoints", "max_env_steps"):
+            value = getattr(self, name)
+            if value is not None and not (isinstance(value, int) and value >= 1):
+                raise ValueError(f"schedule '{name}' must be an integer >= 1, got {value!r}")
+        if self.plateau_gain is not None:
+            if not (math.isfinite(self.plateau_gain) and self.plateau_gain > 0):
+                raise ValueError(f"schedule 'plateau_gain' must be positive, got "
+                                 f"{self.plateau_gain!r}")
+            if self.val_every_s is None and self.val_every_steps is None:
+                raise ValueError("schedule 'plateau_gain' needs validations: set val_every_s "
+                                 "or val_every_steps")
         for name in ("time_budget_s", "save_every_s", "val_every_s"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

@@ -32,6 +32,7 @@ from quad_rl.action import ActionScaling
 from quad_rl.controller import PolicyController
 from quad_rl.policy import (
     Policy,
+    PolicyNetwork,
     actor_state_to_network,
     load_policy,
     save_policy,
@@ -46,6 +47,7 @@ from training.config_cli import (
     config_overrides,
     name_given_options,
 )
+from training.plateau import PlateauRule, Verdict, judge
 from training.rl_configs import (
     PPOConfig,
     ScheduleConfig,
@@ -54,23 +56,18 @@ from training.rl_configs import (
     config_from_dict,
     get_config,
 )
+from training.runs import (
+    append_jsonl,
+    atomic_torch_save,
+    load_checkpoint_blob,
+    prune_checkpoints,
+    read_jsonl,
+    truncate_jsonl,
+)
 from training.vec_env import CurriculumConfig, QuadTrackingEnv
 
 REPO = Path(__file__).resolve().parents[1]
 
-
-def read_jsonl(path: Path) -> list[dict]:
-    """The rows of a JSON-lines file this trainer writes (progress.jsonl, val.jsonl); blank
-    lines skipped, [] when the file does not exist."""
-    if not Path(path).is_file():
-        return []
-    return [json.loads(line) for line in Path(path).read_text().splitlines() if line.strip()]
-
-
-def checkpoints(run_dir: Path) -> list[Path]:
-    """The checkpoints model_<it>.pt this trainer wrote into RUN_DIR, oldest iteration first
-    ([] when there are none or the directory does not exist)."""
-    return sorted(Path(run_dir).glob("model_*.pt"), key=lambda p: int(p.stem.split("_")[1]))
 
 
 def rsl_cfg(cfg: TrainConfig) -> dict:
@@ -142,12 +139,17 @@ def set_std_ceiling(distribution, ceiling: float) -> None:
             distribution.log_std_param.clamp_(max=math.log(ceiling))
 
 
-def policy_metadata(cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> dict:
+def policy_metadata(cfg: TrainConfig, **extra) -> dict:
+    """The metadata every policy file of CFG carries (observation layout, action scaling,
+    vehicle, task, dynamics, DR level, training config), plus EXTRA."""
+    from quad_sim.vehicles import load_vehicle
+
+    vehicle = load_vehicle(cfg.env.vehicle)
     return {
         "name": cfg.name,
-        "observation": env.layout.to_dict(),
-        "action": ActionScaling.for_vehicle(env.vehicle).to_dict(),
-        "vehicle": vehicle_to_dict(env.vehicle),
+        "observation": cfg.env.layout.to_dict(),
+        "action": ActionScaling.for_vehicle(vehicle).to_dict(),
+        "vehicle": vehicle_to_dict(vehicle),
         "task": cfg.env.task,
         "dynamics": cfg.env.dynamics,
         "dr_level": cfg.env.dr_level,
@@ -160,32 +162,19 @@ def current_policy(alg, cfg: TrainConfig, env: QuadTrackingEnv, **extra) -> Poli
     net = actor_state_to_network(
         alg.get_policy().state_dict(), env.obs_size, cfg.ppo.hidden_dims, cfg.ppo.activation
     )
-    return Policy(net.cpu(), policy_metadata(cfg, env, **extra))
+    return Policy(net.cpu(), policy_metadata(cfg, **extra))
 
 
 def policy_from_checkpoint(path: str | Path) -> tuple[Policy, dict]:
     """The deterministic actor of a training checkpoint, and the checkpoint's infos
     (train_time, env counters, config)."""
-    blob = torch.load(path, map_location="cpu", weights_only=False)
+    blob = load_checkpoint_blob(path)
     infos = blob["infos"]
     cfg = config_from_dict(infos["config"])
-    layout = cfg.env.layout
     net = actor_state_to_network(
-        blob["actor_state_dict"], layout.size, cfg.ppo.hidden_dims, cfg.ppo.activation
+        blob["actor_state_dict"], cfg.env.layout.size, cfg.ppo.hidden_dims, cfg.ppo.activation
     )
-    from quad_sim.vehicles import load_vehicle
-
-    vehicle = load_vehicle(cfg.env.vehicle)
-    meta = {
-        "name": cfg.name,
-        "observation": layout.to_dict(),
-        "action": ActionScaling.for_vehicle(vehicle).to_dict(),
-        "vehicle": vehicle_to_dict(vehicle),
-        "task": cfg.env.task,
-        "config": cfg.to_dict(),
-        "checkpoint": str(path),
-        "iteration": int(blob["iter"]),
-    }
+    meta = policy_metadata(cfg, checkpoint=str(path), iteration=int(blob["iter"]))
     return Policy(net, meta, Path(path)), {**infos, "cfg": cfg, "iteration": int(blob["iter"])}
 
 
@@ -231,7 +220,12 @@ def _identity(config: dict) -> dict:
 
 class Trainer:
     """The PPO loop of rsl_rl's OnPolicyRunner.learn, plus the curriculum-aware env, a wall-clock
-    budget, a one-line progress print, JSONL/TensorBoard logs and our checkpoint/export format."""
+    budget, a one-line progress print, JSONL/TensorBoard logs and our checkpoint/export format.
+
+    A checkpoint holds everything the loop needs to continue exactly where it stopped: the
+    networks and optimizer, the adaptive learning rate, the environments' in-flight episodes,
+    the RNG, the env-step count (δ_p schedule position), the validation clocks and the best
+    'val' policy so far."""
 
     def __init__(
         self,
@@ -241,6 +235,7 @@ class Trainer:
         device: str = "cpu",
         tensorboard: bool = True,
         quiet: bool = False,
+        on_checkpoint=None,
     ):
         self.cfg, self.run_dir, self.seed, self.device, self.quiet = (
             cfg,
@@ -249,6 +244,8 @@ class Trainer:
             device,
             quiet,
         )
+        self.on_checkpoint = on_checkpoint
+        """Called with the path of every checkpoint written (e.g. to commit it)."""
         self.run_dir.mkdir(parents=True, exist_ok=True)
         torch.manual_seed(seed)
         self.env = QuadTrackingEnv(cfg.env, cfg.schedule.num_envs, seed=seed, device=device)
@@ -264,13 +261,29 @@ class Trainer:
         self.val_path = self.run_dir / "val.jsonl"
         self.best_val: dict | None = None
         """The best validation row so far; its policy is run_dir/best_val.pt."""
+        self._best_policy: dict | None = None
+        """best_val.pt's network state and metadata (kept in checkpoints, so a resume restores
+        the file even when a later validation had overwritten it)."""
         self._final_std_applied = False
         self._next_val: float | None = None
+        self._next_val_step: int | None = None
+        self._last_val_iteration: int | None = None
         self._ep_rewards: list[float] = []
+        self.verdict: Verdict | None = None
+        """The plateau rule's verdict at the last validation (schedule.plateau_gain or
+        schedule.max_env_steps set)."""
         self.commands: list[str] = []
         """Command lines that trained this policy (the first run, then every --resume)."""
         self.commits: list[str] = []
         """The commit each of those command lines ran at (git_commit label, '-dirty' marked)."""
+
+    @property
+    def plateau_rule(self) -> PlateauRule | None:
+        sched = self.cfg.schedule
+        if sched.plateau_gain is None:
+            return None
+        cap = sched.max_env_steps or 10**18
+        return PlateauRule(min(sched.plateau_min_env_steps, cap), cap, sched.plateau_gain)
 
     # --- checkpoints --------------------------------------------------------------------------
     def save_checkpoint(self) -> Path:
@@ -287,47 +300,78 @@ class Trainer:
                     "commands": self.commands,
                     "commits": self.commits,
                     "rng": torch.get_rng_state(),
+                    "learning_rate": self.alg.learning_rate,
                     "best_val": self.best_val,
+                    "best_policy": self._best_policy,
                     "next_val": self._next_val,
+                    "next_val_step": self._next_val_step,
+                    "last_val_iteration": self._last_val_iteration,
+                    "episode_rewards": list(self._ep_rewards),
                 },
             }
         )
-        torch.save(blob, path)
+        atomic_torch_save(blob, path)
+        if self.cfg.schedule.keep_checkpoints is not None:
+            prune_checkpoints(self.run_dir, self.cfg.schedule.keep_checkpoints)
+        if self.on_checkpoint is not None:
+            self.on_checkpoint(path)
         return path
 
     def load_checkpoint(self, path: str | Path) -> None:
-        blob = torch.load(path, map_location=self.device, weights_only=False)
-        if _identity(blob["infos"]["config"]) != _identity(self.cfg.to_dict()):
+        """Continue from checkpoint PATH: restores the state above and drops the log rows the
+        run wrote after it (progress.jsonl, val.jsonl), so nothing is logged twice."""
+        blob = load_checkpoint_blob(path, self.device)
+        infos = blob["infos"]
+        if _identity(infos["config"]) != _identity(self.cfg.to_dict()):
             raise ValueError(
                 f"checkpoint '{path}' was trained with another config; resume needs the same one "
                 "(only the time budget and iteration count may change)"
             )
         self.alg.load(blob, None, True)
+        # the adaptive schedule writes its rate into the optimizer after every mini-batch
+        self.alg.learning_rate = float(
+            infos.get("learning_rate", self.alg.optimizer.param_groups[0]["lr"]))
         self.iteration = int(blob["iter"])
-        self.train_time = float(blob["infos"]["train_time"])
-        self.env.load_state_dict(blob["infos"]["env"])
-        torch.set_rng_state(blob["infos"]["rng"])
-        self.commands = list(blob["infos"].get("commands", []))
-        self.commits = list(blob["infos"].get("commits", []))
-        self.best_val = blob["infos"].get("best_val")
-        self._next_val = blob["infos"].get("next_val")
+        self.train_time = float(infos["train_time"])
+        self.env.load_state_dict(infos["env"])
+        torch.set_rng_state(infos["rng"])
+        self.commands = list(infos.get("commands", []))
+        self.commits = list(infos.get("commits", []))
+        self.best_val = infos.get("best_val")
+        self._best_policy = infos.get("best_policy")
+        self._next_val = infos.get("next_val")
+        self._next_val_step = infos.get("next_val_step")
+        self._last_val_iteration = infos.get("last_val_iteration")
+        self._ep_rewards = list(infos.get("episode_rewards", []))
         first = Path(path).parent / "config.json"
         if not self.commands and first.is_file():  # checkpoints written before the history
             self.commands = [json.loads(first.read_text())["command"]]
+        for log in (self.progress_path, self.val_path):
+            truncate_jsonl(log, self.iteration)
+        if self._best_policy is not None:
+            with torch.random.fork_rng(devices=[]):  # a network's init draws from the RNG
+                self._write_best_policy()
+        if self.plateau_rule is not None:
+            self.verdict = judge(read_jsonl(self.val_path), self.plateau_rule)
 
     # --- loop ---------------------------------------------------------------------------------
     def train(self, iterations: int | None = None, time_budget_s: float | None = None) -> None:
+        """Run PPO iterations until ITERATIONS more are done, the time budget is spent,
+        schedule.max_env_steps is reached or the plateau rule stops the run."""
         sched = self.cfg.schedule
         iterations = sched.max_iterations if iterations is None else iterations
         budget = sched.time_budget_s if time_budget_s is None else time_budget_s
         obs = self.env.get_observations().to(self.device)
         self.alg.train_mode()
         last_save_time = self.train_time
-        val_every = sched.val_every_s
-        if val_every is not None and self._next_val is None:
-            self._next_val = self.train_time + val_every
+        validates = sched.val_every_s is not None or sched.val_every_steps is not None
+        if sched.val_every_s is not None and self._next_val is None:
+            self._next_val = self.train_time + sched.val_every_s
+        if sched.val_every_steps is not None and self._next_val_step is None:
+            self._next_val_step = self.env.total_env_steps + sched.val_every_steps
         end_it = self.iteration + iterations
-        while self.iteration < end_it and (budget is None or self.train_time < budget):
+        while (self.iteration < end_it and (budget is None or self.train_time < budget)
+               and not self._steps_reached() and not (self.verdict and self.verdict.done)):
             self._apply_final_std_ceiling()
             t0 = time.perf_counter()
             with torch.inference_mode():
@@ -349,16 +393,21 @@ class Trainer:
                 sched.save_every_s is not None
                 and self.train_time - last_save_time >= sched.save_every_s
             )
-            due_val = val_every is not None and self.train_time >= self._next_val
-            if due_val:
+            due_val = (sched.val_every_s is not None and self.train_time >= self._next_val) or (
+                sched.val_every_steps is not None
+                and self.env.total_env_steps >= self._next_val_step)
+            if due_val or (validates and self._steps_reached()):
                 self.validate()
-                self._next_val = self.train_time + val_every
             if due_it or due_time or due_val:
                 self.save_checkpoint()
                 last_save_time = self.train_time
-        if val_every is not None:
+        if validates and self._last_val_iteration != self.iteration:
             self.validate()
         self.save_checkpoint()
+
+    def _steps_reached(self) -> bool:
+        cap = self.cfg.schedule.max_env_steps
+        return cap is not None and self.env.total_env_steps >= cap
 
     def _apply_final_std_ceiling(self) -> None:
         """Once δ_p has reached its final value, lower the action-std ceiling to
@@ -373,7 +422,12 @@ class Trainer:
     def validate(self) -> dict:
         """Score the current deterministic actor on the validation episodes (purpose 'val',
         seed 0, δ_p = 0.1), append the row to val.jsonl and keep the best as best_val.pt.
-        Its wall time is not training time."""
+        Its wall time is not training time, and it leaves the training RNG untouched, so how
+        often a run validates does not change what it learns."""
+        with torch.random.fork_rng(devices=[]):
+            return self._validate()
+
+    def _validate(self) -> dict:
         t0 = time.perf_counter()
         policy = current_policy(self.alg, self.cfg, self.env)
         ev = evaluate(policy, self.cfg, self.cfg.schedule.val_episodes, device=self.device,
@@ -392,17 +446,36 @@ class Trainer:
             "val_failures": ev["failures"],
             "val_s": round(time.perf_counter() - t0, 2),
         }
-        with self.val_path.open("a") as f:
-            f.write(json.dumps(row) + "\n")
+        append_jsonl(self.val_path, row)
+        self._last_val_iteration = self.iteration
+        sched = self.cfg.schedule
+        if sched.val_every_s is not None:
+            self._next_val = self.train_time + sched.val_every_s
+        if sched.val_every_steps is not None:  # a fixed grid of env-steps
+            self._next_val_step = (self.env.total_env_steps // sched.val_every_steps + 1
+                                   ) * sched.val_every_steps
         if self.best_val is None or row["val_reward_mean"] > self.best_val["val_reward_mean"]:
             self.best_val = row
-            save_policy(self.run_dir / "best_val.pt", policy.network, policy.metadata)
+            self._best_policy = {
+                "state_dict": {k: v.detach().cpu().clone()
+                               for k, v in policy.network.state_dict().items()},
+                "metadata": policy.metadata,
+            }
+            self._write_best_policy()
+        if self.plateau_rule is not None:
+            self.verdict = judge(read_jsonl(self.val_path), self.plateau_rule)
         if not self.quiet:
             print(f"[{self.cfg.name}] val {row['val_reward_mean']:7.3f} ± "
                   f"{row['val_reward_std']:.3f} ({row['val_failures']} failures) at "
-                  f"{self.train_time / 60:.2f} min; best {self.best_val['val_reward_mean']:.3f}",
-                  flush=True)
+                  f"{self.train_time / 60:.2f} min, {row['env_steps'] / 1e6:.1f} M steps; best "
+                  f"{self.best_val['val_reward_mean']:.3f}"
+                  + (f"; {self.verdict.describe()}" if self.verdict else ""), flush=True)
         return row
+
+    def _write_best_policy(self) -> None:
+        net = PolicyNetwork(self.env.obs_size, self.cfg.ppo.hidden_dims, self.cfg.ppo.activation)
+        net.load_state_dict(self._best_policy["state_dict"])
+        save_policy(self.run_dir / "best_val.pt", net, self._best_policy["metadata"])
 
     def _log(self, losses: dict, collect: float, learn: float, extras: dict) -> None:
         steps = self.env.total_env_steps
@@ -424,8 +497,7 @@ class Trainer:
             "action_std": std,
             **{f"loss_{k}": v for k, v in losses.items()},
         }
-        with self.progress_path.open("a") as f:
-            f.write(json.dumps(row) + "\n")
+        append_jsonl(self.progress_path, row)
         if self.writer is not None:
             for k, v in row.items():
                 if k != "iteration" and isinstance(v, (int, float)) and math.isfinite(v):

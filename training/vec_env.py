@@ -242,13 +242,11 @@ class QuadTrackingEnv(_VecEnvBase):
         if first:
             self.plant, self.sim, self.traj = plant, state, eps.trajectory
             self._rate_sum = torch.zeros(self.num_envs, dtype=self.dtype, device=self.device)
-            self._full_length = torch.ones(self.num_envs, dtype=torch.bool, device=self.device)
             if self.cfg.stagger_first_episode:
                 lengths = torch.randint(
                     1, self.cfg.episode_steps + 1, (self.num_envs,), generator=self._stagger
                 )
                 self.time_limit = lengths.to(self.device)
-                self._full_length = self.time_limit == self.cfg.episode_steps
         else:
             self.plant = _scatter_plant(self.plant, ids, plant)
             self.sim = State(
@@ -260,11 +258,10 @@ class QuadTrackingEnv(_VecEnvBase):
             self.traj = Trajectory(
                 *(
                     getattr(self.traj, n).index_copy(0, ids, getattr(eps.trajectory, n))
-                    for n in ("amplitude", "frequency", "phase", "offset")
+                    for n in _TRAJECTORY_FIELDS
                 )
             )
             self.time_limit = self.time_limit.index_fill(0, ids, self.cfg.episode_steps)
-            self._full_length = self._full_length.index_fill(0, ids, True)
             self._rate_sum = self._rate_sum.index_fill(0, ids, 0.0)
         self.episode_length_buf = self.episode_length_buf.index_fill(0, ids, 0)
 
@@ -277,14 +274,55 @@ class QuadTrackingEnv(_VecEnvBase):
         }
 
     def state_dict(self) -> dict:
-        """Counters needed to resume (the in-flight episodes restart)."""
-        return {"total_env_steps": self.total_env_steps, "episodes_started": self.episodes_started}
+        """Everything a resume needs to continue exactly: the counters and the in-flight
+        episodes (vehicle states, per-environment plants, references, step counters, running
+        scores and the current observation), as tensors on the CPU."""
+        flight = {
+            "sim": {f.name: getattr(self.sim, f.name) for f in dataclasses.fields(State)},
+            "plant": {n: getattr(self.plant, n) for n in _PLANT_PER_ENV},
+            "traj": {n: getattr(self.traj, n) for n in _TRAJECTORY_FIELDS},
+            "episode_length_buf": self.episode_length_buf,
+            "time_limit": self.time_limit,
+            "rate_sum": self._rate_sum,
+            "obs": self._obs,
+        }
+        return {
+            "total_env_steps": self.total_env_steps,
+            "episodes_started": self.episodes_started,
+            "in_flight": _map_tensors(flight, lambda t: t.detach().cpu().clone()),
+        }
 
     def load_state_dict(self, data: dict) -> None:
+        """Restore STATE_DICT's counters and, when it holds them (checkpoints written since the
+        exact resume), the in-flight episodes; older checkpoints restart the in-flight
+        episodes from the next episode indices."""
         self.total_env_steps = int(data["total_env_steps"])
         self.episodes_started = int(data["episodes_started"])
+        flight = data.get("in_flight")
+        if flight is None:
+            return
+        if flight["episode_length_buf"].shape[0] != self.num_envs:
+            raise ValueError(f"the checkpoint's environments number "
+                             f"{flight['episode_length_buf'].shape[0]}, this run has "
+                             f"{self.num_envs}")
+        flight = _map_tensors(flight, lambda t: t.to(self.device))
+        self.sim = dataclasses.replace(self.sim, **flight["sim"])
+        self.plant = dataclasses.replace(self.plant, **flight["plant"])
+        self.traj = Trajectory(*(flight["traj"][n] for n in _TRAJECTORY_FIELDS))
+        self.episode_length_buf = flight["episode_length_buf"]
+        self.time_limit = flight["time_limit"]
+        self._rate_sum = flight["rate_sum"]
+        self._obs = flight["obs"]
 
 
+def _map_tensors(tree, fn):
+    """TREE (nested dicts of tensors) with FN applied to every tensor."""
+    if isinstance(tree, dict):
+        return {k: _map_tensors(v, fn) for k, v in tree.items()}
+    return fn(tree)
+
+
+_TRAJECTORY_FIELDS = ("amplitude", "frequency", "phase", "offset")
 _PLANT_PER_ENV = ("mass", "inertia", "max_thrust", "thrust_coefficient")
 
 

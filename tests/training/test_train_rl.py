@@ -1,6 +1,7 @@
 """A tiny PPO run finishes, exports a policy that loads and acts the same in batch 1 as in a
 batch, refuses mismatching setups, and is reproducible from its seed."""
 
+import dataclasses
 import json
 
 import pytest
@@ -11,7 +12,8 @@ from quad_rl.policy import load_policy, save_policy
 from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
-from training import train_rl
+from training import runs, train_rl
+from training.plateau import judge
 from training.rl_configs import example_names, get_config, parse_model_name
 
 TINY = [
@@ -126,8 +128,8 @@ def test_seeded_training_is_reproducible(tmp_path):
         states.append(trainer.alg.get_policy().state_dict())
     for name, value in states[0].items():
         assert torch.equal(value, states[1][name]), name
-    assert train_rl.checkpoints(tmp_path / "r1") == [tmp_path / "r1" / "model_2.pt"]
-    assert train_rl.checkpoints(tmp_path / "none") == []
+    assert runs.checkpoints(tmp_path / "r1") == [tmp_path / "r1" / "model_2.pt"]
+    assert runs.checkpoints(tmp_path / "none") == []
     resumed = train_rl.Trainer(cfg, tmp_path / "r2", seed=5, tensorboard=False, quiet=True)
     resumed.load_checkpoint(tmp_path / "r1" / "model_2.pt")
     assert resumed.iteration == 2 and resumed.env.total_env_steps == 2 * 8 * 4
@@ -151,8 +153,8 @@ def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
     trainer = train_rl.Trainer(cfg, tmp_path / "run", seed=2, tensorboard=False, quiet=True)
     trainer.train(3)
     rows = [json.loads(line) for line in (tmp_path / "run" / "val.jsonl").read_text().splitlines()]
-    assert len(rows) == 4                                    # after each iteration + the final
-    assert [r["iteration"] for r in rows] == [1, 2, 3, 3]
+    # after each iteration; the final one is not scored twice
+    assert [r["iteration"] for r in rows] == [1, 2, 3]
     assert all(r["val_episodes"] == 3 for r in rows)
     best = max(rows, key=lambda r: r["val_reward_mean"])
     assert trainer.best_val["val_reward_mean"] == best["val_reward_mean"]
@@ -264,3 +266,96 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
     assert old.iteration == 2
     with pytest.raises(ValueError, match="final_max_std"):
         get_config("RL-Opt-Liss-FF_quadrotor", "cpu", final_max_std=1.5)
+
+
+def _campaign_like(cfg, **schedule):
+    """CFG on an env-step validation clock only (no wall-clock dependence)."""
+    base = {"val_every_s": None, "save_every_s": None, "time_budget_s": None}
+    return dataclasses.replace(cfg, schedule=dataclasses.replace(cfg.schedule,
+                                                                 **{**base, **schedule}))
+
+
+def test_a_resumed_run_continues_exactly_where_it_stopped(tmp_path):
+    """Interrupted after iteration 4 with its newest checkpoint at 2, resumed from that one: the
+    run reaches the same weights, learning rate, env-step count, δ_p position, validation clock,
+    best policy and logs (no row twice) as the run that was never interrupted."""
+    cfg = _campaign_like(
+        get_config("RL-Opt-Liss-FF_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
+                   hidden_dims=(16,), val_episodes=2),
+        val_every_steps=64, save_every=2)
+    straight = train_rl.Trainer(cfg, tmp_path / "a", seed=3, tensorboard=False, quiet=True)
+    straight.train(5)
+    stopped = train_rl.Trainer(cfg, tmp_path / "b", seed=3, tensorboard=False, quiet=True)
+    stopped.train(4)
+    (tmp_path / "b" / "model_4.pt").unlink()          # killed before its last checkpoint
+    resumed = train_rl.Trainer(cfg, tmp_path / "b", seed=3, tensorboard=False, quiet=True)
+    resumed.load_checkpoint(tmp_path / "b" / "model_2.pt")
+    assert resumed.iteration == 2 and resumed.env.total_env_steps == 2 * 32
+    resumed.train(3)
+
+    a, b = straight.alg.get_policy().state_dict(), resumed.alg.get_policy().state_dict()
+    for name, value in a.items():
+        assert torch.equal(value, b[name]), name
+    assert resumed.alg.learning_rate == straight.alg.learning_rate
+    assert resumed.env.total_env_steps == straight.env.total_env_steps == 5 * 32
+    assert resumed._next_val_step == straight._next_val_step == 192
+    timing = ("train_time_s", "collect_s", "learn_s", "steps_per_s", "val_s")
+
+    def untimed(row):
+        return {k: v for k, v in row.items() if k not in timing}
+
+    assert untimed(resumed.best_val) == untimed(straight.best_val)
+
+    def rows(run, name):
+        return [untimed(r) for r in runs.read_jsonl(tmp_path / run / name)]
+
+    assert [r["iteration"] for r in rows("b", "progress.jsonl")] == [1, 2, 3, 4, 5]
+    assert rows("b", "progress.jsonl") == rows("a", "progress.jsonl")
+    assert [r["iteration"] for r in rows("b", "val.jsonl")] == [2, 4, 5]
+    assert rows("b", "val.jsonl") == rows("a", "val.jsonl")
+    best_a, best_b = (load_policy(tmp_path / run / "best_val.pt") for run in ("a", "b"))
+    for name, value in best_a.network.state_dict().items():
+        assert torch.equal(value, best_b.network.state_dict()[name]), name
+
+
+def test_the_plateau_rule_and_the_step_cap_stop_a_run(tmp_path):
+    """max_env_steps stops at the first iteration past it and validates there; with a plateau
+    gain the run stops at the first validation where the rule holds, which judge() agrees with."""
+    cfg = _campaign_like(
+        get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
+                   hidden_dims=(16,), val_episodes=2),
+        val_every_steps=32, max_env_steps=4 * 32, keep_checkpoints=1)
+    capped = train_rl.Trainer(cfg, tmp_path / "cap", tensorboard=False, quiet=True)
+    capped.train(100)
+    assert capped.iteration == 4 and capped.env.total_env_steps == 128
+    assert [r["iteration"] for r in runs.read_jsonl(capped.val_path)] == [1, 2, 3, 4]
+    assert runs.checkpoints(tmp_path / "cap") == [tmp_path / "cap" / "model_4.pt"]
+    # a huge gain threshold: the plateau holds at the first validation past the minimum
+    plateau = dataclasses.replace(cfg, schedule=dataclasses.replace(
+        cfg.schedule, max_env_steps=None, plateau_gain=1e9, plateau_min_env_steps=3 * 32))
+    run = train_rl.Trainer(plateau, tmp_path / "plateau", tensorboard=False, quiet=True)
+    run.train(100)
+    assert run.iteration == 3 and run.verdict.state == "plateau"
+    assert run.verdict == judge(runs.read_jsonl(run.val_path), run.plateau_rule)
+
+
+def test_a_checkpoint_that_runs_code_is_refused(tmp_path):
+    """--resume loads with weights_only: a pickled object that would execute is refused in one
+    line naming the file, and so is a file that is not a checkpoint."""
+    evil = tmp_path / "model_1.pt"
+    torch.save({"infos": {}, "actor_state_dict": {}, "payload": _Payload()}, evil)
+    with pytest.raises(ValueError, match="not a loadable training checkpoint") as err:
+        train_rl.policy_from_checkpoint(evil)
+    assert str(evil) in str(err.value) and "weights_only=False" not in str(err.value)
+    assert not (tmp_path / "pwned").exists()
+    plain = tmp_path / "model_2.pt"
+    torch.save({"weights": torch.zeros(2)}, plain)
+    with pytest.raises(ValueError, match="not a training checkpoint"):
+        train_rl.policy_from_checkpoint(plain)
+
+
+class _Payload:
+    def __reduce__(self):
+        import pathlib
+
+        return (pathlib.Path.touch, (pathlib.Path(__file__).parent / "pwned",))

@@ -120,7 +120,7 @@ def test_episode_scores_match_the_batched_rollout(vehicle, task):
     with torch.no_grad():
         net.mlp[-1].bias[0] = HOVER_A0
         net.mlp[-1].weight.mul_(0.3)
-    policy = Policy(net, policy_metadata(_Cfg(cfg), env))
+    policy = Policy(net, policy_metadata(_Cfg(cfg)))
     with torch.no_grad():
         for _ in range(steps):
             _, _, dones, extras = env.step(net(env.get_observations()["policy"]))

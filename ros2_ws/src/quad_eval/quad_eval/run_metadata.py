@@ -6,9 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-OUTPUT_PATHSPECS = (":(top,exclude)*/config/gains/*", ":(top,exclude)*/config/policies/*")
-"""Shipped gain and policy files are outputs, not code: writing one (a tuning study, a training
-run) must not make the next run's provenance dirty. Anchored at the top of the repository
+OUTPUT_PATHSPECS = (":(top,exclude)*/config/gains/*", ":(top,exclude)*/config/policies/*",
+                    ":(top,exclude)campaign/*")
+"""Shipped gain and policy files and the RL campaign's run folders are outputs, not code:
+writing one (a tuning study, a training run, a campaign checkpoint) must not make the next
+run's provenance dirty. Anchored at the top of the repository
 ('top'): a plain exclude pattern is relative to the working directory git runs in."""
 
 

@@ -22,6 +22,7 @@ from torch import nn
 
 from quad_rl.action import NUM_ACTIONS
 from quad_rl.observation import ObservationLayout
+from quad_sim.atomic_file import atomic_write
 
 FORMAT = "quad_rl.policy"
 VERSION = 1
@@ -153,8 +154,7 @@ def save_policy(path: str | Path, network: PolicyNetwork, metadata: dict) -> Pat
         "state_dict": {k: v.detach().cpu().clone() for k, v in network.state_dict().items()},
         "metadata": metadata,
     }
-    torch.save(blob, path)
-    return path
+    return atomic_write(path, lambda f: torch.save(blob, f))
 
 
 def policy_search_dirs() -> list[Path]:

@@ -1,0 +1,61 @@
+"""The campaign trains a run to its stopping rule, exports, ships and commits it; its config is
+the cpu recipe on a wall-clock-free schedule."""
+
+import dataclasses
+import json
+import subprocess
+
+from quad_rl.policy import load_policy
+from training import campaign
+from training.plateau import PlateauRule
+from training.rl_configs import CPU_PPO, get_config
+
+
+def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
+    cfg = campaign.campaign_config("RL-Opt-Liss-FF_aerial_manipulator")
+    recipe = get_config("RL-Opt-Liss-FF_aerial_manipulator", "cpu")
+    assert cfg.ppo == CPU_PPO and cfg.env == recipe.env
+    assert (cfg.schedule.num_envs, cfg.schedule.num_steps_per_env) == (1024, 32)
+    sched = cfg.schedule
+    assert sched.time_budget_s is None and sched.val_every_s is None
+    assert (sched.val_every_steps, sched.val_episodes) == (5_000_000, 1000)
+    assert (sched.plateau_min_env_steps, sched.max_env_steps, sched.plateau_gain) == (
+        100_000_000, 200_000_000, 0.05)
+    names = [r.name for r in campaign.RUNS]
+    assert len(names) == len(set(names)) == 11
+    assert sum(r.ship for r in campaign.RUNS if r.model == "RL-Opt-Liss-FF_quadrotor") == 1
+
+
+def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_path, monkeypatch):
+    repo = tmp_path
+    subprocess.run(["git", "init", "-q", str(repo)], check=True)
+    for key, value in (("user.email", "ci@example.org"), ("user.name", "ci")):
+        subprocess.run(["git", "-C", str(repo), "config", key, value], check=True)
+    monkeypatch.setattr(campaign, "CAMPAIGN_DIR", repo / "campaign")
+    monkeypatch.setattr(campaign, "POLICIES", repo / "policies")
+    monkeypatch.setattr(campaign, "RULE", PlateauRule(min_env_steps=96, max_env_steps=96))
+    for name in ("VAL_EPISODES", "FAILURE_EPISODES", "EVAL_EPISODES"):
+        monkeypatch.setattr(campaign, name, 2)
+    run = campaign.Run("RL-Opt-Hover-None_quadrotor")
+    cfg = campaign.campaign_config(run.model)
+    cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, hidden_dims=(16,)),
+                              schedule=dataclasses.replace(
+        cfg.schedule, num_envs=8, num_steps_per_env=4, val_every_steps=32, val_episodes=2,
+        max_env_steps=96, plateau_min_env_steps=96, save_every=1, save_every_s=None))
+    result = campaign.train_run(run, campaign.Committer(0.0, repo), "abc123", "test", cfg=cfg)
+
+    assert result["verdict"]["state"] == "cap" and result["env_steps"] == 96
+    assert json.loads((run.run_dir / "result.json").read_text())["env_steps"] == 96
+    assert [p.name for p in run.run_dir.glob("model_*.pt")] == ["model_3.pt"]  # newest only
+    shipped = load_policy(run.shipped_path)
+    assert result["shipped"] and shipped.metadata["plateau"]["env_steps"] == 96
+    assert shipped.metadata["val_failures"]["episodes"] == 2
+    assert shipped.metadata["commit"] == "abc123"
+    log = subprocess.run(["git", "-C", str(repo), "log", "--format=%s"], capture_output=True,
+                         text=True, check=True).stdout
+    assert "finished" in log.splitlines()[0] and "checkpoint model_1.pt" in log
+    tracked = subprocess.run(["git", "-C", str(repo), "ls-files"], capture_output=True,
+                             text=True, check=True).stdout.split()
+    assert "campaign/RL-Opt-Hover-None_quadrotor-s0/model_3.pt" in tracked
+    assert "policies/quadrotor/RL-Opt-Hover-None.pt" in tracked
+    assert campaign.status_line(run).split()[1] == "done"
