@@ -11,6 +11,7 @@ from pathlib import Path
 
 import torch
 
+from quad_rl.policy import load_error_reason
 from quad_sim.atomic_file import atomic_write, atomic_write_text
 
 
@@ -69,10 +70,8 @@ def load_checkpoint_blob(path: Path, device="cpu") -> dict:
     except FileNotFoundError:
         raise
     except Exception as exc:  # unpickling refused or a damaged file: one line, no pickle advice
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        if "weights_only" in reason or "Unsupported" in reason or "global" in reason:
-            reason = "it holds objects other than tensors and plain containers"
-        raise ValueError(f"'{path}' is not a loadable training checkpoint: {reason}") from None
+        raise ValueError(f"'{path}' is not a loadable training checkpoint: "
+                         f"{load_error_reason(exc)}") from None
     if not isinstance(blob, dict) or "infos" not in blob or "actor_state_dict" not in blob:
         raise ValueError(f"'{path}' is not a training checkpoint of training/train_rl.py "
                          "(no 'infos' or 'actor_state_dict')")

@@ -37,6 +37,7 @@ from quad_rl.policy import (
     load_policy,
     save_policy,
 )
+from quad_sim.devices import device_arg
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import vehicle_to_dict
@@ -388,7 +389,7 @@ class Trainer:
             self.iteration += 1
             self.train_time += t2 - t0
             self._log(losses, t1 - t0, t2 - t1, extras)
-            due_it = self.iteration % sched.save_every == 0
+            due_it = self.iteration % sched.save_every == 0 or self.iteration == 1
             due_time = (
                 sched.save_every_s is not None
                 and self.train_time - last_save_time >= sched.save_every_s
@@ -577,7 +578,7 @@ def parse_args(argv=None):
     )
     ap.add_argument("--config", required=True, help="model name, e.g. RL-Opt-Liss-FF_quadrotor")
     ap.add_argument("--schedule", default="cpu", choices=["cpu", "paper"])
-    ap.add_argument("--device", default="cpu", help="cpu | cuda | cuda:N")
+    ap.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
         "--iterations", type=int, help="number of PPO updates (default: the schedule's)"
@@ -631,7 +632,12 @@ def main(argv=None) -> int:
         cfg, run_dir, seed=args.seed, device=args.device, tensorboard=not args.no_tensorboard
     )
     if args.resume:
-        trainer.load_checkpoint(args.resume)
+        try:
+            trainer.load_checkpoint(args.resume)
+        except (ValueError, KeyError) as exc:
+            reason = exc if isinstance(exc, ValueError) else f"it lacks the entry {exc}"
+            print(f"train_rl: --resume '{args.resume}': {reason}", file=sys.stderr)
+            return 2
         print(
             f"resumed {args.resume} at iteration {trainer.iteration} "
             f"({trainer.train_time / 60:.1f} min)"

@@ -47,6 +47,7 @@ from quad_gc.gains import (
     save_gains,
 )
 from quad_gc.geometric import FF_DERIVATIVES
+from quad_sim.devices import device_arg
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.tasks import EPISODE_STEPS
@@ -180,12 +181,54 @@ worker (killed process or machine): another worker marks it FAIL and runs a retr
 same gains (optuna's RetryFailedTrialCallback), so a killed worker loses no trial."""
 
 
+STORAGE_ATTEMPTS = 5
+"""Tries to open an RDB storage: workers starting together on a fresh database race to create
+its schema (one gets IntegrityError on alembic_version, or 'database is locked'); the loser
+retries once the winner's schema is in."""
+
+
 def make_storage(url: str, heartbeat: int = HEARTBEAT_S) -> optuna.storages.RDBStorage:
     """An RDB storage (SQLite file, PostgreSQL, MySQL URL) with heartbeats on."""
     from optuna.storages import RDBStorage, RetryFailedTrialCallback
+    from sqlalchemy.exc import IntegrityError, OperationalError
 
-    return RDBStorage(url, heartbeat_interval=heartbeat, grace_period=GRACE_PERIODS * heartbeat,
-                      heartbeat_stale_trial_callback=RetryFailedTrialCallback(max_retry=3))
+    for attempt in range(STORAGE_ATTEMPTS):
+        try:
+            return RDBStorage(
+                url, heartbeat_interval=heartbeat, grace_period=GRACE_PERIODS * heartbeat,
+                heartbeat_stale_trial_callback=RetryFailedTrialCallback(max_retry=3))
+        except (IntegrityError, OperationalError):
+            if attempt == STORAGE_ATTEMPTS - 1:
+                raise
+            time.sleep(0.2 * (attempt + 1))
+    raise AssertionError("unreachable")
+
+
+def check_storage_url(url: str) -> None:
+    """ValueError in one line when URL is not an RDB URL whose database driver is installed."""
+    from sqlalchemy.engine import make_url
+    from sqlalchemy.exc import ArgumentError, NoSuchModuleError
+
+    try:
+        make_url(url).get_dialect()
+    except (ArgumentError, NoSuchModuleError, ValueError) as exc:
+        raise ValueError(f"--storage '{url}' is not a usable database URL (e.g. "
+                         f"sqlite:///study.db, postgresql+psycopg2://user@host/db): "
+                         f"{str(exc).splitlines()[0]}") from None
+    except ImportError as exc:
+        raise ValueError(f"--storage '{url}': its database driver is not installed "
+                         f"({exc.name or exc})") from None
+
+
+def check_writable(path: Path, what: str) -> None:
+    """ValueError naming WHAT when PATH cannot be written (checked before hours of work)."""
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        probe = path.parent / f".{path.name}.probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise ValueError(f"{what} '{path}' cannot be written: {exc.strerror or exc}") from None
 
 
 def open_study(cfg: TuneConfig, seed_offset: int = 0) -> optuna.Study:
@@ -441,7 +484,7 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--study", default=None, help="study name (default from the options)")
     p.add_argument("--name", default=None, help="gain-set name (default GC-Opt-<task>-<mode>...)")
     p.add_argument("--out", default=None, help="best-gains YAML (default runs/tuning/<name>.yaml)")
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
     p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
@@ -472,6 +515,14 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
         p.error("--val-top-k and --val-episodes must be >= 1, --eval-episodes >= 0")
     if not (math.isfinite(args.range_scale) and args.range_scale > 0):
         p.error(f"--range-scale must be a positive number, got {args.range_scale}")
+    try:
+        load_vehicle(args.vehicle)
+        if args.storage:
+            check_storage_url(args.storage)
+        if args.out:
+            check_writable(Path(args.out), "--out")
+    except ValueError as exc:
+        p.error(str(exc) if str(exc).startswith("--") else f"--vehicle: {exc}")
     fields = {f.name for f in dataclasses.fields(TuneConfig)}
     cfg = TuneConfig(**{k: v for k, v in vars(args).items() if k in fields})
     return cfg, args

@@ -70,6 +70,7 @@ def test_cli_errors_are_clear(tmp_path, capsys):
     (["--episodes", "1000000000000"], "--episodes"),
     (["--steps", "0"], "--steps"),
     (["--dr", "5"], "--dr"),
+    (["--device", "banana"], "--device"),
 ])
 def test_out_of_range_options_are_one_line(tmp_path, capsys, extra, needle):
     with pytest.raises(SystemExit) as exc:

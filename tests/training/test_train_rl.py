@@ -3,6 +3,7 @@ batch, refuses mismatching setups, and is reproducible from its seed."""
 
 import dataclasses
 import json
+from pathlib import Path
 
 import pytest
 import torch
@@ -128,7 +129,8 @@ def test_seeded_training_is_reproducible(tmp_path):
         states.append(trainer.alg.get_policy().state_dict())
     for name, value in states[0].items():
         assert torch.equal(value, states[1][name]), name
-    assert runs.checkpoints(tmp_path / "r1") == [tmp_path / "r1" / "model_2.pt"]
+    # the first iteration is checkpointed at once (a run killed in its first minute resumes)
+    assert runs.checkpoints(tmp_path / "r1") == [tmp_path / "r1" / f"model_{k}.pt" for k in (1, 2)]
     assert runs.checkpoints(tmp_path / "none") == []
     resumed = train_rl.Trainer(cfg, tmp_path / "r2", seed=5, tensorboard=False, quiet=True)
     resumed.load_checkpoint(tmp_path / "r1" / "model_2.pt")
@@ -192,6 +194,7 @@ def test_bad_configs_fail_in_one_line_before_training(argv, message, capsys, tmp
     (["--iterations", "0"], "--iterations must be >= 1"),
     (["--time-budget-min", "0"], "--time-budget-min must be positive"),
     (["--resume", "/nonexistent/model_3.pt"], "does not exist"),
+    (["--device", "banana"], "'banana' is not a torch device"),
 ])
 def test_bad_arguments_are_usage_errors(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
@@ -347,7 +350,7 @@ def test_a_checkpoint_that_runs_code_is_refused(tmp_path):
     with pytest.raises(ValueError, match="not a loadable training checkpoint") as err:
         train_rl.policy_from_checkpoint(evil)
     assert str(evil) in str(err.value) and "weights_only=False" not in str(err.value)
-    assert not (tmp_path / "pwned").exists()
+    assert not (Path(__file__).parent / "pwned").exists()
     plain = tmp_path / "model_2.pt"
     torch.save({"weights": torch.zeros(2)}, plain)
     with pytest.raises(ValueError, match="not a training checkpoint"):
@@ -359,3 +362,14 @@ class _Payload:
         import pathlib
 
         return (pathlib.Path.touch, (pathlib.Path(__file__).parent / "pwned",))
+
+
+def test_resume_from_a_file_that_is_not_a_checkpoint_is_one_line(tmp_path, capsys):
+    bad = tmp_path / "model_7.pt"
+    bad.write_bytes(b"not a checkpoint")
+    argv = ["--config", "RL-Opt-Liss-FF_quadrotor", *TINY, "--run-dir", str(tmp_path / "r"),
+            "--resume", str(bad)]
+    assert train_rl.main(argv) == 2
+    err = capsys.readouterr().err
+    assert f"--resume '{bad}'" in err and "not a loadable training checkpoint" in err
+    assert len(err.strip().splitlines()) == 1 and "weights_only" not in err

@@ -143,3 +143,35 @@ def test_out_of_range_seed_and_worker_options_are_one_line(capsys):
         with pytest.raises(SystemExit) as exc:
             parse_args(argv)
         assert exc.value.code == 2 and needle in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--vehicle", "nosuch"], "--vehicle: unknown vehicle 'nosuch'"),
+    (["--storage", "bogus://x"], "--storage 'bogus://x' is not a usable database URL"),
+    (["--device", "banana"], "'banana' is not a torch device"),
+    (["--out", "/proc/no/such/dir/g.yaml"], "--out '/proc/no/such/dir/g.yaml' cannot be written"),
+])
+def test_bad_values_are_usage_errors_before_any_trial(argv, needle, capsys):
+    """Issue 26: these were tracebacks, --out only after every trial had run."""
+    with pytest.raises(SystemExit) as exc:
+        tune_gc.parse_args(argv)
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and needle in err and "Traceback" not in err
+
+
+def test_a_storage_schema_race_is_retried(monkeypatch, tmp_path):
+    """Two workers starting on a fresh SQLite study race to create its schema; the loser's
+    IntegrityError (alembic_version) is retried instead of killing the worker."""
+    from sqlalchemy.exc import IntegrityError
+
+    real, calls = optuna.storages.RDBStorage, []
+
+    def racing(url, **kwargs):
+        calls.append(url)
+        if len(calls) == 1:
+            raise IntegrityError("INSERT INTO alembic_version", {}, Exception("UNIQUE"))
+        return real(url, **kwargs)
+
+    monkeypatch.setattr(optuna.storages, "RDBStorage", racing)
+    storage = tune_gc.make_storage(f"sqlite:///{tmp_path / 's.db'}")
+    assert len(calls) == 2 and storage.get_all_studies() == []

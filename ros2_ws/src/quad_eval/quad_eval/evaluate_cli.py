@@ -27,6 +27,7 @@ from quad_eval.metrics_csv import offline_rows, write_metrics_csv
 from quad_eval.objective import ObjectiveConfig
 from quad_eval.plots import plot_error_over_time
 from quad_eval.rollout import RolloutConfig, rollout
+from quad_sim.devices import device_arg
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS
@@ -50,7 +51,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
     p.add_argument("--out", required=True, help="output directory")
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--steps", type=int, default=EPISODE_STEPS, help="control steps per episode")
     p.add_argument("--no-progress", action="store_true")

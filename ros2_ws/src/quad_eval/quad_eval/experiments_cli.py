@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 from quad_eval.experiments.registry import EXPERIMENTS
+from quad_sim.devices import device_arg
 
 
 def build_parser():
@@ -45,7 +46,7 @@ def build_parser():
                         "the offline ones (exit 1 if not)")
     p.add_argument("--ros-episodes", type=int, default=20,
                    help="episodes of the ROS parity run (the first of the same 'eval' episodes)")
-    p.add_argument("--device", default="cpu")
+    p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--no-progress", action="store_true")
     return p
 

@@ -206,6 +206,16 @@ def list_policies() -> list[str]:
     return sorted(names)
 
 
+def load_error_reason(exc: Exception) -> str:
+    """One line on why torch.load(..., weights_only=True) failed, without torch's advice to
+    load the file with weights_only=False (that would run whatever code the file holds)."""
+    text = str(exc).strip()
+    if "Weights only load failed" in text or "weights_only" in text:
+        return "it holds objects other than tensors and plain containers (refused: loading " \
+               "it could run code)"
+    return (text.splitlines() or [type(exc).__name__])[0]
+
+
 def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None = None) -> Policy:
     """A shipped policy by NAME ('RL-Opt-Liss-FF' with vehicle_name, or
     'RL-Opt-Liss-FF_quadrotor') or a policy file path."""
@@ -213,9 +223,8 @@ def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None
     try:
         blob = torch.load(path, map_location=device, weights_only=True)
     except Exception as exc:  # torch raises RuntimeError, UnpicklingError, EOFError, ...
-        first = (str(exc).strip().splitlines() or [type(exc).__name__])[0]
         raise ValueError(f"'{path}' is not a readable policy file (truncated, or not written by "
-                         f"quad_rl.policy.save_policy): {first}") from None
+                         f"quad_rl.policy.save_policy): {load_error_reason(exc)}") from None
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"'{path}' is not a quad_rl policy file (format tag missing)")
     if int(blob.get("version", 0)) > VERSION:
