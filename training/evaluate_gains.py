@@ -12,10 +12,9 @@ import argparse
 import sys
 from pathlib import Path
 
-import yaml
-
 from quad_eval.run_metadata import commit_label
 from quad_gc.gains import gains_from_dict, save_gains
+from quad_sim.yaml_files import load_yaml_file
 from training.tune_gc import EVAL_EPISODES, TuneConfig, held_out_metrics
 
 
@@ -30,7 +29,7 @@ def _header(path: Path) -> str | None:
 
 def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES) -> dict:
     """Add held-out metrics for `tasks` to the gain file at `path`; returns them by task."""
-    data = yaml.safe_load(path.read_text())
+    data = load_yaml_file(path, "gains file")
     vehicle = data.get("vehicle") if isinstance(data, dict) else None
     gains = gains_from_dict(data, f"gains file '{path}'", vehicle)
     md = dict(gains.metadata)

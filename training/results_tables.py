@@ -27,12 +27,12 @@ VEHICLES = ("quadrotor", "aerial_manipulator")
 
 
 def _load_all_gains() -> list:
-    import yaml
+    from quad_sim.yaml_files import load_yaml_file
 
     sets = []
     for vehicle in VEHICLES:
         for path in sorted((source_gains_dir() / vehicle).glob("*.yaml")):
-            data = yaml.safe_load(path.read_text())
+            data = load_yaml_file(path, "gains file")
             sets.append(gains_from_dict(data, f"gains file '{path}'", vehicle))
     return sets
 

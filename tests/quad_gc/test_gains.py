@@ -143,3 +143,17 @@ def test_ff_derivatives_option_round_trips_defaults_to_full_and_is_checked(tmp_p
         load_gains(_write(tmp_path, _good(ff_derivatives="jerk"), "b.yaml"), "quadrotor")
     with pytest.raises(ValueError, match="'ff_derivatives' must be one of"):
         GainSet(**VALUES, ff_derivatives="none")
+
+
+def test_gains_read_numbers_as_the_vehicle_files_do(tmp_path):
+    """`kp_xy: 2e1` is a number in a gains file as in a vehicle file (YAML 1.2), not text."""
+    path = _write(tmp_path, _good())
+    path.write_text(path.read_text().replace("kp_xy: 16.0", "kp_xy: 2e1"))
+    assert load_gains(path, "quadrotor").kp_xy == 20.0
+
+
+def test_a_gains_file_with_a_syntax_error_names_file_and_line(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("name: X\ngains: {kp_xy: 1\n")
+    with pytest.raises(ValueError, match=rf"gains file '{path}': not valid YAML \(line 3"):
+        load_gains(path, "quadrotor")

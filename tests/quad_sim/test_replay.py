@@ -14,6 +14,7 @@ from quad_sim.replay import (
     STATE_COLUMNS,
     Commands,
     ReplayError,
+    check_time_unit,
     parse_commands,
     parse_initial_state,
     read_commands,
@@ -320,3 +321,18 @@ def test_milliseconds_are_refused_in_one_line_and_converted_on_request(tmp_path,
 def test_utf8_bom_is_not_part_of_the_first_column(tmp_path, capsys):
     assert main(_ms_files(tmp_path, bom=True) + ["--time-unit", "ms"]) == 0
     assert "301 states" in capsys.readouterr().out
+
+
+def test_a_long_replay_nobody_asked_for_is_refused(tmp_path, capsys):
+    """Issue 26: non-whole large times (100000.5 s) silently replayed 10^7 steps."""
+    argv = _ms_files(tmp_path)
+    cmds = tmp_path / "cmds.csv"
+    cmds.write_text(f"t,thrust,mx,my,mz\n0,{0.8 * GRAVITY},0,0,0\n100000.5,0,0,0,0\n")
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "spans 100000.5 s" in err and "--time-unit s" in err
+    assert not (tmp_path / "out.csv").exists()
+    commands = read_commands(cmds)
+    check_time_unit(commands, duration=1.0)            # a duration asks for what it gets
+    with pytest.raises(ReplayError, match="20,000,100-step replay"):   # the last row held as long
+        check_time_unit(commands)

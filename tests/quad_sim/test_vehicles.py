@@ -173,3 +173,10 @@ def test_a_name_only_record_compares_names():
     assert vehicle_mismatch("aerial_manipulator", "quadrotor") == (
         "made for vehicle 'aerial_manipulator', not 'quadrotor'")
     assert vehicle_mismatch(vehicle_to_dict(QUADROTOR), "quadrotor") is None
+
+
+def test_a_vehicle_file_with_a_syntax_error_names_file_and_line(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text("base: quadrotor\nmass: [1.0\n")
+    with pytest.raises(ValueError, match=rf"vehicle file '{path}': not valid YAML \(line 3"):
+        load_vehicle(path)

@@ -26,6 +26,7 @@ import yaml
 
 from quad_gc.geometric import FF_DERIVATIVES
 from quad_sim.vehicles import vehicle_mismatch
+from quad_sim.yaml_files import load_yaml_file
 
 MODES = ("ff", "none", "pid")
 """Reference information: 'ff' (horizon feedforward), 'none' (g, g' only), 'pid' (integral)."""
@@ -218,8 +219,5 @@ def load_gains(name_or_path: str | Path, vehicle_name: str) -> GainSet:
         path = find_gains(key, vehicle_name)
     elif not path.is_file():
         raise FileNotFoundError(f"gains file '{path}' does not exist")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ValueError(f"gains file '{path}': not valid YAML ({exc})") from exc
+    data = load_yaml_file(path, "gains file")
     return gains_from_dict(data, source=f"gains file '{path}'", vehicle_name=vehicle_name)

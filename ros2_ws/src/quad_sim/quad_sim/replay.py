@@ -195,25 +195,31 @@ def read_commands(path: str | Path) -> Commands:
 
 
 MAX_STEPS_WITHOUT_CONFIRMATION = 100_000
-"""Physics steps (1000 s) above which a replay whose times look like milliseconds is refused."""
+"""Physics steps (1000 s) above which a replay nobody asked for is refused (check_time_unit)."""
 
 
 def check_time_unit(commands: Commands, source: str = "CMDS.csv", dt: float = 0.01,
                     duration: float | None = None) -> None:
-    """Refuse times that look like milliseconds: whole numbers, at least 10 apart, spanning
-    more than MAX_STEPS_WITHOUT_CONFIRMATION physics steps (`simulate --time-unit` says which
-    unit is meant)."""
+    """Refuse a replay of more than MAX_STEPS_WITHOUT_CONFIRMATION physics steps that nobody
+    asked for (no --duration, no --time-unit): times that look like milliseconds (whole numbers
+    at least 10 apart) are named as such; any other long span (e.g. 100000.5 s) must be
+    confirmed with `simulate --time-unit s`."""
     t = commands.t
     if duration is not None or len(t) < 2:
         return
     gaps = np.diff(t)
     span_steps = (t[-1] - t[0] + float(np.median(gaps))) / dt
-    if (span_steps > MAX_STEPS_WITHOUT_CONFIRMATION and np.all(t == np.round(t))
-            and float(np.median(gaps)) >= 10):
+    if span_steps <= MAX_STEPS_WITHOUT_CONFIRMATION:
+        return
+    if np.all(t == np.round(t)) and float(np.median(gaps)) >= 10:
         raise ReplayError(
             f"{source}: column 't' looks like milliseconds ({t[0]:g}, {t[1]:g}, ... "
             f"{t[-1]:g}): read as seconds that is a {span_steps:,.0f}-step replay; times are in "
             "seconds: pass --time-unit ms to convert, or --time-unit s to confirm")
+    raise ReplayError(
+        f"{source}: column 't' spans {t[-1] - t[0]:.10g} s ({t[0]:.10g} .. {t[-1]:.10g}), a "
+        f"{span_steps:,.0f}-step replay (more than {MAX_STEPS_WITHOUT_CONFIRMATION * dt:g} s): "
+        "pass --time-unit s to confirm, or --duration to simulate less")
 
 
 def command_steps(commands: Commands, dt: float, source: str = "CMDS.csv",

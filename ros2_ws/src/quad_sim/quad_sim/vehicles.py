@@ -19,11 +19,10 @@ limit (2.1 mm) made every yaw command saturate rotors under Realistic dynamics.
 
 import dataclasses
 import math
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
-import yaml
+from quad_sim.yaml_files import load_yaml_file
 
 GRAVITY = 9.81
 """Gravitational acceleration (m/s^2), along -z of the ENU world frame."""
@@ -114,17 +113,6 @@ AERIAL_MANIPULATOR = VehicleParams(name="aerial_manipulator", ee_offset=(0.0, 0.
 BUILTIN_VEHICLES = {v.name: v for v in (QUADROTOR, AERIAL_MANIPULATOR)}
 
 
-class _Yaml12FloatLoader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats without a dot (`1e-9`, `17e-3`) as numbers:
-    PyYAML follows YAML 1.1 and reads them as text. Quoted scalars stay text."""
-
-
-_Yaml12FloatLoader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
-    list("-+0123456789"))
-
-
 def load_vehicle(name_or_path: str | Path) -> VehicleParams:
     """A built-in vehicle by name, or one read from a YAML file of VehicleParams fields.
 
@@ -139,7 +127,7 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
         )
     if not path.is_file():
         raise FileNotFoundError(f"vehicle file '{path}' does not exist")
-    data = yaml.load(path.read_text(), Loader=_Yaml12FloatLoader) or {}
+    data = load_yaml_file(path, "vehicle file") or {}
     if not isinstance(data, dict):
         raise ValueError(f"vehicle file '{path}': expected a mapping of fields")
     base = BUILTIN_VEHICLES.get(data.pop("base", "quadrotor"))
