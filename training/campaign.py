@@ -174,6 +174,9 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
             save_policy(run.shipped_path, policy.network, policy.metadata)
             result["shipped"] = True
     atomic_write_text(run.run_dir / "result.json", json.dumps(result, indent=1) + "\n")
+    from training import results_tables  # the table shows finished runs: keep it current
+
+    atomic_write_text(results_tables.RL_TABLE, results_tables.render_rl_table())
     return result
 
 
@@ -202,7 +205,9 @@ def train_run(run: Run, committer: Committer, commit: str, command: str,
     if not (trainer.verdict and trainer.verdict.done):
         trainer.train(cfg.schedule.max_iterations)
     result = finish(run, trainer, command)
-    paths = [run.run_dir] + ([run.shipped_path] if result["shipped"] else [])
+    from training.results_tables import RL_TABLE
+
+    paths = [run.run_dir, RL_TABLE] + ([run.shipped_path] if result["shipped"] else [])
     committer.maybe(paths, f"campaign: {run.name} finished, {result['verdict']['summary']}; "
                     f"{result['val_failures']['failures']} failures of {FAILURE_EPISODES} 'val'"
                     + ("; shipped" if result["shipped"] else ""), force=True)

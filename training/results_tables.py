@@ -12,6 +12,7 @@ from the shipped files: a test compares them.
 """
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -164,7 +165,43 @@ def render_rl_table(policies=None, gc_sets=None) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     lines += [_rl_row(p, by_name) for p in policies]
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + ["", *render_campaign_section()]) + "\n"
+
+
+def render_campaign_section(results: dict | None = None) -> list[str]:
+    """The RL campaign's rule and one row per run (training/campaign.py): its finished runs'
+    result.json, the others 'not finished' (the table changes only when a run finishes)."""
+    from training import campaign
+
+    if results is None:
+        results = {run.name: json.loads((run.run_dir / "result.json").read_text())
+                   for run in campaign.RUNS if (run.run_dir / "result.json").is_file()}
+    lines = [
+        "## The campaign: every model trained to a plateau (`python -m training.campaign`)",
+        "",
+        f"Rule: {campaign.RULE.describe()}; validation on {campaign.VAL_EPISODES} `val` episodes "
+        f"every {campaign.VAL_EVERY_STEPS / 1e6:.0f} M env-steps; the cpu recipe otherwise "
+        "unchanged. *Failures*: diverged episodes of the chosen policy on "
+        f"{campaign.FAILURE_EPISODES} `val` episodes. *Held-out*: 1000 `eval` episodes, "
+        "reported only. *Shipped*: whether it replaced the shipped file (better on the same 1000 "
+        "`val` episodes).",
+        "",
+        "| run | env-steps | training time | verdict | best val (1000) | failures (5000 val) | "
+        "held-out reward | shipped |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for run in campaign.RUNS:
+        r = results.get(run.name)
+        if r is None:
+            lines.append(f"| {run.name} | not finished | | | | | | |")
+            continue
+        ev = r.get("eval") or {}
+        held_out = f"{ev['reward_mean']:.3f} ({ev['failures']} failures)" if ev else "-"
+        lines.append(
+            f"| {run.name} | {r['env_steps'] / 1e6:.1f} M | {r['train_time_s'] / 3600:.2f} h | "
+            f"{r['verdict']['summary']} | {r['best_val']['val_reward_mean']:.3f} | "
+            f"{r['val_failures']['failures']} | {held_out} | {'yes' if r['shipped'] else 'no'} |")
+    return lines
 
 
 def main(argv=None) -> int:

@@ -6,7 +6,7 @@ import json
 import subprocess
 
 from quad_rl.policy import load_policy
-from training import campaign
+from training import campaign, results_tables
 from training.plateau import PlateauRule
 from training.rl_configs import CPU_PPO, get_config
 
@@ -36,6 +36,7 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     monkeypatch.setattr(campaign, "RULE", PlateauRule(min_env_steps=96, max_env_steps=96))
     for name in ("VAL_EPISODES", "FAILURE_EPISODES", "EVAL_EPISODES"):
         monkeypatch.setattr(campaign, name, 2)
+    monkeypatch.setattr(results_tables, "RL_TABLE", repo / "rl.md")
     run = campaign.Run("RL-Opt-Hover-None_quadrotor")
     cfg = campaign.campaign_config(run.model)
     cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, hidden_dims=(16,)),
@@ -58,4 +59,22 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
                              text=True, check=True).stdout.split()
     assert "campaign/RL-Opt-Hover-None_quadrotor-s0/model_3.pt" in tracked
     assert "policies/quadrotor/RL-Opt-Hover-None.pt" in tracked
+    assert "rl.md" in tracked and "## The campaign" in (repo / "rl.md").read_text()
     assert campaign.status_line(run).split()[1] == "done"
+
+
+def test_the_rl_table_shows_finished_runs_and_the_rule():
+    run = campaign.RUNS[0]
+    result = {"env_steps": 150_000_000, "train_time_s": 5400.0, "shipped": True,
+              "verdict": {"summary": "plateau at 150.0 M env-steps: best 'val' 13.000, gain over "
+                                     "the last third +0.010"},
+              "best_val": {"val_reward_mean": 13.0}, "val_failures": {"failures": 3},
+              "eval": {"reward_mean": 12.9, "failures": 1}}
+    lines = results_tables.render_campaign_section({run.name: result})
+    text = "\n".join(lines)
+    assert "best(S) - best(2S/3)" in text and "5000 `val`" in text
+    row = next(line for line in lines if line.startswith(f"| {run.name} "))
+    assert row == (f"| {run.name} | 150.0 M | 1.50 h | plateau at 150.0 M env-steps: best 'val' "
+                   "13.000, gain over the last third +0.010 | 13.000 | 3 | 12.900 (1 failures) "
+                   "| yes |")
+    assert f"| {campaign.RUNS[1].name} | not finished |" in text
