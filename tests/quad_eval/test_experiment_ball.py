@@ -39,3 +39,15 @@ def test_a_vehicle_that_stays_put_misses_by_the_throw_displacement():
     th = make_throws(BallConfig(time_to_catch=1.09), 0, range(4))
     # the EE stays at the start (0, 0): the miss is the crossing point's horizontal distance
     np.testing.assert_allclose(d, np.linalg.norm(th.crossing_w[..., :2], axis=2), atol=1e-9)
+
+
+def test_a_vehicle_that_stays_put_under_chained_throws_misses_by_their_crossing_points():
+    """The former geometry: each ball leaves from above the previous crossing point, so a
+    vehicle that does not move misses by the running sum of the throws' displacements."""
+    v = load_vehicle("aerial_manipulator")
+    d = evaluate_ball(Frozen(v), v, [1.09], 4, dtype=torch.float64, distances=True,
+                      throw_origin="previous")[1.09]
+    th = make_throws(BallConfig(time_to_catch=1.09, throw_origin="previous"), 0, range(4))
+    np.testing.assert_allclose(d, np.linalg.norm(th.crossing_w[..., :2], axis=2), atol=1e-9)
+    summed = np.cumsum(th.velocity_w[..., :2] * 1.09, axis=1)
+    np.testing.assert_allclose(th.crossing_w[..., :2], summed, atol=1e-12)

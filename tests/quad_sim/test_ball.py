@@ -49,13 +49,27 @@ def test_throws_cross_the_catch_height_at_the_crossing_point():
         np.testing.assert_allclose(pos, th.crossing_w[:, j], atol=1e-12)
         assert np.all(vel[:, 2] < 0)   # caught on the way down
         np.testing.assert_allclose(th.crossing_w[:, j, 2], 0.5)
-    # each throw leaves from 2 m above the previous crossing point (the first above the start)
-    np.testing.assert_allclose(th.launch_w[:, 0, :2], 0.0)
-    np.testing.assert_allclose(th.launch_w[:, 1:, :2], th.crossing_w[:, :-1, :2])
+    # by default (the authors' geometry) every throw leaves from 2 m above the start point
+    np.testing.assert_allclose(th.launch_w[..., :2], 0.0)
     np.testing.assert_allclose(th.launch_w[..., 2], 2.0)
     # horizontal displacement of a throw = v_h T
     np.testing.assert_allclose(th.crossing_w[:, :, :2] - th.launch_w[:, :, :2],
                                th.velocity_w[:, :, :2] * 1.09, atol=1e-12)
+
+
+def test_chained_throws_leave_from_the_previous_crossing_point():
+    """The former geometry, kept as an option: throw j > 0 leaves from above the crossing point
+    of throw j - 1; the throws' velocities are the same as the default geometry's."""
+    chained = make_throws(BallConfig(time_to_catch=1.09, throw_origin="previous"), 0, range(6))
+    default = make_throws(BallConfig(time_to_catch=1.09), 0, range(6))
+    np.testing.assert_allclose(chained.launch_w[:, 0, :2], 0.0)
+    np.testing.assert_allclose(chained.launch_w[:, 1:, :2], chained.crossing_w[:, :-1, :2])
+    np.testing.assert_allclose(chained.crossing_w[:, :, :2] - chained.launch_w[:, :, :2],
+                               chained.velocity_w[:, :, :2] * 1.09, atol=1e-12)
+    np.testing.assert_array_equal(chained.velocity_w, default.velocity_w)
+    assert not np.allclose(chained.crossing_w[:, 1:], default.crossing_w[:, 1:])
+    with pytest.raises(ValueError, match="throw_origin"):
+        BallConfig(throw_origin="above")
 
 
 def test_throws_are_bit_identical_alone_or_batched_and_paired_across_times_to_catch():
@@ -128,6 +142,11 @@ def test_ball_task_names_round_trip_and_bad_ones_are_refused():
     from quad_sim.ball import parse_task, task_episodes, task_name
 
     assert task_name(1.53) == "ball-1.53" and parse_task("ball-1.53").time_to_catch == 1.53
+    assert parse_task("ball-1.53").throw_origin == "start"
+    assert task_name(1.09, "previous") == "ball-1.09-chained"
+    chained = parse_task("ball-1.09-chained")
+    assert (chained.time_to_catch, chained.throw_origin) == (1.09, "previous")
+    assert task_episodes("ball-1.09-chained", 0, [0]).task == "ball-1.09-chained"
     assert parse_task("lissajous") is None
     with pytest.raises(ValueError, match="ball-x"):
         parse_task("ball-x")

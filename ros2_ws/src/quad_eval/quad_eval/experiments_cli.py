@@ -25,6 +25,7 @@ import time
 from pathlib import Path
 
 from quad_eval.experiments.registry import EXPERIMENTS
+from quad_sim.ball import THROW_ORIGINS
 from quad_sim.devices import device_arg
 
 
@@ -40,6 +41,10 @@ def build_parser():
     p.add_argument("--steps", type=int, default=500, help="control steps per tracking episode")
     p.add_argument("--ball-evaluations", type=int, default=100,
                    help="ball-catching evaluations (5 throws each) per time-to-catch")
+    p.add_argument("--ball-throws", choices=THROW_ORIGINS, default="start",
+                   help="where the balls are thrown from: above the start position, every throw "
+                        "('start', the authors' geometry), or above the previous crossing point "
+                        "('previous', the project's former geometry)")
     p.add_argument("--ros", action="store_true",
                    help="best of the best: also run --ros-episodes of the same episodes through "
                         "the ROS nodes (benchmark) and check that the bag-based metrics equal "
@@ -64,7 +69,8 @@ def main(argv=None) -> int:
 
     try:
         options = RunOptions(episodes=args.episodes, seed=args.seed, steps=args.steps,
-                             ball_evaluations=args.ball_evaluations, device=args.device,
+                             ball_evaluations=args.ball_evaluations,
+                             ball_throw_origin=args.ball_throws, device=args.device,
                              progress=not args.no_progress)
     except ValueError as exc:
         print(f"experiments: ERROR: {exc}", file=sys.stderr)

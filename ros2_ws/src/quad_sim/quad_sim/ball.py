@@ -11,9 +11,13 @@ catch height (0.5 m) on its way down exactly T s later (the time-to-catch):
 
 Choices this module makes (SPEC.md leaves them open):
 - the vehicle's tracked point (the end-effector) starts at rest at `start` (0, 0, 0.5) m, level,
-  heading 0; throw 0 leaves from directly above it, and throw j > 0 from directly above the
-  crossing point of throw j - 1 (where a vehicle that caught the last ball is), so every throw
-  asks for a displacement of v_h * T;
+  heading 0. Where the throws leave from (`throw_origin`):
+  * 'start' (default, as the authors' code): every throw leaves from directly above the start
+    position, so throw j asks the vehicle to fly from the crossing point of throw j - 1 to
+    start + v_h,j T;
+  * 'previous' (the project's former geometry, task 'ball-<T>-chained'): throw j > 0 leaves
+    from directly above the crossing point of throw j - 1 (where a vehicle that caught the last
+    ball is), so every throw asks for a displacement of v_h,j T;
 - at the throw the controller's goal becomes the crossing point (x_c, y_c, z_c) with heading 0:
   a constant reference (a hover goal, A = 0) until the next throw; the horizon a controller sees
   repeats the current goal (nobody knows the next throw before it leaves);
@@ -41,9 +45,12 @@ GRAVITY = 9.81
 TIMES_TO_CATCH = (0.79, 1.09, 1.53, 1.99)
 """SPEC.md's times-to-catch, s."""
 TASK_PREFIX = "ball-"
-"""Ball catching is the task 'ball-<T>' (e.g. 'ball-1.53'): everything that regenerates an
-episode from (task, seed, index, purpose) (sim node, ball node, bag analysis) then gets the
-throws of that time-to-catch."""
+"""Ball catching is the task 'ball-<T>' (e.g. 'ball-1.53'), or 'ball-<T>-chained' for the
+'previous' throw origin: everything that regenerates an episode from (task, seed, index,
+purpose) (sim node, ball node, bag analysis) then gets the throws of that time-to-catch and
+geometry."""
+THROW_ORIGINS = ("start", "previous")
+CHAINED_SUFFIX = "-chained"
 
 
 @dataclass(frozen=True)
@@ -64,6 +71,9 @@ class BallConfig:
     """Horizontal distance within which the end-effector catches the ball, m."""
     start: tuple = (0.0, 0.0, 0.5)
     """Initial end-effector position (world), m; the vehicle starts at rest, level, heading 0."""
+    throw_origin: str = "start"
+    """Where throw j > 0 leaves from: above the start ('start', the authors' geometry) or above
+    the crossing point of throw j - 1 ('previous')."""
 
     def __post_init__(self):
         def bad(name, why):
@@ -81,6 +91,8 @@ class BallConfig:
             bad("catch_radius", "must be positive")
         if len(self.start) != 3:
             bad("start", "must be (x, y, z)")
+        if self.throw_origin not in THROW_ORIGINS:
+            bad("throw_origin", f"must be one of {THROW_ORIGINS}")
 
     @property
     def duration(self) -> float:
@@ -140,13 +152,14 @@ def make_throws(config: BallConfig, seed: int, indices, purpose: str = "eval") -
     velocity = np.concatenate((v_h, np.full((n, j, 1), v_z)), 2)
     launch = np.zeros((n, j, 3))
     crossing = np.zeros((n, j, 3))
-    here = np.broadcast_to(np.asarray(config.start, dtype=np.float64)[:2], (n, 2))
+    start = np.broadcast_to(np.asarray(config.start, dtype=np.float64)[:2], (n, 2))
+    here = start
     for k in range(j):
-        launch[:, k, :2] = here
+        launch[:, k, :2] = here if config.throw_origin == "previous" else start
         launch[:, k, 2] = config.throw_height
-        here = here + v_h[:, k] * config.time_to_catch
-        crossing[:, k, :2] = here
+        crossing[:, k, :2] = launch[:, k, :2] + v_h[:, k] * config.time_to_catch
         crossing[:, k, 2] = config.catch_height
+        here = crossing[:, k, :2]
     throw_time = np.arange(j) * config.period
     return Throws(config, launch, velocity, throw_time, crossing)
 
@@ -202,23 +215,30 @@ class GoalSequence:
         return GoalSequence(torch.cat([p.goals for p in parts]), parts[0].switch_times)
 
 
-def task_name(time_to_catch: float) -> str:
-    """The task name of ball catching at time-to-catch T (s): 'ball-1.53'."""
-    return f"{TASK_PREFIX}{time_to_catch:g}"
+def task_name(time_to_catch: float, throw_origin: str = "start") -> str:
+    """The task name of ball catching at time-to-catch T (s): 'ball-1.53', or
+    'ball-1.53-chained' for throws from the previous crossing point."""
+    if throw_origin not in THROW_ORIGINS:
+        raise ValueError(f"throw_origin must be one of {THROW_ORIGINS}, got {throw_origin!r}")
+    suffix = CHAINED_SUFFIX if throw_origin == "previous" else ""
+    return f"{TASK_PREFIX}{time_to_catch:g}{suffix}"
 
 
 def parse_task(task: str) -> BallConfig | None:
-    """The BallConfig of a task 'ball-<T>', None for any other task; a malformed or
+    """The BallConfig of a task 'ball-<T>[-chained]', None for any other task; a malformed or
     out-of-range T is a ValueError naming the task."""
     if not task.startswith(TASK_PREFIX):
         return None
+    text, origin = task[len(TASK_PREFIX):], "start"
+    if text.endswith(CHAINED_SUFFIX):
+        text, origin = text[:-len(CHAINED_SUFFIX)], "previous"
     try:
-        t = float(task[len(TASK_PREFIX):])
+        t = float(text)
     except ValueError:
-        raise ValueError(f"ball task '{task}': expected 'ball-<time-to-catch s>', e.g. "
+        raise ValueError(f"ball task '{task}': expected 'ball-<time-to-catch s>[-chained]', e.g. "
                          f"'{task_name(1.53)}'") from None
     try:
-        return BallConfig(time_to_catch=t)
+        return BallConfig(time_to_catch=t, throw_origin=origin)
     except ValueError as exc:
         raise ValueError(f"ball task '{task}': {exc}") from None
 
@@ -233,7 +253,8 @@ def ball_episodes(throws: Throws, seed: int, indices, purpose: str = "eval", dev
     start = torch.as_tensor(np.asarray(throws.config.start, dtype=np.float64)).to(device, dtype)
     zeros3 = torch.zeros(n, 3, device=device, dtype=dtype)
     return EpisodeBatch(
-        task=task_name(throws.config.time_to_catch), seed=int(seed), purpose=purpose,
+        task=task_name(throws.config.time_to_catch, throws.config.throw_origin), seed=int(seed),
+        purpose=purpose,
         indices=idx, trajectory=goals, position_offset=start - goals.at(0.0)[:, :3],
         velocity_offset=zeros3, yaw=torch.zeros(n, device=device, dtype=dtype),
         omega_b=zeros3.clone(), dr_unit=torch.zeros(n, 5, device=device, dtype=dtype))

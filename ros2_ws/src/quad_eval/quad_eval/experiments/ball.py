@@ -22,13 +22,14 @@ from quad_sim.tasks import CONTROL_DT
 
 def evaluate_ball(controller, vehicle, times_to_catch, evaluations: int, seed: int = 0,
                   device="cpu", progress=None, dtype=torch.float32,
-                  distances: bool = False) -> dict:
+                  distances: bool = False, throw_origin: str = "start") -> dict:
     """{T: (evaluations, throws) bool catches} for each time-to-catch T (s), all T in one
     batched rollout (with distances: the horizontal miss distances in m instead). Evaluation e
-    has the same horizontal throw velocities for every T."""
-    base = BallConfig()
-    batches = [task_episodes(task_name(t), seed, range(evaluations), device=device,
-                             dtype=dtype) for t in times_to_catch]
+    has the same horizontal throw velocities for every T. throw_origin: quad_sim.ball's throw
+    geometry ('start', the authors', or 'previous')."""
+    base = BallConfig(throw_origin=throw_origin)
+    batches = [task_episodes(task_name(t, throw_origin), seed, range(evaluations),
+                             device=device, dtype=dtype) for t in times_to_catch]
     throws = [make_throws(dataclasses.replace(base, time_to_catch=float(t)), seed,
                           range(evaluations)) for t in times_to_catch]
     episodes = _concat(batches)

@@ -34,13 +34,17 @@ STATS_NOTE = (
     "*not significant*.")
 
 
+THROWN_FROM = {"start": "the start position", "previous": "the previous crossing point"}
+
+
 def _provenance(result, meta: dict) -> dict:
     o = result.options
     return meta | {
         "experiment": result.experiment.name,
         "episodes": {"purpose": "eval", "seed": o.seed, "indices": f"0..{o.episodes - 1}",
                      "steps": o.steps, "ball_evaluations": o.ball_evaluations,
-                     "times_to_catch": list(o.times_to_catch)},
+                     "times_to_catch": list(o.times_to_catch),
+                     "ball_throw_origin": o.ball_throw_origin},
         "conditions": [c.name for c in result.experiment.conditions],
         "models": result.models,
         "missing": [str(m) for m in result.missing],
@@ -116,7 +120,8 @@ def write_report(results, sections, out: Path, meta: dict, wall_s: float, comman
         f"Commit `{meta.get('commit')}`{' (dirty tree)' if meta.get('dirty') else ''}, "
         f"{meta.get('created_utc')}; {o.episodes} 'eval' episodes (seed {o.seed}, "
         f"{o.steps} control steps) per cell, {o.ball_evaluations} ball evaluations × 5 throws "
-        f"per time-to-catch; wall time {wall_s:.0f} s on {os.cpu_count()} CPU cores "
+        f"per time-to-catch (thrown from above {THROWN_FROM[o.ball_throw_origin]}); "
+        f"wall time {wall_s:.0f} s on {os.cpu_count()} CPU cores "
         f"(load average at the end {load}).",
         "",
         "The models are the shipped gain sets and policies at that commit (file hashes in each "

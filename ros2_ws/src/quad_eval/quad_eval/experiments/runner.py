@@ -33,6 +33,8 @@ class RunOptions:
     ball_evaluations: int = 100
     """Ball-catching evaluations per time-to-catch (5 throws each)."""
     times_to_catch: tuple = TIMES_TO_CATCH
+    ball_throw_origin: str = "start"
+    """Ball-catching throw geometry (quad_sim.ball.BallConfig.throw_origin)."""
     device: str = "cpu"
     progress: bool = True
 
@@ -106,7 +108,7 @@ class Evaluator:
             o = self.options
             self._cache[key] = evaluate_ball(
                 self.controller(model), self.vehicle(cond.vehicle), o.times_to_catch,
-                o.ball_evaluations, o.seed, device=o.device,
+                o.ball_evaluations, o.seed, device=o.device, throw_origin=o.ball_throw_origin,
                 progress=self._bar(f"{model.label} @ ball", None))
             self._close()
             self.rollouts += 1
