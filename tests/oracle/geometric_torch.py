@@ -61,9 +61,9 @@ MIN_THRUST_ACC = 0.1 * GRAVITY
 thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m g)."""
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
-FF_DERIVATIVES = ("full", "reference")
-"""What w_d and dw_d differentiate: the desired force with its feedback terms ('full') or the
-reference's jerk and snap alone ('reference')."""
+FF_DERIVATIVES = ("full", "reference", "zero")
+"""What w_d and dw_d differentiate: the desired force with its feedback terms ('full'), the
+reference's jerk and snap alone ('reference'), or nothing (w_d = dw_d = 0, 'zero')."""
 
 
 @dataclass(frozen=True)
@@ -169,7 +169,7 @@ def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatR
                        integral_active, gains: GainTensors, mass: float, plant: Plant,
                        ff_derivatives: str):
     """(df_d, d2f_d) (N, 3) each: the first two time derivatives of the desired force."""
-    if ff_derivatives == "reference":
+    if ff_derivatives in ("reference", "zero"):      # 'zero' discards them (geometric_law)
         return mass * ref.jerk, mass * ref.snap
     b3 = rotation_wb[:, :, 2]
     w = omega_b
@@ -218,6 +218,8 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
                                  integral_active, gains, mass, plant, ff_derivatives)
     r_d, omega_d, domega_d = desired_attitude((f_d, df * keep, d2f * keep),
                                               (ref.yaw, ref.yaw_rate, ref.yaw_acc))
+    if ff_derivatives == "zero":
+        omega_d, domega_d = torch.zeros_like(omega_d), torch.zeros_like(domega_d)
     rt_rd = rotation_wb.transpose(-1, -2) @ r_d
     err = rt_rd.transpose(-1, -2) - rt_rd                          # R_d^T R - R^T R_d
     e_r = 0.5 * vee(err)

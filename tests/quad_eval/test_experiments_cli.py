@@ -81,6 +81,14 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     # GC-Man-Liss-FF and GC-Man-Hover-FF are the one GC-Man set: identical rows per task
     man = [(r["condition"], r["reward_mean"]) for r in ok if r["file"] == "GC-Man"]
     assert len(man) == 4 and len(set(man)) == 2
+    # the authors' None rates: the same gain file, its own (different) rows
+    for base in ("GC-Opt-Liss-None", "GC-Opt-Hover-None"):
+        pair = [r for r in ok if r["model"] in (base, f"{base}-w0")]
+        assert len(pair) == 4 and {r["file"] for r in pair} == {base}
+        for cond in {r["condition"] for r in pair}:
+            derived, zero = (next(r for r in pair if r["condition"] == cond and r["model"] == m)
+                             for m in (base, f"{base}-w0"))
+            assert derived["reward_mean"] != zero["reward_mean"]
     ball = [r for r in csv.DictReader(open(out / "ball" / "table.csv")) if r["status"] == "ok"]
     assert {float(r["time_to_catch_s"]) for r in ball} == {0.79, 1.09, 1.53, 1.99}
     assert all(int(r["throws"]) == 10 for r in ball)

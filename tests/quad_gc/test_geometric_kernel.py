@@ -49,7 +49,7 @@ def test_reference_from_window_matches_the_oracle(mode, ee):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
 
 
-@pytest.mark.parametrize("ff_derivatives", ["full", "reference"])
+@pytest.mark.parametrize("ff_derivatives", ["full", "reference", "zero"])
 @pytest.mark.parametrize("per_vehicle", [False, True])
 def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
     n = 64
@@ -71,6 +71,10 @@ def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
                                  *args[7:])
     for name in ("wrench", "r_d", "e_r", "omega_d", "domega_d"):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
+    if ff_derivatives == "zero":   # the authors' None: no rate feedforward, R_d unchanged
+        assert torch.count_nonzero(a.omega_d) == 0 and torch.count_nonzero(a.domega_d) == 0
+        full = geometric.geometric_law(*args[:-1], "full")
+        assert relative_error(a.r_d, full.r_d) <= 1e-15 and full.omega_d.abs().max() > 0.1
 
 
 def test_desired_attitude_matches_the_oracle():
@@ -89,6 +93,7 @@ CASES = [
     ("GC-Man", "quadrotor", "full"),
     ("GC-Opt-Liss-FF", "aerial_manipulator", "full"),
     ("GC-Opt-Liss-None", "aerial_manipulator", "full"),
+    ("GC-Opt-Liss-None", "aerial_manipulator", "zero"),     # the authors' None rates
     ("GC-Opt-Liss-PID", "aerial_manipulator", "full"),
     ("GC-Opt-Hover-PID", "aerial_manipulator", "full"),
 ]

@@ -135,7 +135,7 @@ def control_step(state, window, integral, gains: GainTensors, mass, inertia, pla
         gain_rows(gains.kv, dtype), gain_rows(gains.kR, dtype), gain_rows(gains.kw, dtype),
         gain_rows(gains.ki, dtype), float(mass), as_dtype(inertia, dtype),
         as_dtype(plant.max_thrust, dtype), as_dtype(plant.moment_limits, dtype),
-        int(ff_derivatives == "full"), out, integral_out,
+        geometric.FF_CODES[ff_derivatives], out, integral_out,
     ], dtype, device)
     return unpack_output(out), integral_out
 

@@ -7,6 +7,7 @@ name: GC-Opt-Liss-FF
 vehicle: quadrotor          # the vehicle the gains were tuned for (checked on load)
 mode: ff                    # reference information: ff | none | pid
 ff_derivatives: full        # optional: what w_d, dw_d differentiate: full (default) | reference
+                            #   | zero (w_d = dw_d = 0, the authors' GC-None)
 gains: {kp_xy: .., kp_z: .., kv_xy: .., kv_z: .., kR_xy: .., kR_z: .., kw_xy: .., kw_z: ..,
         ki_xy: .., ki_z: ..}   # ki_* only required for mode pid (default 0)
 metadata: {task: .., dynamics: .., dr: .., study: .., trial: .., objective: .., command: ..,
@@ -71,7 +72,8 @@ class GainSet:
     """Reference information the controller uses: 'ff', 'none' or 'pid'."""
     ff_derivatives: str = "full"
     """What w_d and dw_d differentiate: the desired force with its feedback terms ('full', Lee
-    et al.) or the reference's jerk and snap alone ('reference'); quad_gc.geometric."""
+    et al.), the reference's jerk and snap alone ('reference'), or nothing ('zero': w_d = dw_d
+    = 0, the authors' GC-None); quad_gc.geometric."""
     vehicle: str = "quadrotor"
     """Vehicle the set was tuned for."""
     name: str = "unnamed"

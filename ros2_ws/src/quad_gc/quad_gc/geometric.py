@@ -31,6 +31,9 @@ derivatives of the R_d construction. What they differentiate is the desired forc
   these are the derivatives of the controller's own R_d(t).
 * ``reference``: df_d = m j_d and d2f_d = m s_d, the reference's jerk and snap alone (exact only
   along a perfectly tracked reference; kept as a named option for the ablation).
+* ``zero``: w_d = dw_d = 0 (R_d itself unchanged): what the authors' text says their GC-None
+  uses. With reference information None the project's default ('full') instead derives w_d and
+  dw_d from the feedback terms with a_d = j_d = s_d = 0 (and psi_d' from g').
 
 Singularities are guarded arithmetically (clamps and masks): the z component of
 f_d / m is clamped to >= MIN_THRUST_ACC (faster-than-free-fall descents of the SPEC Lissajous
@@ -61,9 +64,11 @@ thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
 F_EPS_SQ = F_EPS * F_EPS
-FF_DERIVATIVES = ("full", "reference")
-"""What w_d and dw_d differentiate: the desired force with its feedback terms ('full') or the
-reference's jerk and snap alone ('reference')."""
+FF_DERIVATIVES = ("full", "reference", "zero")
+"""What w_d and dw_d differentiate: the desired force with its feedback terms ('full'), the
+reference's jerk and snap alone ('reference'), or nothing (w_d = dw_d = 0, 'zero')."""
+FF_CODES = {"reference": 0, "full": 1, "zero": 2}
+"""FF_DERIVATIVES as the kernels' integer argument `full`."""
 
 
 @dataclass(frozen=True)
@@ -206,7 +211,7 @@ def _build(wp):
         thrust = wp.dot(f_d, b3)
         df = mass * j_d
         d2f = mass * s_d
-        if full != 0:
+        if full == 1:
             active = wp.vector(zero, zero, zero)
             for k in range(3):
                 if wp.abs(i_raw[k]) < lim:
@@ -226,6 +231,9 @@ def _build(wp):
         keep = wp.vector(one, one, keep_z)
         r_d, w_d, dw_d = desired_attitude(f_d, wp.cw_mul(df, keep), wp.cw_mul(d2f, keep),
                                           psi, dpsi, ddpsi)
+        if full == 2:                                               # 'zero': no rate feedforward
+            w_d = wp.vector(zero, zero, zero)
+            dw_d = wp.vector(zero, zero, zero)
         rt_rd = wp.transpose(rot) @ r_d
         e_r = vee_skew(wp.transpose(rt_rd))                         # vee(R_d^T R - R^T R_d)/2
         w_ref = rt_rd @ w_d
@@ -372,7 +380,7 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
                     integral.to(dtype), *(gain_rows(getattr(gains, k)).to(dtype)
                                           for k in ("kp", "kv", "kR", "kw", "ki")),
                     float(mass), inertia.to(dtype), plant.max_thrust.to(dtype),
-                    plant.moment_limits.to(dtype), int(ff_derivatives == "full"), out],
+                    plant.moment_limits.to(dtype), FF_CODES[ff_derivatives], out],
                 dtype, device)
     return unpack_output(out)
 

@@ -28,6 +28,9 @@ class ModelRef:
     """Dynamics it was optimised under ('simple' | 'realistic')."""
     dr: float = 0.0
     """Domain randomisation level it was optimised at."""
+    options: tuple = ()
+    """Controller options applied to the shipped file, as (name, value) pairs, e.g.
+    (('ff_derivatives', 'zero'),): the same gains with the authors' None rates."""
 
     @property
     def key(self) -> str:
@@ -76,5 +79,7 @@ def provenance(models) -> tuple[dict, list]:
             missing.append(exc)
             continue
         found[m.key] = {"kind": m.kind, "vehicle": m.vehicle, "name": m.name,
-                          "file": str(p), "sha256": sha256(p)}
+                        "file": str(p), "sha256": sha256(p)}
+        if m.options:
+            found[m.key]["options"] = dict(m.options)
     return found, missing

@@ -77,8 +77,9 @@ class Experiment:
         return out
 
 
-def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0) -> ModelRef:
-    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr)
+def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0,
+       **options) -> ModelRef:
+    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr, tuple(sorted(options.items())))
 
 
 def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0) -> ModelRef:
@@ -94,13 +95,17 @@ ABLATION_MODELS = (
     gc("GC-Opt-Hover-FF", AM, "GC-Opt-Hover-FF", "hover"),
     rl("RL-Opt-Liss-None", AM, "RL-Opt-Liss-None"),
     gc("GC-Opt-Liss-None", AM, "GC-Opt-Liss-None"),
+    gc("GC-Opt-Liss-None-w0", AM, "GC-Opt-Liss-None", ff_derivatives="zero"),
     gc("GC-Opt-Liss-PID", AM, "GC-Opt-Liss-PID"),
     gc("GC-Man-Hover-FF", AM, "GC-Man", "hover"),
     rl("RL-Opt-Hover-None", AM, "RL-Opt-Hover-None-EE", "hover"),
     gc("GC-Opt-Hover-None", AM, "GC-Opt-Hover-None", "hover"),
+    gc("GC-Opt-Hover-None-w0", AM, "GC-Opt-Hover-None", "hover", ff_derivatives="zero"),
     gc("GC-Opt-Hover-PID", AM, "GC-Opt-Hover-PID", "hover"),
 )
-"""SPEC.md's twelve ablation models, in its order (RL observes the end-effector)."""
+"""SPEC.md's twelve ablation models, in its order (RL observes the end-effector), and after each
+GC-Opt-*-None set the same gains with the authors' None rates, w_d = dw_d = 0 ('-w0'; the
+project's None derives them from the feedback terms with a_d = j_d = 0)."""
 
 
 def tags(label: str) -> dict:
@@ -125,13 +130,19 @@ def _ablation() -> Experiment:
         ("GC-Opt-Liss-FF", "GC-Opt-Liss-None", "reference: FF vs None (GC, Opt, Liss)"),
         ("RL-Opt-Liss-FF", "RL-Opt-Liss-None", "reference: FF vs None (RL, Opt, Liss)"),
         ("GC-Opt-Liss-FF", "GC-Opt-Liss-PID", "reference: FF vs PID (GC, Opt, Liss)"),
+        ("GC-Opt-Liss-None", "GC-Opt-Liss-None-w0",
+         "None rates: derived vs zero (GC, Opt, Liss)"),
+        ("GC-Opt-Hover-None", "GC-Opt-Hover-None-w0",
+         "None rates: derived vs zero (GC, Opt, Hover)"),
     ]
     comps = tuple(Comparison((by[a], c), (by[b], c), f"{what}, evaluated on {c.task}")
                   for c in conds for a, b, what in pairs)
     return Experiment(
         "ablation", "Ablation (aerial manipulator)",
         "SPEC.md experiment 1: the twelve models evaluated on Lissajous and on Hover (aerial "
-        "manipulator, end-effector tracked), reward, position RMSE, yaw RMSE; and the "
+        "manipulator, end-effector tracked), plus each GC-Opt-*-None set with the authors' None "
+        "rates (-w0: w_d = dw_d = 0; the project's None derives them from the feedback terms "
+        "with a_d = j_d = 0), reward, position RMSE, yaw RMSE; and the "
         "normalised gap to the maximum reward, (15 - reward) / 15, median and IQR, grouped by "
         "optimisation, data and reference information.", cells, comps)
 

@@ -81,10 +81,10 @@ class Evaluator:
 
     def controller(self, model):
         return build_controller(model.kind, model.name, self.vehicle(model.vehicle),
-                                device=self.options.device)
+                                device=self.options.device, **dict(model.options))
 
     def metrics(self, model, cond: Condition) -> EpisodeMetrics:
-        key = (model.kind, model.vehicle, model.name, cond)
+        key = (model.kind, model.vehicle, model.name, model.options, cond)
         if key not in self._cache:
             o = self.options
             vehicle = self.vehicle(cond.vehicle)
@@ -101,7 +101,7 @@ class Evaluator:
         return self._cache[key]
 
     def catches(self, model, cond: Condition) -> dict:
-        key = (model.kind, model.vehicle, model.name, cond, "ball")
+        key = (model.kind, model.vehicle, model.name, model.options, cond, "ball")
         if key not in self._cache:
             from quad_eval.experiments.ball import evaluate_ball
 
