@@ -127,7 +127,10 @@ def write_report(results, sections, out: Path, meta: dict, wall_s: float, comman
         "The models are the shipped gain sets and policies at that commit (file hashes in each "
         "section and in `*/provenance.json`); GC-Man-Liss-FF and GC-Man-Hover-FF are the one "
         "hand-tuned GC-Man set evaluated on each task. Reference information None: both "
-        "controllers see g(t) and g'(t) (v_d included, the symmetric choice of SPEC.md).",
+        "controllers see g(t) and g'(t) (v_d included, the symmetric choice of SPEC.md); the "
+        "GC-None law uses v_d and psi_d' from g', a_d = j_d = s_d = 0, and w_d, dw_d derived "
+        "from its desired force's feedback terms (ff_derivatives 'full'); the authors' text "
+        "sets w_d = dw_d = 0 instead, which the ablation shows as GC-Opt-*-None-w0.",
         "",
         STATS_NOTE,
         "",
