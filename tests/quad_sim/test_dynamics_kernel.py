@@ -2,6 +2,8 @@
 (tests/oracle/dynamics_torch.py): float64 to 1e-9 relative over 500 steps, float32 close, on
 domain-randomised plants, saturating commands and the non-finite guard."""
 
+import dataclasses
+
 import pytest
 import torch
 
@@ -15,10 +17,10 @@ from tests.oracle.compare import relative_error
 FIELDS = ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed")
 
 
-def _setup(n, dtype, seed=0):
+def _setup(n, dtype, seed=0, vehicle=QUADROTOR):
     g = torch.Generator().manual_seed(seed)
     scale = 1 + 0.4 * (2 * torch.rand(n, 5, generator=g, dtype=torch.float64) - 1)
-    plant = make_plant(QUADROTOR, n, scale=scale, dtype=dtype)
+    plant = make_plant(vehicle, n, scale=scale, dtype=dtype)
     state = make_state(
         torch.randn(n, 3, generator=g, dtype=torch.float64).to(dtype),
         0.5 * torch.randn(n, 3, generator=g, dtype=torch.float64).to(dtype),
@@ -40,10 +42,12 @@ def _command(plant, state, g, k):
     return cmd
 
 
-@pytest.mark.parametrize("model", ["simple", "realistic"])
-def test_float64_kernel_matches_the_oracle_over_500_steps(model):
+@pytest.mark.parametrize("model,tau_m", [("simple", 0.017), ("realistic", 0.017),
+                                         ("realistic", 0.0)])    # 0: the limit of no motor lag
+def test_float64_kernel_matches_the_oracle_over_500_steps(model, tau_m):
     config = dynamics.DynamicsConfig(model=model)
-    plant, state, g = _setup(64, torch.float64)
+    vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau_m)
+    plant, state, g = _setup(64, torch.float64, vehicle=vehicle)
     ref = state
     worst = 0.0
     for k in range(500):
@@ -113,3 +117,19 @@ def test_cuda_kernel_matches_cpu():
     gpu = dynamics.step(plant_c, state.to(device="cuda"), cmd.cuda(), config, substeps=2)
     for f in FIELDS:
         assert relative_error(getattr(gpu, f).cpu(), getattr(cpu, f)) <= 1e-12
+
+
+def test_without_motor_lag_the_rotors_reach_the_commanded_speed_within_a_step():
+    """tau_m = 0: after one physics step under a constant command the rotor speeds are the
+    commanded ones exactly (tau_m = 17 ms: 56 % of the gap is left after 10 ms)."""
+    out = {}
+    for tau in (0.0, 0.017):
+        vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau)
+        plant, state, _ = _setup(4, torch.float64, vehicle=vehicle)
+        cmd = torch.tensor([[1.3 * QUADROTOR.mass * GRAVITY, 0.0, 0.0, 0.0]] * 4,
+                           dtype=torch.float64)
+        after = dynamics.step(plant, state, cmd, dynamics.DynamicsConfig(model="realistic"))
+        target = oracle.rotor_speeds_for(plant, oracle.clip_wrench(plant, cmd))
+        out[tau] = ((after.rotor_speed - target) / (state.rotor_speed - target)).abs().max()
+    assert out[0.0] == 0.0
+    assert float(out[0.017]) == pytest.approx(0.555, abs=0.01)     # exp(-0.01 / 0.017)

@@ -106,7 +106,7 @@ def test_unknown_name_and_missing_file():
     ("arm_length", 0.0),
     ("drag_ratio", -0.01),
     ("mass", True),
-    ("motor_time_constant", 0.0),
+    ("motor_time_constant", -0.001),
     ("ee_offset", (0.0, float("inf"), 0.0)),
 ])
 def test_invalid_parameters_raise_naming_the_field(field, value):

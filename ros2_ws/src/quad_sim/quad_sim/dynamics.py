@@ -297,11 +297,12 @@ def step(
     out = torch.empty(n, 17, dtype=dtype, device=x.device)
     failed = torch.empty(n, dtype=torch.bool, device=x.device)
     tau, dt = plant.motor_time_constant, config.dt
+    lag_half, lag_full = (math.exp(-dt / 2 / tau), math.exp(-dt / tau)) if tau > 0 else (0.0, 0.0)
     _STEP.launch(n, [
         x, state.velocity_w, state.quaternion_wb, state.omega_b, state.rotor_speed,
         state.failed, as_dtype(command, dtype), plant.mass, plant.inertia, plant.max_thrust,
         plant.thrust_coefficient, plant.moment_limits, plant.allocation_unit,
-        plant.allocation_unit_inv, plant.max_rotor_speed**2, math.exp(-dt / 2 / tau),
-        math.exp(-dt / tau), dt, int(config.model == "realistic"), int(substeps), out, failed,
+        plant.allocation_unit_inv, plant.max_rotor_speed**2, lag_half, lag_full, dt,
+        int(config.model == "realistic"), int(substeps), out, failed,
     ], dtype, x.device)
     return State(*out.split(_FIELDS, 1), failed)

@@ -48,7 +48,8 @@ class VehicleParams:
     max_rotor_speed: float = 2500.0
     """Omega_max (rad/s), a choice: k_t follows from f_max, so it only scales Omega."""
     motor_time_constant: float = 0.017
-    """tau_m of the first-order motor lag (s); SPEC.md (not published)."""
+    """tau_m of the first-order motor lag (s); SPEC.md (not published). 0: the limit of no lag
+    (the rotors reach the commanded speeds within the physics step)."""
     ee_offset: tuple[float, float, float] = (0.0, 0.0, 0.0)
     """End-effector position from the COM in the body frame (m); zero for a plain quadrotor."""
 
@@ -59,9 +60,11 @@ class VehicleParams:
         for field in ("mass", "thrust_to_weight", "arm_length", "drag_ratio", "max_rotor_speed",
                       "motor_time_constant"):
             value = getattr(self, field)
+            lowest = 0.0 if field == "motor_time_constant" else None   # 0: no motor lag
             if not (isinstance(value, (int, float)) and not isinstance(value, bool)
-                    and math.isfinite(value) and value > 0):
-                fail(field, f"must be a positive finite number, got {value!r}")
+                    and math.isfinite(value) and (value > 0 or value == lowest)):
+                fail(field, f"must be a {'non-negative' if lowest == 0 else 'positive'} finite "
+                            f"number, got {value!r}")
         for field in ("inertia", "moment_limits", "ee_offset"):
             value = getattr(self, field)
             try:
