@@ -29,6 +29,9 @@ def test_round_trip(tmp_path, storage):
     assert json.loads(contents.custom_data["quad_bench_run"]) == {"run": "test"}
     msgs = contents.get("/quad/episode")
     assert [json.loads(m.data)["i"] for _, m in msgs] == list(range(50))
+    assert not contents.warnings and not contents.errors and not contents.damaged
+    # SQLite has no checksum of its own: one CRC per message is recorded beside it
+    assert (tmp_path / "b" / "b.db3.crc").is_file() == (storage == "sqlite3")
 
 
 def test_unclosed_mcap_is_recovered_and_garbage_fails(tmp_path):
@@ -47,10 +50,12 @@ def test_unclosed_mcap_is_recovered_and_garbage_fails(tmp_path):
 
 
 @pytest.mark.ros
-def test_recorder_closes_the_bag_on_sigterm(tmp_path):
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_recorder_closes_the_bag_on_sigterm(tmp_path, storage):
     from ros_helpers import new_domain, start_node, stop
 
-    proc = start_node("quad_eval.ros.recorder_node", {"bag": str(tmp_path / "bag")}, new_domain(),
+    proc = start_node("quad_eval.ros.recorder_node", {"bag": str(tmp_path / "bag"),
+                                                      "storage": storage}, new_domain(),
                       tmp_path / "logs", "recorder")
     log = tmp_path / "logs" / "recorder.log"
     deadline = time.monotonic() + 60
@@ -60,3 +65,4 @@ def test_recorder_closes_the_bag_on_sigterm(tmp_path):
     assert stop(proc, signal.SIGTERM) == 0
     contents = read_bag(tmp_path / "bag")
     assert contents.clean and contents.get("/quad/run_metadata")
+    assert not contents.errors and not contents.warnings  # SQLite: every CRC recorded, checked

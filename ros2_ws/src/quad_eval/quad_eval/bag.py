@@ -12,19 +12,29 @@ Hard kills: the recorder writes a provisional metadata.yaml at start and, at eve
 and every flush period, closes the pending MCAP chunk (or commits the SQLite transaction) and
 flushes the file. A bag whose recorder was killed therefore holds every message up to its last
 flush; `read_bag` recovers them (with a warning): MCAP record by record up to the first
-incomplete one, SQLite from the committed rows.
+incomplete one, SQLite from the committed rows (when the kill left a hot journal, from a copy
+of the database and journal in a temporary folder, opened read-write so that SQLite rolls the
+uncommitted transaction back; the bag itself is not modified).
 
 Integrity: rosbags writes every MCAP CRC as 0 ("not computed"); BagWriter fills them in (each
 chunk's uncompressed CRC when the chunk is closed, the data-section and summary CRCs at close)
 and `read_bag` checks them. A chunk whose CRC does not match is skipped (its episodes lack
 odometry and are not scored) and reported as an error; so is a cleanly closed bag whose file is
-truncated (the readable part is kept). Bytes that are not a bag at all: BagError naming it.
+truncated (the readable part is kept). SQLite storage has no checksum: BagWriter records one
+CRC-32 per message (over topic, log time and data) beside it, in `<bag>.db3.crc`, and
+`read_bag` checks every row against it; a row whose CRC does not match (or that has none) is
+not used and reported as an error. Either way `BagMessages.damaged` holds the log-time ranges
+of the damaged messages, so that the analysis names the episodes they belong to. Bytes that
+are not a bag at all: BagError naming it.
 """
 
 import json
 import os
+import shutil
 import struct
+import tempfile
 import zlib
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -47,6 +57,16 @@ TOPIC_TYPES = {
 }
 """Interface topics (relative names resolve under the namespace) and their types."""
 RUN_METADATA_TOPIC = "run_metadata"
+CRC_SUFFIX = ".crc"
+"""The per-message CRC file of an SQLite bag: `<bag>.db3` + CRC_SUFFIX."""
+CRC_MAGIC = b"QBCRC32\n"
+CRC_RECORD = struct.Struct("<qI")
+"""One record per message, in write order (= the row id order): log time (ns), CRC-32."""
+
+
+def message_crc(topic: str, log_ns: int, data) -> int:
+    """CRC-32 of one message as BagWriter records it for SQLite bags."""
+    return zlib.crc32(data, zlib.crc32(struct.pack("<q", log_ns), zlib.crc32(topic.encode())))
 
 
 class BagError(Exception):
@@ -83,6 +103,10 @@ class BagWriter:
         self._install_chunk_crc()
         self.connections = {}
         self.closed = False
+        self._crc = None
+        if storage == "sqlite3":
+            self._crc = open(self.path / f"{self.path.name}.db3{CRC_SUFFIX}", "wb")
+            self._crc.write(CRC_MAGIC)
         self._write_provisional_metadata()
 
     def _write_provisional_metadata(self):
@@ -124,6 +148,8 @@ class BagWriter:
 
     def write_raw(self, topic: str, stamp_ns: int, data: bytes):
         self.writer.write(self.connections[topic], stamp_ns, data)
+        if self._crc is not None:
+            self._crc.write(CRC_RECORD.pack(stamp_ns, message_crc(topic, stamp_ns, data)))
 
     def write_string(self, topic: str, stamp_ns: int, text: str):
         msgtype = "std_msgs/msg/String"
@@ -142,13 +168,22 @@ class BagWriter:
             storage.bio.flush()
             os.fsync(storage.bio.fileno())
         elif hasattr(storage, "conn"):
+            self._flush_crc()  # first: every committed row has its CRC on disk
             storage.conn.commit()
+
+    def _flush_crc(self):
+        if self._crc is not None:
+            self._crc.flush()
+            os.fsync(self._crc.fileno())
 
     def close(self):
         if self.closed:
             return
         self.closed = True
         self.writer.set_custom_data("quad_bench_state", "closed")
+        if self._crc is not None:
+            self._flush_crc()
+            self._crc.close()
         self.writer.close()
         if self.storage == "mcap":
             write_mcap_section_crcs(self.path / f"{self.path.name}.mcap")
@@ -188,6 +223,8 @@ class BagMessages:
     warnings: list = field(default_factory=list)
     errors: list = field(default_factory=list)
     """Damage found while reading (CRC mismatch, truncated file): what was readable is kept."""
+    damaged: list = field(default_factory=list)
+    """(first, last) log times (ns) of messages found damaged and left out (CRC mismatch)."""
 
     def get(self, topic: str) -> list:
         return self.topics.get(topic, [])
@@ -226,8 +263,8 @@ def read_bag(path: str | Path, topics=None) -> BagMessages:
     storage = info.get("storage_identifier")
     if storage == "mcap":
         return _read_mcap(path, info, out, store, wanted, recording)
-    if recording:
-        return _recover_sqlite(path, info, out, store, wanted)
+    if storage == "sqlite3":
+        return _read_sqlite(path, info, out, store, wanted, recording)
     try:
         with Reader(path) as reader:
             conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
@@ -292,14 +329,17 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
                         except CRCValidationError as exc:
                             damaged.append(f"chunk of messages logged {record.message_start_time}"
                                            f"..{record.message_end_time} ns of {file.name} ({exc})")
+                            out.damaged.append((record.message_start_time,
+                                                record.message_end_time))
                             continue
                         for r in inner:
                             take(r)
                     else:
                         take(record)
                         footer = footer or isinstance(record, Footer)
-            except CRCValidationError as exc:
-                if not damaged:  # the data-section CRC repeats a chunk error already named
+            except CRCValidationError as exc:  # the data-section CRC: every record was read
+                footer = True
+                if not damaged:  # it repeats a chunk error already named
                     damaged.append(f"{file.name}: {exc}")
             except (McapError, EOFError, ValueError, KeyError, struct.error) as exc:
                 tail_error = f"{file.name}: {type(exc).__name__}: {exc}"
@@ -328,31 +368,99 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
     return out
 
 
-def _recover_sqlite(path: Path, info: dict, out: BagMessages, store, wanted) -> BagMessages:
-    """The committed messages of an SQLite bag whose recorder never closed it."""
+def _read_crcs(file: Path) -> list | None:
+    """The (log_ns, crc) records of an SQLite bag's CRC file (None: it has none)."""
+    crc_file = file.with_name(file.name + CRC_SUFFIX)
+    if not crc_file.is_file():
+        return None
+    data = crc_file.read_bytes()
+    if not data.startswith(CRC_MAGIC):
+        raise BagError(f"bag '{file.parent}': '{crc_file.name}' is not a CRC file")
+    n = (len(data) - len(CRC_MAGIC)) // CRC_RECORD.size  # a killed writer's partial record
+    return list(CRC_RECORD.iter_unpack(data[len(CRC_MAGIC):len(CRC_MAGIC)
+                                            + n * CRC_RECORD.size]))
+
+
+@contextmanager
+def _sqlite_connection(file: Path, out: BagMessages):
+    """A connection that reads FILE. A database with a hot journal (a writer killed inside a
+    transaction) cannot be read read-only: the database and its journal are copied to a
+    temporary folder and the copy is opened read-write, so SQLite rolls it back there."""
+    import sqlite3
+
+    journals = [file.with_name(file.name + s) for s in ("-journal", "-wal")]
+    journals = [j for j in journals if j.is_file()]
+    if not journals:
+        con = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
+        try:
+            yield con
+        finally:
+            con.close()
+        return
+    with tempfile.TemporaryDirectory(prefix="quad_bag_") as tmp:
+        for f in (file, *journals):
+            shutil.copy2(f, Path(tmp) / f.name)
+        con = sqlite3.connect(str(Path(tmp) / file.name))
+        try:
+            yield con
+        finally:
+            con.close()
+    out.warnings.append(f"bag '{out.path}': its SQLite storage has a journal "
+                        f"('{journals[0].name}': the recorder was killed inside a transaction): "
+                        "read from a copy rolled back to the last commit; the bag is unchanged")
+
+
+def _read_sqlite(path: Path, info: dict, out: BagMessages, store, wanted,
+                 recording: bool) -> BagMessages:
+    """The committed messages of an SQLite bag, each checked against its recorded CRC."""
     import sqlite3
 
     file = _storage_files(path, info)[0]
+    crcs = _read_crcs(file)
+    count, bad, seen = 0, [], set()
     try:
-        con = sqlite3.connect(f"file:{file}?mode=ro", uri=True)
-        try:
+        with _sqlite_connection(file, out) as con:
             topics = {tid: (name, typ) for tid, name, typ in
                       con.execute("SELECT id, name, type FROM topics")}
-            count = 0
-            for tid, stamp, data in con.execute(
-                    "SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id"):
-                topic, msgtype = topics[tid]
+            for rid, tid, stamp, data in con.execute(
+                    "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id"):
                 count += 1
+                seen.add(rid)
+                topic, msgtype = topics.get(tid, ("", None))
+                if crcs is not None:
+                    want = crcs[rid - 1] if 0 < rid <= len(crcs) else None
+                    if want is None or msgtype is None or \
+                            message_crc(topic, stamp, data) != want[1]:
+                        bad.append(want[0] if want is not None else stamp)
+                        continue
+                if msgtype is None:
+                    raise KeyError(f"topic id {tid}")
                 if wanted is None or topic in wanted:
                     out.topics.setdefault(topic, []).append(
                         (stamp, store.deserialize_cdr(bytes(data), msgtype)))
-        finally:
-            con.close()
-    except (sqlite3.Error, KeyError) as exc:
-        raise BagError(f"bag '{path}' was not closed and its SQLite storage cannot be read: "
-                       f"{type(exc).__name__}: {exc}") from None
+    except (sqlite3.Error, KeyError, ValueError, AssertionError, struct.error) as exc:
+        state = "was not closed and its SQLite storage" if recording else "is corrupt: its " \
+            "SQLite storage"
+        raise BagError(f"bag '{path}' {state} cannot be read: {type(exc).__name__}: {exc}") \
+            from None
+    if crcs is not None:
+        last = max(seen, default=0) if recording else len(crcs)  # uncommitted: not lost
+        bad += [crcs[i - 1][0] for i in range(1, last + 1) if i not in seen]
     if count == 0:
-        raise BagError(f"bag '{path}' was not closed and holds no committed message")
-    out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
-                        f"{count} committed messages from its SQLite storage")
+        state = "was not closed and holds" if recording else "holds"
+        raise BagError(f"bag '{path}' {state} no committed message")
+    for topic in out.topics:
+        out.topics[topic].sort(key=lambda x: x[0])
+    if crcs is None:
+        out.warnings.append(f"bag '{path}': its SQLite storage has no CRC file "
+                            f"('{file.name}{CRC_SUFFIX}'): values cannot be checked")
+    if bad:
+        bad.sort()
+        out.damaged += [(t, t) for t in bad]
+        out.errors.append(f"bag '{path}' is corrupt: {len(bad)} of the messages of its SQLite "
+                          f"storage do not match their CRC (first logged at {bad[0]} ns): they "
+                          "are not used (the episodes they belong to are not scored)")
+    if recording:
+        out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
+                            f"{count} committed messages from its SQLite storage")
     return out
