@@ -6,6 +6,8 @@ builds, laid out exactly like a recorder's."""
 
 import dataclasses
 import json
+import shutil
+import struct
 import zlib
 
 import pytest
@@ -43,12 +45,13 @@ def _end(eid, index, start_ns, label="pd", timing=None):
 
 
 def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timing=None,
-                  velocity_at=None, flush_each=False):
-    """A recorder-like bag: run_metadata, per episode a start event, the COM odometry of the
-    episode's initial state held at every control step, an end event. `velocity_at` =
-    (episode, step, value) writes an impossible velocity there."""
+                  velocity_at=None, flush_each=False, run=None, failed_at=None):
+    """A recorder-like bag: run_metadata (`run`, default only the task), per episode a start
+    event, the COM odometry of the episode's initial state held at every control step, an end
+    event. `velocity_at` = (episode, step, value) writes an impossible velocity there;
+    `failed_at` = (episode, step) ends that episode failed at that step."""
     w = BagWriter(path, storage, {"run": "synthetic"})
-    w.write_string(f"{NS}/run_metadata", 1, json.dumps({"task": "lissajous"}))
+    w.write_string(f"{NS}/run_metadata", 1, json.dumps(run or {"task": "lissajous"}))
     w.add_topic(f"{NS}/episode", "std_msgs/msg/String")
     w.add_topic(f"{NS}/odom", "nav_msgs/msg/Odometry")
     t = 10
@@ -56,6 +59,7 @@ def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timi
         start_ns = 1_000_000_000 + e * (STEPS + 1) * DT_NS
         eps = make_episodes("lissajous", 0, [e], dtype=torch.float64)
         state = eps.initial_state(eps.plant(QUADROTOR))
+        t += 1
         w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(
             **_start(e, e, start_ns, label)))))
         for k in range(STEPS + 1):
@@ -67,8 +71,10 @@ def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timi
             t += 1
             w.write_raw(f"{NS}/odom", t, serialize_message(com))
         t += 1
-        w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(
-            **_end(e, e, start_ns, label, timing)))))
+        end = _end(e, e, start_ns, label, timing)
+        if failed_at is not None and failed_at[0] == e:
+            end |= {"status": "failed", "failed_step": failed_at[1]}
+        w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(**end))))
         if flush_each:
             w.flush()
     w.flush()
@@ -193,3 +199,148 @@ def test_realtime_dropped_commands_latency_and_jitter_are_reported(tmp_path):
     assert "| pd | 2 | 20 | 18 | 90.0 | 41.50 | 7.25 |" in table
     assert "dropped_commands" in (tmp_path / "out" / "metrics.csv").read_text().splitlines()[0]
     assert "| pd | 2 | 20 | 18 | 90.0 |" in (tmp_path / "out" / "summary.md").read_text()
+
+
+# ----------------------------------------------------------------------------- issue 26
+def _odom_bytes(episode, step):
+    """The serialized COM odometry write_run_bag records at `step` of `episode`."""
+    eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
+    state = eps.initial_state(eps.plant(QUADROTOR))
+    start_ns = 1_000_000_000 + episode * (STEPS + 1) * DT_NS
+    return serialize_message(odometry_pair(state, (0.0, 0.0, 0.0), start_ns + step * DT_NS)[0])
+
+
+def _flip_in_odom(file, episode, step, bit=0x10):
+    """Flip one mantissa bit of the position x of one recorded odometry message: a value
+    slightly off, which no physical-range check can tell from a real one."""
+    data = bytearray(file.read_bytes())
+    head = _odom_bytes(episode, step)[:40]  # stamp and frame ids (CDR padding follows)
+    at = data.find(head)
+    assert at >= 0 and data.find(head, at + 1) < 0
+    eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
+    x = struct.pack("<d", float(eps.initial_state(eps.plant(QUADROTOR)).position_w[0, 0]))
+    x_at = data.find(x, at)
+    assert 0 < x_at - at < 64
+    data[x_at + 5] ^= bit
+    file.write_bytes(bytes(data))
+
+
+def test_sqlite_bit_flip_is_caught_by_the_recorded_crcs_and_names_the_episode(tmp_path):
+    bag = tmp_path / "b"
+    write_run_bag(bag, "sqlite3")
+    assert (bag / "b.db3.crc").is_file()
+    clean = analyze_bag(bag)
+    assert not clean.errors and not clean.warnings
+    _flip_in_odom(bag / "b.db3", 1, 5)
+    res = analyze_bag(bag)
+    assert any("do not match their CRC" in e and str(bag) in e for e in res.errors)
+    assert any("episode 1 (pd, index 1)" in e and "not scored" in e for e in res.errors)
+    assert {r["index"]: r["status"] for r in res.rows} == {0: "completed", 1: "corrupt"}
+    assert res.rows[1]["reward"] == "" and len(res.metrics["pd"].reward) == 1
+    assert res.rows[0]["reward"] == clean.rows[0]["reward"]
+    assert analyze_main([str(bag), "--out", str(tmp_path / "out")]) == 1
+    assert "pd episode 1 (id 1): 1 damaged message" in (tmp_path / "out" / "summary.md"
+                                                        ).read_text()
+    # without its CRC file the flip goes through: a wrong number, only a warning
+    (bag / "b.db3.crc").unlink()
+    blind = analyze_bag(bag)
+    assert not blind.errors and "no CRC file" in blind.warnings[0]
+    assert blind.rows[1]["reward"] != clean.rows[1]["reward"]
+
+
+def test_killed_recorders_sqlite_bag_with_a_hot_journal_is_read_from_a_copy(tmp_path):
+    live = tmp_path / "live"
+    w = write_run_bag(live, "sqlite3", close=False, flush_each=True)
+    # the next episode's messages, not yet committed, spill into the database file: a kill
+    # now leaves a hot journal that a read-only connection cannot roll back
+    w.writer.storage.conn.execute("PRAGMA cache_size=2")
+    for i in range(200):
+        w.write_string(f"{NS}/events", 10_000 + i, "x" * 500)
+    bag = tmp_path / "killed"
+    shutil.copytree(live, bag)  # what the kill leaves on disk
+    w.writer.storage.conn.close()
+    assert (bag / "live.db3-journal").stat().st_size > 0
+    before = {f.name: f.read_bytes() for f in bag.iterdir()}
+    contents = read_bag(bag)
+    assert not contents.clean and not contents.errors
+    assert "journal" in contents.warnings[0] and "copy" in contents.warnings[0]
+    assert len(contents.get(f"{NS}/odom")) == 2 * (STEPS + 1)
+    assert {f.name: f.read_bytes() for f in bag.iterdir()} == before  # the bag is untouched
+    res = analyze_bag(bag)
+    assert [r["status"] for r in res.rows] == ["completed", "completed"] and not res.errors
+
+
+def test_every_expected_episode_gets_a_row_or_a_not_scored_line(tmp_path):
+    run = {"task": "lissajous", "vehicle": "quadrotor", "seed": 0, "controllers": [
+        {"kind": "factory", "source": "x:pd", "label": "pd"}], "episodes": {"first": 0,
+                                                                          "count": 4}}
+    bag = tmp_path / "b"
+    write_run_bag(bag, episodes=3, flush_each=True, run=run)  # one chunk per episode
+    _flip_in_odom(_mcap(bag), 1, 5)  # episode 1's chunk: its start event is lost with it
+    res = analyze_bag(bag)
+    assert {r["index"]: r["status"] for r in res.rows} == {0: "completed", 1: "missing",
+                                                           2: "completed", 3: "missing"}
+    assert any("episode 1 of pd: missing from the bag" in e and "damaged" in e
+               for e in res.errors)
+    assert any("episode 3 of pd: missing from the bag" in e for e in res.errors)
+    assert not any("truncated" in e for e in res.errors)  # every chunk after it was read
+    table = write_report([res], tmp_path / "out")
+    assert "- not scored: pd episode 1: missing from the bag" in table
+    assert "- not scored: pd episode 3: missing from the bag" in table
+    assert "- not scored: pd episode 1" in (tmp_path / "out" / "summary.md").read_text()
+    assert analyze_main([str(bag), "--out", str(tmp_path / "o2")]) == 1
+
+
+def _fail_writes_of(monkeypatch, name):
+    """Make every atomic write of a file called NAME fail like a full disk, half-way."""
+    import errno
+    import os
+
+    import quad_sim.atomic_file as atomic_file
+
+    real = os.fdopen
+
+    class Full:
+        def __init__(self, f):
+            self.f = f
+
+        def write(self, data):
+            self.f.write(data[: len(data) // 2])
+            self.f.flush()
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+        def __getattr__(self, attr):
+            return getattr(self.f, attr)
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.f.close()
+
+    def fdopen(fd, *args, **kwargs):
+        f = real(fd, *args, **kwargs)
+        target = os.path.basename(os.readlink(f"/proc/self/fd/{fd}"))
+        return Full(f) if target.startswith(f".{name}.") else f
+
+    monkeypatch.setattr(atomic_file.os, "fdopen", fdopen)
+
+
+def test_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch, capsys):
+    bag = tmp_path / "b"
+    write_run_bag(bag)
+    out = tmp_path / "out"
+    assert analyze_main([str(bag), "--out", str(out)]) == 0
+    old_summary = (out / "summary.md").read_text()
+    write_run_bag(tmp_path / "c", episodes=1)
+    capsys.readouterr()
+    _fail_writes_of(monkeypatch, "summary.md")
+    assert analyze_main([str(tmp_path / "c"), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "| pd | 1 |" in captured.out  # the table is printed
+    errors = [line for line in captured.err.splitlines() if "ERROR" in line]
+    assert len(errors) == 1 and "No space left on device" in errors[0]
+    assert "kept metrics.csv" in errors[0] and "Traceback" not in captured.err
+    assert len((out / "metrics.csv").read_text().splitlines()) == 2  # the new one, whole
+    assert (out / "summary.md").read_text() == old_summary  # the old one, whole
+    assert not [f for f in out.iterdir() if f.name.startswith(".")]

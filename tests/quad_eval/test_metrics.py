@@ -97,6 +97,68 @@ def test_summary_statistics_by_hand():
     assert s["reward_std"] == pytest.approx(math.sqrt(1.25))  # population std
     assert s["reward_median"] == pytest.approx(2.5)
     assert s["reward_iqr"] == pytest.approx([1.75, 3.25])  # linear interpolation
-    assert s["pos_rmse_mean"] == pytest.approx(0.25)
-    assert s["pos_rmse_median"] == pytest.approx(0.2)
-    assert s["yaw_rmse_iqr"] == pytest.approx([0.0, 0.1])
+    # the RMSEs over the three episodes that did not fail (the failed one's 0.3 is undefined)
+    assert s["pos_rmse_mean"] == pytest.approx(0.7 / 3)
+    assert s["pos_rmse_median"] == pytest.approx(0.1)
+    assert s["yaw_rmse_iqr"] == pytest.approx([0.0, 0.2])
+
+
+def test_an_episode_failing_at_step_0_has_no_rmse_in_any_table(tmp_path):
+    """Its RMSEs are undefined (no step flown), not 0: NaN / '-' / an empty cell, out of every
+    RMSE mean, counted in the failures; the reward mean is unchanged (-100 every step)."""
+    from collections import namedtuple
+    from types import SimpleNamespace
+
+    from quad_eval.bag_metrics import analyze_bag
+    from quad_eval.bag_report import format_table, write_report
+    from quad_eval.experiments.tables import change_markdown, change_rows
+    from quad_eval.metrics import reported_rmse
+    from quad_eval.metrics_csv import offline_rows
+    from tests.quad_eval.test_bag_integrity import write_run_bag
+
+    acc = EpisodeAccumulator(2, ObjectiveConfig())
+    for _ in range(4):
+        acc.add(step_errors([0.2, 0.3], [0.1, 0.0]), torch.tensor([True, False]))
+    m = acc.result()
+    assert m.failed.tolist() == [True, False]
+    assert math.isnan(reported_rmse(m, "pos_rmse")[0]) and reported_rmse(m, "pos_rmse")[1] == 0.3
+    s = summarize(m)
+    assert s["failures"] == 1 and s["pos_rmse_mean"] == pytest.approx(0.3)  # not 0.15
+    assert s["yaw_rmse_mean"] == 0.0 and s["pos_rmse_iqr"] == pytest.approx([0.3, 0.3])
+    assert s["reward_mean"] == pytest.approx((FAILURE_STEP_REWARD + 15 * math.exp(-0.9)) / 2)
+    rows = offline_rows(m, run="r", label="gc", vehicle="quadrotor", task="hover", seed=0,
+                        indices=[0, 1], purpose="eval", dynamics="simple", dr_level=0.0)
+    assert (rows[0]["pos_rmse"], rows[0]["yaw_rmse"]) == ("", "")
+    assert rows[1]["pos_rmse"] == 0.3 and rows[0]["reward"] == FAILURE_STEP_REWARD
+
+    only_failed = EpisodeMetrics(*(x[:1] for x in (m.reward, m.pos_rmse, m.yaw_rmse, m.failed)))
+    table = format_table([{"label": "gc", **summarize(only_failed)}])
+    assert "| gc | 1 | 1 | -100.000 ± 0.000 | -100.000 [-100.000, -100.000] | - | - | - | - |" \
+        in table and "nan" not in table
+
+    # the experiments' change table (trained vs evaluation conditions)
+    Cond = namedtuple("Cond", "name")
+    ev, tr = Cond("eval"), Cond("train")
+    model = SimpleNamespace(label="GC", key="gc")
+    exp = SimpleNamespace(cells=[(model, ev), (model, tr)], models=[model])
+    result = SimpleNamespace(experiment=exp, has=lambda _: True,
+                             metrics={("gc", ev): m, ("gc", tr): only_failed})
+    (row,) = change_rows(result)
+    assert row["pos_rmse_evaluation"] == pytest.approx(0.3)
+    assert math.isnan(row["pos_rmse_training"]) and math.isnan(row["pos_rmse_change"])
+    assert row["reward_training"] == FAILURE_STEP_REWARD
+    assert "- → 0.300 (-)" in change_markdown([row])
+
+    # a bag: the failed episode's row has no RMSE, the table's RMSE is the other episode's
+    bag = tmp_path / "b"
+    write_run_bag(bag, failed_at=(0, 0))
+    res = analyze_bag(bag)
+    assert [r["status"] for r in res.rows] == ["failed", "completed"]
+    assert res.rows[0]["pos_rmse"] == res.rows[0]["yaw_rmse"] == "" and res.rows[0]["failed"]
+    assert res.rows[0]["reward"] == FAILURE_STEP_REWARD
+    table = write_report([res], tmp_path / "out")
+    pos = res.rows[1]["pos_rmse"]
+    assert f"| pd | 2 | 1 | {(-100 + res.rows[1]['reward']) / 2:.3f} ± " in table
+    assert f"| {pos:.4f} ± 0.0000 | {pos:.4f} [{pos:.4f}, {pos:.4f}] |" in table
+    csv_row = (tmp_path / "out" / "metrics.csv").read_text().splitlines()[1].split(",")
+    assert csv_row[11:15] == ["-100.0", "", "", "True"]

@@ -82,3 +82,21 @@ def test_every_command_writes_exactly_the_header(tmp_path, capsys):
     assert rows(written["analyze"])[0]["run"] == "A"
     assert {r["task"] for r in rows(written["experiments ball"])} >= {"ball-1.53"}
     assert all(r["throws"] and r["catches"] for r in rows(written["experiments ball"]))
+
+
+def test_a_full_disk_leaves_the_previous_file_whole(tmp_path, monkeypatch):
+    import errno
+
+    from tests.quad_eval.test_bag_integrity import _fail_writes_of
+
+    m = EpisodeMetrics(reward=torch.tensor([12.5]), pos_rmse=torch.tensor([0.1]),
+                       yaw_rmse=torch.tensor([0.01]), failed=torch.tensor([False]))
+    kw = dict(run="r", label="gc", vehicle="quadrotor", task="hover", seed=3, purpose="eval",
+              dynamics="simple", dr_level=0.0)
+    path = write_metrics_csv(offline_rows(m, indices=[7], **kw), tmp_path / "metrics.csv")
+    before = path.read_bytes()
+    _fail_writes_of(monkeypatch, "metrics.csv")
+    with pytest.raises(OSError) as exc:
+        write_metrics_csv(offline_rows(m, indices=[8], **kw) * 1000, path)
+    assert exc.value.errno == errno.ENOSPC
+    assert path.read_bytes() == before and [p.name for p in tmp_path.iterdir()] == ["metrics.csv"]

@@ -37,6 +37,9 @@ class EpisodeRecord:
     end: dict | None
     odom: dict
     """control step k -> (position, quaternion, velocity_w, omega_b) at t_k."""
+    start_log: int = 0
+    last_log: int = 2**63 - 1
+    """Log times (ns) of its start event and of its end event (no end: the next start)."""
 
     @property
     def status(self) -> str:
@@ -66,13 +69,17 @@ class BagResult:
     everything else is still written, and the CLIs exit non-zero."""
     label: str = ""
     """How the bag is named beside others (run name or --label; bag_labels)."""
+    not_scored: list = dataclasses.field(default_factory=list)
+    """One line per expected episode that has no score: '<label> episode <index>: <why>'."""
 
 
 def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[EpisodeRecord]:
-    starts, ends = {}, {}
-    for _, msg in bag.get(resolve(namespace, "episode")):
+    starts, ends, logged = {}, {}, {}
+    for log_ns, msg in bag.get(resolve(namespace, "episode")):
         data = json.loads(msg.data)
-        (starts if data.get("event") == "start" else ends)[data["episode_id"]] = data
+        kind = "start" if data.get("event") == "start" else "end"
+        (starts if kind == "start" else ends)[data["episode_id"]] = data
+        logged[(kind, data["episode_id"])] = log_ns
     records = []
     odoms = bag.get(resolve(namespace, "odom"))
     # group the odometry by episode (stamps are monotonic across episodes)
@@ -91,9 +98,34 @@ def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[Ep
         k, rem = divmod(stamp - s["start_ns"], dt)
         if rem == 0 and k <= s["steps"]:
             by_episode[eid][int(k)] = odometry_arrays(msg)
+    by_log = sorted(logged[("start", eid)] for eid in starts)
     for _, eid in spans:
-        records.append(EpisodeRecord(starts[eid], ends.get(eid), by_episode[eid]))
+        start_log = logged[("start", eid)]
+        later = [t for t in by_log if t > start_log]
+        last_log = logged.get(("end", eid), later[0] - 1 if later else 2**63 - 1)
+        records.append(EpisodeRecord(starts[eid], ends.get(eid), by_episode[eid], start_log,
+                                     last_log))
     return records
+
+
+def damaged_messages(rec: EpisodeRecord, damaged: list) -> int:
+    """How many of the bag's damaged log-time ranges (BagMessages.damaged) fall inside the
+    episode (from its start event to its end event)."""
+    return sum(1 for a, b in damaged if a <= rec.last_log and rec.start_log <= b)
+
+
+def expected_episodes(run: dict) -> list[tuple[str, int]]:
+    """(label, index) of every episode the run metadata says was to be flown (empty when it
+    does not say: a bag not written by the benchmark)."""
+    eps = run.get("episodes")
+    labels = [c.get("label") for c in run.get("controllers") or [] if isinstance(c, dict)]
+    if not isinstance(eps, dict) or not labels:
+        return []
+    try:
+        first, count = int(eps["first"]), int(eps["count"])
+    except (KeyError, TypeError, ValueError):
+        return []
+    return [(label, i) for label in labels for i in range(first, first + count)]
 
 
 def _vehicle(params: dict) -> VehicleParams:
@@ -186,44 +218,53 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
                        "start event)")
     warnings = list(bag.warnings)
     errors = list(bag.errors)
-    rows, metrics = [], {}
+    rows, metrics, not_scored = [], {}, []
     groups = {}
+
+    def unscored(rec, why, status=None, error=True):
+        """Leave REC out of the scores, saying why (an error, or a warning)."""
+        (errors if error else warnings).append(f"{_episode_name(bag.path, rec)}: {why} — not "
+                                               "scored")
+        not_scored.append(f"{rec.label} episode {rec.start['index']} (id "
+                          f"{rec.start['episode_id']}): {why}")
+        rows.append(_row(rec, None, None) | ({"status": status} if status else {}))
+
     for rec in records:
+        hits = damaged_messages(rec, bag.damaged)
+        if hits:
+            unscored(rec, f"{hits} damaged message(s) (CRC mismatch) were logged during it: the "
+                     "recording is corrupt", "corrupt")
+            continue
         why = check_episode_ranges(rec)
         if why is not None:
-            errors.append(f"{_episode_name(bag.path, rec)}: {why}: the recording is corrupt "
-                          "— not scored")
-            rows.append(_row(rec, None, None) | {"status": "corrupt"})
+            unscored(rec, f"{why}: the recording is corrupt", "corrupt")
             continue
         last = rec.start["steps"] if rec.status == "completed" else (rec.end or {}).get(
             "failed_step", -1)
         missing = [k for k in range(1, last + 1) if k not in rec.odom]
         if rec.status in ("completed", "failed") and missing:
-            warnings.append(f"bag '{bag.path}': episode {rec.start['episode_id']} ({rec.label}, "
-                            f"index {rec.start['index']}) lacks the odometry of {len(missing)} "
-                            f"control steps (first: {missing[0]}): the recording lost messages "
-                            "— not scored")
-            rows.append(_row(rec, None, None) | {"status": "incomplete_recording"})
+            lost = (f"lacks the odometry of {len(missing)} control steps (first: "
+                    f"{missing[0]}): the recording lost messages")
+            if bag.damaged:
+                unscored(rec, lost + " (the bag is damaged)", "corrupt")
+            else:
+                unscored(rec, lost, "incomplete_recording", error=False)
             continue
         if rec.status in ("completed", "failed"):
             key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"],
                    is_ball(rec))
             groups.setdefault(key, []).append(rec)
         else:
-            warnings.append(f"bag '{bag.path}': episode {rec.start['episode_id']} "
-                            f"({rec.label}, index {rec.start['index']}) {rec.status}"
-                            + (f": {rec.end.get('error')}" if rec.end else "") + " — not scored")
-            rows.append(_row(rec, None, None))
+            unscored(rec, rec.status + (f": {rec.end.get('error')}" if rec.end else ""),
+                     error=False)
     for (label, *_), recs in groups.items():
         m = score(recs, objective)
         lo, hi = REWARD_RANGE
         bad = [i for i in range(len(recs))
                if not lo - 1e-6 <= float(m.reward[i]) <= hi + 1e-6]
         for i in bad:
-            errors.append(f"{_episode_name(bag.path, recs[i])}: average reward "
-                          f"{float(m.reward[i]):.6g} outside [{lo:g}, {hi:g}]: the recording is "
-                          "corrupt — not scored")
-            rows.append(_row(recs[i], None, None) | {"status": "corrupt"})
+            unscored(recs[i], f"average reward {float(m.reward[i]):.6g} outside [{lo:g}, "
+                     f"{hi:g}]: the recording is corrupt", "corrupt")
         if bad:
             keep = torch.tensor([i for i in range(len(recs)) if i not in bad], dtype=torch.long)
             m = EpisodeMetrics(*(None if getattr(m, f.name) is None else getattr(m, f.name)[keep]
@@ -234,18 +275,30 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
         metrics[label] = m if label not in metrics else _concat(metrics[label], m)
         for i, rec in enumerate(recs):
             rows.append(_row(rec, m, i))
+    present = {(r.label, r.start["index"]) for r in records}
+    for label, index in expected_episodes(run):
+        if (label, index) in present:
+            continue
+        why = ("missing from the bag (no start event" + ("; the bag is damaged)" if
+               bag.errors else ")"))
+        errors.append(f"bag '{bag.path}': episode {index} of {label}: {why} — not scored")
+        not_scored.append(f"{label} episode {index}: {why}")
+        rows.append({"label": label, "vehicle": run.get("vehicle", ""),
+                     "task": run.get("task", ""), "seed": run.get("seed", ""), "index": index,
+                     "dynamics": run.get("dynamics", ""), "dr_level": run.get("dr_level", ""),
+                     "episode_id": "", "status": "missing"})
     balls = [m for _, m in bag.get(resolve(namespace, "ball/odom"))]
     catches, by_id = {}, {r.start["episode_id"]: r for r in records}
     for row in rows:
-        rec = by_id[row["episode_id"]]
-        if row["status"] in ("completed", "failed") and is_ball(rec):
+        if row["status"] in ("completed", "failed") and is_ball(rec := by_id[row["episode_id"]]):
             c, w = episode_catches(rec, balls)
             warnings += w
             catches.setdefault((rec.label, rec.start["task"]), []).append(c)
             row |= {"throws": int(c["observed"].sum()), "catches": int(c["caught"].sum())}
-    rows.sort(key=lambda r: r["episode_id"])
+    rows.sort(key=lambda r: (r["episode_id"] == "", r["episode_id"] or 0, r["label"],
+                             r["index"]))
     return BagResult(bag.path, run, records, rows, metrics, warnings, catches, errors,
-                     label=run_label(bag.path))
+                     label=run_label(bag.path), not_scored=not_scored)
 
 
 def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
@@ -264,8 +317,10 @@ def _row(rec: EpisodeRecord, m: EpisodeMetrics | None, i: int | None) -> dict:
            "episode_id": s["episode_id"], "status": rec.status,
            "reward": "", "pos_rmse": "", "yaw_rmse": "", "failed": ""}
     if m is not None:
-        row |= {"reward": float(m.reward[i]), "pos_rmse": float(m.pos_rmse[i]),
-                "yaw_rmse": float(m.yaw_rmse[i]), "failed": bool(m.failed[i])}
+        failed = bool(m.failed[i])  # a failed episode's RMSEs are undefined (quad_eval.metrics)
+        row |= {"reward": float(m.reward[i]), "failed": failed,
+                "pos_rmse": "" if failed else float(m.pos_rmse[i]),
+                "yaw_rmse": "" if failed else float(m.yaw_rmse[i])}
     faults = (rec.end or {}).get("faults", {})
     row |= {f"faults_{k}": faults[k] for k in FAULT_KINDS if k in faults}
     timing = (rec.end or {}).get("timing") or {}

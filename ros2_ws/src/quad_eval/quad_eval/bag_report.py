@@ -1,7 +1,11 @@
 """Rendering of bag metrics (quad_eval.bag_metrics) for `analyze` and `benchmark`: the
-Markdown tables (accuracy per controller, the real-time loop, ball catching), metrics.csv
-(quad_eval.metrics_csv), summary.md and figures/ (error over time, 3-D path)."""
+Markdown tables (accuracy per controller, the real-time loop, ball catching, the episodes not
+scored), metrics.csv (quad_eval.metrics_csv), summary.md and figures/ (error over time, 3-D
+path). Every file is written whole or not at all (quad_sim.atomic_file)."""
 
+import errno
+import math
+import os
 from pathlib import Path
 
 import torch
@@ -10,7 +14,66 @@ from quad_eval.bag_metrics import BagResult, EpisodeRecord, run_label, timing_su
 from quad_eval.ball_analysis import catch_summary, format_catch_table
 from quad_eval.metrics import summarize
 from quad_eval.metrics_csv import write_metrics_csv
+from quad_sim.atomic_file import atomic_write_text
 from quad_sim.ball import task_episodes
+
+DISK_FULL = (errno.ENOSPC, errno.EDQUOT)
+
+
+LOST_STATUSES = ("incomplete_recording",)
+"""Row statuses (quad_eval.bag_metrics) of an episode whose recording lost messages."""
+
+
+def _episode_prefix(path, episode_id, label, index) -> str:
+    """How quad_eval.bag_metrics names an episode in its warnings."""
+    return f"bag '{path}': episode {episode_id} ({label}, index {index})"
+
+
+def lost_episodes(result: BagResult, ran: list[dict] | None = None) -> list[str]:
+    """One line per episode that ran but is missing or incomplete in the bag.
+
+    ran: the end events of the episodes that ran (the benchmark's view): each must be in the
+    bag with the same status and all its odometry. None (`analyze`, the bag alone): an episode
+    lacking odometry, an episode id missing between recorded ones, and an episode without its
+    end event that a later episode follows (the simulator ends one before the next starts)."""
+    rows = {r["episode_id"]: r for r in result.rows if r["episode_id"] != ""}  # "": missing
+    lines = []
+    if ran is not None:
+        for end in sorted(ran, key=lambda e: e["episode_id"]):
+            eid = end["episode_id"]
+            name = _episode_prefix(result.path, eid, end.get("label") or "?", end.get("index"))
+            row = rows.get(eid)
+            if row is None:
+                lines.append(f"{name} ran ({end['status']}) but is missing from the bag: the "
+                             "recording lost it — not scored")
+            elif row["status"] in LOST_STATUSES:
+                lines.append(f"{name} ran but the bag lacks part of its odometry: the recording "
+                             "lost messages — not scored")
+            elif row["status"] not in (end["status"], "corrupt"):
+                lines.append(f"{name} ran ({end['status']}) but the bag holds it as "
+                             f"{row['status']}: the recording lost its end — not scored")
+        return lines
+    ids = sorted(rows)
+    for eid in range(ids[0], ids[-1] + 1) if ids else ():
+        row = rows.get(eid)
+        if row is None:
+            lines.append(f"bag '{result.path}': episode {eid} is missing (the bag holds episodes "
+                         f"{ids[0]}..{ids[-1]} without it): the recording lost it")
+            continue
+        name = _episode_prefix(result.path, eid, row["label"], row["index"])
+        if row["status"] in LOST_STATUSES:
+            lines.append(f"{name} lacks part of its odometry: the recording lost messages — not "
+                         "scored")
+        elif row["status"] == "incomplete" and eid < ids[-1]:
+            lines.append(f"{name} has no end event although a later episode started: the "
+                         "recording lost it — not scored")
+    return lines
+
+
+def without_lost(warnings: list[str], lost: list[str]) -> list[str]:
+    """`warnings` less those about an episode a line of `lost` names (one line per episode)."""
+    prefixes = [line[:line.index(")") + 1] for line in lost if ")" in line]
+    return [w for w in warnings if not any(w.startswith(p) for p in prefixes)]
 
 
 def format_timing_table(summaries: list[dict]) -> str:
@@ -29,8 +92,13 @@ def summary_rows(metrics: dict) -> list[dict]:
     return [{"label": label, **summarize(m)} for label, m in metrics.items()]
 
 
+def _num(fmt: str, v: float) -> str:
+    return fmt.format(v) if math.isfinite(v) else "-"
+
+
 def format_table(summaries: list[dict]) -> str:
-    """Markdown table: mean ± std, median [IQR] of reward, position and yaw RMSE."""
+    """Markdown table: mean ± std, median [IQR] of reward, position and yaw RMSE (the RMSEs
+    over the episodes that did not fail: '-' when every one failed; quad_eval.metrics)."""
     head = ("| controller | episodes | failures | reward mean ± std | reward median [IQR] | "
             "pos RMSE (m) mean ± std | pos RMSE median [IQR] | yaw RMSE (rad) mean ± std | "
             "yaw RMSE median [IQR] |")
@@ -39,10 +107,21 @@ def format_table(summaries: list[dict]) -> str:
         cells = [s["label"], str(s["episodes"]), str(s["failures"])]
         for name, fmt in (("reward", "{:.3f}"), ("pos_rmse", "{:.4f}"), ("yaw_rmse", "{:.4f}")):
             lo, hi = s[f"{name}_iqr"]
-            cells.append(f"{fmt.format(s[name + '_mean'])} ± {fmt.format(s[name + '_std'])}")
-            cells.append(f"{fmt.format(s[name + '_median'])} [{fmt.format(lo)}, "
-                         f"{fmt.format(hi)}]")
+            if not math.isfinite(s[name + "_mean"]):
+                cells += ["-", "-"]
+                continue
+            cells.append(f"{_num(fmt, s[name + '_mean'])} ± {_num(fmt, s[name + '_std'])}")
+            cells.append(f"{_num(fmt, s[name + '_median'])} [{_num(fmt, lo)}, "
+                         f"{_num(fmt, hi)}]")
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def format_not_scored(results: list[BagResult]) -> str:
+    """One 'not scored: <why>' line per expected episode without a score ('' when none)."""
+    several = len(results) > 1
+    lines = [f"- not scored: {(res.label or run_label(res.path)) + ': ' if several else ''}"
+             f"{line}" for res in results for line in res.not_scored]
     return "\n".join(lines)
 
 
@@ -74,14 +153,24 @@ def plot_path_3d(rec: EpisodeRecord, path: Path):
     ax.set_title(f"{rec.label}: {s['task']} seed {s['seed']} episode {s['index']}")
     ax.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    _atomic_figure(path, lambda tmp: fig.savefig(tmp, dpi=120))
     plt.close(fig)
 
 
+def _atomic_figure(path: Path, save):
+    """SAVE(tmp) draws the figure into a temporary file of the same folder, moved onto PATH."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        save(tmp)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
 def write_report(results: list[BagResult], out: Path, title: str = "Run summary") -> str:
-    """metrics.csv, summary.md and figures/ for one or several bags; returns the table."""
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "figures").mkdir(exist_ok=True)
+    """metrics.csv, summary.md and figures/ for one or several bags, in this order; returns
+    the table. A full disk stops the writing with one line in the first result's errors
+    (what was written before is kept, each file whole); other OSErrors propagate."""
     several = len(results) > 1
     metrics = {}
     for res in results:
@@ -89,7 +178,6 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
         for label, m in res.metrics.items():
             metrics[prefix + label] = m
     rows = metrics_rows(results)
-    write_metrics_csv(rows, out / "metrics.csv")
     table = format_table(summary_rows(metrics))
     timing = timing_summary([r | {"label": (f"{r['run']}: " if several else "") + r["label"]}
                              for r in rows])
@@ -100,6 +188,9 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
     if catch_rows:
         table += "\n\nBall catching (catches counted from the bag):\n\n" + format_catch_table(
             catch_rows)
+    unscored = format_not_scored(results)
+    if unscored:
+        table += "\n\nEpisodes without a score:\n\n" + unscored
     lines = [f"# {title}", "", table, ""]
     for res in results:
         run = res.run
@@ -108,12 +199,14 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
                   f"{run.get('clock_mode', '?')}, commit {run.get('commit', '?')}"]
         lines += [f"  - ERROR: {e}" for e in res.errors]
         lines += [f"  - warning: {w}" for w in res.warnings]
+    figures = []  # (file name, draw(path))
     if metrics:
         from quad_eval.plots import plot_error_over_time
 
         dt = float(results[0].episodes[0].start["control_dt"])
-        plot_error_over_time({label: m.error_history for label, m in metrics.items()}, dt,
-                             out / "figures" / "error_over_time.png")
+        history = {label: m.error_history for label, m in metrics.items()}
+        figures.append(("error_over_time.png", lambda path: _atomic_figure(
+            path, lambda tmp: plot_error_over_time(history, dt, tmp))))
         lines += ["", "![error over time](figures/error_over_time.png)"]
     for res in results:
         scored = [e for e in res.episodes if e.status in ("completed", "failed")]
@@ -121,7 +214,24 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
             safe = "".join(c if c.isalnum() or c in "-_." else "_"
                            for c in (res.label or run_label(res.path)))
             name = f"path_3d_{safe}.png" if several else "path_3d.png"
-            plot_path_3d(scored[0], out / "figures" / name)
+            figures.append((name, lambda path, rec=scored[0]: plot_path_3d(rec, path)))
             lines += [f"![3-D path](figures/{name})"]
-    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    written = []
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "figures").mkdir(exist_ok=True)
+        write_metrics_csv(rows, out / "metrics.csv")
+        written.append("metrics.csv")
+        atomic_write_text(out / "summary.md", "\n".join(lines) + "\n")
+        written.append("summary.md")
+        for name, draw in figures:
+            draw(out / "figures" / name)
+            written.append(f"figures/{name}")
+    except OSError as exc:
+        if exc.errno not in DISK_FULL:
+            raise
+        results[0].errors.append(
+            f"disk full: cannot write the report to '{out}' ({exc.strerror or exc}): "
+            + (f"kept {', '.join(written)}, the rest not written" if written else
+               "nothing written"))
     return table

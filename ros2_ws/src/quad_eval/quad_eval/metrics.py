@@ -1,6 +1,13 @@
 """Per-episode metrics from per-step errors (pure torch): average reward, position RMSE,
-yaw RMSE, failure; and summaries over episodes (mean, std, median, IQR)."""
+yaw RMSE, failure; and summaries over episodes (mean, std, median, IQR).
 
+A failed episode's RMSE is undefined in every report (NaN; '-' or an empty cell in a table):
+it is left out of the RMSE statistics and counted in the failures, while its reward (-100 per
+step from the failure on) stays in the reward statistics. The per-episode tensors keep the
+RMSE over the flown steps (what the parity checks compare); `reported_rmse` is the reported
+value."""
+
+import math
 from dataclasses import dataclass
 
 import torch
@@ -87,20 +94,46 @@ class EpisodeMetrics:
     reward: torch.Tensor
     """(N,) average reward (mean of r/dt over control steps; max 15)."""
     pos_rmse: torch.Tensor
-    """(N,) position RMSE of the tracked point over the flown steps, m."""
+    """(N,) position RMSE of the tracked point over the flown steps, m (of a failed episode:
+    not a reported value, see reported_rmse)."""
     yaw_rmse: torch.Tensor
-    """(N,) yaw RMSE over the flown steps, rad."""
+    """(N,) yaw RMSE over the flown steps, rad (as pos_rmse)."""
     failed: torch.Tensor
     """(N,) bool, diverged."""
     error_history: torch.Tensor | None = None
     """(N, T, 2) per-step |position error| (m) and |yaw error| (rad); NaN after failure."""
 
 
+RMSE_KEYS = ("pos_rmse", "yaw_rmse")
+
+
+def reported_rmse(metrics: EpisodeMetrics, name: str) -> torch.Tensor:
+    """(N,) float64 RMSE `name` as reported: NaN for a failed episode (undefined)."""
+    x = getattr(metrics, name).double().cpu()
+    return torch.where(metrics.failed.cpu(), torch.full_like(x, math.nan), x)
+
+
+def mean_rmse(metrics: EpisodeMetrics, name: str) -> float:
+    """Mean RMSE over the episodes that did not fail (NaN when every episode failed)."""
+    x = reported_rmse(metrics, name)
+    x = x[~torch.isnan(x)]
+    return float(x.mean()) if x.numel() else math.nan
+
+
 def summarize(metrics: EpisodeMetrics) -> dict:
-    """Summary over episodes: mean/std of reward and RMSEs, medians and IQRs, failures."""
+    """Summary over episodes: mean/std/median/IQR of the reward (every episode) and of the
+    RMSEs (the episodes that did not fail: NaN when none), failures."""
     out = {"episodes": int(metrics.reward.numel()), "failures": int(metrics.failed.sum())}
-    for name in ("reward", "pos_rmse", "yaw_rmse"):
-        x = getattr(metrics, name).double().cpu()
+    for name in ("reward", *RMSE_KEYS):
+        if name == "reward":
+            x = metrics.reward.double().cpu()
+        else:
+            x = reported_rmse(metrics, name)
+            x = x[~torch.isnan(x)]
+        if not x.numel():
+            out |= {f"{name}_mean": math.nan, f"{name}_std": math.nan,
+                    f"{name}_median": math.nan, f"{name}_iqr": [math.nan, math.nan]}
+            continue
         q = torch.quantile(x, torch.tensor([0.25, 0.5, 0.75], dtype=torch.float64))
         out[f"{name}_mean"] = float(x.mean())
         out[f"{name}_std"] = float(x.std(unbiased=False))

@@ -18,10 +18,11 @@ the row is empty):
                  'simple' | 'realistic'; domain-randomisation level (0.2 = 20 %)
 - episode_id     the simulator's episode counter in the bag (empty offline)
 - status         completed | failed (scored), or why the episode is not scored: incomplete,
-                 aborted, corrupt, incomplete_recording (bags only)
+                 aborted, corrupt, incomplete_recording, missing (bags only)
 - reward, pos_rmse, yaw_rmse, failed
-                 average reward (max 15), position RMSE (m) and yaw RMSE (rad) over the flown
-                 steps, diverged (True / False); empty when not scored
+                 average reward (max 15), position RMSE (m) and yaw RMSE (rad), diverged
+                 (True / False); empty when not scored; the RMSEs of a failed episode are
+                 undefined, empty too (quad_eval.metrics)
 - faults_non_finite, faults_out_of_range, faults_stale
                  sim_node's fault counters of the episode (bags only)
 - control_steps, dropped_commands, latency_p50_ms, latency_p99_ms, jitter_p99_ms
@@ -31,12 +32,19 @@ the row is empty):
 - throws, catches
                  ball catching: balls thrown and caught in the episode
 
-Floats are written in full precision (Python's shortest round-trip form).
+Floats are written in full precision (Python's shortest round-trip form). The file is written
+whole or not at all (quad_sim.atomic_file): a full disk leaves the previous file, never a
+truncated one.
 """
 
 import csv
+import io
+import math
 from collections.abc import Iterable, Mapping
 from pathlib import Path
+
+from quad_eval.metrics import reported_rmse
+from quad_sim.atomic_file import atomic_write_text
 
 FAULT_KINDS = ("non_finite", "out_of_range", "stale")
 """sim_node's per-episode fault counters (the end event's `faults`), one column each."""
@@ -58,12 +66,11 @@ def write_metrics_csv(rows: Iterable[Mapping], path: str | Path) -> Path:
     if extra:
         raise ValueError(f"metrics.csv has no column {extra}: the columns are {list(COLUMNS)} "
                          "(quad_eval.metrics_csv)")
-    path = Path(path)
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=COLUMNS, restval="")
-        w.writeheader()
-        w.writerows(rows)
-    return path
+    text = io.StringIO(newline="")
+    w = csv.DictWriter(text, fieldnames=COLUMNS, restval="")
+    w.writeheader()
+    w.writerows(rows)
+    return atomic_write_text(path, text.getvalue())
 
 
 def offline_rows(metrics, *, run: str, label: str, vehicle: str, task: str, seed: int,
@@ -72,8 +79,9 @@ def offline_rows(metrics, *, run: str, label: str, vehicle: str, task: str, seed
     """Rows of the episodes of one batched offline rollout (quad_eval.metrics.EpisodeMetrics,
     episode i of the batch being episode indices[i])."""
     indices = list(indices)
-    rewards, pos, yaw = (getattr(metrics, k).double().cpu().tolist()
-                         for k in ("reward", "pos_rmse", "yaw_rmse"))
+    rewards = metrics.reward.double().cpu().tolist()
+    pos, yaw = (["" if math.isnan(x) else x for x in reported_rmse(metrics, k).tolist()]
+                for k in ("pos_rmse", "yaw_rmse"))
     failed = metrics.failed.cpu().tolist()
     common = {"run": run, "label": label, "vehicle": vehicle, "task": task, "seed": seed,
               "purpose": purpose, "dynamics": dynamics, "dr_level": dr_level}

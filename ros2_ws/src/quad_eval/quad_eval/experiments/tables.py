@@ -10,7 +10,7 @@ import numpy as np
 
 from quad_eval.bag_report import format_table
 from quad_eval.experiments.stats import NAMES, describe
-from quad_eval.metrics import summarize
+from quad_eval.metrics import mean_rmse, summarize
 from quad_eval.metrics_csv import offline_rows
 from quad_sim.ball import task_name
 
@@ -179,8 +179,9 @@ def change_rows(result) -> list:
         ev = result.metrics[(m.key, eval_cond)]
         tr = result.metrics[(m.key, tc)]
         row = {"model": m.label, "training": tc.name, "evaluation": eval_cond.name}
-        for k in MEASURE_KEYS:
-            a, b = (float(np.mean(getattr(x, k).double().cpu().numpy())) for x in (tr, ev))
+        for k in MEASURE_KEYS:  # RMSEs over the episodes that did not fail (quad_eval.metrics)
+            a, b = (float(np.mean(x.reward.double().cpu().numpy())) if k == "reward" else
+                    mean_rmse(x, k) for x in (tr, ev))
             row |= {f"{k}_training": a, f"{k}_evaluation": b, f"{k}_change": b - a}
         rows.append(row)
     return rows
@@ -189,8 +190,9 @@ def change_rows(result) -> list:
 def change_markdown(rows) -> str:
     lines = ["| model | trained under | reward: trained → evaluation conditions (Δ) | "
              "pos RMSE (m) (Δ) | yaw RMSE (rad) (Δ) |", "|---|---|---|---|---|"]
+    num = lambda v, f=".3f": format(v, f) if math.isfinite(v) else "-"  # noqa: E731
     for r in rows:
-        cells = [f"{r[f'{k}_training']:.3f} → {r[f'{k}_evaluation']:.3f} "
-                 f"({r[f'{k}_change']:+.3f})" for k in MEASURE_KEYS]
+        cells = [f"{num(r[f'{k}_training'])} → {num(r[f'{k}_evaluation'])} "
+                 f"({num(r[f'{k}_change'], '+.3f')})" for k in MEASURE_KEYS]
         lines.append(f"| {r['model']} | {r['training']} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
