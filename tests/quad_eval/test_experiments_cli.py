@@ -67,7 +67,7 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
                "best": ["errors_quadrotor-lissajous-simple-dr0.png",
                         "errors_aerial_manipulator-lissajous-simple-dr0.png"],
                "transient": ["errors_aerial_manipulator-hover-simple-dr0.png"],
-               "dr": ["change.png"], "dynamics": ["change.png"]}
+               "dr": ["change.png"], "dynamics": ["change.png"], "lag": ["lag_tolerance.png"]}
     report = (out / "README.md").read_text()
     for name, figs in figures.items():
         d = out / name
@@ -93,3 +93,8 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     assert {float(r["time_to_catch_s"]) for r in ball} == {0.79, 1.09, 1.53, 1.99}
     assert all(int(r["throws"]) == 10 for r in ball)
     assert "beats" in report or "no significant difference" in report
+    # the lag sweep: every model at every tau_m, and a verdict per model
+    lag = list(csv.DictReader(open(out / "lag" / "lag.csv")))
+    assert len(lag) == 5 * 6 and {float(r["tau_m_ms"]) for r in lag} == {0, 2, 5, 10, 17, 30}
+    section = (out / "lag" / "README.md").read_text()
+    assert section.count(" breaks at τ_m = ") + section.count(" holds up to τ_m = ") == 5

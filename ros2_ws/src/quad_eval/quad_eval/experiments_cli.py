@@ -1,6 +1,6 @@
 """`ros2 run quad_eval experiments`: the experiments of SPEC.md, one command each.
 
-    ros2 run quad_eval experiments --experiment ablation|best|transient|ball|dr|dynamics|all \\
+    ros2 run quad_eval experiments --experiment ablation|best|transient|ball|dr|dynamics|lag|all \\
         [--episodes 1000] [--seed 0] [--out runs/experiments] [--skip-missing]
 
 Evaluates every model an experiment needs on the same 'eval' episodes (batched; a cell that two

@@ -117,3 +117,23 @@ def change(rows, path: Path, what: str) -> Path:
     ax.grid(True, axis="x", alpha=0.3)
     ax.set_ylim(-0.6, len(rows) - 0.4)
     return _save(fig, path)
+
+
+def lag_tolerance(rows, path: Path) -> Path:
+    """Mean reward and diverged episodes against the motor time constant, one line per model."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
+    for k, model in enumerate(dict.fromkeys(r["model"] for r in rows)):
+        pts = sorted((r["tau_m_ms"], r["reward_mean"], r["failures"] / r["episodes"])
+                     for r in rows if r["model"] == model)
+        taus, reward, failed = zip(*pts, strict=True)
+        style = "-" if model.startswith("RL") else "--"        # RL solid, GC dashed
+        top.plot(taus, reward, style, marker="o", color=f"C{k}", label=model)
+        bottom.plot(taus, [100 * f for f in failed], style, marker="o", color=f"C{k}")
+    top.set_ylabel("mean reward ('eval' episodes)")
+    top.legend(fontsize=8)
+    top.grid(True, alpha=0.3)
+    bottom.set_ylabel("diverged episodes (%)")
+    bottom.set_xlabel("motor time constant τ_m (ms)")
+    bottom.grid(True, alpha=0.3)
+    top.set_title("Motor-lag tolerance, quadrotor Lissajous, Realistic dynamics")
+    return _save(fig, path)

@@ -23,19 +23,30 @@ class Condition:
     task: str
     dynamics: str = "simple"
     dr: float = 0.0
+    motor_time_constant: float | None = None
+    """tau_m of the simulated motors (s; Realistic dynamics), None: the vehicle's (17 ms)."""
+
+    @property
+    def _lag(self) -> str:
+        tau = self.motor_time_constant
+        return "" if tau is None else f" · τ_m {1000 * tau:g} ms"
 
     @property
     def name(self) -> str:
-        return f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr:.0f} %"
+        return (f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr:.0f} %"
+                + self._lag)
 
     @property
     def brief(self) -> str:
-        return f"{self.task}, {self.dynamics}, DR {100 * self.dr:.0f} %"
+        return f"{self.task}, {self.dynamics}, DR {100 * self.dr:.0f} %" + self._lag.replace(
+            " · ", ", ")
 
     @property
     def short(self) -> str:
         """File-name friendly name."""
-        return f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr:.0f}"
+        tau = self.motor_time_constant
+        return (f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr:.0f}"
+                + ("" if tau is None else f"-tau{1000 * tau:g}ms"))
 
 
 @dataclass(frozen=True)
@@ -200,8 +211,9 @@ def _ball() -> Experiment:
         "success rate per controller. Choices (quad_sim.ball): RL-EE = RL-Opt-Hover-None-EE, "
         "RL-COM = RL-Opt-Hover-None-COM, GC = GC-Opt-Hover-None (hover-tuned, the same "
         "reference information None); the end-effector starts at rest at (0, 0, 0.5) m, level, "
-        "heading 0; throw 0 leaves from 2 m above it and each next throw from 2 m above the "
-        "previous crossing point; the goal (crossing point, heading 0) is a constant reference "
+        "heading 0; every throw leaves from 2 m above the start position (the authors' "
+        "geometry; --ball-throws previous throws each from above the previous crossing point); "
+        "the goal (crossing point, heading 0) is a constant reference "
         "from the throw on, its horizon repeats it; the end-effector position at the crossing "
         "time is interpolated between control steps. The throws of evaluation e are the same "
         "for every T; the paired tests compare catches per evaluation, pooled over the four "
@@ -244,11 +256,16 @@ def _dr() -> Experiment:
         lambda m: Condition(QUAD, "lissajous", dr=m.dr), pairs)
 
 
+def _dynamics_models() -> list:
+    """RL-Simple, RL-Realistic, GC-Simple, GC-Realistic (quadrotor, Opt-Liss-FF)."""
+    return [rl("RL-Simple", QUAD, "RL-Opt-Liss-FF"),
+            rl("RL-Realistic", QUAD, "RL-Opt-Liss-FF-Realistic", dynamics="realistic"),
+            gc("GC-Simple", QUAD, "GC-Opt-Liss-FF"),
+            gc("GC-Realistic", QUAD, "GC-Opt-Liss-FF-Realistic", dynamics="realistic")]
+
+
 def _dynamics() -> Experiment:
-    models = [rl("RL-Simple", QUAD, "RL-Opt-Liss-FF"),
-              rl("RL-Realistic", QUAD, "RL-Opt-Liss-FF-Realistic", dynamics="realistic"),
-              gc("GC-Simple", QUAD, "GC-Opt-Liss-FF"),
-              gc("GC-Realistic", QUAD, "GC-Opt-Liss-FF-Realistic", dynamics="realistic")]
+    models = _dynamics_models()
     rs, rr, gs, gr = models
     pairs = [(rs, gs, "RL vs GC, optimised under Simple, evaluated under Realistic"),
              (rr, gr, "RL vs GC, optimised under Realistic, evaluated under Realistic"),
@@ -263,8 +280,30 @@ def _dynamics() -> Experiment:
         lambda m: Condition(QUAD, "lissajous", m.dynamics), pairs)
 
 
+LAGS = (0.0, 0.002, 0.005, 0.010, 0.017, 0.030)
+"""Motor time constants of the lag-tolerance sweep, s (SPEC.md's value: 17 ms)."""
+
+
+def _lag() -> Experiment:
+    rs, rr, gs, gr = _dynamics_models()
+    models = [gs, rs, gr, rr, gc("GC-Man", QUAD, "GC-Man")]
+    conds = [Condition(QUAD, "lissajous", "realistic", motor_time_constant=t) for t in LAGS]
+    comps = [Comparison((a, c), (b, c), f"{what}, {c.brief}") for c in conds
+             for a, b, what in ((rs, gs, "RL vs GC, optimised under Simple"),
+                                (rr, gr, "RL vs GC, optimised under Realistic"))]
+    return Experiment(
+        "lag", "Motor-lag tolerance (a finding of experiment 6)",
+        "The study does not publish the rotor constants of its Realistic experiment. Every "
+        "model of experiment 6 and GC-Man (quadrotor, Lissajous) is evaluated under Realistic "
+        f"dynamics with the motor time constant tau_m in {', '.join(f'{1000 * t:g}' for t in LAGS)}"
+        " ms (SPEC.md: 17 ms; 0: the limit of no lag, rotor saturation and allocation kept); the "
+        "controllers keep their nominal model. A model *breaks* at the smallest lag where more "
+        "than 1 % of its episodes diverge.",
+        tuple((m, c) for c in conds for m in models), tuple(comps))
+
+
 EXPERIMENTS = {e.name: e for e in (_ablation(), _best(), _transient(), _ball(), _dr(),
-                                   _dynamics())}
+                                   _dynamics(), _lag())}
 """The experiments by name, in SPEC.md's order."""
 
 

@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from quad_eval.experiments import figures
+from quad_eval.experiments.lag import lag_markdown, lag_rows, lag_sentences
 from quad_eval.experiments.stats import ALPHA, BOOTSTRAP
 from quad_eval.experiments.tables import (
     cell_rows,
@@ -94,6 +95,15 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
                                        f"evaluation conditions\n({exp.cells[0][1].name})"))
         change = ("#### Change between training and evaluation conditions\n\n"
                   + change_markdown(rows) + "\n")
+    if exp.name == "lag":
+        rows = lag_rows(result)
+        if rows:
+            write_csv(rows, d / "lag.csv")
+            figs.append(figures.lag_tolerance(rows, d / "lag_tolerance.png"))
+        change = (f"#### Mean reward (diverged episodes of {result.options.episodes}) against the "
+                  "motor lag\n\n"
+                  + lag_markdown(rows) + "\n" + "\n".join(f"- {s}" for s in lag_sentences(rows))
+                  + "\n")
     parts = [f"## {number}. {exp.title}\n", exp.spec + "\n", _models_markdown(result, commit),
              "#### Table\n", table, change]
     for f in figs:

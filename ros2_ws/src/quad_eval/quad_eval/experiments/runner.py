@@ -5,6 +5,7 @@ Rollouts are cached by (kind, vehicle, file NAME, condition), so a cell two expe
 once per invocation. Nothing is chosen here: the models are the shipped files, the episodes
 are purpose 'eval' (seed, indices 0..N-1)."""
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -88,6 +89,8 @@ class Evaluator:
         if key not in self._cache:
             o = self.options
             vehicle = self.vehicle(cond.vehicle)
+            if cond.motor_time_constant is not None:   # the simulated motors only
+                vehicle = dataclasses.replace(vehicle, motor_time_constant=cond.motor_time_constant)
             episodes = make_episodes(cond.task, o.seed, range(o.episodes), purpose="eval",
                                      device=o.device)
             cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cond.dynamics),
