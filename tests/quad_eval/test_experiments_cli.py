@@ -81,6 +81,10 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     # GC-Man-Liss-FF and GC-Man-Hover-FF are the one GC-Man set: identical rows per task
     man = [(r["condition"], r["reward_mean"]) for r in ok if r["file"] == "GC-Man"]
     assert len(man) == 4 and len(set(man)) == 2
+    # every cell scored at both tolerances: 0.8 forgives more than the primary 0.1
+    assert all(r["delta_p"] == "0.1" for r in ok)
+    assert all(float(r["reward_mean_at_delta_p_0.8"]) >= float(r["reward_mean"]) for r in ok)
+    assert "reward at δ_p 0.8 (authors' evaluation)" in (out / "ablation" / "table.md").read_text()
     # the authors' None rates: the same gain file, its own (different) rows
     for base in ("GC-Opt-Liss-None", "GC-Opt-Hover-None"):
         pair = [r for r in ok if r["model"] in (base, f"{base}-w0")]

@@ -57,3 +57,19 @@ def test_wrap_is_that_of_torch_remainder_at_the_branch_cut():
                              torch.zeros(6, 4, dtype=torch.float64))
     assert torch.equal(objective.tracking_errors(point, window).yaw,
                        oracle.tracking_errors(point, window).yaw)
+
+
+def test_the_reward_terms_are_the_formula_and_sum_to_the_reward_exactly():
+    point, window = _batch(64, torch.float64, seed=3)
+    errors = objective.tracking_errors(point, window)
+    for delta_p in (0.1, 0.8):
+        cfg = objective.ObjectiveConfig(delta_p=delta_p)
+        terms = objective.reward_terms(errors, cfg)
+        e2 = (errors.position ** 2).sum(1)
+        expected = torch.stack((15 * torch.exp(-e2 / delta_p), -4 * errors.yaw.abs(),
+                                -0.05 * errors.velocity.norm(dim=1),
+                                -0.01 * errors.omega.norm(dim=1)), 1)
+        assert relative_error(terms, expected) <= 1e-14
+        total = ((terms[:, 0] + terms[:, 1]) + terms[:, 2]) + terms[:, 3]
+        assert torch.equal(total, objective.reward_rate(errors, cfg))
+    assert objective.REWARD_TERMS == ("tracking", "yaw", "velocity", "rate")

@@ -55,3 +55,18 @@ def test_evaluation_and_tuning_episodes_never_coincide():
             for a, b in (("eval", "tune"), ("eval", "train"), ("tune", "train")):
                 rows_a = {r.tobytes() for r in sets[a]}
                 assert not rows_a & {r.tobytes() for r in sets[b]}, (task, seed, a, b)
+
+
+def test_a_second_delta_p_scores_the_same_flights_as_a_rollout_at_that_delta_p():
+    """also_delta_p: the reward at another tolerance equals that of a rollout whose objective
+    uses it; the RMSEs and failures are the same flights'."""
+    from quad_eval.objective import ObjectiveConfig
+
+    eps = make_episodes("lissajous", 0, range(6), purpose="eval", dtype=torch.float64)
+    ctrl = build_controller("gc", "GC-Opt-Liss-FF", QUADROTOR, dtype=torch.float64)
+    both = rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=60, also_delta_p=(0.8,))).metrics
+    at_08 = rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=60,
+                                             objective=ObjectiveConfig(delta_p=0.8))).metrics
+    torch.testing.assert_close(both.reward_at[0.8], at_08.reward, rtol=1e-12, atol=1e-12)
+    torch.testing.assert_close(both.pos_rmse, at_08.pos_rmse, rtol=0, atol=0)
+    assert (both.reward_at[0.8] > both.reward).all()      # the wide kernel forgives more

@@ -54,6 +54,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--steps", type=int, default=EPISODE_STEPS, help="control steps per episode")
+    p.add_argument("--delta-p", type=float, default=0.1,
+                   help="position tolerance of the reward (SPEC.md: 0.1; the authors' "
+                        "evaluation scores at 0.8)")
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     source = args.gains if args.controller == "gc" else args.policy
@@ -67,6 +70,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--seed must be in 0..2^63-1, got {args.seed}")
     if not 1 <= args.steps <= 100_000:
         p.error(f"--steps must be in 1..100000, got {args.steps}")
+    if not (math.isfinite(args.delta_p) and args.delta_p > 0):
+        p.error(f"--delta-p must be a positive number, got {args.delta_p}")
     if not (math.isfinite(args.dr) and 0.0 <= args.dr < 1.0):
         p.error(f"--dr must be in [0, 1), got {args.dr:g}")
     args.source = source
@@ -106,7 +111,8 @@ def evaluate(args: argparse.Namespace) -> dict:
     episodes = make_episodes(args.task, args.seed, range(args.episodes), purpose="eval",
                              device=args.device, dtype=dtype)
     cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=args.dynamics),
-                        dr_level=args.dr, objective=ObjectiveConfig(), steps=args.steps,
+                        dr_level=args.dr, objective=ObjectiveConfig(delta_p=args.delta_p),
+                        steps=args.steps,
                         keep_history=True)
     bar = None
     if not args.no_progress:
@@ -130,6 +136,7 @@ def evaluate(args: argparse.Namespace) -> dict:
         "controller": args.controller, "source": args.source, "task": args.task,
         "vehicle": vehicle.name, "dynamics": args.dynamics, "dr": args.dr, "seed": args.seed,
         "episodes": args.episodes, "purpose": "eval", "steps": args.steps, "dtype": args.dtype,
+        "delta_p": args.delta_p,
         "device": args.device, "command": "evaluate " + shlex.join(argv_list(args)),
         "summary": full,
     }

@@ -51,6 +51,10 @@ def build_parser():
                         "the offline ones (exit 1 if not)")
     p.add_argument("--ros-episodes", type=int, default=20,
                    help="episodes of the ROS parity run (the first of the same 'eval' episodes)")
+    p.add_argument("--delta-p", type=float, default=0.1,
+                   help="position tolerance of the reward the statistics use (SPEC.md: 0.1); "
+                        "every table also shows the reward at 0.8, as the authors' evaluation "
+                        "scores it")
     p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--no-progress", action="store_true")
     return p
@@ -70,7 +74,8 @@ def main(argv=None) -> int:
     try:
         options = RunOptions(episodes=args.episodes, seed=args.seed, steps=args.steps,
                              ball_evaluations=args.ball_evaluations,
-                             ball_throw_origin=args.ball_throws, device=args.device,
+                             ball_throw_origin=args.ball_throws, delta_p=args.delta_p,
+                             device=args.device,
                              progress=not args.no_progress)
     except ValueError as exc:
         print(f"experiments: ERROR: {exc}", file=sys.stderr)

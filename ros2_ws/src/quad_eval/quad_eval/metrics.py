@@ -7,8 +7,9 @@ step from the failure on) stays in the reward statistics. The per-episode tensor
 RMSE over the flown steps (what the parity checks compare); `reported_rmse` is the reported
 value."""
 
+import dataclasses
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 
@@ -34,10 +35,13 @@ class EpisodeAccumulator:
         keep_history: bool = False,
         device=None,
         dtype=torch.float64,
+        also_delta_p: tuple = (),
     ):
         self.config = config
         kw = dict(device=device, dtype=dtype)
         self.reward_sum = torch.zeros(num, **kw)
+        self.reward_sum_at = {float(d): torch.zeros(num, **kw) for d in also_delta_p}
+        """The same reward at other position tolerances delta_p (same failure rule)."""
         self.pos_sq_sum = torch.zeros(num, **kw)
         self.yaw_sq_sum = torch.zeros(num, **kw)
         self.flown = torch.zeros(num, **kw)
@@ -62,6 +66,10 @@ class EpisodeAccumulator:
             reward_rate(errors, self.config).to(self.reward_sum.dtype),
             torch.full_like(self.reward_sum, FAILURE_STEP_REWARD),
         )
+        for d, total in self.reward_sum_at.items():
+            total += torch.where(
+                ok, reward_rate(errors, dataclasses.replace(self.config, delta_p=d)).to(
+                    total.dtype), torch.full_like(total, FAILURE_STEP_REWARD))
         pos_err = errors.position.norm(dim=1).to(self.reward_sum.dtype)
         yaw_err = errors.yaw.abs().to(self.reward_sum.dtype)
         self.reward_sum += reward
@@ -86,6 +94,7 @@ class EpisodeAccumulator:
             yaw_rmse=(self.yaw_sq_sum / flown).sqrt(),
             failed=self.failed.clone(),
             error_history=history,
+            reward_at={d: total / max(self.steps, 1) for d, total in self.reward_sum_at.items()},
         )
 
 
@@ -102,6 +111,9 @@ class EpisodeMetrics:
     """(N,) bool, diverged."""
     error_history: torch.Tensor | None = None
     """(N, T, 2) per-step |position error| (m) and |yaw error| (rad); NaN after failure."""
+    reward_at: dict = field(default_factory=dict)
+    """{delta_p: (N,) average reward} at other position tolerances than the objective's (the
+    RMSEs and failures do not depend on delta_p)."""
 
 
 RMSE_KEYS = ("pos_rmse", "yaw_rmse")
@@ -139,4 +151,6 @@ def summarize(metrics: EpisodeMetrics) -> dict:
         out[f"{name}_std"] = float(x.std(unbiased=False))
         out[f"{name}_median"] = float(q[1])
         out[f"{name}_iqr"] = [float(q[0]), float(q[2])]
+    for d, reward in metrics.reward_at.items():
+        out.setdefault("reward_mean_at", {})[f"{d:g}"] = float(reward.double().mean())
     return out

@@ -74,19 +74,35 @@ def _build(wp):
         out[i, 8] = omega[i, 1]
         out[i, 9] = omega[i, 2] - rate[i, 3]
 
+    @wp.func
+    def terms(e: Any, yaw: Any, v: Any, w: Any, delta_p: Any, linear: int):
+        """The four terms of r/dt: tracking kernel, yaw, velocity and rate penalties."""
+        sq = wp.dot(e, e)
+        if linear != 0:
+            sq = wp.sqrt(sq)
+        return wp.vector(type(delta_p)(MAX_REWARD) * wp.exp(-sq / delta_p),
+                         -type(delta_p)(4.0) * wp.abs(yaw),
+                         -type(delta_p)(0.05) * wp.length(v),
+                         -type(delta_p)(0.01) * wp.length(w))
+
     @wp.kernel
     def reward_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, delta_p: Any,
                       linear: int, out: Any):
         """r/dt (N,) of SPEC.md from the errors."""
         i = wp.tid()
-        e = vec3_at(position, i)
-        sq = wp.dot(e, e)
-        if linear != 0:
-            sq = wp.sqrt(sq)
-        out[i] = (type(delta_p)(MAX_REWARD) * wp.exp(-sq / delta_p)
-                  - type(delta_p)(4.0) * wp.abs(yaw[i])
-                  - type(delta_p)(0.05) * wp.length(vec3_at(velocity, i))
-                  - type(delta_p)(0.01) * wp.length(vec3_at(omega, i)))
+        t = terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
+                  delta_p, linear)
+        out[i] = t[0] + t[1] + t[2] + t[3]
+
+    @wp.kernel
+    def terms_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, delta_p: Any,
+                     linear: int, out: Any):
+        """out (N, 4): the terms of r/dt, which sum to reward_kernel's value."""
+        i = wp.tid()
+        t = terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
+                  delta_p, linear)
+        for k in range(4):
+            out[i, k] = t[k]
 
     @wp.kernel
     def diverged_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, limit: Any,
@@ -101,7 +117,8 @@ def _build(wp):
             finite = finite and wp.isfinite(e[k]) and wp.isfinite(v[k]) and wp.isfinite(w[k])
         out[i] = not finite or wp.length(e) > limit
 
-    return {"errors": errors_kernel, "reward": reward_kernel, "diverged": diverged_kernel}
+    return {"errors": errors_kernel, "reward": reward_kernel, "terms": terms_kernel,
+            "diverged": diverged_kernel}
 
 
 
@@ -111,6 +128,10 @@ _ERRORS = _MODULE.kernel("errors", lambda wp, s: [array_type(wp, s, n) for n in
                                                   (2, 2, 1, 2, 3, 2, 2)])
 _REWARD = _MODULE.kernel("reward", lambda wp, s: [array_type(wp, s, n) for n in (2, 1, 2, 2)]
                  + [s, wp.int32, array_type(wp, s, 1)])
+_TERMS = _MODULE.kernel("terms", lambda wp, s: [array_type(wp, s, n) for n in (2, 1, 2, 2)]
+                 + [s, wp.int32, array_type(wp, s, 2)])
+REWARD_TERMS = ("tracking", "yaw", "velocity", "rate")
+"""The terms of r/dt, in reward_terms' column order."""
 _DIVERGED = _MODULE.kernel("diverged", lambda wp, s: [array_type(wp, s, n) for n in
                                                       (2, 1, 2, 2)]
                    + [s, array_type(wp, wp.bool, 1)])
@@ -139,6 +160,17 @@ def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     _REWARD.launch(p.shape[0], _error_args(errors) + [config.delta_p,
                                                       int(config.kernel == "linear"), out],
                    p.dtype, p.device)
+    return out
+
+
+def reward_terms(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
+    """(N, 4) the terms of r/dt (REWARD_TERMS): 15 exp(-|e_p|^2 / delta_p), -4 |e_psi|,
+    -0.05 |e_v|, -0.01 |e_w|; their sum is reward_rate."""
+    p = errors.position
+    out = torch.empty(p.shape[0], 4, dtype=p.dtype, device=p.device)
+    _TERMS.launch(p.shape[0], _error_args(errors) + [config.delta_p,
+                                                     int(config.kernel == "linear"), out],
+                  p.dtype, p.device)
     return out
 
 

@@ -33,6 +33,8 @@ class RolloutConfig:
     """Tracked point: 'ee' or 'com'; None = end-effector for a manipulator, else COM."""
     keep_history: bool = False
     """Keep per-step errors (for error-over-time figures)."""
+    also_delta_p: tuple = ()
+    """Also score every episode at these position tolerances (metrics.reward_at)."""
 
     @property
     def physics_per_control(self) -> int:
@@ -69,7 +71,8 @@ def rollout(
     traj = episodes.trajectory
     n, dtype, device = episodes.num, state.position_w.dtype, state.position_w.device
     controller.reset(torch.ones(n, dtype=torch.bool, device=device))
-    acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device)
+    acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device,
+                             also_delta_p=config.also_delta_p)
     substeps = config.physics_per_control
     for k in range(config.steps):
         t = torch.full((n,), k * config.control_dt, dtype=dtype, device=device)

@@ -16,12 +16,18 @@ from quad_eval.experiments.models import MissingModel, provenance
 from quad_eval.experiments.registry import Condition, Experiment
 from quad_eval.experiments.stats import TRACKING_MEASURES, comparison_rng, holm, paired_test
 from quad_eval.metrics import EpisodeMetrics
+from quad_eval.objective import ObjectiveConfig
 from quad_eval.rollout import RolloutConfig, rollout
 from quad_sim.ball import TIMES_TO_CATCH
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.tasks import EPISODE_STEPS
 from quad_sim.vehicles import load_vehicle
+
+AUTHORS_DELTA_P = 0.8
+"""The tolerance the authors' evaluation actually scores at: their environment recomputes
+delta_p from its curriculum at every step from the process's own step counter, so a fresh
+evaluation process of 1000 envs x 500 steps never leaves the first value, 0.8."""
 
 
 @dataclass(frozen=True)
@@ -36,6 +42,9 @@ class RunOptions:
     times_to_catch: tuple = TIMES_TO_CATCH
     ball_throw_origin: str = "start"
     """Ball-catching throw geometry (quad_sim.ball.BallConfig.throw_origin)."""
+    delta_p: float = 0.1
+    """Position tolerance of the reward every statistic and sentence uses (SPEC.md: 0.1, the
+    end of the training curriculum); every cell is also scored at AUTHORS_DELTA_P."""
     device: str = "cpu"
     progress: bool = True
 
@@ -43,6 +52,7 @@ class RunOptions:
         for name in ("episodes", "steps", "ball_evaluations"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
+        ObjectiveConfig(delta_p=self.delta_p)          # validates it
 
 
 @dataclass
@@ -94,7 +104,9 @@ class Evaluator:
             episodes = make_episodes(cond.task, o.seed, range(o.episodes), purpose="eval",
                                      device=o.device)
             cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cond.dynamics),
-                                dr_level=cond.dr, steps=o.steps, keep_history=True)
+                                dr_level=cond.dr, steps=o.steps, keep_history=True,
+                                objective=ObjectiveConfig(delta_p=o.delta_p),
+                                also_delta_p=(AUTHORS_DELTA_P,))
             with torch.inference_mode():
                 result = rollout(self.controller(model), episodes, cfg,
                                  progress=self._bar(f"{model.label} @ {cond.name}", o.steps))

@@ -1,5 +1,5 @@
-"""Tables of an experiment: per cell mean ± std, median [IQR] and failures (the format of
-quad_eval.bag_report.format_table), ball success rates, changes and the paired statistics;
+"""Tables of an experiment: per cell failures, RMSEs and the reward at two position tolerances
+(experiment_table), ball success rates, changes and the paired statistics;
 the per-episode rows of its metrics.csv (quad_eval.metrics_csv)."""
 
 import csv
@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from quad_eval.bag_report import format_table
 from quad_eval.experiments.stats import NAMES, describe
 from quad_eval.metrics import mean_rmse, summarize
 from quad_eval.metrics_csv import offline_rows
@@ -41,6 +40,9 @@ def cell_rows(result) -> list:
             row |= {f"{k}_mean": s[f"{k}_mean"], f"{k}_std": s[f"{k}_std"],
                     f"{k}_median": s[f"{k}_median"], f"{k}_q25": s[f"{k}_iqr"][0],
                     f"{k}_q75": s[f"{k}_iqr"][1]}
+        row |= {"delta_p": result.options.delta_p}
+        for d, mean in s.get("reward_mean_at", {}).items():
+            row[f"reward_mean_at_delta_p_{d}"] = mean
         rows.append(row)
     return rows
 
@@ -100,15 +102,46 @@ def metrics_markdown(result) -> str:
             continue
         summaries = [{"label": m.label, **summarize(result.metrics[(m.key, cond)])}
                      for m in cells if result.has(m)]
-        lines = format_table(summaries).splitlines() if summaries else []
-        if not lines:
-            lines = format_table([]).splitlines()
+        lines = experiment_table(summaries, result.options.delta_p).splitlines()
         for m in cells:
             if not result.has(m):
                 lines.append(f"| {m.label} | missing | | make it with `{m.command}` |"
                              + " |" * 5)
         out.append("\n".join(lines) + "\n")
-    return "\n".join(out)
+    return "\n".join(out) + DELTA_P_NOTE.format(delta_p=result.options.delta_p)
+
+
+DELTA_P_NOTE = (
+    "\nThe RMSEs and failures do not depend on the reward's position tolerance δ_p; the reward "
+    "does. *Reward* is at δ_p = {delta_p:g} (SPEC.md; every statistic and sentence uses it); "
+    "*reward at δ_p 0.8* is the same flights as the authors' evaluation scores them (their "
+    "environment recomputes δ_p from its curriculum and a fresh evaluation process stays at "
+    "0.8).\n")
+
+
+def experiment_table(summaries: list[dict], delta_p: float) -> str:
+    """Markdown table of an experiment's condition: the δ_p-free measures first (failures,
+    RMSEs over the episodes that did not fail), then the reward at DELTA_P (mean ± std, median
+    [IQR]) and at the authors' 0.8."""
+    head = ("| controller | episodes | failures | pos RMSE (m) mean ± std | yaw RMSE (rad) "
+            f"mean ± std | reward (δ_p {delta_p:g}) mean ± std | median [IQR] | reward at δ_p "
+            "0.8 (authors' evaluation) |")
+    lines = [head, "|" + "---|" * 8]
+
+    def pm(s, name, fmt):
+        if not math.isfinite(s[f"{name}_mean"]):
+            return "-"
+        return f"{s[f'{name}_mean']:{fmt}} ± {s[f'{name}_std']:{fmt}}"
+
+    for s in summaries:
+        lo, hi = s["reward_iqr"]
+        authors = s.get("reward_mean_at", {}).get("0.8")
+        lines.append(
+            f"| {s['label']} | {s['episodes']} | {s['failures']} | {pm(s, 'pos_rmse', '.4f')} | "
+            f"{pm(s, 'yaw_rmse', '.4f')} | {pm(s, 'reward', '.3f')} | "
+            f"{s['reward_median']:.3f} [{lo:.3f}, {hi:.3f}] | "
+            f"{'-' if authors is None else f'{authors:.3f}'} |")
+    return "\n".join(lines)
 
 
 def ball_markdown(result, cells) -> str:
