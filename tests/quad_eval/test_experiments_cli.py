@@ -97,6 +97,12 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     assert {float(r["time_to_catch_s"]) for r in ball} == {0.79, 1.09, 1.53, 1.99}
     assert all(int(r["throws"]) == 10 for r in ball)
     assert "beats" in report or "no significant difference" in report
+    # the best-of-the-best section breaks the reward into its terms at both tolerances
+    best = (out / "best" / "README.md").read_text()
+    terms = [line for line in best.splitlines()
+             if line.startswith(("| GC-Opt-Liss-FF | quadrotor |",
+                                 "| GC-Opt-Liss-FF | aerial_manipulator |"))]
+    assert {line.split(" | ")[2] for line in terms} == {"0.1", "0.8"} and len(terms) == 4
     # the lag sweep: every model at every tau_m, and a verdict per model
     lag = list(csv.DictReader(open(out / "lag" / "lag.csv")))
     assert len(lag) == 5 * 6 and {float(r["tau_m_ms"]) for r in lag} == {0, 2, 5, 10, 17, 30}

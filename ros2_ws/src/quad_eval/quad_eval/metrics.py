@@ -15,10 +15,12 @@ import torch
 
 from quad_eval.objective import (
     FAILURE_STEP_REWARD,
+    REWARD_TERMS,
     ObjectiveConfig,
     StepErrors,
     diverged,
     reward_rate,
+    reward_terms,
 )
 
 
@@ -36,12 +38,16 @@ class EpisodeAccumulator:
         device=None,
         dtype=torch.float64,
         also_delta_p: tuple = (),
+        keep_terms: bool = False,
     ):
         self.config = config
         kw = dict(device=device, dtype=dtype)
         self.reward_sum = torch.zeros(num, **kw)
         self.reward_sum_at = {float(d): torch.zeros(num, **kw) for d in also_delta_p}
         """The same reward at other position tolerances delta_p (same failure rule)."""
+        self.terms_sum = ({float(d): torch.zeros(num, len(REWARD_TERMS), **kw)
+                           for d in (config.delta_p, *also_delta_p)} if keep_terms else None)
+        """Per delta_p, the sum over flown steps of each term of r/dt (REWARD_TERMS)."""
         self.pos_sq_sum = torch.zeros(num, **kw)
         self.yaw_sq_sum = torch.zeros(num, **kw)
         self.flown = torch.zeros(num, **kw)
@@ -70,6 +76,10 @@ class EpisodeAccumulator:
             total += torch.where(
                 ok, reward_rate(errors, dataclasses.replace(self.config, delta_p=d)).to(
                     total.dtype), torch.full_like(total, FAILURE_STEP_REWARD))
+        if self.terms_sum is not None:
+            for d, total in self.terms_sum.items():
+                terms = reward_terms(errors, dataclasses.replace(self.config, delta_p=d))
+                total += torch.where(ok[:, None], terms.to(total.dtype), torch.zeros_like(total))
         pos_err = errors.position.norm(dim=1).to(self.reward_sum.dtype)
         yaw_err = errors.yaw.abs().to(self.reward_sum.dtype)
         self.reward_sum += reward
@@ -95,6 +105,8 @@ class EpisodeAccumulator:
             failed=self.failed.clone(),
             error_history=history,
             reward_at={d: total / max(self.steps, 1) for d, total in self.reward_sum_at.items()},
+            reward_terms={d: total / max(self.steps, 1)
+                          for d, total in (self.terms_sum or {}).items()},
         )
 
 
@@ -114,6 +126,9 @@ class EpisodeMetrics:
     reward_at: dict = field(default_factory=dict)
     """{delta_p: (N,) average reward} at other position tolerances than the objective's (the
     RMSEs and failures do not depend on delta_p)."""
+    reward_terms: dict = field(default_factory=dict)
+    """{delta_p: (N, 4)} each term of r/dt (REWARD_TERMS) summed over the flown steps and
+    divided by the episode's steps (the failure steps' -100 is not in any term)."""
 
 
 RMSE_KEYS = ("pos_rmse", "yaw_rmse")

@@ -35,6 +35,8 @@ class RolloutConfig:
     """Keep per-step errors (for error-over-time figures)."""
     also_delta_p: tuple = ()
     """Also score every episode at these position tolerances (metrics.reward_at)."""
+    keep_terms: bool = False
+    """Also keep each term of the reward per episode, at every tolerance (metrics.reward_terms)."""
 
     @property
     def physics_per_control(self) -> int:
@@ -72,7 +74,7 @@ def rollout(
     n, dtype, device = episodes.num, state.position_w.dtype, state.position_w.device
     controller.reset(torch.ones(n, dtype=torch.bool, device=device))
     acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device,
-                             also_delta_p=config.also_delta_p)
+                             also_delta_p=config.also_delta_p, keep_terms=config.keep_terms)
     substeps = config.physics_per_control
     for k in range(config.steps):
         t = torch.full((n,), k * config.control_dt, dtype=dtype, device=device)

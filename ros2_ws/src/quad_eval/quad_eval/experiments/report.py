@@ -16,6 +16,7 @@ from quad_eval.experiments.tables import (
     episode_rows,
     metrics_markdown,
     sentences,
+    terms_markdown,
     test_rows,
     tests_markdown,
     write_csv,
@@ -95,6 +96,14 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
                                        f"evaluation conditions\n({exp.cells[0][1].name})"))
         change = ("#### Change between training and evaluation conditions\n\n"
                   + change_markdown(rows) + "\n")
+    if exp.name == "best":
+        change = ("#### Where the reward goes: its terms at both tolerances\n\n"
+                  "Mean per-step value of each term of r/dt (15 exp(-|e_p|²/δ_p), −4 |e_ψ|, "
+                  "−0.05 |e_v|, −0.01 |e_ω|) over the episodes; the sum is the reward of the "
+                  "flown steps. The aerial manipulator tracks its end-effector, 0.16 m from the "
+                  "COM, so a yaw error e_ψ alone moves it by up to 0.16 m × e_ψ: compare its "
+                  "tracking term at δ_p 0.1 and 0.8 with the quadrotor's.\n\n"
+                  + terms_markdown(result) + "\n")
     if exp.name == "lag":
         rows = lag_rows(result)
         if rows:

@@ -106,7 +106,7 @@ class Evaluator:
             cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cond.dynamics),
                                 dr_level=cond.dr, steps=o.steps, keep_history=True,
                                 objective=ObjectiveConfig(delta_p=o.delta_p),
-                                also_delta_p=(AUTHORS_DELTA_P,))
+                                also_delta_p=(AUTHORS_DELTA_P,), keep_terms=True)
             with torch.inference_mode():
                 result = rollout(self.controller(model), episodes, cfg,
                                  progress=self._bar(f"{model.label} @ {cond.name}", o.steps))

@@ -11,6 +11,7 @@ import numpy as np
 from quad_eval.experiments.stats import NAMES, describe
 from quad_eval.metrics import mean_rmse, summarize
 from quad_eval.metrics_csv import offline_rows
+from quad_eval.objective import REWARD_TERMS
 from quad_sim.ball import task_name
 
 MEASURE_KEYS = ("reward", "pos_rmse", "yaw_rmse")
@@ -228,4 +229,21 @@ def change_markdown(rows) -> str:
         cells = [f"{num(r[f'{k}_training'])} → {num(r[f'{k}_evaluation'])} "
                  f"({num(r[f'{k}_change'], '+.3f')})" for k in MEASURE_KEYS]
         lines.append(f"| {r['model']} | {r['training']} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def terms_markdown(result) -> str:
+    """Per cell and tolerance, the mean per-step value of each term of the reward (tracking
+    kernel, yaw, velocity and rate penalties) over the episodes: where the reward goes."""
+    head = ("| controller | condition | δ_p | " + " | ".join(REWARD_TERMS)
+            + " | sum (flown steps) |")
+    lines = [head, "|" + "---|" * (len(REWARD_TERMS) + 4)]
+    for model, cond in result.experiment.cells:
+        metrics = result.metrics.get((model.key, cond))
+        if metrics is None:
+            continue
+        for d, terms in sorted(metrics.reward_terms.items()):
+            mean = terms.double().mean(0).tolist()
+            lines.append(f"| {model.label} | {cond.vehicle} | {d:g} | "
+                         + " | ".join(f"{v:.3f}" for v in mean) + f" | {sum(mean):.3f} |")
     return "\n".join(lines) + "\n"
