@@ -1,7 +1,8 @@
 """Node hosting for the benchmark: the nodes of a run as child processes (`python -m MODULE
 --ros-args ...`, a parameter file and a log each, dying with their parent) or all in this
 process on the benchmark's executor (--single-process). Both hosts start, check and stop nodes
-by name the same way."""
+by name the same way. Child processes get discovery on this machine only and the loopback
+Fast DDS profile (quad_eval.run_isolation.node_environment) unless the environment sets them."""
 
 import importlib
 import os
@@ -14,7 +15,7 @@ import yaml
 from rclpy.parameter import Parameter
 
 from quad_eval.benchmark import BenchmarkError
-from quad_eval.run_isolation import OWNER_ENV, child_preexec
+from quad_eval.run_isolation import OWNER_ENV, child_preexec, node_environment
 
 NODE_MODULES = {
     "sim_node": "quad_sim.ros.sim_node",
@@ -38,10 +39,11 @@ class ProcessHost:
     def __init__(self, run_dir: Path, namespace: str, env: dict | None = None,
                  remaps: tuple = ()):
         self.run_dir, self.namespace = run_dir, namespace
-        self.env = dict(os.environ if env is None else env, **{OWNER_ENV: str(os.getpid())})
-        self.remaps = list(remaps)
         (run_dir / "logs").mkdir(parents=True, exist_ok=True)
         (run_dir / "params").mkdir(parents=True, exist_ok=True)
+        self.env = node_environment(dict(os.environ if env is None else env,
+                                         **{OWNER_ENV: str(os.getpid())}), run_dir / "params")
+        self.remaps = list(remaps)
         self.procs: dict[str, subprocess.Popen] = {}
 
     def start(self, name: str, params: dict):
@@ -60,6 +62,10 @@ class ProcessHost:
             if code is not None:
                 raise BenchmarkError(f"node '{name}' (pid {p.pid}) exited with code {code} "
                                      f"{during}; last log lines:\n{self.tail(name)}")
+
+    def alive(self, name: str) -> bool:
+        p = self.procs.get(name)
+        return p is not None and p.poll() is None
 
     def tail(self, name: str, n: int = 8) -> str:
         path = self.run_dir / "logs" / f"{name}.log"
@@ -83,9 +89,11 @@ class ProcessHost:
             except subprocess.TimeoutExpired:
                 p.kill()
 
-    def stop_all(self):
-        for name in [n for n in self.procs if n != "recorder_node"] + ["recorder_node"]:
+    def stop_all(self, recorder_timeout: float = 10.0):
+        """Stop every node, the recorder last (given `recorder_timeout` s to exit on SIGINT)."""
+        for name in [n for n in self.procs if n != "recorder_node"]:
             self.stop(name)
+        self.stop("recorder_node", recorder_timeout)
 
 
 class InProcessHost:
@@ -112,12 +120,15 @@ class InProcessHost:
     def check(self, during: str):
         return None
 
+    def alive(self, name: str) -> bool:
+        return name in self.nodes
+
     def stop(self, name: str, timeout: float = 10.0):
         node = self.nodes.pop(name, None)
         if node is not None:
             self.executor.remove_node(node)
             node.destroy_node()
 
-    def stop_all(self):
+    def stop_all(self, recorder_timeout: float = 10.0):
         for name in [n for n in self.nodes if n != "recorder_node"] + ["recorder_node"]:
             self.stop(name)
