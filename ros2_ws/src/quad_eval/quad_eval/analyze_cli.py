@@ -5,7 +5,9 @@ summary.md (mean ± std, median and IQR of reward, position and yaw RMSE per con
 by side when given several bags) and figures/ (error over time, median + IQR bands per
 controller; 3-D path of the first episode of each bag), and prints the table. A bag that is
 missing, truncated or corrupt fails with a message naming it (exit code 1); a bag whose
-recorder was killed is analysed from the messages written before (with a warning).
+recorder was killed is analysed from the messages written before (with a warning), but an
+episode the bag shows to have run and lost (odometry missing, an episode id missing between
+recorded ones, an end event missing before a later episode) fails it too, one line each.
 """
 
 import argparse
@@ -14,7 +16,7 @@ from pathlib import Path
 
 from quad_eval.bag import BagError
 from quad_eval.bag_metrics import DEFAULT_NAMESPACE, analyze_bag, bag_labels
-from quad_eval.bag_report import write_report
+from quad_eval.bag_report import lost_episodes, without_lost, write_report
 from quad_eval.objective import ObjectiveConfig
 
 
@@ -53,8 +55,9 @@ def main(argv=None) -> int:
             return 1
         res.label = label
         results.append(res)
+    lost = {id(res): lost_episodes(res) for res in results}
     for res in results:
-        for w in res.warnings:
+        for w in without_lost(res.warnings, lost[id(res)]):
             print(f"analyze: warning: {w}", file=sys.stderr)
     try:
         table = write_report(results, out, title="Analysis of " + ", ".join(args.bags))
@@ -64,7 +67,7 @@ def main(argv=None) -> int:
         return 2
     print(table)
     print(f"\nwritten: {out}/metrics.csv, {out}/summary.md, {out}/figures/")
-    errors = [e for res in results for e in res.errors]
+    errors = [e for res in results for e in res.errors + lost[id(res)]]
     for e in errors:
         print(f"analyze: ERROR: {e}", file=sys.stderr)
     return 1 if errors else 0

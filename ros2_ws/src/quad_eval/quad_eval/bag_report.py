@@ -37,12 +37,16 @@ def lost_episodes(result: BagResult, ran: list[dict] | None = None) -> list[str]
     lacking odometry, an episode id missing between recorded ones, and an episode without its
     end event that a later episode follows (the simulator ends one before the next starts)."""
     rows = {r["episode_id"]: r for r in result.rows if r["episode_id"] != ""}  # "": missing
+    # an expected episode without a start event is already an error of the bag (bag_metrics)
+    named = {(r["label"], r["index"]) for r in result.rows if r["status"] == "missing"}
     lines = []
     if ran is not None:
         for end in sorted(ran, key=lambda e: e["episode_id"]):
             eid = end["episode_id"]
             name = _episode_prefix(result.path, eid, end.get("label") or "?", end.get("index"))
             row = rows.get(eid)
+            if row is None and (end.get("label"), end.get("index")) in named:
+                continue
             if row is None:
                 lines.append(f"{name} ran ({end['status']}) but is missing from the bag: the "
                              "recording lost it — not scored")
@@ -56,6 +60,8 @@ def lost_episodes(result: BagResult, ran: list[dict] | None = None) -> list[str]
     ids = sorted(rows)
     for eid in range(ids[0], ids[-1] + 1) if ids else ():
         row = rows.get(eid)
+        if row is None and named:
+            continue  # named by the expected episodes of the run metadata (bag_metrics)
         if row is None:
             lines.append(f"bag '{result.path}': episode {eid} is missing (the bag holds episodes "
                          f"{ids[0]}..{ids[-1]} without it): the recording lost it")

@@ -65,6 +65,7 @@ def check_args(args):
         raise BenchmarkError(f"--dr-level must be in [0, 1) (0.2 = 20 %), got {args.dr_level:g}")
     finite_positive("--timeout", args.timeout)
     finite_positive("--startup-timeout", args.startup_timeout)
+    finite_positive("--drain-timeout", args.drain_timeout)
     if args.episode_timeout is not None:
         finite_positive("--episode-timeout", args.episode_timeout)
     if not (math.isfinite(args.max_dropped) and 0.0 <= args.max_dropped <= 1.0):
@@ -100,7 +101,8 @@ def validate(args, specs: list[ControllerSpec]):
 
 
 def run_dir_for(args) -> Path:
-    """runs/<name>/, refused before anything starts when its bag exists already."""
+    """runs/<name>/, refused before anything starts when it exists already with anything in
+    it (a bag, or the files of a run that made none: they would be overwritten)."""
     name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
     if not name or "/" in name or name in (".", ".."):
         raise BenchmarkError(f"--name must be a plain folder name, got '{name}'")
@@ -109,6 +111,9 @@ def run_dir_for(args) -> Path:
         raise BenchmarkError(f"{run_dir / 'bag'} exists already: choose another --name")
     if run_dir.exists() and not run_dir.is_dir():
         raise BenchmarkError(f"{run_dir} exists and is not a folder: choose another --name")
+    if run_dir.is_dir() and any(run_dir.iterdir()):
+        raise BenchmarkError(f"{run_dir} exists already and is not empty (a run of that name "
+                             "without a bag): choose another --name or remove it")
     return run_dir
 
 
@@ -140,6 +145,9 @@ def build_parser():
     p.add_argument("--timeout", type=float, default=5.0,
                    help="lockstep: seconds the simulator waits for a command")
     p.add_argument("--startup-timeout", type=float, default=60.0)
+    p.add_argument("--drain-timeout", type=float, default=60.0,
+                   help="seconds the recorder is given, after the last episode, to write every "
+                        "episode's last message into the bag (a lagging recorder)")
     p.add_argument("--episode-timeout", type=float, default=None,
                    help="wall seconds before an episode that has not ended is given up "
                         "(default: lockstep (steps + 1) x --timeout + 30, real time "

@@ -1,7 +1,8 @@
 """The end of a benchmark run: everything reported is read back from the bag
 (quad_eval.bag_metrics, like `analyze`): the table printed, metrics.csv (and, unless
 --no-report, summary.md and figures: quad_eval.bag_report), the real-time loop checked
-against --max-dropped, and the exit code."""
+against --max-dropped, every episode that ran checked to be in the bag whole, and the exit
+code."""
 
 import sys
 from pathlib import Path
@@ -11,23 +12,45 @@ from quad_eval.bag_metrics import analyze_bag, timing_summary
 from quad_eval.bag_report import (
     format_table,
     format_timing_table,
+    lost_episodes,
     metrics_rows,
     summary_rows,
+    without_lost,
     write_report,
 )
 from quad_eval.metrics_csv import write_metrics_csv
 
 
-def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -> int:
-    """Report the run from its bag; args: namespace, no_report, max_dropped of the options.
-    Returns 1 when the run failed (error), the bag has an untrustworthy episode or a
-    controller dropped more than --max-dropped of its commands in real time, else 0."""
+def dropped_failures(timing: list[dict], max_dropped: float) -> list[str]:
+    """One line per controller whose real-time dropped commands exceed `max_dropped` (a
+    fraction) of its control steps."""
+    out = []
+    for s in timing:
+        if s["dropped_fraction"] > max_dropped:
+            p99 = s["latency_p99_ms"]
+            latency = "no latency samples" if p99 is None else f"latency p99 {p99:.1f} ms"
+            out.append(
+                f"{s['label']}: {s['dropped_commands']} of {s['control_steps']} commands "
+                f"dropped in real time ({100 * s['dropped_fraction']:.1f} % > --max-dropped "
+                f"{100 * max_dropped:g} %; {latency}): the controller does not keep up, the "
+                "results are not those of a 50 Hz loop")
+    return out
+
+
+def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error,
+           ran: list | None = None) -> int:
+    """Report the run from its bag; args: namespace, no_report, max_dropped of the options;
+    ran: the end events of the episodes that ran (each must be in the bag, whole).
+    Returns 1 when the run failed (error), the bag has an untrustworthy episode or lacks one
+    that ran, or a controller dropped more than --max-dropped of its commands in real time,
+    else 0."""
     try:
         result = analyze_bag(bag_dir, args.namespace)
     except BagError as exc:
         print(f"benchmark: ERROR: {exc}", file=sys.stderr)
         return 1
-    for w in result.warnings:
+    lost = lost_episodes(result, ran)
+    for w in without_lost(result.warnings, lost):
         print(f"benchmark: warning: {w}", file=sys.stderr)
     timing = timing_summary(result.rows)
     if args.no_report:
@@ -40,14 +63,7 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error) -
     print(table)
     print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
           f"including start-up); results in {run_dir}/ (bag: {bag_dir})")
-    failures = list(result.errors)
-    for s in timing:
-        if s["dropped_fraction"] > args.max_dropped:
-            failures.append(
-                f"{s['label']}: {s['dropped_commands']} of {s['control_steps']} commands "
-                f"dropped in real time ({100 * s['dropped_fraction']:.1f} % > --max-dropped "
-                f"{100 * args.max_dropped:g} %; latency p99 {s['latency_p99_ms'] or 0:.1f} ms): "
-                "the controller does not keep up, the results are not those of a 50 Hz loop")
+    failures = list(result.errors) + lost + dropped_failures(timing, args.max_dropped)
     for f in failures:
         print(f"benchmark: ERROR: {f}", file=sys.stderr)
     return 1 if error is not None or failures else 0

@@ -1,7 +1,9 @@
 """The benchmark's client of the ROS graph: the 'benchmark' node on the run's domain, which sets
 sim_node's episode parameters, calls reset, follows the episode and event topics, waits for
-the graph (publishers, subscribers, nodes, a controller's readiness) and refuses a foreign
-run sharing its domain and namespace."""
+the graph (publishers, subscribers, nodes, a controller's readiness), refuses a foreign
+run sharing its domain and namespace and any publisher of `cmd_wrench` but the controller's,
+keeps the newest `reference` stamp (to name the node that fell silent) and asks the recorder
+how far its bag is and to close it."""
 
 import json
 import time
@@ -13,13 +15,19 @@ import rclpy
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from quad_eval.benchmark import BenchmarkError
+from quad_eval.ros.recorder_node import cdr_stamp_ns
 from quad_sim.ros.qos import EVENT_QOS
 from quad_sim.ros.spin import make_executor
+
+NEWEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
+"""The benchmark's own `reference` subscription: only the newest stamp matters."""
 
 
 @dataclass
@@ -34,6 +42,8 @@ class Orchestrator:
     events: list = field(default_factory=list)
     foreign: list = field(default_factory=list)
     """Episode events of another run seen on our topics (another simulator in our graph)."""
+    reference_ns: int = -1
+    """Newest stamp (ns) seen on `reference`."""
 
     @classmethod
     def start(cls, domain_id: int, namespace: str, run_id: str) -> "Orchestrator":
@@ -57,6 +67,14 @@ class Orchestrator:
         self.reset = self.node.create_client(Trigger, f"{ns}/reset")
         self.node.create_subscription(String, f"{ns}/episode", self._on_episode, EVENT_QOS)
         self.node.create_subscription(String, f"{ns}/events", self._on_event, EVENT_QOS)
+        self.node.create_subscription(MultiDOFJointTrajectory, f"{ns}/reference",
+                                      self._on_reference, NEWEST_QOS, raw=True)
+        self.cmd_topic = f"{ns}/cmd_wrench"
+        self.recorder = {w: self.node.create_client(Trigger, f"{ns}/recorder_node/{w}")
+                         for w in ("status", "close")}
+
+    def _on_reference(self, data: bytes):
+        self.reference_ns = max(self.reference_ns, cdr_stamp_ns(data))
 
     def _on_episode(self, msg):
         data = json.loads(msg.data)
@@ -77,6 +95,48 @@ class Orchestrator:
                 f"'{other.get('run_id', '')}' (this run is '{self.run_id}'): another simulator "
                 "shares this ROS domain and namespace, so commands and episodes would mix; use "
                 "the default isolated domain or another --domain-id / --namespace")
+
+    def command_publishers(self) -> list[str]:
+        """Fully qualified names of the nodes publishing `cmd_wrench` (as discovered so far)."""
+        return sorted(f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+                      for i in self.node.get_publishers_info_by_topic(self.cmd_topic))
+
+    def check_commanders(self, controller: str):
+        """Refuse any publisher of `cmd_wrench` but the controller node `controller` (once)."""
+        names = self.command_publishers()
+        own = f"{self.namespace.rstrip('/')}/{controller}"
+        if own in names:
+            names.remove(own)
+        if names:
+            raise BenchmarkError(
+                f"foreign publisher on {self.cmd_topic}: {', '.join(names)} (the controller is "
+                f"{own}): another process could fly the vehicle; stop it, or use the default "
+                "isolated domain or another --domain-id / --namespace")
+
+    def wait_sole_commander(self, host, controller: str, timeout: float):
+        """Wait until the controller node is the only publisher of `cmd_wrench` (a controller
+        of this run that left may linger in the graph a moment), else refuse the others."""
+        own = f"{self.namespace.rstrip('/')}/{controller}"
+        deadline = time.monotonic() + timeout
+        while self.command_publishers() != [own]:
+            host.check(f"while waiting for {controller} to be the only command publisher")
+            if time.monotonic() > deadline:
+                self.check_commanders(controller)
+                return
+            self.spin(0.05)
+
+    def recorder_request(self, which: str, timeout: float) -> dict | None:
+        """The recorder's JSON answer to ~/status or ~/close, None when none came in time (a
+        frozen or dead recorder, or its service not discovered yet)."""
+        client = self.recorder[which]
+        future = client.call_async(Trigger.Request())
+        deadline = time.monotonic() + timeout
+        while not future.done() and time.monotonic() < deadline:
+            self.spin_once(min(0.05, max(0.0, deadline - time.monotonic())))
+        if not future.done():
+            client.remove_pending_request(future)
+            return None
+        return json.loads(future.result().message)
 
     def spin_once(self, timeout: float):
         """One executor turn; an exception raised by a node of this process (--single-process)
@@ -150,9 +210,10 @@ class Orchestrator:
                 raise BenchmarkError(f"{node} not ready within {timeout} s")
             self.spin(0.05)
 
-    def run_episode(self, host, params: dict, timeout: float) -> dict:
+    def run_episode(self, host, params: dict, timeout: float, controller: str) -> dict:
         """Set the episode's parameters on sim_node, reset it (retried while discovery still
-        matches subscribers) and wait for the episode's end event; returns it."""
+        matches subscribers) and wait for the episode's end event, refusing a publisher of
+        `cmd_wrench` but the node `controller`; returns the end event."""
         req = SetParameters.Request()
         req.parameters = [Parameter(k, value=v).to_parameter_msg() for k, v in params.items()]
         assert all(isinstance(p, ParameterMsg) for p in req.parameters)
@@ -178,12 +239,14 @@ class Orchestrator:
             if time.monotonic() - last_check > 0.2:
                 last_check = time.monotonic()
                 host.check(f"during episode {params.get('episode_index')} ({params.get('label')})")
+                self.check_commanders(controller)
                 if time.monotonic() > deadline:
                     raise BenchmarkError(
                         f"episode {params.get('episode_index')} ({params.get('label')}) did not "
                         f"end within {timeout:g} s (--episode-timeout; default (steps + 1) x "
                         "--timeout + 30 s in lockstep) although the simulator's per-step "
                         "watchdog did not fire")
+        self.check_commanders(controller)
         return self.ends[eid]
 
 
