@@ -1,7 +1,8 @@
 """Best of the best through the ROS nodes: the first N of the same 'eval' episodes run by
 `benchmark` (separate node processes, lockstep), scored from the bag by `analyze`, and compared
 episode by episode with the batched offline rollout (float64 on both sides, as the parity
-tests): the bag-based metrics must equal the offline ones."""
+tests): the bag-based metrics must equal the offline ones, episode index by episode index (a
+bag that lacks an episode, or holds one twice, fails the parity saying so)."""
 
 import json
 import subprocess
@@ -27,6 +28,35 @@ def _offline(model, vehicle_name: str, episodes: int, seed: int, steps: int):
     eps = make_episodes("lissajous", seed, range(episodes), purpose="eval", dtype=torch.float64)
     with torch.inference_mode():
         return rollout(ctrl, eps, RolloutConfig(vehicle, steps=steps)).metrics
+
+
+def bag_values(rows: list[dict], label: str, episodes: int) -> dict:
+    """Per-episode values of controller `label` in a bag's rows (quad_eval.bag_metrics), in
+    episode index order 0..episodes-1: {measure: (episodes,) float64, 'failed': (episodes,)
+    bool}. Raises ValueError (one line) when the scored indices are not exactly those."""
+    scored = [r for r in rows if r["label"] == label and r["reward"] != ""]
+    by_index = {int(r["index"]): r for r in scored}
+    expected = list(range(episodes))
+    if len(scored) != episodes or sorted(by_index) != expected:
+        missing = sorted(set(expected) - set(by_index))
+        extra = sorted(set(by_index) - set(expected))
+        raise ValueError(f"{label}: the bag holds {len(scored)} scored episodes (indices "
+                         f"{sorted(int(r['index']) for r in scored)}) where the offline rollout "
+                         f"has {episodes} (0..{episodes - 1})"
+                         + (f"; missing {missing}" if missing else "")
+                         + (f"; unexpected {extra}" if extra else "") + ": not compared")
+    values = {k: torch.tensor([float(by_index[i][k]) for i in expected], dtype=torch.float64)
+              for k in TRACKING_MEASURES}
+    return values | {"failed": torch.tensor([bool(by_index[i]["failed"]) for i in expected])}
+
+
+def compare(ros: dict, ref) -> tuple[dict, bool]:
+    """Largest relative difference per measure between the bag's values (bag_values) and the
+    offline metrics of the same episodes, and whether the failures are the same."""
+    rel = {k: float(((ros[k] - getattr(ref, k).double()).abs()
+                     / getattr(ref, k).double().abs().clamp(min=1e-12)).max())
+           for k in TRACKING_MEASURES}
+    return rel, bool(torch.equal(ros["failed"], ref.failed.cpu()))
 
 
 def ros_parity(result, out: Path, episodes: int, timeout_s: float = 3600.0) -> tuple[str, bool]:
@@ -63,12 +93,19 @@ def ros_parity(result, out: Path, episodes: int, timeout_s: float = 3600.0) -> t
                 raise RuntimeError(f"benchmark failed ({res.returncode}): {res.stderr[-2000:]}")
         bag_result = analyze_bag(bag)
         for m in models:
-            ros = bag_result.metrics[m.name]
+            try:
+                ros = bag_values(bag_result.rows, m.name, episodes)
+            except ValueError as exc:
+                print(f"experiments: ERROR: ROS parity {cond.vehicle}: {exc} (bag {bag})",
+                      file=sys.stderr)
+                passed = False
+                record[f"{cond.vehicle}/{m.label}"] = {"episodes": episodes, "bag": str(bag),
+                                                       "error": str(exc), "passed": False}
+                lines.append(f"| {cond.vehicle} | {m.label} | {episodes} | {exc} | | | | "
+                             "**FAIL** |")
+                continue
             ref = _offline(m, cond.vehicle, episodes, o.seed, o.steps)
-            rel = {k: float(((getattr(ros, k) - getattr(ref, k)).abs()
-                             / getattr(ref, k).abs().clamp(min=1e-12)).max())
-                   for k in TRACKING_MEASURES}
-            same = bool(torch.equal(ros.failed, ref.failed))
+            rel, same = compare(ros, ref)
             ok = same and all(v <= TOLERANCE for v in rel.values())
             passed &= ok
             record[f"{cond.vehicle}/{m.label}"] = {"episodes": episodes, "bag": str(bag),
