@@ -97,6 +97,10 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     assert {float(r["time_to_catch_s"]) for r in ball} == {0.79, 1.09, 1.53, 1.99}
     assert all(int(r["throws"]) == 10 for r in ball)
     assert "beats" in report or "no significant difference" in report
+    # the claims table heads the report: a generated verdict for each of SPEC.md's nine claims
+    claims = [line for line in report.splitlines() if line[:4] in {f"| {k} " for k in range(10)}]
+    assert report.index("## The claims of the study") < report.index("Contents:")
+    assert len(claims) == 9 and all("**" in line for line in claims)
     # the best-of-the-best section breaks the reward into its terms at both tolerances
     best = (out / "best" / "README.md").read_text()
     terms = [line for line in best.splitlines()

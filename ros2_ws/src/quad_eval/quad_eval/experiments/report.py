@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 
 from quad_eval.experiments import figures
+from quad_eval.experiments.claims import claims_markdown
 from quad_eval.experiments.lag import lag_markdown, lag_rows, lag_sentences
 from quad_eval.experiments.stats import ALPHA, BOOTSTRAP
 from quad_eval.experiments.tables import (
@@ -135,6 +136,12 @@ def write_report(results, sections, out: Path, meta: dict, wall_s: float, comman
     head = [
         "# Results: the experiments of SPEC.md",
         "",
+        "## The claims of the study",
+        "",
+        "Each claim of SPEC.md with the paired comparisons below that test it (generated from "
+        "them: quad_eval/experiments/claims.py says how a verdict is reached).",
+        "",
+        claims_markdown(results),
         f"Regenerate with `{command}` (this page, every table, figure and CSV below). "
         f"Commit `{meta.get('commit')}`{' (dirty tree)' if meta.get('dirty') else ''}, "
         f"{meta.get('created_utc')}; {o.episodes} 'eval' episodes (seed {o.seed}, "

@@ -128,7 +128,7 @@ def holm(tests: list) -> list:
     return [replace(t, p_adj=adj[i]) for i, t in enumerate(tests)]
 
 
-def _p(p: float) -> str:
+def format_p(p: float) -> str:
     return "p < 1e-6" if p < 1e-6 else f"p = {p:.2g}"
 
 
@@ -141,8 +141,9 @@ def describe(t: Test) -> str:
         lo, hi = sorted((s * t.ci[0], s * t.ci[1]))
         more = "higher" if MEASURES[t.measure] else "lower"
         return (f"{win} beats {lose} on {name}: {s * t.mean_diff:.3g}{unit} {more} on average "
-                f"[95 % CI {lo:.3g}, {hi:.3g}], Holm {_p(t.p_adj)}")
+                f"[95 % CI {lo:.3g}, {hi:.3g}], Holm {format_p(t.p_adj)}")
     diff = f"mean advantage of {t.a} {t.mean_diff:+.3g}{unit} [{t.ci[0]:+.3g}, {t.ci[1]:+.3g}]"
     if v == "mixed":
-        return (f"{name}: mixed ({diff}, median {t.median_diff:+.3g}{unit}, Holm {_p(t.p_adj)})")
-    return f"{name}: no significant difference ({diff}, Holm {_p(t.p_adj)})"
+        return (f"{name}: mixed ({diff}, median {t.median_diff:+.3g}{unit}, "
+                f"Holm {format_p(t.p_adj)})")
+    return f"{name}: no significant difference ({diff}, Holm {format_p(t.p_adj)})"

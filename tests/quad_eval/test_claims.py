@@ -1,0 +1,46 @@
+"""The claims table: a verdict per claim from its comparisons' paired tests, never by hand."""
+
+from types import SimpleNamespace
+
+from quad_eval.experiments import claims
+from quad_eval.experiments.stats import Test
+
+
+def _test(a, b, mean, lo, hi, p, measure="reward"):
+    return Test(a, b, measure, 1000, mean, (lo, hi), mean, p, p_adj=p)
+
+
+def _result(name, tests):
+    comps = [(SimpleNamespace(what=what), measure, t) for what, measure, t in tests]
+    return SimpleNamespace(experiment=SimpleNamespace(name=name), tests=comps)
+
+
+def test_check_verdicts_follow_the_prediction():
+    assert claims.check_verdict("a", "a") == "confirmed"
+    assert claims.check_verdict("b", "a") == "refuted"
+    assert claims.check_verdict("not significant", "a") == "inconclusive"
+    assert claims.check_verdict("mixed", "b") == "inconclusive"
+    assert claims.check_verdict("not significant", "not a") == "confirmed"   # level is enough
+    assert claims.check_verdict("a", "not a") == "refuted"
+    assert claims.claim_verdict(["confirmed", "refuted"]) == "refuted"
+    assert claims.claim_verdict(["confirmed", "inconclusive"]) == "inconclusive"
+    assert claims.claim_verdict(["confirmed", "confirmed"]) == "confirmed"
+    assert claims.claim_verdict([]) == "not tested"
+
+
+def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
+    best = _result("best", [
+        ("RL vs GC (Opt, Liss, FF), quadrotor", "reward",
+         _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", 0.457, 0.374, 0.546, 1e-9)),
+        ("RL vs GC (Opt, Liss, FF), aerial_manipulator", "reward",
+         _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", -0.2, -0.4, 0.01, 0.2)),
+    ])
+    rows = {r["number"]: r for r in claims.claim_rows([best])}
+    assert rows[5]["verdict"] == "confirmed"
+    assert rows[5]["statistic"][0] == ("RL-Opt-Liss-FF − GC-Opt-Liss-FF: +0.457 [+0.374, +0.546],"
+                                       " Holm p < 1e-6 → confirmed")
+    assert rows[1]["verdict"] == "not run"              # the ablation did not run
+    assert rows[6]["verdict"] == "not tested" and "figure" in rows[6]["tests"][0]
+    table = claims.claims_markdown([best])
+    assert table.count("\n") == 2 + len(claims.CLAIMS)
+    assert "| 5 | Best of the best" in table and "**confirmed**" in table
