@@ -137,6 +137,7 @@ def scatter(rows: list[dict], path: Path) -> None:
             if pts:
                 ax.scatter([r["kR_xy"] for r in pts], [r["kw_xy"] for r in pts], marker=marker,
                            color=color, label=f"seed {seed}, {label}")
+    ax.set_xlim(0, 1100)
     ax.set_xlabel("kR_xy (rad/s² per rad)")
     ax.set_ylabel("kw_xy (1/s)")
     ax.set_title(f"GC-Opt-Liss-FF top-{TOP_K} trials per seed under τ_m = "
