@@ -344,3 +344,21 @@ def test_full_disk_is_one_line_and_keeps_what_was_written(tmp_path, monkeypatch,
     assert len((out / "metrics.csv").read_text().splitlines()) == 2  # the new one, whole
     assert (out / "summary.md").read_text() == old_summary  # the old one, whole
     assert not [f for f in out.iterdir() if f.name.startswith(".")]
+
+
+def test_benchmark_no_report_on_a_full_disk_is_one_line(tmp_path, monkeypatch, capsys):
+    """benchmark --no-report writes metrics.csv alone: a full disk there is an error line (the
+    table still printed, exit 1), not a traceback."""
+    from types import SimpleNamespace
+
+    from quad_eval.benchmark.report import report
+
+    bag = tmp_path / "b"
+    write_run_bag(bag)
+    _fail_writes_of(monkeypatch, "metrics.csv")
+    args = SimpleNamespace(namespace="/quad", no_report=True, max_dropped=0.01)
+    assert report(args, tmp_path, bag, 1.0, 10, None) == 1
+    captured = capsys.readouterr()
+    errors = [line for line in captured.err.splitlines() if "ERROR" in line]
+    assert "| pd | 2 |" in captured.out and len(errors) == 1 and "disk full" in errors[0]
+    assert not (tmp_path / "metrics.csv").exists()

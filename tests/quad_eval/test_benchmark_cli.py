@@ -53,6 +53,18 @@ def test_existing_bag_is_refused_before_anything_starts(tmp_path, capsys):
     assert code == 1 and "exists already" in capsys.readouterr().err
 
 
+def test_a_runs_dir_that_is_a_file_or_unwritable_is_one_line(tmp_path, capsys):
+    """Issue 26: both were tracebacks after the checks, when the run folder was made."""
+    afile = tmp_path / "afile"
+    afile.write_text("")
+    for runs, needle in ((afile, f"--runs-dir '{afile}' is a file, not a folder"),
+                         (afile / "below", "cannot write the run folder")):
+        code = benchmark_cli.main(["--runs-dir", str(runs), "--name", "r", "--controllers",
+                                   "gc", "--episodes", "1"])
+        err = capsys.readouterr().err.strip()
+        assert code == 1 and len(err.splitlines()) == 1 and needle in err, err
+
+
 def test_episode_deadline_allows_every_step_its_timeout():
     p = build_parser()
     args = p.parse_args(["--steps", "50", "--timeout", "3"])

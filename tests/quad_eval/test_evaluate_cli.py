@@ -134,3 +134,13 @@ def test_bad_policy_files_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert code == 2 and len(err.splitlines()) == 1 and needle in err, (path, err)
         assert str(path) in err
+
+
+def test_an_undefined_rmse_is_written_as_null_strict_json():
+    """Every episode failed: the RMSE statistics are undefined; summary.json says null, not
+    NaN (which is not JSON)."""
+    summary = {"reward_mean": -100.0, "pos_rmse_mean": float("nan"),
+               "pos_rmse_iqr": [float("nan"), float("nan")]}
+    text = json.dumps(evaluate_cli.strict_json(summary), allow_nan=False)
+    assert json.loads(text) == {"reward_mean": -100.0, "pos_rmse_mean": None,
+                                "pos_rmse_iqr": [None, None]}

@@ -77,3 +77,15 @@ def test_wilson_interval_contains_the_rate_and_stays_in_the_unit_interval(k, n):
     lo, hi = wilson(k, n)
     assert 0.0 <= lo <= k / n <= hi <= 1.0
     assert hi - lo > 0.005
+
+
+def test_pairs_with_an_undefined_rmse_are_left_out():
+    """A failed episode's RMSE is NaN (undefined): its pair drops out of the test instead of
+    entering it as a number (issue 26: a step-0 failure counted as RMSE 0)."""
+    rng = np.random.default_rng(0)
+    a = np.array([0.1, 0.2, np.nan, 0.1] * 10)
+    b = np.array([0.3, 0.4, 0.0, np.nan] * 10)
+    t = paired_test("A", "B", "pos_rmse", a, b, rng)
+    assert t.n == 20 and t.mean_diff == pytest.approx(0.2)
+    empty = paired_test("A", "B", "pos_rmse", np.full(4, np.nan), np.zeros(4), rng)
+    assert empty.n == 0 and empty.verdict == "not significant"

@@ -102,6 +102,15 @@ def prepare_output(out: Path) -> Path:
     return out
 
 
+def strict_json(value):
+    """VALUE with every NaN float as None (null): an undefined RMSE, strict JSON."""
+    if isinstance(value, dict):
+        return {k: strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [strict_json(v) for v in value]
+    return None if isinstance(value, float) and math.isnan(value) else value
+
+
 def evaluate(args: argparse.Namespace) -> dict:
     out = prepare_output(Path(args.out))
     dtype = getattr(torch, args.dtype)
@@ -131,7 +140,7 @@ def evaluate(args: argparse.Namespace) -> dict:
                       out / "metrics.csv")
     full = summarize(m)
     summary = {k: full[k] for k in SUMMARY_KEYS}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out / "summary.json").write_text(json.dumps(strict_json(summary), indent=2) + "\n")
     run = {
         "controller": args.controller, "source": args.source, "task": args.task,
         "vehicle": vehicle.name, "dynamics": args.dynamics, "dr": args.dr, "seed": args.seed,
@@ -140,7 +149,7 @@ def evaluate(args: argparse.Namespace) -> dict:
         "device": args.device, "command": "evaluate " + shlex.join(argv_list(args)),
         "summary": full,
     }
-    (out / "run.json").write_text(json.dumps(run, indent=2) + "\n")
+    (out / "run.json").write_text(json.dumps(strict_json(run), indent=2) + "\n")
     plot_error_over_time({args.source: m.error_history}, CONTROL_DT, out / "errors.png",
                          title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
                                f" · DR {args.dr:g}")
@@ -158,7 +167,7 @@ def main(argv=None) -> int:
         print(f"evaluate: error: cannot write '{exc.filename}': {exc.strerror or exc}",
               file=sys.stderr)
         return 2
-    print(json.dumps({k: summary[k] for k in SUMMARY_KEYS}))
+    print(json.dumps(strict_json({k: summary[k] for k in SUMMARY_KEYS})))
     return 0
 
 

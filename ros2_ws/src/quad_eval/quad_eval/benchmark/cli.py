@@ -106,7 +106,10 @@ def run_dir_for(args) -> Path:
     name = args.name or time.strftime("bench-%Y%m%d-%H%M%S", time.gmtime())
     if not name or "/" in name or name in (".", ".."):
         raise BenchmarkError(f"--name must be a plain folder name, got '{name}'")
-    run_dir = Path(args.runs_dir) / name
+    runs = Path(args.runs_dir)
+    if runs.exists() and not runs.is_dir():
+        raise BenchmarkError(f"--runs-dir '{runs}' is a file, not a folder")
+    run_dir = runs / name
     if (run_dir / "bag").exists():
         raise BenchmarkError(f"{run_dir / 'bag'} exists already: choose another --name")
     if run_dir.exists() and not run_dir.is_dir():
@@ -114,6 +117,15 @@ def run_dir_for(args) -> Path:
     if run_dir.is_dir() and any(run_dir.iterdir()):
         raise BenchmarkError(f"{run_dir} exists already and is not empty (a run of that name "
                              "without a bag): choose another --name or remove it")
+    try:  # made (and its writability proven) before any node starts
+        run_dir.mkdir(parents=True, exist_ok=True)
+        probe = run_dir / ".write-probe"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        where = "--runs-dir" if args.runs_dir != "runs" else "the working directory's runs/"
+        raise BenchmarkError(f"cannot write the run folder {run_dir} ({where} '{runs}'): "
+                             f"{exc.strerror or exc}") from None
     return run_dir
 
 

@@ -10,6 +10,8 @@ from pathlib import Path
 from quad_eval.bag import BagError
 from quad_eval.bag_metrics import analyze_bag, timing_summary
 from quad_eval.bag_report import (
+    DISK_FULL,
+    format_not_scored,
     format_table,
     format_timing_table,
     lost_episodes,
@@ -54,10 +56,18 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error,
         print(f"benchmark: warning: {w}", file=sys.stderr)
     timing = timing_summary(result.rows)
     if args.no_report:
-        write_metrics_csv(metrics_rows([result]), run_dir / "metrics.csv")
+        try:
+            write_metrics_csv(metrics_rows([result]), run_dir / "metrics.csv")
+        except OSError as exc:
+            if exc.errno not in DISK_FULL:
+                raise
+            result.errors.append(f"disk full: cannot write {run_dir / 'metrics.csv'} "
+                                 f"({exc.strerror or exc}); the bag is kept")
         table = format_table(summary_rows(result.metrics))
         if timing:
             table += "\n\n" + format_timing_table(timing)
+        if not_scored := format_not_scored([result]):
+            table += "\n\nEpisodes without a score:\n\n" + not_scored
     else:
         table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}")
     print(table)

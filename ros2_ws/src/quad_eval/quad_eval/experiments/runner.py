@@ -15,7 +15,7 @@ from quad_eval.controllers import build_controller
 from quad_eval.experiments.models import MissingModel, provenance
 from quad_eval.experiments.registry import Condition, Experiment
 from quad_eval.experiments.stats import TRACKING_MEASURES, comparison_rng, holm, paired_test
-from quad_eval.metrics import EpisodeMetrics
+from quad_eval.metrics import RMSE_KEYS, EpisodeMetrics, reported_rmse
 from quad_eval.objective import ObjectiveConfig
 from quad_eval.rollout import RolloutConfig, rollout
 from quad_sim.ball import TIMES_TO_CATCH
@@ -157,7 +157,10 @@ def per_episode(result: ExperimentResult, cell, measure: str) -> np.ndarray:
     if cond.task == "ball":
         per_t = result.ball[model.key]
         return np.concatenate([per_t[t].sum(1).astype(np.float64) for t in sorted(per_t)])
-    return getattr(result.metrics[(model.key, cond)], measure).double().cpu().numpy()
+    metrics = result.metrics[(model.key, cond)]
+    if measure in RMSE_KEYS:   # a failed episode's RMSE is undefined: its pairs are left out
+        return reported_rmse(metrics, measure).numpy()
+    return getattr(metrics, measure).double().cpu().numpy()
 
 
 def run_experiment(exp: Experiment, evaluator: Evaluator) -> ExperimentResult:

@@ -108,11 +108,16 @@ class Test:
 
 
 def paired_test(a_name: str, b_name: str, measure: str, a, b, rng: np.random.Generator) -> Test:
-    """Test of measure (a key of MEASURES) between per-episode arrays a and b (same episodes)."""
+    """Test of measure (a key of MEASURES) between per-episode arrays a and b (same episodes).
+    A pair with an undefined value (NaN: the RMSE of an episode that failed) is left out; n
+    counts the pairs tested."""
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.shape != b.shape:
         raise ValueError(f"paired test {a_name} vs {b_name}: {a.shape} vs {b.shape} episodes")
     d = (a - b) if MEASURES[measure] else (b - a)
+    d = d[~np.isnan(d)]
+    if d.size == 0:
+        return Test(a_name, b_name, measure, 0, math.nan, (math.nan, math.nan), math.nan, 1.0)
     return Test(a_name, b_name, measure, int(d.size), float(d.mean()),
                 bootstrap_mean_ci(d, rng), float(np.median(d)), wilcoxon_signed_rank(d))
 
