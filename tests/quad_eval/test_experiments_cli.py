@@ -63,7 +63,7 @@ def test_skip_missing_runs_the_rest_and_lists_the_missing(no_policies, tmp_path)
 def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     out = tmp_path / "results"
     assert main(["--experiment", "all", "--out", str(out), "--skip-missing", *TINY]) == 0
-    figures = {"ablation": ["gap.png"], "ball": ["success_rate.png"],
+    figures = {"ablation": ["gap.png"], "ball": ["success_rate.png", "approach.png"],
                "best": ["errors_quadrotor-lissajous-simple-dr0.png",
                         "errors_aerial_manipulator-lissajous-simple-dr0.png"],
                "transient": ["errors_aerial_manipulator-hover-simple-dr0.png"],

@@ -137,3 +137,37 @@ def lag_tolerance(rows, path: Path) -> Path:
     bottom.grid(True, alpha=0.3)
     top.set_title("Motor-lag tolerance, quadrotor Lissajous, Realistic dynamics")
     return _save(fig, path)
+
+
+def ball_approach(result, path: Path) -> Path | None:
+    """Along-track error over the throw distance against time since the throw (median and IQR
+    over the throws of at least 0.2 m), the catch radius over the median distance as a band,
+    and the four times-to-catch."""
+    if not result.approach:
+        return None
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    radius, dists = None, []
+    for k, (key, (tau, e, dist)) in enumerate(result.approach.items()):
+        keep = (dist >= 0.2) & np.isfinite(e).all(1)
+        q = np.quantile(e[keep], [0.25, 0.5, 0.75], axis=0)
+        label = key.split("/", 1)[1]
+        ax.plot(tau, q[1], color=f"C{k}", label=label)
+        ax.fill_between(tau, q[0], q[2], color=f"C{k}", alpha=0.15)
+        dists.append(np.median(dist[keep]))
+    from quad_sim.ball import BallConfig
+
+    radius = BallConfig().catch_radius / float(np.median(dists))
+    ax.axhspan(-radius, radius, color="gray", alpha=0.25,
+               label=f"catch radius / median throw distance ({100 * radius:.1f} %)")
+    for t in result.options.times_to_catch:
+        ax.axvline(t, color="black", lw=0.8, ls=":")
+        ax.text(t, 1.02, f"T = {t:g} s", ha="center", va="bottom", fontsize=8,
+                transform=ax.get_xaxis_transform())
+    ax.axhline(0, color="black", lw=0.8)
+    ax.set_xlabel("time since the throw (s)")
+    ax.set_ylabel("along-track error / throw distance")
+    ax.set_ylim(-0.25, 1.05)
+    ax.legend(fontsize=8, loc="upper right")
+    ax.grid(True, alpha=0.3)
+    ax.set_title("Ball catching: flying to the crossing point (median, IQR)", pad=18)
+    return _save(fig, path)

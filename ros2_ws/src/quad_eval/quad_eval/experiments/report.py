@@ -11,6 +11,7 @@ from quad_eval.experiments.claims import claims_markdown
 from quad_eval.experiments.lag import lag_markdown, lag_rows, lag_sentences
 from quad_eval.experiments.stats import ALPHA, BOOTSTRAP
 from quad_eval.experiments.tables import (
+    approach_markdown,
     cell_rows,
     change_markdown,
     change_rows,
@@ -85,6 +86,7 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
         figs.append(figures.ablation_gap(result, d / "gap.png"))
     elif exp.name == "ball":
         figs.append(figures.ball_success(result, d / "success_rate.png"))
+        figs.append(figures.ball_approach(result, d / "approach.png"))
     elif exp.name in ("best", "transient"):
         for cond in exp.conditions:
             figs.append(figures.errors_over_time(result, cond, d / f"errors_{cond.short}.png"))
@@ -97,6 +99,14 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
                                        f"evaluation conditions\n({exp.cells[0][1].name})"))
         change = ("#### Change between training and evaluation conditions\n\n"
                   + change_markdown(rows) + "\n")
+    if exp.name == "ball" and result.approach:
+        change = ("#### How each controller flies to the crossing point\n\n"
+                  "e = the end-effector's remaining way to the crossing point along the line "
+                  "from where it was at the throw, over that distance: 1 at the throw, 0 on "
+                  "the goal, negative past it (overshoot); medians over the throws of T = "
+                  "1.53 s at least 0.2 m long. A ball is caught when |e| × distance ≤ 0.04 m "
+                  "at T: a controller that overshoots at one T and has settled at a later one "
+                  "gives a non-monotone success curve.\n\n" + approach_markdown(result) + "\n")
     if exp.name == "best":
         change = ("#### Where the reward goes: its terms at both tolerances\n\n"
                   "Mean per-step value of each term of r/dt (15 exp(-|e_p|²/δ_p), −4 |e_ψ|, "

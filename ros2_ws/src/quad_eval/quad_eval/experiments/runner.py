@@ -24,6 +24,8 @@ from quad_sim.episodes import make_episodes
 from quad_sim.tasks import EPISODE_STEPS
 from quad_sim.vehicles import load_vehicle
 
+APPROACH_T = 1.53
+"""Time-to-catch (s) of the throws whose approach the ball diagnostic shows (SPEC.md's)."""
 AUTHORS_DELTA_P = 0.8
 """The tolerance the authors' evaluation actually scores at: their environment recomputes
 delta_p from its curriculum at every step from the process's own step counter, so a fresh
@@ -67,6 +69,9 @@ class ExperimentResult:
     """(model key, Condition) -> EpisodeMetrics (with error history)."""
     ball: dict = field(default_factory=dict)
     """model key -> {T: (E, J) bool catches}."""
+    approach: dict = field(default_factory=dict)
+    """model key -> (tau (K,) s, along-track error / throw distance (throws, K), throw
+    distances (throws,) m) of the throws at APPROACH_T (experiments.ball.along_track)."""
     tests: list = field(default_factory=list)
     """stats.Test of every comparison x measure that could run, Holm-adjusted."""
     skipped: list = field(default_factory=list)
@@ -129,6 +134,19 @@ class Evaluator:
             self.rollouts += 1
         return self._cache[key]
 
+    def approach(self, model, cond: Condition) -> tuple:
+        key = (model.kind, model.vehicle, model.name, model.options, cond, "approach")
+        if key not in self._cache:
+            from quad_eval.experiments.ball import along_track, fly_ball
+
+            o = self.options
+            times, paths, throws = fly_ball(
+                self.controller(model), self.vehicle(cond.vehicle), [APPROACH_T],
+                o.ball_evaluations, o.seed, device=o.device, throw_origin=o.ball_throw_origin)
+            self._cache[key] = along_track(times, paths[0], throws[0])
+            self.rollouts += 1
+        return self._cache[key]
+
     _active = None
 
     def _bar(self, desc: str, total):
@@ -172,6 +190,7 @@ def run_experiment(exp: Experiment, evaluator: Evaluator) -> ExperimentResult:
             continue
         if cond.task == "ball":
             res.ball[model.key] = evaluator.catches(model, cond)
+            res.approach[model.key] = evaluator.approach(model, cond)
         else:
             res.metrics[(model.key, cond)] = evaluator.metrics(model, cond)
     tests = []

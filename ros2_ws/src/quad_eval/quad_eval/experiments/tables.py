@@ -247,3 +247,26 @@ def terms_markdown(result) -> str:
             lines.append(f"| {model.label} | {cond.vehicle} | {d:g} | "
                          + " | ".join(f"{v:.3f}" for v in mean) + f" | {sum(mean):.3f} |")
     return "\n".join(lines) + "\n"
+
+
+def approach_markdown(result) -> str:
+    """Per controller, how it flies to a thrown ball's crossing point (experiments.ball):
+    first zero crossing of the along-track error, peak overshoot, and the remaining error at
+    each time-to-catch (medians over the throws of at least 0.2 m)."""
+    from quad_eval.experiments.ball import approach_summary
+
+    times = result.options.times_to_catch
+    lines = ["| controller | throws | median distance (m) | first zero crossing (s) | peak "
+             "overshoot | " + " | ".join(f"e at T = {t:g} s" for t in times) + " |",
+             "|---|---|---|---|---|" + "---|" * len(times)]
+    for model, _ in result.experiment.cells:
+        if model.key not in result.approach:
+            continue
+        tau, e, dist = result.approach[model.key]
+        s = approach_summary(tau, e, dist)
+        keep = (dist >= 0.2) & np.isfinite(e).all(1)
+        at = [float(np.median(e[keep, int(round(t / (tau[1] - tau[0])))])) for t in times]
+        lines.append(f"| {model.label} | {s['throws']} | {s['distance_median_m']:.2f} | "
+                     f"{s['first_zero_crossing_s']:.2f} | {100 * s['peak_overshoot']:.1f} % | "
+                     + " | ".join(f"{100 * x:+.1f} %" for x in at) + " |")
+    return "\n".join(lines) + "\n"
