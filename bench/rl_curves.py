@@ -23,12 +23,12 @@ import os
 from pathlib import Path
 
 import torch
-from train_throughput import gc_reference
 
 from quad_sim.stats import percentiles
 from training.results_tables import gc_counterpart, load_all_policies
 from training.rl_configs import config_from_dict
 from training.runs import read_jsonl
+from training.scoring import gc_on_episodes
 
 REPO = Path(__file__).resolve().parents[1]
 FLAT = 0.3
@@ -175,7 +175,7 @@ def main(argv=None) -> int:
     for c in curves:
         vehicle = c["cfg"].env.vehicle
         try:
-            c["gc"] = gc_reference(gc_counterpart(c["model"]), c["cfg"], c["episodes"])
+            c["gc"] = gc_on_episodes(gc_counterpart(c["model"]), c["cfg"], c["episodes"])
         except FileNotFoundError as exc:
             print(f"{c['model']}: no GC counterpart ({exc})")
         gap = c["best"]["reward_mean"] - c["gc"]["reward_mean"] if c.get("gc") else None

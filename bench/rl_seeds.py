@@ -27,11 +27,9 @@ import sys
 import time
 from pathlib import Path
 
-from rl_sweep import rescore_on_val
-from train_throughput import gc_reference
-
 from training.rl_configs import get_config
 from training.runs import checkpoints, read_jsonl
+from training.scoring import gc_on_episodes, policy_file_on_val
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -98,8 +96,8 @@ def summarize_run(variant: str, seed: int, run_dir: Path, budget_min: float) -> 
 def references(val_episodes: int) -> dict:
     """GC-Opt-Liss-FF and the shipped policy on the same 'val' episodes."""
     cfg = get_config(CONFIG, "cpu")
-    gc = gc_reference(GAINS, cfg, val_episodes)
-    shipped = rescore_on_val(SHIPPED, val_episodes)
+    gc = gc_on_episodes(GAINS, cfg, val_episodes)
+    shipped = policy_file_on_val(SHIPPED, val_episodes)
     return {"gc": {"gains": GAINS, "episodes": val_episodes, "reward_mean": gc["reward_mean"]},
             "shipped": {"policy": str(SHIPPED.relative_to(ROOT)), **shipped}}
 

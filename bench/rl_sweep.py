@@ -22,6 +22,7 @@ import time
 from pathlib import Path
 
 from training.runs import checkpoints, read_jsonl
+from training.scoring import policy_file_on_val
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -69,7 +70,7 @@ def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
                            check=True, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
         wall = time.monotonic() - t0
     vals = read_jsonl(run_dir / "val.jsonl")
-    rescore = rescore_on_val(run_dir / "policy.pt", RESCORE_EPISODES)
+    rescore = policy_file_on_val(run_dir / "policy.pt", RESCORE_EPISODES)
     progress = read_jsonl(run_dir / "progress.jsonl")
     best = max(vals, key=lambda r: r["val_reward_mean"])
     return {
@@ -84,18 +85,6 @@ def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
         "loadavg_before": load_before, "loadavg_after": os.getloadavg(),
         "validations": vals,
     }
-
-
-def rescore_on_val(policy_path: Path, episodes: int) -> dict:
-    """The exported (best-on-200-'val') policy on `episodes` 'val' episodes: mean, failures."""
-    from quad_rl.policy import load_policy
-    from training.rl_configs import config_from_dict
-    from training.train_rl import evaluate
-
-    policy = load_policy(policy_path)
-    s = evaluate(policy, config_from_dict(policy.metadata["config"]), episodes, purpose="val")
-    return {"episodes": episodes, "reward_mean": s["reward_mean"],
-            "reward_median": s["reward_median"], "failures": s["failures"]}
 
 
 def merged(old: list[dict], new: list[dict]) -> list[dict]:

@@ -37,6 +37,7 @@ from quad_sim.stats import percentiles
 from quad_sim.vehicles import load_vehicle
 from training.rl_configs import get_config
 from training.runs import checkpoints, read_jsonl
+from training.scoring import gc_on_episodes
 from training.train_rl import Trainer, evaluate, policy_from_checkpoint
 from training.vec_env import QuadTrackingEnv
 
@@ -159,27 +160,10 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
     curve = {"run_dir": str(run_dir), "purpose": "val", "episodes": episodes, "points": points,
              "train": train, "loadavg": load}
     if gc_gains:
-        curve["gc"] = gc_reference(gc_gains, infos["cfg"], episodes)
+        curve["gc"] = gc_on_episodes(gc_gains, infos["cfg"], episodes)
     (out / f"{name}.json").write_text(json.dumps(curve, indent=1))
     _plot(curve, out / f"{name}.png")
     return curve
-
-
-def gc_reference(gains: str, cfg, episodes: int) -> dict:
-    """The GC set's reward on the same validation episodes as the curve's checkpoints."""
-    from quad_eval.controllers import build_controller
-    from quad_eval.metrics import summarize
-    from quad_eval.rollout import RolloutConfig, rollout
-    from quad_sim.dynamics import DynamicsConfig
-
-    vehicle = load_vehicle(cfg.env.vehicle)
-    eps = make_episodes(cfg.env.task, 0, range(episodes), purpose="val")
-    rc = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cfg.env.dynamics),
-                       dr_level=cfg.env.dr_level)
-    with torch.inference_mode():
-        s = summarize(rollout(build_controller("gc", gains, vehicle), eps, rc).metrics)
-    return {"gains": gains, "purpose": "val", "episodes": episodes,
-            "reward_mean": s["reward_mean"], "reward_std": s["reward_std"]}
 
 
 def _plot(curve: dict, path: Path) -> None:
