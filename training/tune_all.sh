@@ -22,9 +22,11 @@ STUDIES=(
   "GC-Opt-Liss-FF|aerial_manipulator|--task lissajous --mode ff"
   "GC-Opt-Liss-None|aerial_manipulator|--task lissajous --mode none"
   "GC-Opt-Liss-PID|aerial_manipulator|--task lissajous --mode pid"
+  "GC-Opt-Liss-PID-Authors|aerial_manipulator|--task lissajous --mode pid --pid-style authors"
   "GC-Opt-Hover-FF|aerial_manipulator|--task hover --mode ff"
   "GC-Opt-Hover-None|aerial_manipulator|--task hover --mode none"
   "GC-Opt-Hover-PID|aerial_manipulator|--task hover --mode pid"
+  "GC-Opt-Hover-PID-Authors|aerial_manipulator|--task hover --mode pid --pid-style authors"
   "GC-Opt-Liss-FF-WideRange|quadrotor|--task lissajous --mode ff --range-scale 2"
 )
 

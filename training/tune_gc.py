@@ -38,15 +38,15 @@ from quad_eval.rollout import RolloutConfig, rollout
 from quad_eval.run_metadata import commit_label
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import (
-    GAIN_NAMES,
-    INTEGRAL_GAIN_NAMES,
+    ATTITUDE_INTEGRAL_SEARCH_RANGES,
     INTEGRAL_SEARCH_RANGES,
     MODES,
     SEARCH_RANGES,
     GainSet,
     save_gains,
+    tuned_gain_names,
 )
-from quad_gc.geometric import FF_DERIVATIVES
+from quad_gc.geometric import FF_DERIVATIVES, PID_STYLES
 from quad_sim.devices import device_arg
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
@@ -57,6 +57,7 @@ TASK_LABELS = {"lissajous": "Liss", "hover": "Hover"}
 HEARTBEAT_S = 5
 """Seconds between the heartbeats a worker records for the trials it is evaluating."""
 MODE_LABELS = {"ff": "FF", "none": "None", "pid": "PID"}
+PID_STYLE_LABELS = {"project": "", "authors": "-Authors"}
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,9 @@ class TuneConfig:
     mode: str = "ff"
     ff_derivatives: str = "full"
     """What the GC's w_d, dw_d differentiate: 'full' (with feedback terms) or 'reference'."""
+    pid_style: str = "project"
+    """Integrals of mode 'pid': 'project' (position, anti-windup) or 'authors' (position and
+    attitude, no anti-windup; also searches ki_R_xy, ki_R_z)."""
     range_scale: float = 1.0
     """Factor on every upper bound of the search ranges (1 = the published ranges)."""
     trials: int = 250
@@ -105,8 +109,10 @@ class TuneConfig:
 
 
 def default_name(cfg: TuneConfig) -> str:
-    """Gain-set name: GC-Opt-<Liss|Hover>-<FF|None|PID>[-DR20][-Realistic]."""
+    """Gain-set name: GC-Opt-<Liss|Hover>-<FF|None|PID[-Authors]>[-DR20][-Realistic]."""
     name = f"GC-Opt-{TASK_LABELS[cfg.task]}-{MODE_LABELS[cfg.mode]}"
+    if cfg.mode == "pid":
+        name += PID_STYLE_LABELS[cfg.pid_style]
     if cfg.dr > 0:
         name += f"-DR{round(cfg.dr * 100)}"
     if cfg.dynamics == "realistic":
@@ -116,19 +122,24 @@ def default_name(cfg: TuneConfig) -> str:
     return name
 
 
-def gain_names(mode: str) -> tuple[str, ...]:
-    return GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())
+def gain_names(mode: str, pid_style: str = "project") -> tuple[str, ...]:
+    """The gains searched for a mode and pid_style (quad_gc.gains.tuned_gain_names)."""
+    return tuned_gain_names(mode, pid_style)
 
 
-def search_ranges(mode: str, range_scale: float = 1.0) -> dict[str, tuple[float, float]]:
-    """{gain: (low, high)} searched for a mode; every upper bound times range_scale."""
-    ranges = {**SEARCH_RANGES, **INTEGRAL_SEARCH_RANGES}
-    return {k: (ranges[k][0], ranges[k][1] * range_scale) for k in gain_names(mode)}
+def search_ranges(mode: str, range_scale: float = 1.0,
+                  pid_style: str = "project") -> dict[str, tuple[float, float]]:
+    """{gain: (low, high)} searched for a mode (and pid_style); every upper bound times
+    range_scale."""
+    ranges = {**SEARCH_RANGES, **INTEGRAL_SEARCH_RANGES, **ATTITUDE_INTEGRAL_SEARCH_RANGES}
+    return {k: (ranges[k][0], ranges[k][1] * range_scale)
+            for k in tuned_gain_names(mode, pid_style)}
 
 
-def suggest(trial: optuna.Trial, mode: str, range_scale: float = 1.0) -> dict:
+def suggest(trial: optuna.Trial, mode: str, range_scale: float = 1.0,
+            pid_style: str = "project") -> dict:
     return {k: trial.suggest_float(k, lo, hi)
-            for k, (lo, hi) in search_ranges(mode, range_scale).items()}
+            for k, (lo, hi) in search_ranges(mode, range_scale, pid_style).items()}
 
 
 class Evaluator:
@@ -150,7 +161,7 @@ class Evaluator:
 
     def gain_set(self, values: dict, **kw) -> GainSet:
         return GainSet(**values, mode=self.cfg.mode, ff_derivatives=self.cfg.ff_derivatives,
-                       vehicle=self.vehicle.name, **kw)
+                       pid_style=self.cfg.pid_style, vehicle=self.vehicle.name, **kw)
 
     def metrics(self, sets: list[GainSet]) -> EpisodeMetrics:
         """Per-episode metrics of every set, one batched rollout: set i, episode j at row
@@ -160,7 +171,8 @@ class Evaluator:
         gains = gain_tensors(sets, repeat=e, device=self.cfg.device, dtype=self.dtype)
         ctrl = GeometricController(gains, self.vehicle, mode=self.cfg.mode, device=self.cfg.device,
                                    dtype=self.dtype, compiled=self.cfg.compiled,
-                                   ff_derivatives=self.cfg.ff_derivatives)
+                                   ff_derivatives=self.cfg.ff_derivatives,
+                                   pid_style=self.cfg.pid_style)
         with torch.inference_mode():
             return rollout(ctrl, eps, self.rollout_cfg).metrics
 
@@ -340,7 +352,8 @@ def run_worker(cfg: TuneConfig, worker: int = 0, progress: bool = True) -> int:
             waited = None
             trials = [study.ask() for _ in range(todo)]
             heartbeat.track(t._trial_id for t in trials)
-            sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale)) for t in trials]
+            sets = [evaluator.gain_set(suggest(t, cfg.mode, cfg.range_scale, cfg.pid_style))
+                    for t in trials]
             for trial in trials:
                 trial.set_user_attr("worker", worker)
             for trial, value in zip(trials, evaluator.score(sets), strict=True):
@@ -377,8 +390,8 @@ def choose_on_val(cfg: TuneConfig, study: optuna.Study, top_k: int = VAL_TOP_K,
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     top = sorted(complete, key=lambda t: t.value, reverse=True)[:top_k]
     evaluator = Evaluator(cfg, purpose="val", episodes=episodes)
-    sets = [evaluator.gain_set({k: float(t.params[k]) for k in gain_names(cfg.mode)})
-            for t in top]
+    names = tuned_gain_names(cfg.mode, cfg.pid_style)
+    sets = [evaluator.gain_set({k: float(t.params[k]) for k in names}) for t in top]
     scores = evaluator.score(sets)
     best = max(range(len(top)), key=lambda i: scores[i])
     return top[best], {t.number: round(v, 6) for t, v in zip(top, scores, strict=True)}
@@ -405,8 +418,10 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
     metadata = {
         "task": cfg.task, "vehicle": cfg.vehicle, "dynamics": cfg.dynamics, "dr": cfg.dr,
         "mode": cfg.mode, "ff_derivatives": cfg.ff_derivatives,
+        **({"pid_style": cfg.pid_style} if cfg.mode == "pid" else {}),
         "optimisation": "Opt (Optuna TPE)",
-        "search_ranges": {k: list(v) for k, v in search_ranges(cfg.mode, cfg.range_scale).items()},
+        "search_ranges": {k: list(v) for k, v in search_ranges(cfg.mode, cfg.range_scale,
+                                                               cfg.pid_style).items()},
         "study": cfg.study_name(), "storage": cfg.storage_url(), "trial": best.number,
         "objective": float(best.value),
         "objective_name": "mean average reward (r/dt, delta_p = 0.1, squared kernel)",
@@ -429,9 +444,10 @@ def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str 
     history = study.user_attrs.get("commands")
     if history and history != [command]:
         metadata["command_history"] = list(history)   # a resumed study: every invocation
-    values = {k: float(best.params[k]) for k in gain_names(cfg.mode)}
+    values = {k: float(best.params[k]) for k in tuned_gain_names(cfg.mode, cfg.pid_style)}
     gains = GainSet(**values, mode=cfg.mode, ff_derivatives=cfg.ff_derivatives,
-                    vehicle=cfg.vehicle, name=name or default_name(cfg), metadata=metadata)
+                    pid_style=cfg.pid_style, vehicle=cfg.vehicle, name=name or default_name(cfg),
+                    metadata=metadata)
     if eval_episodes > 0:
         metadata["eval"] = held_out_metrics(cfg, gains, eval_episodes)
     return gains
@@ -441,6 +457,8 @@ def tune(cfg: TuneConfig, workers: int = 1, progress: bool = True) -> optuna.Stu
     """Run (or resume) the study with `workers` processes; returns the study."""
     if cfg.mode not in MODES:
         raise ValueError(f"mode must be one of {MODES}, got '{cfg.mode}'")
+    if cfg.pid_style != "project" and cfg.mode != "pid":
+        raise ValueError(f"pid_style '{cfg.pid_style}' needs mode 'pid', got '{cfg.mode}'")
     open_study(cfg)                                   # create once before the workers race
     first = cfg.worker_index * workers
     if workers <= 1:
@@ -471,6 +489,10 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--ff-derivatives", choices=FF_DERIVATIVES, default="full",
                    help="what w_d, dw_d differentiate: the desired force with its feedback "
                         "terms (full) or the reference alone (reference)")
+    p.add_argument("--pid-style", choices=PID_STYLES, default="project",
+                   help="integrals of --mode pid: project (position integral with anti-windup) "
+                        "or authors (position and attitude integrals, no anti-windup; searches "
+                        "ki_R_xy, ki_R_z too)")
     p.add_argument("--range-scale", type=float, default=1.0,
                    help="factor on every upper bound of the search ranges (1 = published)")
     p.add_argument("--trials", type=int, default=250, help="total trials of the study")
@@ -513,6 +535,8 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
         p.error("--trials, --episodes, --batch and --workers must be >= 1")
     if args.val_top_k < 1 or args.val_episodes < 1 or args.eval_episodes < 0:
         p.error("--val-top-k and --val-episodes must be >= 1, --eval-episodes >= 0")
+    if args.pid_style != "project" and args.mode != "pid":
+        p.error(f"--pid-style {args.pid_style} needs --mode pid, got --mode {args.mode}")
     if not (math.isfinite(args.range_scale) and args.range_scale > 0):
         p.error(f"--range-scale must be a positive number, got {args.range_scale}")
     try:

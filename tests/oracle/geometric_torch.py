@@ -13,8 +13,11 @@ Law (N vehicles, COM, world ENU, body FLU; nominal mass m and inertia J):
     T(n) = I + [e3 x n]x + [e3 x n]x^2 / (1 + n_z)                        minimal tilt e3 -> n
     hat(w_d) = R_d^T dR_d/dt,   hat(dw_d) = skew(R_d^T d2R_d/dt2)        (body frame of R_d)
     e_R = 1/2 vee(R_d^T R - R^T R_d),  e_w = w - R^T R_d w_d
-    dw_des = -K_R e_R - K_w e_w - (hat(w) R^T R_d w_d - R^T R_d dw_d)
+    dw_des = -K_R e_R - K_w e_w - K_iR int(e_R) - (hat(w) R^T R_d w_d - R^T R_d dw_d)
     M = J dw_des + w x J w
+
+pid_style 'project': int(e_p) with anti-windup, K_iR = 0; 'authors': int(e_p) and int(e_R)
+(+= e_R dt inside the law, before it enters dw_des), neither limited.
 
 R_d and its first two time derivatives are computed together by forward-mode second-order jets
 (value, first, second derivative) of every intermediate quantity, so w_d and dw_d are exact
@@ -62,6 +65,7 @@ thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
 FF_DERIVATIVES = ("full", "reference", "zero")
+PID_STYLES = ("project", "authors")
 """What w_d and dw_d differentiate: the desired force with its feedback terms ('full'), the
 reference's jerk and snap alone ('reference'), or nothing (w_d = dw_d = 0, 'zero')."""
 
@@ -75,6 +79,7 @@ class GainTensors:
     kR: torch.Tensor
     kw: torch.Tensor
     ki: torch.Tensor
+    ki_r: torch.Tensor | None = None
 
 
 # --- second-order jets: (value, d/dt, d2/dt2) ------------------------------------------------
@@ -163,6 +168,8 @@ class GeometricOutput(NamedTuple):
     """(N, 3) desired angular velocity in the frame of R_d, rad/s."""
     domega_d: torch.Tensor
     """(N, 3) its time derivative, rad/s^2."""
+    integral_r: torch.Tensor
+    """(N, 3) int(e_R) dt after this step, rad s."""
 
 
 def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatReference,
@@ -190,19 +197,24 @@ def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatR
 
 def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
                   integral: torch.Tensor, gains: GainTensors, mass: float, inertia: torch.Tensor,
-                  plant: Plant, ff_derivatives: str = "full") -> GeometricOutput:
+                  plant: Plant, ff_derivatives: str = "full", integral_r=None,
+                  pid_style: str = "project", dt: float = 0.02) -> GeometricOutput:
     """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
-    int(e_p) dt (zeros if unused). The wrench is clipped to the nominal platform limits of
-    `plant` (quad_sim.dynamics.clip_wrench). ff_derivatives is a Python constant (compiles)."""
+    int(e_p) dt (zeros if unused); integral_r: (N, 3) int(e_R) dt before this step (None:
+    zeros). The wrench is clipped to the nominal platform limits of `plant`
+    (quad_sim.dynamics.clip_wrench). ff_derivatives is a Python constant (compiles)."""
     if ff_derivatives not in FF_DERIVATIVES:
         raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
                          f"'{ff_derivatives}'")
+    if pid_style not in PID_STYLES:
+        raise ValueError(f"pid_style must be one of {PID_STYLES}, got '{pid_style}'")
+    authors = pid_style == "authors"
     e3 = torch.zeros_like(position_w)
     e3[:, 2] = GRAVITY
     e_p = position_w - ref.position
     e_v = velocity_w - ref.velocity
     i_raw = gains.ki * integral
-    i_acc = i_raw.clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
+    i_acc = i_raw if authors else i_raw.clamp(-INTEGRAL_ACC_LIMIT, INTEGRAL_ACC_LIMIT)
     acc = ref.acceleration + e3 - gains.kp * e_p - gains.kv * e_v - i_acc
     # Upper hemisphere only: a desired vertical acceleration below MIN_THRUST_ACC - g = -0.9 g
     # is infeasible with thrust >= 0 and would flip R_d upside down; where clamped, the
@@ -213,7 +225,7 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
     keep = torch.cat((ones, (~low).to(acc.dtype)), -1)
     f_d = mass * acc
     thrust = (f_d * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
-    integral_active = (i_raw.abs() < INTEGRAL_ACC_LIMIT).to(acc.dtype)
+    integral_active = ((i_raw.abs() < INTEGRAL_ACC_LIMIT) | authors).to(acc.dtype)
     df, d2f = _force_derivatives(rotation_wb, omega_b, f_d, thrust, e_p, e_v, ref,
                                  integral_active, gains, mass, plant, ff_derivatives)
     r_d, omega_d, domega_d = desired_attitude((f_d, df * keep, d2f * keep),
@@ -228,14 +240,21 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
     e_w = omega_b - omega_ref
     dw = (-gains.kR * e_r - gains.kw * e_w
           - torch.linalg.cross(omega_b, omega_ref) + domega_ref)
+    i_r = torch.zeros_like(e_r) if integral_r is None else integral_r
+    if authors:
+        i_r = i_r + e_r * dt
+        dw = dw - gains.ki_r * i_r
     moment = inertia * dw + torch.linalg.cross(omega_b, inertia * omega_b)
     wrench = clip_wrench(plant, torch.cat((thrust, moment), -1))
-    return GeometricOutput(wrench, r_d, e_r, omega_d, domega_d)
+    return GeometricOutput(wrench, r_d, e_r, omega_d, domega_d, i_r)
 
 
 def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,
-                    dt: float) -> torch.Tensor:
-    """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
-    limit = INTEGRAL_ACC_LIMIT / ki.clamp(min=1e-6)
+                    dt: float, limited: bool = True) -> torch.Tensor:
+    """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup) unless
+    `limited` is False (the authors' PID)."""
     new = integral + position_error * dt
+    if not limited:
+        return new
+    limit = INTEGRAL_ACC_LIMIT / ki.clamp(min=1e-6)
     return torch.maximum(torch.minimum(new, limit), -limit)

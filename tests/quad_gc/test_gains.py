@@ -157,3 +157,31 @@ def test_a_gains_file_with_a_syntax_error_names_file_and_line(tmp_path):
     path.write_text("name: X\ngains: {kp_xy: 1\n")
     with pytest.raises(ValueError, match=rf"gains file '{path}': not valid YAML \(line 3"):
         load_gains(path, "quadrotor")
+
+
+def test_pid_style_and_attitude_integral_gains_round_trip_default_to_project_and_are_checked(
+        tmp_path):
+    """Issue 22.2: pid_style (project | authors) and ki_R_xy, ki_R_z survive a save and load;
+    a file without pid_style is the project's PID; bad values fail naming file and key."""
+    old = _good(mode="pid", gains={**VALUES, "ki_xy": 1.0, "ki_z": 2.0})
+    assert load_gains(_write(tmp_path, old), "quadrotor").pid_style == "project"
+    g = GainSet(**VALUES, ki_xy=1.0, ki_z=2.0, ki_R_xy=300.0, ki_R_z=4.0, mode="pid",
+                pid_style="authors", vehicle="quadrotor", name="A", metadata={"trial": 1})
+    path = save_gains(g, tmp_path / "a.yaml")
+    saved = yaml.safe_load(path.read_text())
+    assert saved["pid_style"] == "authors"
+    assert saved["gains"]["ki_R_xy"] == 300.0 and saved["gains"]["ki_R_z"] == 4.0
+    back = load_gains(path, "quadrotor")
+    assert back == g and (back.ki_R_xy, back.ki_R_z, back.pid_style) == (300.0, 4.0, "authors")
+    no_ki_r = _good(mode="pid", pid_style="authors", gains={**VALUES, "ki_xy": 1.0, "ki_z": 2.0})
+    path = _write(tmp_path, no_ki_r, "m.yaml")
+    with pytest.raises(ValueError, match=rf"'{path}'.*missing key 'gains.ki_R_xy'"):
+        load_gains(path, "quadrotor")
+    path = _write(tmp_path, {**old, "pid_style": "lee"}, "s.yaml")
+    with pytest.raises(ValueError, match=rf"'{path}'.*key 'pid_style' must be one of"):
+        load_gains(path, "quadrotor")
+    path = _write(tmp_path, _good(pid_style="authors"), "f.yaml")
+    with pytest.raises(ValueError, match=rf"'{path}'.*'pid_style' 'authors' needs mode 'pid'"):
+        load_gains(path, "quadrotor")
+    with pytest.raises(ValueError, match="gain 'ki_R_z' must be non-negative"):
+        GainSet(**VALUES, mode="pid", pid_style="authors", ki_R_z=-1.0)

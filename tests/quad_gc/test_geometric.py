@@ -233,6 +233,85 @@ def test_pid_removes_the_steady_state_error_of_a_mass_mismatch_that_none_leaves(
     assert e_pid.max() < 1e-3, e_pid
 
 
+PID = dict(MAN, ki_xy=10.0, ki_z=20.0, mode="pid", vehicle="quadrotor")
+AUTHORS = dict(PID, ki_R_xy=100.0, ki_R_z=5.0, pid_style="authors")
+"""The authors' attitude integral: ki_R < kw kR (16000 roll/pitch, 54 yaw) keeps it stable."""
+
+
+def _hover_under_torque(gains, torque, steps):
+    """Hover at the origin from rest, a constant body torque (N m) added to every command:
+    (final state, final law output) of a float64 closed loop of `steps` control steps."""
+    dtype = torch.float64
+    plant = make_plant(QUADROTOR, 1, dtype=dtype)
+    z = torch.zeros(1, 4, dtype=dtype)
+    traj = Trajectory(z, torch.ones_like(z), z, z)
+    state = make_state(torch.zeros(1, 3, dtype=dtype), torch.zeros(1, 3, dtype=dtype),
+                       yaw_to_quat(torch.zeros(1, dtype=dtype)), torch.zeros(1, 3, dtype=dtype))
+    ctrl = GeometricController(GainSet(**gains), QUADROTOR, dtype=dtype)
+    ctrl.reset(torch.ones(1, dtype=torch.bool))
+    disturbance = torch.tensor([[0.0, *torque]], dtype=dtype)
+    for k in range(steps):
+        t = torch.full((1,), k * CONTROL_DT, dtype=dtype)
+        out = ctrl.evaluate(observe(state, plant.ee_offset_b, traj.window(t), t))
+        state = step(plant, state, out.wrench + disturbance, DynamicsConfig(), 2)
+    return state, out
+
+
+def test_authors_pid_removes_the_steady_attitude_offset_of_a_torque_that_the_project_pid_leaves():
+    """Issue 22.2: under a constant body torque d (an unmodelled COM offset) the project's PID
+    (position integral only) settles with e_R = d / (J K_R) per axis, its position integral
+    tilting R_d so that the vehicle hovers level; the authors' attitude integral drives e_R to 0.
+    Both hold the position (the project's integral, the authors' too)."""
+    torque = (0.02, 0.0, 0.002)                 # N m: roll and yaw, ~4 % and 8 % of the limits
+    j, kr = QUADROTOR.inertia, (MAN["kR_xy"], MAN["kR_xy"], MAN["kR_z"])
+    expected = torch.tensor([torque[k] / (j[k] * kr[k]) for k in range(3)], dtype=torch.float64)
+    s_p, o_p = _hover_under_torque(PID, torque, 1000)
+    s_a, o_a = _hover_under_torque(AUTHORS, torque, 1000)
+    assert torch.allclose(o_p.e_r[0], expected, rtol=0.02, atol=1e-5), (o_p.e_r, expected)
+    assert expected[0] > 0.016 and expected[2] > 0.048          # 0.93 and 2.8 degrees
+    assert o_a.e_r.abs().max() < 0.01 * expected.max(), o_a.e_r              # < 0.03 deg
+    assert s_p.position_w.abs().max() < 1e-3 and s_a.position_w.abs().max() < 1e-3
+    assert abs(yaw_of(s_p.rotation_wb).item()) > 0.04 > 1e-3 > abs(yaw_of(s_a.rotation_wb))
+    # the authors' attitude integral holds the torque: J K_iR int(e_R) = d (to 1 % of d)
+    ki_r = torch.tensor([AUTHORS["ki_R_xy"]] * 2 + [AUTHORS["ki_R_z"]], dtype=torch.float64)
+    held = torch.tensor(j, dtype=torch.float64) * ki_r * o_a.integral_r[0]
+    assert torch.allclose(held, torch.tensor(torque, dtype=torch.float64), atol=2e-4), held
+
+
+def test_without_anti_windup_the_authors_integrals_keep_growing_under_saturation():
+    """Issue 22.2: a vehicle held 1 m from its goal, rolled 0.5 rad (the moment saturated at
+    its limit): the project's position integral stops at |K_i int| = 0.5 g, the authors' grows
+    by e_p dt every step from t = 0, and so does its attitude integral."""
+    dtype = torch.float64
+    plant = make_plant(QUADROTOR, 1, dtype=dtype)
+    goal = torch.tensor([[1.0, 0.0, 0.0, 0.0]], dtype=dtype)
+    z = torch.zeros_like(goal)
+    traj = Trajectory(z, torch.ones_like(goal), z, goal)
+    roll = torch.tensor([[math.sin(0.25), 0.0, 0.0, math.cos(0.25)]], dtype=dtype)
+    state = make_state(torch.zeros(1, 3, dtype=dtype), torch.zeros(1, 3, dtype=dtype), roll,
+                       torch.zeros(1, 3, dtype=dtype))
+    t = torch.zeros(1, dtype=dtype)
+    obs = observe(state, plant.ee_offset_b, traj.window(t), t)
+    norms = {}
+    for name, gains in (("project", PID), ("authors", AUTHORS)):
+        ctrl = GeometricController(GainSet(**gains), QUADROTOR, dtype=dtype)
+        ctrl.reset(torch.ones(1, dtype=torch.bool))
+        history = []
+        for _ in range(200):
+            wrench = ctrl.act(obs)
+            history.append(ctrl.integral[0].clone())
+        norms[name] = torch.stack(history)
+        assert wrench[0, 1].abs() == QUADROTOR.moment_limits[0]       # saturated roll moment
+    project, authors = norms["project"], norms["authors"]
+    limit = 0.5 * GRAVITY / PID["ki_xy"]
+    assert torch.allclose(project[-1, 0], torch.tensor(-limit, dtype=dtype))
+    assert torch.allclose(authors[:, 0], -CONTROL_DT * torch.arange(1, 201, dtype=dtype))
+    assert authors[-1, 0] < -8 * limit                              # |K_i int| = 4 g
+    assert not project[:, 3:].any()                                 # no attitude integral
+    grow = authors[:, 3].abs()
+    assert (grow[1:] > grow[:-1]).all() and grow[-1] > 1.0, grow[-1]
+
+
 def test_float32_and_float64_agree():
     traj64 = smooth_lissajous(16)
     traj32 = Trajectory(*(x.float() for x in (traj64.amplitude, traj64.frequency, traj64.phase,

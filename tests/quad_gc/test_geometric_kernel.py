@@ -1,14 +1,16 @@
 """The GC kernels (quad_gc.geometric, quad_gc.reference_derivatives, quad_gc.controller) against
 the eager-torch oracle (tests/oracle): one law evaluation on random states, and 500 closed-loop
-steps in float64 (<= 1e-9 relative) for every mode, both ff_derivatives, per-vehicle gains and
-the aerial manipulator."""
+steps in float64 (<= 1e-9 relative) for every mode, both ff_derivatives, both PID styles,
+per-vehicle gains and the aerial manipulator."""
+
+import dataclasses
 
 import pytest
 import torch
 
 from quad_gc import geometric
 from quad_gc.controller import GeometricController, gain_tensors
-from quad_gc.gains import load_gains
+from quad_gc.gains import GainSet, load_gains
 from quad_gc.reference_derivatives import reference_from_window
 from quad_sim.control_interface import observe
 from quad_sim.dynamics import DynamicsConfig, step
@@ -77,6 +79,39 @@ def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
         assert relative_error(a.r_d, full.r_d) <= 1e-15 and full.omega_d.abs().max() > 0.1
 
 
+@pytest.mark.parametrize("ff_derivatives", ["full", "reference", "zero"])
+@pytest.mark.parametrize("per_vehicle", [False, True])
+def test_one_law_evaluation_of_the_authors_pid_matches_the_oracle(ff_derivatives, per_vehicle):
+    """Issue 22.2: the authors' PID (unlimited position integral, attitude integral advanced by
+    e_R dt inside the law) against the oracle, with integrals far beyond the project's limit."""
+    n = 64
+    state, window, integral = _random_case(n, F64, seed=4)
+    integral = 30.0 * integral                  # |K_i int| up to ~20 g: beyond any limit
+    integral_r = 0.1 * torch.randn(n, 3, generator=torch.Generator().manual_seed(5), dtype=F64)
+    gains = GainSet(**load_gains("GC-Opt-Liss-PID", "aerial_manipulator").values(),
+                    ki_R_xy=400.0, ki_R_z=8.0, mode="pid", pid_style="authors",
+                    vehicle="aerial_manipulator")
+    gt = gain_tensors([gains] * n if per_vehicle else gains, dtype=F64)
+    if per_vehicle:
+        gt = geometric.GainTensors(*(t * (0.5 + torch.rand(n, 1, dtype=F64,
+                                     generator=torch.Generator().manual_seed(k)))
+                                     for k, t in enumerate(gt.__dict__.values())))
+    ref = oracle_ref.reference_from_window(window, "ff")
+    plant = make_plant(QUADROTOR, 1, dtype=F64)
+    inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
+    args = (state.rotation_wb, state.position_w, state.velocity_w, state.omega_b, ref,
+            integral, gt, QUADROTOR.mass, inertia, plant, ff_derivatives)
+    a = geometric.geometric_law(*args, integral_r, "authors", 0.02)
+    b = oracle_law.geometric_law(*args[:6], oracle_law.GainTensors(*gt.__dict__.values()),
+                                 *args[7:], integral_r, "authors", 0.02)
+    for name in ("wrench", "r_d", "e_r", "omega_d", "domega_d", "integral_r"):
+        assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
+    assert torch.allclose(a.integral_r, integral_r + 0.02 * a.e_r, rtol=0, atol=1e-15)
+    project = geometric.geometric_law(*args, integral_r, "project", 0.02)
+    assert (project.wrench - a.wrench).abs().max() > 1e-2      # the styles differ here
+    assert torch.equal(project.integral_r, integral_r)
+
+
 def test_desired_attitude_matches_the_oracle():
     state, window, _ = _random_case(32, F64, seed=2)
     g = torch.Generator().manual_seed(3)
@@ -96,7 +131,19 @@ CASES = [
     ("GC-Opt-Liss-None", "aerial_manipulator", "zero"),     # the authors' None rates
     ("GC-Opt-Liss-PID", "aerial_manipulator", "full"),
     ("GC-Opt-Hover-PID", "aerial_manipulator", "full"),
+    ("authors:GC-Opt-Liss-PID", "aerial_manipulator", "full"),   # the authors' PID (22.2)
+    ("authors:GC-Opt-Hover-PID", "aerial_manipulator", "full"),
 ]
+
+
+def _case_gains(name, vehicle_name):
+    """A shipped set, or 'authors:NAME': NAME's gains in the authors' PID with attitude-integral
+    gains ki_R_xy = 0.02 kw_xy kR_xy, ki_R_z = 0.02 kw_z kR_z (well inside kw kR)."""
+    if not name.startswith("authors:"):
+        return load_gains(name, vehicle_name)
+    g = load_gains(name.removeprefix("authors:"), vehicle_name)
+    return dataclasses.replace(g, pid_style="authors", ki_R_xy=0.02 * g.kw_xy * g.kR_xy,
+                               ki_R_z=0.02 * g.kw_z * g.kR_z, name=name)
 
 
 @pytest.mark.parametrize("name,vehicle_name,ffd", CASES)
@@ -109,7 +156,7 @@ def test_closed_loop_500_steps_matches_the_oracle_in_float64(name, vehicle_name,
     from tests.oracle import dynamics_torch as oracle_dyn
 
     vehicle = QUADROTOR if vehicle_name == "quadrotor" else AERIAL_MANIPULATOR
-    gains = load_gains(name, vehicle_name)
+    gains = _case_gains(name, vehicle_name)
     task = "hover" if "-Hover-" in name else "lissajous"
     eps = make_episodes(task, 0, range(8), purpose="val", dtype=F64)
     plant = eps.plant(vehicle, 0.2)

@@ -175,3 +175,24 @@ def test_a_storage_schema_race_is_retried(monkeypatch, tmp_path):
     monkeypatch.setattr(optuna.storages, "RDBStorage", racing)
     storage = tune_gc.make_storage(f"sqlite:///{tmp_path / 's.db'}")
     assert len(calls) == 2 and storage.get_all_studies() == []
+
+
+def test_authors_pid_style_searches_the_attitude_integral_gains(tmp_path, capsys):
+    """Issue 22.2: --pid-style authors names the set GC-Opt-*-PID-Authors, searches ki_R_xy in
+    [0, 1000] and ki_R_z in [0, 20] besides the 10 PID gains, and needs --mode pid."""
+    cfg = TuneConfig(mode="pid", pid_style="authors", task="hover", trials=2,
+                     storage=f"sqlite:///{tmp_path}/a.db", **SMALL)
+    assert tune_gc.default_name(cfg) == "GC-Opt-Hover-PID-Authors"
+    assert tune_gc.default_name(TuneConfig(mode="pid")) == "GC-Opt-Liss-PID"
+    assert "PID-Authors" in cfg.study_name()
+    ranges = tune_gc.search_ranges("pid", pid_style="authors")
+    assert ranges["ki_R_xy"] == (0.0, 1000.0) and ranges["ki_R_z"] == (0.0, 20.0)
+    assert "ki_R_xy" not in tune_gc.search_ranges("pid") and len(ranges) == 12
+    study = tune(cfg, progress=False)
+    assert all(set(t.params) == set(ranges) for t in study.trials)
+    g = tune_gc.best_gain_set(cfg, study, "cmd", eval_episodes=2, val_episodes=2, top_k=2)
+    assert g.pid_style == "authors" and g.metadata["pid_style"] == "authors"
+    assert g.ki_R_xy == study.trials[g.metadata["trial"]].params["ki_R_xy"]
+    with pytest.raises(SystemExit) as exc:
+        tune_gc.parse_args(["--pid-style", "authors"])
+    assert exc.value.code == 2 and "--pid-style authors needs --mode pid" in capsys.readouterr().err

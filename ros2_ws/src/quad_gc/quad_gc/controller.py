@@ -2,7 +2,8 @@
 (quad_sim.control_interface): `reset(mask)`, `act(observation) -> wrench (N, 4)`.
 
 It holds constants (gains as tensors, the NOMINAL vehicle model: mass, inertia, limits — never
-the randomised plant) and its per-vehicle memory (the position-error integral of mode 'pid').
+the randomised plant) and its per-vehicle memory (mode 'pid': `integral`, (N, 6) = int(e_p) dt
+(m s, world) and int(e_R) dt (rad s, body; the authors' pid_style only)).
 One control step is the pure function `control_step`: one fused Warp kernel per step (reference
 fit from the horizon, EE -> COM conversion, integral, law, clip), one thread per vehicle."""
 
@@ -16,9 +17,12 @@ from quad_gc import reference_derivatives as refs
 from quad_gc.gains import GainSet
 from quad_gc.geometric import (
     FF_DERIVATIVES,
+    PID_STYLES,
     GainTensors,
     GeometricOutput,
+    check_pid_style,
     gain_rows,
+    law_gains,
     unpack_output,
 )
 from quad_gc.reference_derivatives import (
@@ -39,12 +43,15 @@ def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=Non
     ((len(gains) * repeat, 3) each: vehicle i uses set i // repeat)."""
     single = isinstance(gains, GainSet)
     sets = [gains] if single else list(gains)
-    rows = {k: [] for k in ("kp", "kv", "kR", "kw", "ki")}
+    rows = {k: [] for k in ("kp", "kv", "kR", "kw", "ki", "ki_r")}
     for g in sets:
+        pid = g.mode == "pid"
+        authors = pid and g.pid_style == "authors"
         for key, xy, z in (("kp", g.kp_xy, g.kp_z), ("kv", g.kv_xy, g.kv_z),
                            ("kR", g.kR_xy, g.kR_z), ("kw", g.kw_xy, g.kw_z),
-                           ("ki", g.ki_xy if g.mode == "pid" else 0.0,
-                            g.ki_z if g.mode == "pid" else 0.0)):
+                           ("ki", g.ki_xy if pid else 0.0, g.ki_z if pid else 0.0),
+                           ("ki_r", g.ki_R_xy if authors else 0.0,
+                            g.ki_R_z if authors else 0.0)):
             rows[key].append((xy, xy, z))
     out = {}
     for key, vals in rows.items():
@@ -66,10 +73,12 @@ def _build(wp):
     def control_kernel(quaternion: Any, position: Any, velocity: Any, omega: Any, goals: Any,
                        rate: Any, weights: Any, ff: int, convert: int, offset_b: Any, dt: Any,
                        flat: Any, use_flat: int, pid: int, integral: Any, kp: Any, kv: Any,
-                       k_r: Any, kw: Any, ki: Any, mass: Any, inertia: Any, max_thrust: Any,
-                       moment_limits: Any, full: int, out: Any, integral_out: Any):
+                       k_r: Any, kw: Any, ki: Any, ki_r: Any, mass: Any, inertia: Any,
+                       max_thrust: Any, moment_limits: Any, full: int, out: Any,
+                       integral_out: Any):
         """One control step of vehicle i: COM reference from the window (or the given packed
-        FlatReference), the PID integral, the law; out as geometric.OUTPUT_SIZE columns."""
+        FlatReference), the PID integrals, the law; out as geometric.OUTPUT_SIZE columns.
+        pid: 0 no integral, 1 the project's, 2 the authors' (PID_CODES); integral (N, 6)."""
         i = wp.tid()
         r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
         p_d, v_d, a_d, j_d, s_d, psi, dpsi, ddpsi = window_reference(goals, rate, weights, i,
@@ -86,19 +95,24 @@ def _build(wp):
         p = vec3_at(position, i)
         ki_i = gain_row(ki, i)
         acc_int = vec3_at(integral, i)
+        att_int = wp.vector(integral[i, 3], integral[i, 4], integral[i, 5])
+        authors = 0
+        if pid == 2:
+            authors = 1
         if pid != 0:
-            acc_int = update_integral(acc_int, p - p_d, ki_i, dt)
+            acc_int = update_integral(acc_int, p - p_d, ki_i, dt, 1 - authors)
         rot = quat_to_matrix(wp.vector(quaternion[i, 0], quaternion[i, 1], quaternion[i, 2],
                                        quaternion[i, 3]))
-        fo, mo, r_d, e_r, w_d, dw_d = law(
+        fo, mo, r_d, e_r, w_d, dw_d, att_int = law(
             rot, p, vec3_at(velocity, i), vec3_at(omega, i), p_d, v_d, a_d, j_d, s_d, psi,
-            dpsi, ddpsi, acc_int, gain_row(kp, i), gain_row(kv, i), gain_row(k_r, i),
-            gain_row(kw, i), ki_i, mass, wp.vector(inertia[0], inertia[1], inertia[2]),
-            max_thrust[0], wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]),
-            full)
-        write_output(out, i, fo, mo, r_d, e_r, w_d, dw_d)
+            dpsi, ddpsi, acc_int, att_int, gain_row(kp, i), gain_row(kv, i), gain_row(k_r, i),
+            gain_row(kw, i), ki_i, gain_row(ki_r, i), mass,
+            wp.vector(inertia[0], inertia[1], inertia[2]), max_thrust[0],
+            wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]), full, dt, authors)
+        write_output(out, i, fo, mo, r_d, e_r, w_d, dw_d, att_int)
         for k in range(3):
             integral_out[i, k] = acc_int[k]
+            integral_out[i, 3 + k] = att_int[k]
 
     return control_kernel
 
@@ -106,24 +120,33 @@ def _build(wp):
 _CONTROL = Kernel(_build, lambda wp, s: [
     array_type(wp, s, n) for n in (2, 2, 2, 2, 3, 2, 2)] + [wp.int32, wp.int32,
     array_type(wp, s, 1), s, array_type(wp, s, 2), wp.int32, wp.int32] + [
-    array_type(wp, s, 2)] * 6 + [s] + [array_type(wp, s, 1)] * 3 + [
+    array_type(wp, s, 2)] * 7 + [s] + [array_type(wp, s, 1)] * 3 + [
     wp.int32, array_type(wp, s, 2), array_type(wp, s, 2)], [])
 
 
-def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
-                 ee_offset_b, mode: str, dt: float, analytic=None, ff_derivatives: str = "full"):
-    """One control step (pure): (GeometricOutput, new integral (N, 3)).
+PID_CODES = {"project": 1, "authors": 2}
+"""PID_STYLES as the control kernel's integer argument `pid` (0: mode without integral)."""
+INTEGRAL_SIZE = 6
+"""Columns of the integral memory: int(e_p) dt (m s, world), int(e_R) dt (rad s, body)."""
 
-    analytic: optional FlatReference that replaces the one estimated from the window (tests)."""
+
+def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
+                 ee_offset_b, mode: str, dt: float, analytic=None, ff_derivatives: str = "full",
+                 pid_style: str = "project"):
+    """One control step (pure): (GeometricOutput, new integral (N, INTEGRAL_SIZE)).
+
+    analytic: optional FlatReference that replaces the one estimated from the window (tests);
+    pid_style: the integral style of mode 'pid' (ignored in the other modes)."""
     if mode not in refs.MODE_CODES:
         raise ValueError(f"reference mode must be 'ff', 'none' or 'pid', got '{mode}'")
+    check_pid_style(pid_style)
     x = state.position_w
     n, dtype, device = x.shape[0], x.dtype, x.device
     if mode == "ff" and analytic is None and weights.shape[1] != window.goals.shape[1] - 1:
         raise ValueError(f"fit weights for a horizon of {weights.shape[1]} do not match a "
                          f"window of {window.goals.shape[1] - 1} future goals")
     out = torch.empty(n, geometric.OUTPUT_SIZE, dtype=dtype, device=device)
-    integral_out = torch.empty(n, 3, dtype=dtype, device=device)
+    integral_out = torch.empty(n, INTEGRAL_SIZE, dtype=dtype, device=device)
     goals = as_dtype(window.goals, dtype)
     offset = ee_offset_b if ee_offset_b is not None else _zeros3(dtype, device)
     flat = as_dtype(pack_flat(analytic), dtype) if analytic is not None else out
@@ -131,9 +154,8 @@ def control_step(state, window, integral, gains: GainTensors, mass, inertia, pla
         state.quaternion_wb, x, state.velocity_w, state.omega_b, goals,
         as_dtype(window.rate, dtype), weights, int(mode == "ff"), int(ee_offset_b is not None),
         as_dtype(offset, dtype), float(dt), flat, int(analytic is not None),
-        int(mode == "pid"), as_dtype(integral, dtype), gain_rows(gains.kp, dtype),
-        gain_rows(gains.kv, dtype), gain_rows(gains.kR, dtype), gain_rows(gains.kw, dtype),
-        gain_rows(gains.ki, dtype), float(mass), as_dtype(inertia, dtype),
+        PID_CODES[pid_style] if mode == "pid" else 0, as_dtype(integral, dtype),
+        *(gain_rows(k, dtype) for k in law_gains(gains)), float(mass), as_dtype(inertia, dtype),
         as_dtype(plant.max_thrust, dtype), as_dtype(plant.moment_limits, dtype),
         geometric.FF_CODES[ff_derivatives], out, integral_out,
     ], dtype, device)
@@ -154,8 +176,9 @@ class GeometricController:
     """Batched geometric controller.
 
     gains: a GainSet (its `mode` selects the reference information, its `ff_derivatives` what
-    w_d and dw_d differentiate) or, for batched tuning, a GainTensors with (N, 3) rows plus `mode`
-    (and `ff_derivatives`, default 'full'). reference_point: 'ee' when the observed reference
+    w_d and dw_d differentiate, its `pid_style` the integrals of mode 'pid') or, for batched
+    tuning, a GainTensors with (N, 3) rows plus `mode` (and `ff_derivatives`, default 'full',
+    and `pid_style`, default 'project'). reference_point: 'ee' when the observed reference
     is that of the end-effector (default for a manipulator), 'com' otherwise.
     trajectory: if given, the reference derivatives are analytic (tests) instead of estimated.
     compiled: kept for the callers of the former torch.compile path (the step is always one
@@ -168,11 +191,16 @@ class GeometricController:
                  mode: str | None = None, device=None, dtype=torch.float32, compiled: bool = False,
                  reference_point: str | None = None, trajectory: Trajectory | None = None,
                  horizon: int = HORIZON, control_dt: float = CONTROL_DT,
-                 ff_derivatives: str | None = None):
+                 ff_derivatives: str | None = None, pid_style: str | None = None):
         if isinstance(gains, GainSet):
             self.gain_set = gains
             mode = mode or gains.mode
             ff_derivatives = ff_derivatives or gains.ff_derivatives
+            if pid_style and pid_style != gains.pid_style:
+                raise ValueError(f"pid_style '{pid_style}' differs from gain set "
+                                 f"'{gains.name}''s '{gains.pid_style}' (its gains are tuned "
+                                 "for one style)")
+            pid_style = gains.pid_style
             if mode == "pid" and gains.mode != "pid":
                 raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
                                  f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
@@ -190,8 +218,12 @@ class GeometricController:
         if ff_derivatives not in FF_DERIVATIVES:
             raise ValueError(f"GC ff_derivatives must be one of {FF_DERIVATIVES}, got "
                              f"'{ff_derivatives}'")
+        pid_style = pid_style or "project"
+        if pid_style not in PID_STYLES:
+            raise ValueError(f"GC pid_style must be one of {PID_STYLES}, got '{pid_style}'")
         self.mode = mode
         self.ff_derivatives = ff_derivatives
+        self.pid_style = pid_style
         self.gains = gains
         self.vehicle = vehicle
         self.device, self.dtype = device, dtype
@@ -214,7 +246,7 @@ class GeometricController:
     def reset(self, mask: torch.Tensor) -> None:
         n = mask.shape[0]
         if self.integral is None or self.integral.shape[0] != n:
-            self.integral = torch.zeros(n, 3, device=mask.device, dtype=self.dtype)
+            self.integral = torch.zeros(n, INTEGRAL_SIZE, device=mask.device, dtype=self.dtype)
         else:
             self.integral = torch.where(mask[:, None], torch.zeros_like(self.integral),
                                         self.integral)
@@ -227,7 +259,8 @@ class GeometricController:
         state = observation.state
         n = state.position_w.shape[0]
         if self.integral is None or self.integral.shape[0] != n:
-            self.integral = torch.zeros(n, 3, device=state.position_w.device, dtype=self.dtype)
+            self.integral = torch.zeros(n, INTEGRAL_SIZE, device=state.position_w.device,
+                                        dtype=self.dtype)
         analytic = None
         if self.trajectory is not None:
             analytic = reference_from_trajectory(self.trajectory, observation.time,
@@ -237,5 +270,5 @@ class GeometricController:
         out, self.integral = self.step_function(
             state, observation.reference, self.integral, self.gains, self.mass, self.inertia,
             self.plant, self.weights, self.ee_offset_b, self.mode, self.control_dt, analytic,
-            self.ff_derivatives)
+            self.ff_derivatives, self.pid_style)
         return out

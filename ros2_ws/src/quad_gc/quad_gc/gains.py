@@ -8,8 +8,12 @@ vehicle: quadrotor          # the vehicle the gains were tuned for (checked on l
 mode: ff                    # reference information: ff | none | pid
 ff_derivatives: full        # optional: what w_d, dw_d differentiate: full (default) | reference
                             #   | zero (w_d = dw_d = 0, the authors' GC-None)
+pid_style: project          # optional, mode pid only: project (default; position integral with
+                            #   anti-windup) | authors (position and attitude integrals, no
+                            #   anti-windup)
 gains: {kp_xy: .., kp_z: .., kv_xy: .., kv_z: .., kR_xy: .., kR_z: .., kw_xy: .., kw_z: ..,
-        ki_xy: .., ki_z: ..}   # ki_* only required for mode pid (default 0)
+        ki_xy: .., ki_z: ..,       # ki_* only required for mode pid (default 0)
+        ki_R_xy: .., ki_R_z: ..}   # ki_R_* only required for pid_style authors (default 0)
 metadata: {task: .., dynamics: .., dr: .., study: .., trial: .., objective: .., command: ..,
            commit: .., date: .., ...}
 ```
@@ -25,7 +29,7 @@ from pathlib import Path
 
 import yaml
 
-from quad_gc.geometric import FF_DERIVATIVES
+from quad_gc.geometric import FF_DERIVATIVES, PID_STYLES
 from quad_sim.vehicles import vehicle_mismatch
 from quad_sim.yaml_files import load_yaml_file
 
@@ -36,6 +40,9 @@ GAIN_NAMES = ("kp_xy", "kp_z", "kv_xy", "kv_z", "kR_xy", "kR_z", "kw_xy", "kw_z"
 """The 8 tuned gains of every mode."""
 INTEGRAL_GAIN_NAMES = ("ki_xy", "ki_z")
 """Integral gains (mode 'pid' only)."""
+ATTITUDE_INTEGRAL_GAIN_NAMES = ("ki_R_xy", "ki_R_z")
+"""Attitude-integral gains (mode 'pid', pid_style 'authors' only)."""
+ALL_GAIN_NAMES = GAIN_NAMES + INTEGRAL_GAIN_NAMES + ATTITUDE_INTEGRAL_GAIN_NAMES
 
 SEARCH_RANGES = {
     "kp_xy": (0.0, 50.0), "kp_z": (0.0, 50.0),
@@ -46,6 +53,19 @@ SEARCH_RANGES = {
 """Optuna search ranges of SPEC.md."""
 INTEGRAL_SEARCH_RANGES = {"ki_xy": (0.0, 50.0), "ki_z": (0.0, 50.0)}
 """Search ranges of the integral gains (not in SPEC.md; chosen as the kp range)."""
+ATTITUDE_INTEGRAL_SEARCH_RANGES = {"ki_R_xy": (0.0, 1000.0), "ki_R_z": (0.0, 20.0)}
+"""Search ranges of the authors' attitude-integral gains (1/s^3; not in SPEC.md): those of
+kR_xy and kR_z. The loop s^3 + kw s^2 + kR s + ki_R is stable only for ki_R < kw kR: in roll and
+pitch kw_xy kR_xy reaches 2e5 (2e4 for GC-Opt-Liss-PID), so 1000 (issue 22) keeps the search
+well inside; in yaw kw_z kR_z <= 200 (kR_z <= 20, kw_z <= 10), so 1000 would make most of the
+interval unstable, and kR_z's range, 20, scales it as kR_xy's 1000 does roll and pitch."""
+
+
+def tuned_gain_names(mode: str, pid_style: str = "project") -> tuple[str, ...]:
+    """The gains a set of this mode and pid_style has (and tuning searches)."""
+    pid = mode == "pid"
+    return (GAIN_NAMES + (INTEGRAL_GAIN_NAMES if pid else ())
+            + (ATTITUDE_INTEGRAL_GAIN_NAMES if pid and pid_style == "authors" else ()))
 
 
 @dataclass(frozen=True)
@@ -68,8 +88,15 @@ class GainSet:
     ki_xy: float = 0.0
     """Integral gain on the position error, 1/s^3 (mode 'pid')."""
     ki_z: float = 0.0
+    ki_R_xy: float = 0.0
+    """Integral gain on the attitude error, 1/s^3 (angular acceleration per rad s of int(e_R);
+    mode 'pid', pid_style 'authors')."""
+    ki_R_z: float = 0.0
     mode: str = "ff"
     """Reference information the controller uses: 'ff', 'none' or 'pid'."""
+    pid_style: str = "project"
+    """Integrals of mode 'pid' (quad_gc.geometric): 'project' (position integral with
+    anti-windup) or 'authors' (position and attitude integrals, no anti-windup)."""
     ff_derivatives: str = "full"
     """What w_d and dw_d differentiate: the desired force with its feedback terms ('full', Lee
     et al.), the reference's jerk and snap alone ('reference'), or nothing ('zero': w_d = dw_d
@@ -84,9 +111,9 @@ class GainSet:
         check_gains(self, source=f"gain set '{self.name}'")
 
     def values(self) -> dict:
-        """The gains as {name: value} (8 gains, plus the integral gains for 'pid')."""
-        names = GAIN_NAMES + (INTEGRAL_GAIN_NAMES if self.mode == "pid" else ())
-        return {k: float(getattr(self, k)) for k in names}
+        """The gains as {name: value} (8 gains, plus the integral gains for 'pid', plus the
+        attitude-integral gains for pid_style 'authors')."""
+        return {k: float(getattr(self, k)) for k in tuned_gain_names(self.mode, self.pid_style)}
 
     def with_values(self, **values) -> "GainSet":
         return dataclasses.replace(self, **values)
@@ -98,7 +125,7 @@ def _is_number(value) -> bool:
 
 
 def check_gains(gains: GainSet, source: str) -> None:
-    for key in GAIN_NAMES + INTEGRAL_GAIN_NAMES:
+    for key in ALL_GAIN_NAMES:
         value = getattr(gains, key)
         if not _is_number(value):
             raise ValueError(f"{source}: gain '{key}' must be a finite number, got {value!r}")
@@ -109,17 +136,25 @@ def check_gains(gains: GainSet, source: str) -> None:
     if gains.ff_derivatives not in FF_DERIVATIVES:
         raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
                          f"{gains.ff_derivatives!r}")
+    check_pid_style(gains.pid_style, gains.mode, source)
+
+
+def check_pid_style(pid_style, mode: str, source: str) -> None:
+    """ValueError naming `source` unless pid_style is one of PID_STYLES and fits the mode."""
+    if pid_style not in PID_STYLES:
+        raise ValueError(f"{source}: key 'pid_style' must be one of {PID_STYLES}, got "
+                         f"{pid_style!r}")
+    if pid_style != "project" and mode != "pid":
+        raise ValueError(f"{source}: key 'pid_style' {pid_style!r} needs mode 'pid', got mode "
+                         f"{mode!r}")
 
 
 def gains_to_dict(gains: GainSet) -> dict:
-    return {
-        "name": gains.name,
-        "vehicle": gains.vehicle,
-        "mode": gains.mode,
-        "ff_derivatives": gains.ff_derivatives,
-        "gains": gains.values(),
-        "metadata": dict(gains.metadata),
-    }
+    out = {"name": gains.name, "vehicle": gains.vehicle, "mode": gains.mode,
+           "ff_derivatives": gains.ff_derivatives}
+    if gains.mode == "pid":
+        out["pid_style"] = gains.pid_style
+    return {**out, "gains": gains.values(), "metadata": dict(gains.metadata)}
 
 
 def save_gains(gains: GainSet, path: str | Path, header: str | None = None) -> Path:
@@ -149,11 +184,12 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
                          "vehicle)")
     if not isinstance(values, dict):
         raise ValueError(f"{source}: key 'gains' must be a mapping of gain names to numbers")
-    required = GAIN_NAMES + (INTEGRAL_GAIN_NAMES if mode == "pid" else ())
-    for key in required:
+    pid_style = data.get("pid_style", "project")
+    check_pid_style(pid_style, mode, source)
+    for key in tuned_gain_names(mode, pid_style):
         if key not in values:
             raise ValueError(f"{source}: missing key 'gains.{key}'")
-    unknown = set(values) - set(GAIN_NAMES + INTEGRAL_GAIN_NAMES)
+    unknown = set(values) - set(ALL_GAIN_NAMES)
     if unknown:
         raise ValueError(f"{source}: unknown key(s) {sorted('gains.' + k for k in unknown)}")
     for key, value in values.items():
@@ -169,8 +205,8 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
         raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
                          f"{ff_derivatives!r}")
     return GainSet(**{k: float(v) for k, v in values.items()}, mode=mode, vehicle=vehicle,
-                   ff_derivatives=ff_derivatives, name=str(data.get("name", Path(source).stem)),
-                   metadata=metadata)
+                   ff_derivatives=ff_derivatives, pid_style=pid_style,
+                   name=str(data.get("name", Path(source).stem)), metadata=metadata)
 
 
 def source_gains_dir() -> Path:

@@ -12,8 +12,17 @@ Law (N vehicles, COM, world ENU, body FLU; nominal mass m and inertia J):
     T(n) = I + [e3 x n]x + [e3 x n]x^2 / (1 + n_z)                        minimal tilt e3 -> n
     hat(w_d) = R_d^T dR_d/dt,   hat(dw_d) = skew(R_d^T d2R_d/dt2)        (body frame of R_d)
     e_R = 1/2 vee(R_d^T R - R^T R_d),  e_w = w - R^T R_d w_d
-    dw_des = -K_R e_R - K_w e_w - (hat(w) R^T R_d w_d - R^T R_d dw_d)
+    dw_des = -K_R e_R - K_w e_w - K_iR int(e_R) - (hat(w) R^T R_d w_d - R^T R_d dw_d)
     M = J dw_des + w x J w
+
+Mode 'pid' has two integral styles (`PID_STYLES`; K_i = K_iR = 0 in the other modes):
+
+* ``project`` (default): only the position integral, with anti-windup: int(e_p) is limited so
+  that |K_i int(e_p)| <= INTEGRAL_ACC_LIMIT per axis (update_integral), and K_i int(e_p) is
+  clipped to it in f_d; K_iR = 0.
+* ``authors`` (the authors' released code): the position integral and the attitude integral
+  int(e_R) dt, both from t = 0 and neither limited. int(e_R) += e_R dt is updated inside the law
+  (e_R needs this step's R_d) before it enters dw_des, as int(e_p) += e_p dt is before f_d.
 
 R_d and its first two time derivatives are computed together by forward-mode second-order jets
 (value, first, second derivative) of every intermediate quantity, so w_d and dw_d are exact
@@ -27,8 +36,8 @@ derivatives of the R_d construction. What they differentiate is the desired forc
       j = (df_T b3 + f_T db3) / m,   e_j = j - j_d
       df_d  = m (-K_p e_v - K_v e_a - K_i e_p + j_d)
       d2f_d = m (-K_p e_a - K_v e_j - K_i e_v + s_d)
-  (the integral terms only where the anti-windup limit is not active). Along the closed loop
-  these are the derivatives of the controller's own R_d(t).
+  (the integral terms only where the anti-windup limit is not active; always in 'authors').
+  Along the closed loop these are the derivatives of the controller's own R_d(t).
 * ``reference``: df_d = m j_d and d2f_d = m s_d, the reference's jerk and snap alone (exact only
   along a perfectly tracked reference; kept as a named option for the ablation).
 * ``zero``: w_d = dw_d = 0 (R_d itself unchanged): what the authors' text says their GC-None
@@ -51,6 +60,7 @@ import torch
 from quad_gc.reference_derivatives import FlatReference, pack_flat
 from quad_sim.dynamics import kernel_parts as dynamics_parts
 from quad_sim.state import Plant
+from quad_sim.tasks import CONTROL_DT
 from quad_sim.vehicles import GRAVITY
 from quad_sim.warp_core import KernelModule, array_type, funcs
 
@@ -64,6 +74,9 @@ thrust direction in the upper hemisphere (at most ~84 deg of tilt for |f_xy| = m
 INTEGRAL_ACC_LIMIT = 0.5 * GRAVITY
 """Anti-windup: |K_i int(e_p)| per axis is limited to this acceleration (m/s^2)."""
 F_EPS_SQ = F_EPS * F_EPS
+PID_STYLES = ("project", "authors")
+"""Integral style of mode 'pid': the project's (position integral with anti-windup) or the
+authors' (position and attitude integrals, no anti-windup)."""
 FF_DERIVATIVES = ("full", "reference", "zero")
 """What w_d and dw_d differentiate: the desired force with its feedback terms ('full'), the
 reference's jerk and snap alone ('reference'), or nothing (w_d = dw_d = 0, 'zero')."""
@@ -80,6 +93,9 @@ class GainTensors:
     kR: torch.Tensor
     kw: torch.Tensor
     ki: torch.Tensor
+    """Position-integral gain, 1/s^3."""
+    ki_r: torch.Tensor | None = None
+    """Attitude-integral gain, 1/s^3 (angular acceleration per rad s of int(e_R)); None = 0."""
 
 
 # --- second-order jets (value, d/dt, d2/dt2) of scalars, as 3-vectors -----------------------
@@ -177,21 +193,25 @@ def _build(wp):
         return rot0, vee_skew(rt @ rot1), vee_skew(rt @ rot2)
 
     @wp.func
-    def update_integral(integral: Any, e_p: Any, ki: Any, dt: Any):
-        """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
+    def update_integral(integral: Any, e_p: Any, ki: Any, dt: Any, limited: int):
+        """int(e_p) += e_p dt (m s, world); where limited != 0 (the project's PID) limited so
+        that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
         out = integral + e_p * dt
-        for k in range(3):
-            limit = type(dt)(INTEGRAL_ACC_LIMIT) / wp.max(ki[k], type(dt)(1e-6))
-            out[k] = wp.max(wp.min(out[k], limit), -limit)
+        if limited != 0:
+            for k in range(3):
+                limit = type(dt)(INTEGRAL_ACC_LIMIT) / wp.max(ki[k], type(dt)(1e-6))
+                out[k] = wp.max(wp.min(out[k], limit), -limit)
         return out
 
     @wp.func
     def law(rot: Any, p: Any, v: Any, om: Any, p_d: Any, v_d: Any, a_d: Any, j_d: Any,
-            s_d: Any, psi: Any, dpsi: Any, ddpsi: Any, integral: Any, kp: Any, kv: Any,
-            k_r: Any, kw: Any, ki: Any, mass: Any, inertia: Any, max_thrust: Any,
-            moment_limits: Any, full: int):
+            s_d: Any, psi: Any, dpsi: Any, ddpsi: Any, integral: Any, integral_r: Any, kp: Any,
+            kv: Any, k_r: Any, kw: Any, ki: Any, ki_r: Any, mass: Any, inertia: Any,
+            max_thrust: Any, moment_limits: Any, full: int, dt: Any, authors: int):
         """The law of the module docstring for one vehicle: (thrust N, moment N m, R_d, e_R,
-        w_d, dw_d)."""
+        w_d, dw_d, int(e_R) after this step). integral: int(e_p) (m s, world), integral_r:
+        int(e_R) before this step (rad s, body); authors != 0: the authors' PID (no limits,
+        attitude integral updated with this step's e_R dt), else the project's."""
         zero = type(mass)(0.0)
         one = type(mass)(1.0)
         lim = type(mass)(INTEGRAL_ACC_LIMIT)
@@ -199,8 +219,10 @@ def _build(wp):
         e_p = p - p_d
         e_v = v - v_d
         i_raw = wp.cw_mul(ki, integral)
-        i_acc = wp.vector(wp.clamp(i_raw[0], -lim, lim), wp.clamp(i_raw[1], -lim, lim),
-                          wp.clamp(i_raw[2], -lim, lim))
+        i_acc = i_raw
+        if authors == 0:                            # the project's anti-windup
+            i_acc = wp.vector(wp.clamp(i_raw[0], -lim, lim), wp.clamp(i_raw[1], -lim, lim),
+                              wp.clamp(i_raw[2], -lim, lim))
         acc = a_d + g - wp.cw_mul(kp, e_p) - wp.cw_mul(kv, e_v) - i_acc
         keep_z = one
         if acc[2] < type(mass)(MIN_THRUST_ACC):     # upper hemisphere only (module docstring)
@@ -214,7 +236,7 @@ def _build(wp):
         if full == 1:
             active = wp.vector(zero, zero, zero)
             for k in range(3):
-                if wp.abs(i_raw[k]) < lim:
+                if wp.abs(i_raw[k]) < lim or authors != 0:
                     active[k] = one
             ki_on = wp.cw_mul(ki, active)
             db3 = rot @ wp.vector(om[1], -om[0], zero)               # R (w x e3)
@@ -240,9 +262,13 @@ def _build(wp):
         dw_ref = rt_rd @ dw_d
         e_w = om - w_ref
         dw = -wp.cw_mul(k_r, e_r) - wp.cw_mul(kw, e_w) - wp.cross(om, w_ref) + dw_ref
+        i_r = integral_r
+        if authors != 0:                            # the authors' attitude integral
+            i_r = integral_r + e_r * dt
+            dw = dw - wp.cw_mul(ki_r, i_r)
         moment = wp.cw_mul(inertia, dw) + wp.cross(om, wp.cw_mul(inertia, om))
         f_c, m_c = clip(thrust, moment, max_thrust, moment_limits)
-        return f_c, m_c, r_d, e_r, w_d, dw_d
+        return f_c, m_c, r_d, e_r, w_d, dw_d, i_r
 
     @wp.func
     def gain_row(gains: Any, i: int):
@@ -251,35 +277,38 @@ def _build(wp):
 
     @wp.func
     def write_output(out: Any, i: int, f: Any, m: Any, r_d: Any, e_r: Any, w_d: Any,
-                     dw_d: Any):
-        """out[i] = [wrench (4), R_d row-major (9), e_R, w_d, dw_d (3 each)]."""
+                     dw_d: Any, i_r: Any):
+        """out[i] = [wrench (4), R_d row-major (9), e_R, w_d, dw_d, int(e_R) (3 each)]."""
         out[i, 0] = f
         for k in range(3):
             out[i, 1 + k] = m[k]
             out[i, 13 + k] = e_r[k]
             out[i, 16 + k] = w_d[k]
             out[i, 19 + k] = dw_d[k]
+            out[i, 22 + k] = i_r[k]
             for c in range(3):
                 out[i, 4 + 3 * k + c] = r_d[k, c]
 
     @wp.kernel
     def law_kernel(rotation: Any, position: Any, velocity: Any, omega: Any, flat: Any,
-                   integral: Any, kp: Any, kv: Any, k_r: Any, kw: Any, ki: Any, mass: Any,
-                   inertia: Any, max_thrust: Any, moment_limits: Any, full: int, out: Any):
+                   integral: Any, integral_r: Any, kp: Any, kv: Any, k_r: Any, kw: Any, ki: Any,
+                   ki_r: Any, mass: Any, inertia: Any, max_thrust: Any, moment_limits: Any,
+                   full: int, dt: Any, authors: int, out: Any):
         """geometric_law for vehicle i; flat is the packed FlatReference (N, 18)."""
         i = wp.tid()
-        f, m, r_d, e_r, w_d, dw_d = law(
+        f, m, r_d, e_r, w_d, dw_d, i_r = law(
             mat3_at(rotation, i), vec3_at(position, i), vec3_at(velocity, i),
             vec3_at(omega, i), wp.vector(flat[i, 0], flat[i, 1], flat[i, 2]),
             wp.vector(flat[i, 3], flat[i, 4], flat[i, 5]),
             wp.vector(flat[i, 6], flat[i, 7], flat[i, 8]),
             wp.vector(flat[i, 9], flat[i, 10], flat[i, 11]),
             wp.vector(flat[i, 12], flat[i, 13], flat[i, 14]), flat[i, 15], flat[i, 16],
-            flat[i, 17], vec3_at(integral, i), gain_row(kp, i), gain_row(kv, i),
-            gain_row(k_r, i), gain_row(kw, i), gain_row(ki, i), mass,
-            wp.vector(inertia[0], inertia[1], inertia[2]), max_thrust[0],
-            wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]), full)
-        write_output(out, i, f, m, r_d, e_r, w_d, dw_d)
+            flat[i, 17], vec3_at(integral, i), vec3_at(integral_r, i), gain_row(kp, i),
+            gain_row(kv, i), gain_row(k_r, i), gain_row(kw, i), gain_row(ki, i),
+            gain_row(ki_r, i), mass, wp.vector(inertia[0], inertia[1], inertia[2]),
+            max_thrust[0], wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]),
+            full, dt, authors)
+        write_output(out, i, f, m, r_d, e_r, w_d, dw_d, i_r)
 
     @wp.kernel
     def attitude_kernel(f0: Any, f1: Any, f2: Any, psi: Any, dpsi: Any, ddpsi: Any,
@@ -295,10 +324,11 @@ def _build(wp):
                 out[i, 3 * k + c] = r_d[k, c]
 
     @wp.kernel
-    def integral_kernel(integral: Any, e_p: Any, ki: Any, dt: Any, out: Any):
+    def integral_kernel(integral: Any, e_p: Any, ki: Any, dt: Any, limited: int, out: Any):
         """update_integral of vehicle i."""
         i = wp.tid()
-        new = update_integral(vec3_at(integral, i), vec3_at(e_p, i), gain_row(ki, i), dt)
+        new = update_integral(vec3_at(integral, i), vec3_at(e_p, i), gain_row(ki, i), dt,
+                              limited)
         for k in range(3):
             out[i, k] = new[k]
 
@@ -313,16 +343,16 @@ _MODULE = KernelModule(_build)
 kernel_parts = _MODULE.parts
 """The Warp functions and kernels of this module (built once)."""
 _LAW = _MODULE.kernel("law_kernel", lambda wp, s: [
-    array_type(wp, s, n) for n in (3, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2)] + [s] + [
-    array_type(wp, s, 1)] * 3 + [wp.int32, array_type(wp, s, 2)])
+    array_type(wp, s, n) for n in (3, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2, 2)] + [s] + [
+    array_type(wp, s, 1)] * 3 + [wp.int32, s, wp.int32, array_type(wp, s, 2)])
 _ATTITUDE = _MODULE.kernel("attitude_kernel", lambda wp, s: [
     array_type(wp, s, n) for n in (2, 2, 2, 1, 1, 1, 2)])
 _INTEGRAL = _MODULE.kernel("integral_kernel", lambda wp, s: [
-    array_type(wp, s, 2), array_type(wp, s, 2), array_type(wp, s, 2), s,
+    array_type(wp, s, 2), array_type(wp, s, 2), array_type(wp, s, 2), s, wp.int32,
     array_type(wp, s, 2)])
 
-OUTPUT_SIZE = 22
-"""Columns of the packed law output: wrench (4), R_d (9), e_R, w_d, dw_d (3 each)."""
+OUTPUT_SIZE = 25
+"""Columns of the packed law output: wrench (4), R_d (9), e_R, w_d, dw_d, int(e_R) (3 each)."""
 
 
 def desired_attitude(force, yaw):
@@ -351,6 +381,8 @@ class GeometricOutput(NamedTuple):
     """(N, 3) desired angular velocity in the frame of R_d, rad/s."""
     domega_d: torch.Tensor
     """(N, 3) its time derivative, rad/s^2."""
+    integral_r: torch.Tensor
+    """(N, 3) int(e_R) dt after this step, rad s (body); unchanged unless pid_style 'authors'."""
 
 
 def gain_rows(t: torch.Tensor, dtype=None) -> torch.Tensor:
@@ -360,37 +392,55 @@ def gain_rows(t: torch.Tensor, dtype=None) -> torch.Tensor:
 
 
 def unpack_output(out: torch.Tensor) -> GeometricOutput:
-    """GeometricOutput views of a packed (N, 22) law output."""
+    """GeometricOutput views of a packed (N, OUTPUT_SIZE) law output."""
     return GeometricOutput(out[:, 0:4], out[:, 4:13].unflatten(1, (3, 3)), out[:, 13:16],
-                           out[:, 16:19], out[:, 19:22])
+                           out[:, 16:19], out[:, 19:22], out[:, 22:25])
+
+
+def check_pid_style(pid_style: str) -> None:
+    if pid_style not in PID_STYLES:
+        raise ValueError(f"pid_style must be one of {PID_STYLES}, got '{pid_style}'")
 
 
 def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
                   integral: torch.Tensor, gains: GainTensors, mass: float, inertia: torch.Tensor,
-                  plant: Plant, ff_derivatives: str = "full") -> GeometricOutput:
+                  plant: Plant, ff_derivatives: str = "full",
+                  integral_r: torch.Tensor | None = None, pid_style: str = "project",
+                  dt: float = CONTROL_DT) -> GeometricOutput:
     """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
-    int(e_p) dt (zeros if unused). The wrench is clipped to the nominal platform limits of
-    `plant` (quad_sim.dynamics.clip_wrench)."""
+    int(e_p) dt (m s; zeros if unused); integral_r: (N, 3) int(e_R) dt before this step (rad s,
+    body; None = zeros), advanced by e_R dt (s) in the authors' pid_style. The wrench is
+    clipped to the nominal platform limits of `plant` (quad_sim.dynamics.clip_wrench)."""
     if ff_derivatives not in FF_DERIVATIVES:
         raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
                          f"'{ff_derivatives}'")
+    check_pid_style(pid_style)
     n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
     out = torch.empty(n, OUTPUT_SIZE, dtype=dtype, device=device)
+    integral_r = torch.zeros_like(integral) if integral_r is None else integral_r
     _LAW.launch(n, [rotation_wb, position_w, velocity_w, omega_b, pack_flat(ref).to(dtype),
-                    integral.to(dtype), *(gain_rows(getattr(gains, k)).to(dtype)
-                                          for k in ("kp", "kv", "kR", "kw", "ki")),
+                    integral.to(dtype), integral_r.to(dtype),
+                    *(gain_rows(k).to(dtype) for k in law_gains(gains)),
                     float(mass), inertia.to(dtype), plant.max_thrust.to(dtype),
-                    plant.moment_limits.to(dtype), FF_CODES[ff_derivatives], out],
+                    plant.moment_limits.to(dtype), FF_CODES[ff_derivatives], float(dt),
+                    int(pid_style == "authors"), out],
                 dtype, device)
     return unpack_output(out)
 
 
+def law_gains(gains: GainTensors) -> tuple:
+    """(kp, kv, kR, kw, ki, ki_r) of a GainTensors, ki_r zeros when None."""
+    ki_r = gains.ki_r if gains.ki_r is not None else torch.zeros_like(gains.ki)
+    return gains.kp, gains.kv, gains.kR, gains.kw, gains.ki, ki_r
+
+
 def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,
-                    dt: float) -> torch.Tensor:
-    """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)."""
+                    dt: float, limited: bool = True) -> torch.Tensor:
+    """int(e_p) += e_p dt (m s), limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)
+    unless `limited` is False (the authors' PID)."""
     dtype = integral.dtype
     out = torch.empty_like(integral)
     _INTEGRAL.launch(integral.shape[0], [integral, position_error.to(dtype),
-                                         gain_rows(ki).to(dtype), float(dt), out],
+                                         gain_rows(ki).to(dtype), float(dt), int(limited), out],
                      dtype, integral.device)
     return out
