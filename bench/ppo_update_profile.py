@@ -18,7 +18,6 @@ Never asserts on time; every figure records the load average.
 import argparse
 import contextlib
 import io
-import json
 import os
 import statistics
 import tempfile
@@ -27,7 +26,7 @@ from pathlib import Path
 
 import torch
 
-from quad_eval.run_metadata import run_metadata
+from quad_eval.run_metadata import write_bench_record
 from training import train_rl
 from training.rl_configs import get_config
 
@@ -113,8 +112,8 @@ def main(argv=None) -> int:
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    out: dict = run_metadata(config=args.config, torch_threads=args.threads,
-                             loadavg_at_start=os.getloadavg())
+    out: dict = {"config": args.config, "torch_threads": args.threads,
+                 "loadavg_at_start": os.getloadavg()}
     with tempfile.TemporaryDirectory() as tmp:
         trainer = make_trainer(args.config, Path(tmp) / "base")
         out["baseline"] = base = time_iterations(trainer, args.iterations)
@@ -145,11 +144,7 @@ def main(argv=None) -> int:
             print(f"{name}: update {row['update_s']:.3f} s (baseline {base['update_s']:.3f}), "
                   f"{row['env_steps_per_s']} env-steps/s", flush=True)
         out["levers"] = levers
-    out["loadavg_at_end"] = os.getloadavg()
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "ppo_update_profile.json"
-    path.write_text(json.dumps(out, indent=1) + "\n")
-    print(f"written {path}")
+    write_bench_record(args.out, "ppo_update_profile", out)
     return 0
 
 

@@ -14,7 +14,6 @@ Prints a table and writes bench/results/realistic_dynamics.json (with the load a
 
 import argparse
 import dataclasses
-import json
 import os
 import sys
 import time
@@ -24,7 +23,7 @@ import torch
 
 from quad_eval.metrics import summarize
 from quad_eval.rollout import RolloutConfig, rollout
-from quad_eval.run_metadata import run_metadata
+from quad_eval.run_metadata import write_bench_record
 from quad_gc.controller import GeometricController
 from quad_gc.gains import find_gains, load_gains
 from quad_sim.dynamics import DynamicsConfig
@@ -69,14 +68,11 @@ def main(argv=None) -> int:
             print(f"{name:28s} {label:24s} reward {s['reward_mean']:7.3f} ± "
                   f"{s['reward_std']:.3f}  pos RMSE {s['pos_rmse_mean']:.3f} m  "
                   f"failures {s['failures']}", flush=True)
-    result = run_metadata(
-        benchmark="realistic_dynamics", episodes=args.episodes, purpose="eval", seed=0,
-        gain_files={n: str(find_gains(n, "quadrotor").relative_to(ROOT)) for n in args.gains},
-        loadavg_before=load_before, loadavg_after=os.getloadavg(), torch_threads=1, rows=rows)
-    args.out.mkdir(parents=True, exist_ok=True)
-    path = args.out / "realistic_dynamics.json"
-    path.write_text(json.dumps(result, indent=1) + "\n")
-    print(f"wrote {path}")
+    write_bench_record(args.out, "realistic_dynamics", {
+        "episodes": args.episodes, "purpose": "eval", "seed": 0,
+        "gain_files": {n: str(find_gains(n, "quadrotor").relative_to(ROOT)) for n in args.gains},
+        "loadavg_before": load_before, "loadavg_after": os.getloadavg(), "torch_threads": 1,
+        "rows": rows})
     return 0
 
 

@@ -45,3 +45,16 @@ def test_code_change_makes_it_dirty_from_any_subfolder(tmp_path):
 def test_outside_a_repository_is_unknown(tmp_path):
     assert git_commit(tmp_path) == {"commit": None, "dirty": None}
     assert commit_label(tmp_path) == "unknown"
+
+
+def test_a_bench_record_carries_the_machine_and_the_load(tmp_path, capsys):
+    import json
+
+    from quad_eval.run_metadata import write_bench_record
+
+    path = write_bench_record(tmp_path / "results", "demo", {"steps_per_s": 123.0})
+    data = json.loads(path.read_text())
+    assert path == tmp_path / "results" / "demo.json" and data["steps_per_s"] == 123.0
+    assert data["benchmark"] == "demo" and len(data["loadavg_at_end"]) == 3
+    assert {"created_utc", "host", "commit", "versions"} <= set(data)
+    assert f"wrote {path}" in capsys.readouterr().out

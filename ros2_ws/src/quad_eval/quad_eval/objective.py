@@ -85,13 +85,19 @@ def _build(wp):
                          -type(delta_p)(0.05) * wp.length(v),
                          -type(delta_p)(0.01) * wp.length(w))
 
+    @wp.func
+    def terms_of(position: Any, yaw: Any, velocity: Any, omega: Any, i: int, delta_p: Any,
+                 linear: int):
+        """terms() of vehicle i's errors."""
+        return terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
+                     delta_p, linear)
+
     @wp.kernel
     def reward_kernel(position: Any, yaw: Any, velocity: Any, omega: Any, delta_p: Any,
                       linear: int, out: Any):
         """r/dt (N,) of SPEC.md from the errors."""
         i = wp.tid()
-        t = terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
-                  delta_p, linear)
+        t = terms_of(position, yaw, velocity, omega, i, delta_p, linear)
         out[i] = t[0] + t[1] + t[2] + t[3]
 
     @wp.kernel
@@ -99,8 +105,7 @@ def _build(wp):
                      linear: int, out: Any):
         """out (N, 4): the terms of r/dt, which sum to reward_kernel's value."""
         i = wp.tid()
-        t = terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
-                  delta_p, linear)
+        t = terms_of(position, yaw, velocity, omega, i, delta_p, linear)
         for k in range(4):
             out[i, k] = t[k]
 

@@ -60,3 +60,21 @@ def run_metadata(**fields) -> dict:
         "versions": versions(),
         **fields,
     }
+
+
+def write_bench_record(out_dir: Path, name: str, record: dict) -> Path:
+    """Write a benchmark's RECORD as <out_dir>/<name>.json (whole or not at all), with the
+    common metadata (time, host, command, commit, versions) and the load average at the end
+    added, and say where; returns the path."""
+    import json
+    import os
+
+    from quad_sim.atomic_file import atomic_write_text
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / f"{name}.json"
+    full = {**run_metadata(benchmark=name), "loadavg_at_end": list(os.getloadavg()), **record}
+    atomic_write_text(path, json.dumps(full, indent=1, default=str) + "\n")
+    print(f"wrote {path}")
+    return path
