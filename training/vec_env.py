@@ -41,7 +41,7 @@ from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import make_episodes
 from quad_sim.state import Plant, State, point_state
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON, Trajectory, get_task
-from quad_sim.vehicles import load_vehicle, vehicle_to_dict
+from quad_sim.vehicles import load_vehicle
 
 try:  # the abstract base class of the installed rsl-rl-lib (5.x)
     from rsl_rl.env import VecEnv as _VecEnvBase
@@ -264,14 +264,6 @@ class QuadTrackingEnv(_VecEnvBase):
             self.time_limit = self.time_limit.index_fill(0, ids, self.cfg.episode_steps)
             self._rate_sum = self._rate_sum.index_fill(0, ids, 0.0)
         self.episode_length_buf = self.episode_length_buf.index_fill(0, ids, 0)
-
-    def describe(self) -> dict:
-        return {
-            "env": self.cfg.to_dict(),
-            "vehicle": vehicle_to_dict(self.vehicle),
-            "num_envs": self.num_envs,
-            "seed": self.seed,
-        }
 
     def state_dict(self) -> dict:
         """Everything a resume needs to continue exactly: the counters and the in-flight

@@ -52,10 +52,6 @@ def non_negative(v) -> str | None:
         f"must be a non-negative finite number, got {v!r}"
 
 
-def in_range(lo, hi) -> Callable[[Any], str | None]:
-    return lambda v: None if lo <= v < hi else f"must be in [{lo}, {hi}), got {v!r}"
-
-
 def declare_parameters(node, params: Sequence[Param],
                        cross_check: Callable[[dict], str | None] | None = None) -> None:
     """Declare typed parameters (never auto-declared), validate their start-up values and every
@@ -107,7 +103,3 @@ def declare_parameters(node, params: Sequence[Param],
         return SetParametersResult(successful=True)
 
     node.add_on_set_parameters_callback(on_set)
-
-
-def parameter_values(node, names: Sequence[str]) -> dict:
-    return {n: node.get_parameter(n).value for n in names}
