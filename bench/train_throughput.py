@@ -58,16 +58,15 @@ def machine() -> dict:
     }
 
 
-def bench_env(num_envs: int, compiled: bool, steps: int = 50, device: str = "cpu") -> dict:
+def bench_env(num_envs: int, steps: int = 50, device: str = "cpu") -> dict:
     cfg = get_config(CONFIG, "cpu")
-    import dataclasses
 
-    env = QuadTrackingEnv(dataclasses.replace(cfg.env, compiled=compiled), num_envs, device=device)
+    env = QuadTrackingEnv(cfg.env, num_envs, device=device)
     a = torch.zeros(num_envs, 4, device=device)
     a[:, 0] = 2.0 / 3.0 - 1.0
     with torch.inference_mode():
         t0 = time.perf_counter()
-        for _ in range(3):  # warm-up (compiles when compiled=True)
+        for _ in range(3):  # warm-up
             env.step(a)
         warm = time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -76,7 +75,6 @@ def bench_env(num_envs: int, compiled: bool, steps: int = 50, device: str = "cpu
         dt = time.perf_counter() - t0
     return {
         "num_envs": num_envs,
-        "compiled": compiled,
         "env_steps_per_s": num_envs * steps / dt,
         "ms_per_step": 1e3 * dt / steps,
         "warmup_s": warm,
@@ -279,8 +277,7 @@ def main(argv=None) -> int:
         save()
     if "env" not in args.skip:
         result["env"] = [
-            bench_env(n, c, device=args.device)
-            for n, c in ((1024, False), (4096, False), (1024, True))
+            bench_env(n, device=args.device) for n in (1024, 4096)
         ]
         for r in result["env"]:
             print("env", json.dumps(r), flush=True)

@@ -294,6 +294,7 @@ def apply_overrides(cfg: TrainConfig, ppo: dict | None = None, schedule: dict | 
 def config_from_dict(data: dict) -> TrainConfig:
     """Inverse of TrainConfig.to_dict (e.g. from a checkpoint)."""
     env = dict(data["env"])
+    env.pop("compiled", None)  # retired no-op field of checkpoints before issue 23
     env["curriculum"] = CurriculumConfig(**env["curriculum"])
     ppo = dict(data["ppo"])
     ppo["hidden_dims"] = tuple(ppo["hidden_dims"])

@@ -12,7 +12,6 @@ evaluation on purpose='eval' episodes). --resume CKPT continues a run (same conf
 import argparse
 import contextlib
 import copy
-import dataclasses
 import io
 import json
 import math
@@ -585,7 +584,6 @@ def parse_args(argv=None):
     )
     ap.add_argument("--select", choices=["best_val", "last"], default="best_val",
                     help="which policy is exported: the best on 'val' (default) or the last")
-    ap.add_argument("--compile-env", action="store_true", help="torch.compile the physics step")
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     ap.add_argument("--run-dir", type=Path)
     ap.add_argument("--resume", type=Path, help="checkpoint model_<it>.pt to continue from")
@@ -614,8 +612,6 @@ def config_from_args(args) -> TrainConfig:
         cfg = apply_overrides(cfg, **config_overrides(args, ALL_CONFIG_OPTIONS))
     except ValueError as exc:
         raise ValueError(name_given_options(str(exc), args, ALL_CONFIG_OPTIONS)) from exc
-    if args.compile_env:
-        cfg = dataclasses.replace(cfg, env=dataclasses.replace(cfg.env, compiled=True))
     return cfg
 
 

@@ -87,7 +87,6 @@ class TuneConfig:
     study: str | None = None
     device: str = "cpu"
     dtype: str = "float32"
-    compiled: bool = False
     threads: int = 1
     worker_index: int = 0
     """Offset of this process's workers among all processes sharing the study (several
@@ -156,7 +155,7 @@ class Evaluator:
                                       device=cfg.device, dtype=self.dtype)
         self.rollout_cfg = RolloutConfig(
             vehicle=self.vehicle,
-            dynamics=DynamicsConfig(model=cfg.dynamics, compiled=cfg.compiled),
+            dynamics=DynamicsConfig(model=cfg.dynamics),
             dr_level=cfg.dr, objective=ObjectiveConfig(), steps=cfg.steps)
 
     def gain_set(self, values: dict, **kw) -> GainSet:
@@ -170,7 +169,7 @@ class Evaluator:
         eps = self.episodes.index(torch.arange(e, device=self.episodes.indices.device).repeat(k))
         gains = gain_tensors(sets, repeat=e, device=self.cfg.device, dtype=self.dtype)
         ctrl = GeometricController(gains, self.vehicle, mode=self.cfg.mode, device=self.cfg.device,
-                                   dtype=self.dtype, compiled=self.cfg.compiled,
+                                   dtype=self.dtype,
                                    ff_derivatives=self.cfg.ff_derivatives,
                                    pid_style=self.cfg.pid_style)
         with torch.inference_mode():
@@ -508,7 +507,6 @@ def parse_args(argv=None) -> tuple[TuneConfig, argparse.Namespace]:
     p.add_argument("--out", default=None, help="best-gains YAML (default runs/tuning/<name>.yaml)")
     p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
-    p.add_argument("--compiled", action="store_true", help="torch.compile dynamics and law")
     p.add_argument("--threads", type=int, default=1, help="torch threads per worker")
     p.add_argument("--worker-index", type=int, default=0,
                    help="machines sharing one study (--storage URL): 0, 1, 2, ... so that their "

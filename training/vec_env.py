@@ -94,8 +94,6 @@ class EnvConfig:
     gamma: float = 0.99
     """Discount used to value the failure score on divergence (the PPO gamma)."""
     stagger_first_episode: bool = True
-    compiled: bool = False
-    """DynamicsConfig.compiled (torch.compile of the physics step)."""
 
     def __post_init__(self):
         get_task(self.task)
@@ -135,7 +133,7 @@ class QuadTrackingEnv(_VecEnvBase):
         self.vehicle = load_vehicle(cfg.vehicle)
         self.layout = cfg.layout
         self.scaling = ActionScaling.for_vehicle(self.vehicle)
-        self.dynamics = DynamicsConfig(model=cfg.dynamics, compiled=cfg.compiled)
+        self.dynamics = DynamicsConfig(model=cfg.dynamics)
         self.substeps = round(CONTROL_DT / self.dynamics.dt)
         self.control_dt = CONTROL_DT
         self.ee_offset_b = torch.tensor(

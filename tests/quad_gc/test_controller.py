@@ -85,13 +85,3 @@ def test_manipulator_controller_converts_the_ee_reference():
     w_ee = GeometricController(g, AERIAL_MANIPULATOR).act(obs)
     w_com = GeometricController(g, AERIAL_MANIPULATOR, reference_point="com").act(obs)
     assert not torch.allclose(w_ee, w_com)
-
-
-@pytest.mark.slow
-def test_compiled_control_step_matches_eager():
-    """torch.compile of the whole control step (no graph breaks) gives the eager wrench."""
-    g = load_gains("GC-Man", "quadrotor")
-    obs = _obs(16)
-    eager = GeometricController(g, QUADROTOR).act(obs)
-    compiled = GeometricController(g, QUADROTOR, compiled=True).act(obs)
-    assert torch.allclose(eager, compiled, atol=1e-5, rtol=1e-5)

@@ -210,9 +210,11 @@ def test_evaluate_policy_rewrites_the_held_out_summary_and_keeps_the_network(exp
     save_policy(path, before.network, before.metadata)
     summary = evaluate_policy.evaluate_file(path, episodes=3)
     after = load_policy(path)
-    assert after.metadata["eval"] == summary and summary["episodes"] == 3
-    assert summary["purpose"] == "eval"
-    assert after.metadata["eval_previous"] == before.metadata["eval"]
+    # (json round trip: an undefined RMSE of a tiny policy whose episodes all fail is NaN, and
+    # NaN != NaN; as text the two summaries must be the same)
+    assert json.dumps(after.metadata["eval"]) == json.dumps(summary)
+    assert summary["episodes"] == 3 and summary["purpose"] == "eval"
+    assert json.dumps(after.metadata["eval_previous"]) == json.dumps(before.metadata["eval"])
     assert after.metadata["eval_commit"]
     for name, value in before.network.state_dict().items():
         assert torch.equal(value, after.network.state_dict()[name]), name
@@ -304,8 +306,8 @@ def test_a_resumed_run_continues_exactly_where_it_stopped(tmp_path):
     assert resumed._next_val_step == straight._next_val_step == 192
     timing = ("train_time_s", "collect_s", "learn_s", "steps_per_s", "val_s")
 
-    def untimed(row):
-        return {k: v for k, v in row.items() if k not in timing}
+    def untimed(row):  # (NaN: the undefined RMSE of a validation whose episodes all fail)
+        return {k: "nan" if v != v else v for k, v in row.items() if k not in timing}
 
     assert untimed(resumed.best_val) == untimed(straight.best_val)
 
@@ -373,3 +375,12 @@ def test_resume_from_a_file_that_is_not_a_checkpoint_is_one_line(tmp_path, capsy
     err = capsys.readouterr().err
     assert f"--resume '{bad}'" in err and "not a loadable training checkpoint" in err
     assert len(err.strip().splitlines()) == 1 and "weights_only" not in err
+
+
+def test_a_checkpoint_config_with_the_retired_compiled_field_still_resumes():
+    """Checkpoints of the running campaign were written with env.compiled (a no-op since the
+    Warp kernels, now gone): they must still load and match the current config."""
+    cfg = get_config("RL-Opt-Liss-FF_quadrotor", "cpu")
+    old = cfg.to_dict()
+    old["env"]["compiled"] = False
+    assert train_rl._identity(old) == train_rl._identity(cfg.to_dict())

@@ -20,7 +20,7 @@ def build_controller(kind: str, source: str, vehicle: VehicleParams, *, device="
                      dtype=torch.float32, **options) -> Controller:
     """A batched Controller of `kind` from `source` (gain-set / policy NAME or file).
 
-    options are passed to the controller (GC: compiled, reference_point, trajectory, ...)."""
+    options are passed to the controller (GC: reference_point, ff_derivatives, ...)."""
     if kind == "gc":
         from quad_gc.controller import GeometricController
         from quad_gc.gains import load_gains

@@ -180,15 +180,13 @@ class GeometricController:
     tuning, a GainTensors with (N, 3) rows plus `mode` (and `ff_derivatives`, default 'full',
     and `pid_style`, default 'project'). reference_point: 'ee' when the observed reference
     is that of the end-effector (default for a manipulator), 'com' otherwise.
-    trajectory: if given, the reference derivatives are analytic (tests) instead of estimated.
-    compiled: kept for the callers of the former torch.compile path (the step is always one
-    fused kernel)."""
+    trajectory: if given, the reference derivatives are analytic (tests) instead of estimated."""
 
     step_function = staticmethod(control_step)
     """The control step it runs (tests/oracle swaps in the eager-torch transcription)."""
 
     def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
-                 mode: str | None = None, device=None, dtype=torch.float32, compiled: bool = False,
+                 mode: str | None = None, device=None, dtype=torch.float32,
                  reference_point: str | None = None, trajectory: Trajectory | None = None,
                  horizon: int = HORIZON, control_dt: float = CONTROL_DT,
                  ff_derivatives: str | None = None, pid_style: str | None = None):
@@ -240,7 +238,6 @@ class GeometricController:
                             if point == "ee" and vehicle.is_manipulator else None)
         self.weights = fit_weights(horizon, control_dt, device=device, dtype=dtype)
         self.trajectory = trajectory
-        self.compiled = compiled
         self.integral = None
 
     def reset(self, mask: torch.Tensor) -> None:

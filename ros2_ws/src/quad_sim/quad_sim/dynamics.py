@@ -42,8 +42,6 @@ class DynamicsConfig:
     """'simple' or 'realistic'."""
     dt: float = 0.01
     """Physics step, s (100 Hz)."""
-    compiled: bool = False
-    """Kept for callers of the former torch.compile path; the step is always one fused kernel."""
 
     def __post_init__(self):
         if self.model not in MODELS:
