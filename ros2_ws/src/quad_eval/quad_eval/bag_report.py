@@ -173,10 +173,13 @@ def _atomic_figure(path: Path, save):
         tmp.unlink(missing_ok=True)
 
 
-def write_report(results: list[BagResult], out: Path, title: str = "Run summary") -> str:
+def write_report(results: list[BagResult], out: Path, title: str = "Run summary",
+                 animation=None) -> str:
     """metrics.csv, summary.md and figures/ for one or several bags, in this order; returns
-    the table. A full disk stops the writing with one line in the first result's errors
-    (what was written before is kept, each file whole); other OSErrors propagate."""
+    the table. `animation` (quad_eval.animation.AnimationRequest, optional): also the flight
+    animation figures/<its file_name()>, linked in summary.md. A full disk stops the writing
+    with one line in the first result's errors (what was written before is kept, each file
+    whole); other OSErrors propagate."""
     several = len(results) > 1
     metrics = {}
     for res in results:
@@ -222,6 +225,17 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
             name = f"path_3d_{safe}.png" if several else "path_3d.png"
             figures.append((name, lambda path, rec=scored[0]: plot_path_3d(rec, path)))
             lines += [f"![3-D path](figures/{name})"]
+    if animation is not None:
+        from quad_eval.animation import render
+
+        name = animation.file_name()
+        figures.append((name, lambda path: _atomic_figure(path, lambda tmp: render(
+            animation.flights, tmp, animation.fps, animation.size))))
+        f = animation.flights[0]
+        text = (f"flight animation: {f.task}, episode {f.index}, "
+                + ", ".join(fl.label for fl in animation.flights))
+        lines += ["", f"![{text}](figures/{name})" if name.endswith(".gif")
+                  else f"[{text} (MP4)](figures/{name})"]
     written = []
     try:
         out.mkdir(parents=True, exist_ok=True)

@@ -1,12 +1,14 @@
 """The end of a benchmark run: everything reported is read back from the bag
 (quad_eval.bag_metrics, like `analyze`): the table printed, metrics.csv (and, unless
---no-report, summary.md and figures: quad_eval.bag_report), the real-time loop checked
-against --max-dropped, every episode that ran checked to be in the bag whole, and the exit
-code."""
+--no-report, summary.md, figures and a short animation of the first episode of every
+controller, side by side: quad_eval.bag_report, quad_eval.animation), the real-time loop
+checked against --max-dropped, every episode that ran checked to be in the bag whole, and the
+exit code."""
 
 import sys
 from pathlib import Path
 
+from quad_eval import animation as anim
 from quad_eval.bag import BagError
 from quad_eval.bag_metrics import analyze_bag, timing_summary
 from quad_eval.bag_report import (
@@ -21,6 +23,23 @@ from quad_eval.bag_report import (
     write_report,
 )
 from quad_eval.metrics_csv import write_metrics_csv
+
+ANIMATION_FPS = 12.5
+"""Frames per second of the summary's animation (every 4th 50 Hz control step, real time)."""
+ANIMATION_SIZE = (800, 450)
+"""Its frame size, pixels: small, so that it adds a few seconds to the run."""
+
+
+def first_episode_animation(bag_dir: Path, namespace: str) -> anim.AnimationRequest | None:
+    """The animation of the bag's first episode of every controller (None, with a warning,
+    when the bag has nothing to animate)."""
+    try:
+        flights = anim.load_flights(bag_dir, namespace)
+        return anim.AnimationRequest(flights, ANIMATION_FPS, ANIMATION_SIZE,
+                                     anim.output_format("auto"))
+    except (BagError, ValueError) as exc:
+        print(f"benchmark: warning: no flight animation: {exc}", file=sys.stderr)
+        return None
 
 
 def dropped_failures(timing: list[dict], max_dropped: float) -> list[str]:
@@ -69,7 +88,8 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error,
         if not_scored := format_not_scored([result]):
             table += "\n\nEpisodes without a score:\n\n" + not_scored
     else:
-        table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}")
+        table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}",
+                             animation=first_episode_animation(bag_dir, args.namespace))
     print(table)
     print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
           f"including start-up); results in {run_dir}/ (bag: {bag_dir})")
