@@ -263,20 +263,45 @@ def select_records(records, episode: int | None = None, controllers=None, bag=""
     return picked
 
 
+def _messages_near(path: Path, topics: list[str], records) -> dict:
+    """topic -> [(log_ns, msg)] of `topics` logged during the records' episodes (from the
+    start to the end event), read through rosbags' index so that a long bag is not
+    deserialized whole; a bag it cannot index (an unclosed one) is read whole
+    (quad_eval.bag.read_bag)."""
+    from rosbags.rosbag2 import Reader
+    from rosbags.typesys import Stores, get_typestore
+
+    out = {t: [] for t in topics}
+    try:
+        store = get_typestore(Stores.ROS2_JAZZY)
+        with Reader(path) as reader:
+            conns = [c for c in reader.connections if c.topic in out]
+            for rec in records:
+                stop = min(rec.last_log, 2**62) + 1
+                for conn, log_ns, raw in reader.messages(connections=conns,
+                                                         start=rec.start_log, stop=stop):
+                    out[conn.topic].append((log_ns, store.deserialize_cdr(raw, conn.msgtype)))
+    except Exception:  # noqa: BLE001 - rosbags raises several types; read_bag names the damage
+        bag = read_bag(path, topics=topics)
+        out = {t: bag.get(t) for t in topics}
+    return out
+
+
 def load_flights(bag_path, namespace: str = DEFAULT_NAMESPACE, episode: int | None = None,
                  controllers=None, bag_label: str | None = None,
                  require_all: bool = True) -> list[Flight]:
     """The flights of episode index `episode` (None: the bag's first) of each controller in
     `controllers` (None: all; select_records) of one bag; labels prefixed 'BAG_LABEL: ' when
-    given. Raises quad_eval.bag.BagError (an unreadable bag) or ValueError (no such episode or
-    controller)."""
-    topics = [resolve(namespace, t) for t in ("odom", "episode", "reference", "ball/odom")]
-    bag = read_bag(bag_path, topics=topics)
+    given. The odometry and episode events are read with every check of quad_eval.bag;
+    the reference and ball only around the chosen episodes. Raises quad_eval.bag.BagError (an
+    unreadable bag) or ValueError (no such episode or controller)."""
+    bag = read_bag(bag_path, topics=[resolve(namespace, t) for t in ("odom", "episode")])
     records = select_records(episodes_of(bag, namespace), episode, controllers, bag.path,
                              require_all)
-    refs, balls = bag.get(topics[2]), bag.get(topics[3])
-    return [flight_of(r, refs, balls, f"{bag_label}: {r.label}" if bag_label else None)
-            for r in records]
+    ref_topic, ball_topic = resolve(namespace, "reference"), resolve(namespace, "ball/odom")
+    near = _messages_near(bag.path, [ref_topic, ball_topic], records)
+    return [flight_of(r, near[ref_topic], near[ball_topic],
+                      f"{bag_label}: {r.label}" if bag_label else None) for r in records]
 
 
 # ----------------------------------------------------------------------------- drawing
@@ -386,9 +411,9 @@ class FlightFigure:
         ax.set_zlim(*lims[2])
         ax.set_box_aspect([hi - lo for lo, hi in lims], zoom=0.9)  # equal scale on all axes
         for axis, name in zip((ax.xaxis, ax.yaxis, ax.zaxis), "xyz", strict=True):
-            axis.set_major_locator(MaxNLocator(4))
+            axis.set_major_locator(MaxNLocator(3))
             axis.set_label_text(f"{name} (m)")
-            axis.labelpad = -6
+            axis.labelpad = -2
         ax.tick_params(pad=-1, labelsize="small")
         ax.set_title(f.label + ("" if f.status == "completed" else f" ({f.status})"),
                      color=color, y=1.0, pad=-6)
