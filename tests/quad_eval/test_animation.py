@@ -268,3 +268,21 @@ def test_benchmark_summary_links_the_first_episode(tmp_path, monkeypatch, no_rep
     ks, _ = anim.frame_steps(STEPS, DT, report.ANIMATION_FPS)
     assert meta["size"] == (320, 180) and len(frames) == len(ks)
 
+
+
+def test_a_frame_after_the_ball_crossed_draws_without_it(tmp_path, monkeypatch):
+    """Past its crossing time the ball is not drawn (NaN): the frame must still draw (the
+    benchmark of a ball task crashed there, 'list' object has no attribute 'shape')."""
+    import sys
+
+    monkeypatch.setattr(sys.modules[__name__], "STEPS", 100)     # 2 s: throw 0 crosses at 1.53
+    bag = write_task_bag(tmp_path / "run" / "bag", "ball-1.53", AERIAL_MANIPULATOR)
+    flights = anim.load_flights(bag)
+    fig = anim.FlightFigure(flights, size=(320, 180))
+    try:
+        fig.draw(40)                                  # frame 40 = control step 80, t = 1.6 s
+        assert np.isnan(np.ravel(fig.panels[0]["ball"].get_data_3d())).all()
+        fig.draw(5)
+        assert np.isfinite(np.ravel(fig.panels[0]["ball"].get_data_3d())).all()
+    finally:
+        fig.close()

@@ -455,33 +455,33 @@ class FlightFigure:
         last = int(np.flatnonzero(have)[-1]) if have.any() else None
         lo = max(0, k - int(round(TRAIL_S / f.control_dt)))
         trail = f.position_w[lo:k + 1]
-        p["trail"].set_data_3d(trail[:, 0], trail[:, 1], trail[:, 2])
+        _set_3d(p["trail"], trail[:, 0], trail[:, 1], trail[:, 2])
         hz = f.horizon_w[k]
-        p["horizon"].set_data_3d(hz[:, 0], hz[:, 1], hz[:, 2])
+        _set_3d(p["horizon"], hz[:, 0], hz[:, 1], hz[:, 2])
         g = f.goal_w[k]
-        p["goal"].set_data_3d([g[0]], [g[1]], [g[2]])
+        _set_3d(p["goal"], [g[0]], [g[1]], [g[2]])
         if f.ball_w is not None:
             b = f.ball_w[k]
-            p["ball"].set_data_3d([b[0]], [b[1]], [b[2]])
+            _set_3d(p["ball"], [b[0]], [b[1]], [b[2]])
             since = np.flatnonzero(f.throw_index[: k + 1] == f.throw_index[k])
             bt = f.ball_w[since]
-            p["ball_trail"].set_data_3d(bt[:, 0], bt[:, 1], bt[:, 2])
+            _set_3d(p["ball_trail"], bt[:, 0], bt[:, 1], bt[:, 2])
         if last is None:
             return None
         v = vehicle_geometry(f.position_w[last], f.quaternion_wb[last], f.arm_length,
                              f.ee_offset_b)
         for art, (a, b) in zip(p["arms"], ((0, 2), (1, 3)), strict=True):
             seg = v.rotors[[a, b]]
-            art.set_data_3d(seg[:, 0], seg[:, 1], seg[:, 2])
+            _set_3d(art, seg[:, 0], seg[:, 1], seg[:, 2])
         for art, d in zip(p["discs"], v.discs, strict=True):
-            art.set_data_3d(d[:, 0], d[:, 1], d[:, 2])
+            _set_3d(art, d[:, 0], d[:, 1], d[:, 2])
         for art, tip in zip(p["axes"], v.axes, strict=True):
-            art.set_data_3d([v.com[0], tip[0]], [v.com[1], tip[1]], [v.com[2], tip[2]])
-        p["com"].set_data_3d([v.com[0]], [v.com[1]], [v.com[2]])
+            _set_3d(art, [v.com[0], tip[0]], [v.com[1], tip[1]], [v.com[2], tip[2]])
+        _set_3d(p["com"], [v.com[0]], [v.com[1]], [v.com[2]])
         if v.ee is not None:
-            p["arm"].set_data_3d([v.com[0], v.ee[0]], [v.com[1], v.ee[1]],
+            _set_3d(p["arm"], [v.com[0], v.ee[0]], [v.com[1], v.ee[1]],
                                  [v.com[2], v.ee[2]])
-            p["ee"].set_data_3d([v.ee[0]], [v.ee[1]], [v.ee[2]])
+            _set_3d(p["ee"], [v.ee[0]], [v.ee[1]], [v.ee[2]])
         return v.com
 
     def draw(self, i: int) -> np.ndarray:
@@ -594,3 +594,8 @@ class AnimationRequest:
     def file_name(self) -> str:
         f = self.flights[0]
         return f"flight_{f.task}_episode{f.index}.{output_format(self.fmt)}"
+
+
+def _set_3d(artist, xs, ys, zs) -> None:
+    """Line3D.set_data_3d with float arrays (matplotlib's 3-D draw needs arrays, not lists)."""
+    artist.set_data_3d(*(np.asarray(v, dtype=np.float64) for v in (xs, ys, zs)))
