@@ -133,6 +133,8 @@ CASES = [
     ("GC-Opt-Hover-PID", "aerial_manipulator", "full"),
     ("authors:GC-Opt-Liss-PID", "aerial_manipulator", "full"),   # the authors' PID (22.2)
     ("authors:GC-Opt-Hover-PID", "aerial_manipulator", "full"),
+    ("GC-Opt-Liss-PID-Authors", "aerial_manipulator", "full"),
+    ("GC-Opt-Hover-PID-Authors", "aerial_manipulator", "full"),
 ]
 
 
