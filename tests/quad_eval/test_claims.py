@@ -44,3 +44,13 @@ def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
     table = claims.claims_markdown([best])
     assert table.count("\n") == 2 + len(claims.CLAIMS)
     assert "| 5 | Best of the best" in table and "**confirmed**" in table
+
+
+def test_every_check_names_a_comparison_the_experiments_make():
+    """A claim's check that names no comparison would stay 'not run' forever."""
+    from quad_eval.experiments.registry import EXPERIMENTS
+
+    whats = {(name, c.what) for name, e in EXPERIMENTS.items() for c in e.comparisons}
+    for claim in claims.CLAIMS:
+        for check in claim.checks:
+            assert (check.experiment, check.what) in whats, (claim.number, check.what)
