@@ -313,7 +313,9 @@ def _lag() -> Experiment:
         f"dynamics with the motor time constant tau_m in {', '.join(f'{1000 * t:g}' for t in LAGS)}"
         " ms (SPEC.md: 17 ms; 0: the limit of no lag, rotor saturation and allocation kept); the "
         "controllers keep their nominal model. A model *breaks* at the smallest lag where more "
-        "than 1 % of its episodes diverge.",
+        "than 1 % of its episodes diverge. Whether any near-optimal Simple-tuned set survives "
+        "the lag (3 tuning seeds x their 5 best trials): `bench/lag_robustness.py` -> "
+        "[bench/results/lag_robustness.md](../../bench/results/lag_robustness.md).",
         tuple((m, c) for c in conds for m in models), tuple(comps))
 
 
