@@ -212,17 +212,29 @@ def _odom_bytes(episode, step):
 
 def _flip_in_odom(file, episode, step, bit=0x10):
     """Flip one mantissa bit of the position x of one recorded odometry message: a value
-    slightly off, which no physical-range check can tell from a real one."""
-    data = bytearray(file.read_bytes())
+    slightly off, which no physical-range check can tell from a real one. The row is found and
+    rewritten through SQLite (the message's bytes may straddle an overflow page in the file,
+    depending on the lengths of what precedes them, e.g. the run's temporary path)."""
+    import sqlite3
+
     head = _odom_bytes(episode, step)[:40]  # stamp and frame ids (CDR padding follows)
-    at = data.find(head)
-    assert at >= 0 and data.find(head, at + 1) < 0
     eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
     x = struct.pack("<d", float(eps.initial_state(eps.plant(QUADROTOR)).position_w[0, 0]))
-    x_at = data.find(x, at)
-    assert 0 < x_at - at < 64
-    data[x_at + 5] ^= bit
-    file.write_bytes(bytes(data))
+    con = sqlite3.connect(file)
+    try:
+        rows = [(rid, bytes(data)) for rid, data in con.execute("SELECT id, data FROM messages")
+                if head in bytes(data)]
+        assert len(rows) == 1
+        rid, data = rows[0]
+        at = data.find(head)
+        x_at = data.find(x, at)
+        assert 0 < x_at - at < 64
+        flipped = bytearray(data)
+        flipped[x_at + 5] ^= bit
+        con.execute("UPDATE messages SET data = ? WHERE id = ?", (bytes(flipped), rid))
+        con.commit()
+    finally:
+        con.close()
 
 
 def test_sqlite_bit_flip_is_caught_by_the_recorded_crcs_and_names_the_episode(tmp_path):
