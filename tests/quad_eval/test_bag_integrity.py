@@ -9,6 +9,7 @@ import json
 import shutil
 import struct
 import zlib
+from pathlib import Path
 
 import pytest
 import torch
@@ -212,14 +213,24 @@ def _odom_bytes(episode, step):
 
 def _flip_in_odom(file, episode, step, bit=0x10):
     """Flip one mantissa bit of the position x of one recorded odometry message: a value
-    slightly off, which no physical-range check can tell from a real one. The row is found and
-    rewritten through SQLite (the message's bytes may straddle an overflow page in the file,
-    depending on the lengths of what precedes them, e.g. the run's temporary path)."""
+    slightly off, which no physical-range check can tell from a real one. In an MCAP file the
+    bytes are flipped in place; in a SQLite bag the row is rewritten through SQLite (there the
+    message's bytes may straddle an overflow page, depending on the lengths of what precedes
+    them, e.g. the run's temporary path)."""
     import sqlite3
 
     head = _odom_bytes(episode, step)[:40]  # stamp and frame ids (CDR padding follows)
     eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
     x = struct.pack("<d", float(eps.initial_state(eps.plant(QUADROTOR)).position_w[0, 0]))
+    if Path(file).suffix != ".db3":  # MCAP: the bytes in the file
+        data = bytearray(Path(file).read_bytes())
+        at = data.find(head)
+        assert at >= 0 and data.find(head, at + 1) < 0
+        x_at = data.find(x, at)
+        assert 0 < x_at - at < 64
+        data[x_at + 5] ^= bit
+        Path(file).write_bytes(bytes(data))
+        return
     con = sqlite3.connect(file)
     try:
         rows = [(rid, bytes(data)) for rid, data in con.execute("SELECT id, data FROM messages")
