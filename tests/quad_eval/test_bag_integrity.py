@@ -222,14 +222,18 @@ def _flip_in_odom(file, episode, step, bit=0x10):
     head = _odom_bytes(episode, step)[:40]  # stamp and frame ids (CDR padding follows)
     eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
     x = struct.pack("<d", float(eps.initial_state(eps.plant(QUADROTOR)).position_w[0, 0]))
-    if Path(file).suffix != ".db3":  # MCAP: the bytes in the file
-        data = bytearray(Path(file).read_bytes())
+
+    def flipped(data: bytes) -> bytes:
         at = data.find(head)
         assert at >= 0 and data.find(head, at + 1) < 0
         x_at = data.find(x, at)
         assert 0 < x_at - at < 64
-        data[x_at + 5] ^= bit
-        Path(file).write_bytes(bytes(data))
+        out = bytearray(data)
+        out[x_at + 5] ^= bit
+        return bytes(out)
+
+    if Path(file).suffix != ".db3":  # MCAP: the bytes in the file
+        Path(file).write_bytes(flipped(Path(file).read_bytes()))
         return
     con = sqlite3.connect(file)
     try:
@@ -237,12 +241,7 @@ def _flip_in_odom(file, episode, step, bit=0x10):
                 if head in bytes(data)]
         assert len(rows) == 1
         rid, data = rows[0]
-        at = data.find(head)
-        x_at = data.find(x, at)
-        assert 0 < x_at - at < 64
-        flipped = bytearray(data)
-        flipped[x_at + 5] ^= bit
-        con.execute("UPDATE messages SET data = ? WHERE id = ?", (bytes(flipped), rid))
+        con.execute("UPDATE messages SET data = ? WHERE id = ?", (flipped(data), rid))
         con.commit()
     finally:
         con.close()
