@@ -30,7 +30,7 @@ class RolloutConfig:
     control_dt: float = CONTROL_DT
     horizon: int = HORIZON
     track: str | None = None
-    """Tracked point: 'ee' or 'com'; None = end-effector for a manipulator, else COM."""
+    """Tracked point: 'ee' or 'com'; None = VehicleParams.default_point."""
     keep_history: bool = False
     """Keep per-step errors (for error-over-time figures)."""
     also_delta_p: tuple = ()
@@ -46,10 +46,8 @@ class RolloutConfig:
         return n
 
     def tracked_offset(self, plant_offset: torch.Tensor) -> torch.Tensor:
-        track = self.track or ("ee" if self.vehicle.is_manipulator else "com")
-        if track not in ("ee", "com"):
-            raise ValueError(f"track must be 'ee' or 'com', got '{track}'")
-        return plant_offset if track == "ee" else torch.zeros_like(plant_offset)
+        point = self.vehicle.tracked_point(self.track)
+        return plant_offset if point == "ee" else torch.zeros_like(plant_offset)
 
 
 @dataclass(frozen=True)

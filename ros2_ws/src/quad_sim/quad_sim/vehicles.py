@@ -26,6 +26,8 @@ from quad_sim.yaml_files import load_yaml_file
 
 GRAVITY = 9.81
 """Gravitational acceleration (m/s^2), along -z of the ENU world frame."""
+TRACKED_POINTS = ("ee", "com")
+"""Points a controller can track: the end-effector or the centre of mass."""
 
 
 @dataclass(frozen=True)
@@ -107,6 +109,19 @@ class VehicleParams:
     @property
     def is_manipulator(self) -> bool:
         return any(v != 0.0 for v in self.ee_offset)
+
+    @property
+    def default_point(self) -> str:
+        """The point tracked unless a caller says otherwise: 'ee' (end-effector) for a
+        manipulator, else 'com'. The one place this rule is written."""
+        return "ee" if self.is_manipulator else "com"
+
+    def tracked_point(self, point: str | None = None) -> str:
+        """`point` ('ee' or 'com') checked, or default_point when None."""
+        point = self.default_point if point is None else point
+        if point not in TRACKED_POINTS:
+            raise ValueError(f"point must be one of {TRACKED_POINTS}, got {point!r}")
+        return point
 
 
 QUADROTOR = VehicleParams(name="quadrotor")
