@@ -13,7 +13,7 @@ Schedules:
 * ``paper``: the authors' setup: 4096 envs x 64 steps x 750 updates (~197 M steps), 3x256 ELU
   actor and critic, lr 5e-4 adaptive (KL 0.01), clip 0.2, 5 epochs, 4 mini-batches, γ 0.99,
   λ 0.95, δ_p 0.8 halved every 50 M steps.
-* ``cpu``: the 2-CPU-core recipe (see docs/notes/issue-4.md for what it trades): fewer envs,
+* ``cpu``: the 2-CPU-core recipe (docs/training.md says what it trades): fewer envs,
   shorter rollouts, a narrower network, a compressed δ_p schedule, a wall-clock budget.
 """
 

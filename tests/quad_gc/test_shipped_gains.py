@@ -46,7 +46,7 @@ def test_a_gc_not_tuned_on_simple_dynamics_loses_little_under_realistic_dynamics
     and never diverges. With the former constants (k_m/k_t = 2.1 mm derived from the yaw limit,
     l = 0.085 m, tau_m = 0.03 s) every yaw command saturated the rotors: 8 or more of the same 32
     episodes diverge. (The Simple-tuned GC-Opt-Liss-FF is another matter: its attitude gains have
-    no phase margin left for a 17 ms motor lag; docs/notes/issue-8.md.)"""
+    no phase margin left for a 17 ms motor lag: docs/results/, experiment dynamics.)"""
     vehicle = load_vehicle("quadrotor")
     former = dataclasses.replace(vehicle, arm_length=0.5 / 5.886, drag_ratio=0.025 / (2 * 5.886),
                                  motor_time_constant=0.03, max_rotor_speed=1000.0)
