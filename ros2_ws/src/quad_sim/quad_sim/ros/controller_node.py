@@ -7,11 +7,11 @@ Controller (batch 1). The command is stamped with the odometry stamp it answers 
 handshake). Which step is due, in each clock mode, is decided by the pure
 quad_sim.control_session.ControlSession; this node only converts messages and publishes.
 
-Subclasses (or `python -m quad_sim.ros.controller_node -p factory:=module:function`) provide
+Subclasses (or `python -m quad_sim.ros.controller_node -p factory:=module:function
+[-p params_file:=PARAMS.yaml]`) provide
 `make_controller(values, vehicle, dtype) -> (Controller, info dict)`.
 """
 
-import importlib
 import time
 
 import torch
@@ -174,19 +174,32 @@ class ControllerNode(Node):
 
 
 class FactoryControllerNode(ControllerNode):
-    """Any Controller given as `factory:=module:function`: function(vehicle, dtype)."""
+    """Any Controller given as `factory:=module:function` (quad_sim.controller_factory), with
+    the params of `params_file:=PARAMS.yaml` when given (the file may name the factory alone)."""
 
-    extra_params = [Param("factory", "", "module:function returning a Controller for "
-                          "(vehicle, dtype)", lambda v: None if ":" in v else
-                          f"must be 'module:function', got {v!r}", read_only=True)]
+    extra_params = [
+        Param("factory", "", "module:function returning a Controller for (vehicle, dtype, "
+              "device, **params); empty: the one params_file names", lambda v: None
+              if v == "" or ":" in v else f"must be 'module:function', got {v!r}",
+              read_only=True),
+        Param("params_file", "", "controller parameter file (YAML: factory, params, metadata) "
+              "whose params are passed to the factory", read_only=True),
+    ]
 
     def __init__(self, **kwargs):
         super().__init__("controller_node", **kwargs)
 
     def make_controller(self, values, vehicle, dtype):
-        module, func = values["factory"].split(":", 1)
-        controller = getattr(importlib.import_module(module), func)(vehicle, dtype)
-        return controller, {"kind": "factory", "source": values["factory"]}
+        from quad_sim.controller_factory import build_factory_controller, resolve
+
+        if not values["factory"] and not values["params_file"]:
+            raise ValueError("give factory:=module:function or params_file:=PARAMS.yaml")
+        spec, params, file = resolve(values["factory"], values["params_file"])
+        controller = build_factory_controller(spec, vehicle, dtype, params=params)
+        info = {"kind": "factory", "source": spec}
+        if file:
+            info["params_file"] = file
+        return controller, info
 
 
 def main(args=None):
