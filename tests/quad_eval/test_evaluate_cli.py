@@ -32,6 +32,7 @@ def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):
     assert set(summary) == SUMMARY_KEYS and summary["episodes"] == 3
     run = json.loads((out / "run.json").read_text())
     assert run["purpose"] == "eval" and run["dynamics"] == "realistic" and run["seed"] == 7
+    assert run["dr_level"] == 0.2 and run["point"] == "ee"
     assert "--dr 0.2" in run["command"]
     png = (out / "errors.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 5000
@@ -48,6 +49,26 @@ def test_gains_file_and_shipped_name_give_the_same_result(tmp_path):
                            "--out", str(tmp_path / str(i)), "--no-progress"])
         res.append(json.loads((tmp_path / str(i) / "summary.json").read_text())["reward_mean"])
     assert res[0] == res[1]
+
+
+def test_point_com_scores_the_manipulators_centre_of_mass(tmp_path):
+    """--point com on the manipulator equals evaluate() on that Condition, and differs from
+    the default (the end-effector)."""
+    from quad_eval.evaluation import Condition, evaluate
+
+    rewards = {}
+    for point in ("com", None):
+        out = tmp_path / str(point)
+        evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--vehicle",
+                           "aerial_manipulator", "--episodes", "2", "--steps", "20",
+                           "--dr-level", "0.2", "--out", str(out), "--no-progress"]
+                          + (["--point", point] if point else []))
+        rewards[point] = json.loads((out / "summary.json").read_text())["reward_mean"]
+    cond = Condition("aerial_manipulator", "lissajous", dr_level=0.2, episodes=2, steps=20,
+                     point="com")
+    ref = evaluate(build_controller("gc", "GC-Man", cond.vehicle_params), cond).summary()
+    assert rewards["com"] == pytest.approx(ref["reward_mean"], rel=1e-12)
+    assert abs(rewards["com"] - rewards[None]) > 1e-3
 
 
 def test_cli_errors_are_clear(tmp_path, capsys):
