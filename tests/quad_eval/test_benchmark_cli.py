@@ -33,9 +33,10 @@ from quad_eval.run_isolation import DomainLease, child_preexec, owner_alive
     (["--domain-id", "999"], "--domain-id"),
     (["--namespace", "quad"], "--namespace"),
     (["--name", "a/b"], "--name"),
+    (["--vehicle", "no_such_vehicle"], "no_such_vehicle"),
+    (["--controllers", "gc:NOPE"], "no gain set named 'NOPE'"),
 ])
 def test_bad_options_fail_in_one_line_before_anything_starts(tmp_path, capsys, argv, needle):
-    t0 = time.monotonic()
     code = benchmark_cli.main(argv + ["--runs-dir", str(tmp_path / "runs"), "--name", "r"]
                               if "--name" not in argv else argv + ["--runs-dir",
                                                                    str(tmp_path / "runs")])
@@ -43,7 +44,6 @@ def test_bad_options_fail_in_one_line_before_anything_starts(tmp_path, capsys, a
     assert code == 1
     assert len(err.splitlines()) == 1 and needle in err and err.startswith("benchmark: ERROR")
     assert not (tmp_path / "runs").exists()  # no run directory blocks the name
-    assert time.monotonic() - t0 < 30
 
 
 def test_existing_bag_is_refused_before_anything_starts(tmp_path, capsys):

@@ -12,10 +12,19 @@ pytestmark = pytest.mark.ros
 NS = "/quad"
 
 
-def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
-    domain = new_domain()
-    logs = tmp_path / "logs"
-    bag = tmp_path / "bag"
+def _mcap_holds(bag, needle: bytes) -> bool:
+    """The recorder has flushed a message containing `needle` (chunks are uncompressed)."""
+    return any(needle in f.read_bytes() for f in bag.glob("*.mcap"))
+
+
+@pytest.fixture(scope="module")
+def faulty_stack(tmp_path_factory):
+    """One node stack, driven by hand through every fault: parameters refused at run time, an
+    episode of NaN commands from control step 5 on, then the controller killed (the simulator
+    waits a bounded time and aborts), then the recorder killed with SIGKILL. Returns what the
+    client saw and the bag."""
+    tmp = tmp_path_factory.mktemp("faults")
+    domain, logs, bag = new_domain(), tmp / "logs", tmp / "bag"
     common = {"clock_mode": "lockstep"}
     rec = start_node("quad_eval.ros.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
                                                  "flush_period": 0.2}, domain, logs, "recorder")
@@ -28,49 +37,60 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
                      domain, logs, "ctl")
     procs = [rec, sim, traj, ctl]
     client = Client(domain)
+    seen = {}
     try:
-        assert client.wait_subscribers(f"{NS}/odom", 2, procs=procs)
-        assert client.wait_subscribers(f"{NS}/cmd_wrench", 2, procs=procs)
-        assert client.wait_subscribers(f"{NS}/reference", 2, procs=procs)
+        for topic in ("odom", "cmd_wrench", "reference"):
+            assert client.wait_subscribers(f"{NS}/{topic}", 2, procs=procs), topic
         assert client.spin_until(lambda: any(e.get("kind") == "controller_ready"
                                              for e in client.events), 60, procs)
-        # an invalid parameter at run time is refused by the set-callback, with the reason
-        (result,) = client.set_params("sim_node", dr_level=2.0)
-        assert not result.successful and "dr_level" in result.reason
-        (result,) = client.set_params("sim_node", vehicle="no_such_vehicle")
-        assert not result.successful and "no_such_vehicle" in result.reason
-
-        # NaN commands from control step 5 on: reported and applied as in the batched
-        # rollouts (issue 11: not replaced by the previous command), so the episode fails
+        seen["dr_level"] = client.set_params("sim_node", dr_level=2.0)[0]
+        seen["vehicle"] = client.set_params("sim_node", vehicle="no_such_vehicle")[0]
         assert client.spin_until(lambda: client.reset().success, 30, procs)
         assert client.spin_until(lambda: any(e["event"] == "end" for e in client.episodes), 60,
                                  procs)
-        end = next(e for e in client.episodes if e["event"] == "end")
-        assert end["status"] == "failed" and end["faults"]["non_finite"] == 1
-        assert end["failed_step"] == 5 and "non-finite command" in end["error"]
         # the fault event comes on its own topic: no order with the episode's end is promised
         assert client.spin_until(lambda: any(e.get("kind") == "non_finite_command"
                                              for e in client.events), 10, procs)
-
-        # the controller dies: the simulator waits a bounded time, then aborts naming the topic
         stop(ctl, signal.SIGKILL)
         assert client.reset().success
         assert client.spin_until(lambda: sum(e["event"] == "end" for e in client.episodes) == 2,
                                  30, [rec, sim, traj])
-        end = [e for e in client.episodes if e["event"] == "end"][-1]
-        assert end["status"] == "aborted" and f"{NS}/cmd_wrench" in end["error"]
         assert client.spin_until(lambda: any(e.get("kind") == "timeout" for e in client.events),
                                  5)
-        client.spin_until(lambda: False, 0.6)  # let the recorder flush
+        assert client.spin_until(lambda: _mcap_holds(bag, b'"kind": "timeout"')
+                                 and _mcap_holds(bag, b'"status": "aborted"'), 30, [rec])
+        seen["ends"] = [e for e in client.episodes if e["event"] == "end"]
     finally:
         client.close()
         stop(rec, signal.SIGKILL)  # hard kill: the bag must still open
         for p in (sim, traj, ctl):
             stop(p)
+    return seen, bag
 
+
+def test_an_invalid_parameter_at_run_time_is_refused_with_the_reason(faulty_stack):
+    seen, _ = faulty_stack
+    assert not seen["dr_level"].successful and "dr_level" in seen["dr_level"].reason
+    assert not seen["vehicle"].successful and "no_such_vehicle" in seen["vehicle"].reason
+
+
+def test_nan_commands_fail_the_episode_as_in_the_batched_rollouts(faulty_stack):
+    """Reported and applied (issue 11: not replaced by the previous command)."""
+    end = faulty_stack[0]["ends"][0]
+    assert end["status"] == "failed" and end["faults"]["non_finite"] == 1
+    assert end["failed_step"] == 5 and "non-finite command" in end["error"]
+
+
+def test_a_dead_controller_aborts_the_episode_naming_the_topic(faulty_stack):
+    end = faulty_stack[0]["ends"][1]
+    assert end["status"] == "aborted" and f"{NS}/cmd_wrench" in end["error"]
+
+
+def test_the_bag_of_a_hard_killed_recorder_still_opens_and_is_analysed(faulty_stack):
     from quad_eval.bag import read_bag
     from quad_eval.bag_metrics import analyze_bag
 
+    _, bag = faulty_stack
     contents = read_bag(bag)
     assert not contents.clean and "not closed cleanly" in contents.warnings[0]
     episodes = [json.loads(m.data)["event"] for _, m in contents.get(f"{NS}/episode")]
@@ -78,8 +98,13 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
     events = [json.loads(m.data)["kind"] for _, m in contents.get(f"{NS}/events")]
     assert "non_finite_command" in events and "timeout" in events
     assert len(contents.get(f"{NS}/odom")) >= 11
-    # the independent MCAP reader reads the unclosed file record by record too
-    mcap = next(bag.glob("*.mcap"))
+    result = analyze_bag(bag)
+    assert [r["status"] for r in result.rows] == ["failed", "aborted"]
+    assert any("aborted" in w for w in result.warnings)
+
+
+def test_an_independent_mcap_reader_reads_the_unclosed_file_record_by_record(faulty_stack):
+    mcap = next(faulty_stack[1].glob("*.mcap"))
     with open(mcap, "rb") as f:
         n = 0
         try:
@@ -88,10 +113,6 @@ def test_nan_command_silent_controller_invalid_parameter_and_kill9(tmp_path):
         except Exception:  # the missing summary / footer of a killed writer
             pass
     assert n > 100
-    result = analyze_bag(bag)
-    statuses = [r["status"] for r in result.rows]
-    assert statuses == ["failed", "aborted"]
-    assert any("aborted" in w for w in result.warnings)
 
 
 def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
@@ -111,6 +132,8 @@ def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
 
 
 def test_startup_errors_are_clear(tmp_path):
+    """Each node refuses bad parameters with exit code 2 and the reason in its log (the
+    benchmark's own bad options: tests/quad_eval/test_benchmark_cli.py, in-process)."""
     domain = new_domain()
     logs = tmp_path / "logs"
     cases = {
@@ -125,9 +148,3 @@ def test_startup_errors_are_clear(tmp_path):
         assert proc.wait(120) == 2, key
         text = (logs / f"{key}.log").read_text()
         assert "ERROR" in text and cases[key][2] in text, text
-    res = run_cli("quad_eval.benchmark.cli", ["--vehicle", "no_such_vehicle", "--runs-dir",
-                                              str(tmp_path)], domain)
-    assert res.returncode == 1 and "no_such_vehicle" in res.stderr
-    res = run_cli("quad_eval.benchmark.cli", ["--controllers", "gc:NOPE", "--runs-dir",
-                                              str(tmp_path)], domain)
-    assert res.returncode == 1 and "NOPE" in res.stderr
