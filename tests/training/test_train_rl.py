@@ -384,3 +384,43 @@ def test_a_checkpoint_config_with_the_retired_compiled_field_still_resumes():
     old = cfg.to_dict()
     old["env"]["compiled"] = False
     assert train_rl._identity(old) == train_rl._identity(cfg.to_dict())
+
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "training"
+
+
+def test_a_checkpoint_written_before_the_trainer_was_split_resumes_exactly(tmp_path):
+    """tests/data/training/pre_split_model_2.pt was written by the one-file trainer (commit
+    70dd6a2, the format of the running campaign's checkpoints): iteration 2 of the tiny run of
+    the test above (seed 3). Resumed by today's code to iteration 5, it reaches the weights,
+    learning rate, env-step count, validation clock and log rows that the uninterrupted run of
+    that commit reached (pre_split_expected_after_5.pt)."""
+    from training.rl_configs import config_from_dict
+
+    blob = runs.load_checkpoint_blob(DATA / "pre_split_model_2.pt")
+    expected = torch.load(DATA / "pre_split_expected_after_5.pt", weights_only=True)
+    cfg = config_from_dict(blob["infos"]["config"])
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    checkpoint = run_dir / "model_2.pt"
+    checkpoint.write_bytes((DATA / "pre_split_model_2.pt").read_bytes())
+    resumed = train_rl.Trainer(cfg, run_dir, seed=3, tensorboard=False, quiet=True)
+    resumed.load_checkpoint(checkpoint)
+    assert resumed.iteration == 2 and resumed.env.total_env_steps == 64
+    resumed.train(3)
+    actor = resumed.alg.get_policy().state_dict()
+    assert set(actor) == set(expected["actor"])
+    for name, value in expected["actor"].items():
+        assert torch.equal(actor[name], value), name
+    assert resumed.alg.learning_rate == expected["learning_rate"]
+    assert resumed.env.total_env_steps == expected["env_steps"] == 160
+    assert resumed._next_val_step == expected["next_val_step"] == 192
+    timing = ("train_time_s", "collect_s", "learn_s", "steps_per_s", "val_s")
+
+    def untimed(row):
+        return {k: "nan" if v != v else v for k, v in row.items() if k not in timing}
+
+    progress = [untimed(r) for r in runs.read_jsonl(run_dir / "progress.jsonl")]
+    assert progress == [untimed(r) for r in expected["progress"][2:]]
+    val = [untimed(r) for r in runs.read_jsonl(run_dir / "val.jsonl")]
+    assert val == [untimed(r) for r in expected["val"] if r["iteration"] > 2]
