@@ -2,8 +2,9 @@
 benchmarks at once with default settings give the metrics of a solo run, so do two runs on one
 explicit domain in different namespaces (/clock included); a second simulator on the same
 domain and namespace is an error; `kill -9` of the benchmark leaves no node behind and the bag
-closed; SIGINT still writes metrics.csv and summary.md; real time with a slow controller
-fails; a NaN command is scored as offline; an in-process controller's exception is one line."""
+closed; SIGINT still writes metrics.csv and summary.md; real time measures jitter and
+latency, and a slow controller fails; a NaN command is scored as offline; an in-process
+controller's exception is one line."""
 
 import csv
 import json
@@ -144,16 +145,34 @@ def test_sigint_keeps_and_reports_what_was_recorded(tmp_path):
     assert (run_dir / "summary.md").is_file()
 
 
-def test_realtime_slow_controller_fails_with_dropped_commands(tmp_path):
+def test_realtime_measures_jitter_and_latency_and_fails_a_slow_controller(tmp_path):
+    """One real-time run of two controllers: the PD controller's episode completes with its
+    jitter and latency measured, and the one that takes 45 ms per 20 ms control period drops
+    commands, which fails the run (more than --max-dropped)."""
+    from quad_eval.bag import read_bag
+
     res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make_slow", "--episodes", "1",
-                   "--steps", "100", "--clock", "realtime", "--runs-dir", str(tmp_path),
-                   "--name", "rt", "--no-report"], new_domain())
+                  ["--controllers", "factory:pd_controller:make,factory:pd_controller:make_slow",
+                   "--episodes", "1", "--steps", "150", "--clock", "realtime", "--runs-dir",
+                   str(tmp_path), "--name", "rt", "--no-report", "--max-dropped", "0.2"],
+                  new_domain())
     assert res.returncode == 1, res.stdout + res.stderr
     assert "commands dropped in real time" in res.stderr and "--max-dropped" in res.stderr
     assert "dropped commands" in res.stdout and "latency p99" in res.stdout
-    (row,) = list(csv.DictReader(open(tmp_path / "rt" / "metrics.csv")))
-    assert int(row["dropped_commands"]) > 1 and float(row["latency_p99_ms"]) > 20
+    rows = list(csv.DictReader(open(tmp_path / "rt" / "metrics.csv")))
+    (slow,) = [r for r in rows if "slow" in r["label"]]
+    assert int(slow["dropped_commands"]) > 30 and float(slow["latency_p99_ms"]) > 20
+    contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
+    ends = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")
+            if json.loads(m.data)["event"] == "end"]
+    # 3 s of wall time: once (1 in ~8 full-suite runs) no command reached the simulator during
+    # a 1 s episode, so the episode is long enough that late discovery cannot hide the loop.
+    pd = ends[0]
+    assert pd["status"] == "completed" and pd["steps_done"] == 150
+    timing = pd["timing"]
+    assert timing["jitter_ms"]["count"] == 299 and timing["latency_ms"]["count"] >= 40
+    assert timing["dropped_commands"] <= 30
+    assert not contents.get("/clock")  # wall time: no /clock in real time
 
 
 def test_nan_command_is_scored_as_offline(tmp_path):

@@ -220,22 +220,3 @@ def test_rl_policy_in_the_comparison(run):
     assert len(rl.reward) == EPISODES and torch.isfinite(rl.reward).all()
     assert not torch.equal(rl.reward, gc.reward)  # another controller flew these episodes
     assert "RL-Opt-Liss-FF" in (run["dir"] / "summary.md").read_text()
-
-
-def test_realtime_mode_measures_jitter_and_latency(tmp_path):
-    from quad_eval.bag import read_bag
-
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make", "--episodes", "1", "--steps",
-                   "150", "--clock", "realtime", "--runs-dir", str(tmp_path), "--name", "rt",
-                   "--no-report", "--max-dropped", "0.2"], new_domain())
-    assert res.returncode == 0, res.stderr
-    contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
-    end = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")][-1]
-    # 3 s of wall time: once (1 in ~8 full-suite runs) no command reached the simulator during
-    # a 1 s episode, so the episode is long enough that late discovery cannot hide the loop.
-    assert end["status"] == "completed" and end["steps_done"] == 150
-    timing = end["timing"]
-    assert timing["jitter_ms"]["count"] == 299 and timing["latency_ms"]["count"] >= 40
-    assert timing["dropped_commands"] <= 30
-    assert not contents.get("/clock")  # wall time: no /clock in real time
