@@ -23,6 +23,7 @@
   <exec_depend>python3-torch</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <!-- Also needs rosbags (rosbag2 read/write) and imageio-ffmpeg (the ffmpeg binary of the MP4
        flight animations; GIF through Pillow without it) from pip: they have no rosdep key.
        See docs/setup.md and requirements.lock. -->

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from quad_eval.experiments.registry import tags  # noqa: E402
-from quad_eval.experiments.tables import wilson  # noqa: E402
+from quad_eval.experiments.stats import wilson  # noqa: E402
 from quad_eval.objective import MAX_REWARD  # noqa: E402
 from quad_eval.plots import plot_error_over_time  # noqa: E402
 from quad_sim.tasks import CONTROL_DT  # noqa: E402

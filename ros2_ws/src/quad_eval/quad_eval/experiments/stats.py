@@ -1,10 +1,11 @@
-"""Paired statistics over shared episodes (numpy only): what a table's difference means.
+"""Paired statistics over shared episodes (scipy.stats): what a table's difference means.
 
 For two controllers flown on the same N episodes, d_i = (a_i - b_i) oriented so that d > 0
 means a is better (for an RMSE, d_i = b_i - a_i). Reported: the mean difference with a
 percentile-bootstrap 95 % confidence interval, the median difference, and the two-sided p of
-the Wilcoxon signed-rank test (zeros dropped, average ranks for ties, normal approximation
-with tie and continuity corrections: accurate for the N >= 25 of every comparison here).
+the Wilcoxon signed-rank test (zeros dropped; exact for N <= 50 distinct non-zero
+differences, else the normal approximation with tie and continuity corrections). Rates (balls
+caught) get the Wilson score interval.
 Within an experiment the p-values are Holm-Bonferroni adjusted (all comparisons x measures).
 
 Verdict at level alpha: a is better when the adjusted p < alpha and the whole CI of the mean
@@ -18,6 +19,7 @@ import zlib
 from dataclasses import dataclass, replace
 
 import numpy as np
+import scipy.stats
 
 ALPHA = 0.05
 BOOTSTRAP = 2000
@@ -29,43 +31,38 @@ NAMES = {"reward": "reward", "pos_rmse": "position RMSE", "yaw_rmse": "yaw RMSE"
          "catches": "catches per evaluation"}
 
 
-def _average_ranks(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """1-based ranks of x with ties averaged, and the sizes of the tie groups."""
-    order = np.argsort(x, kind="mergesort")
-    xs = x[order]
-    _, start, counts = np.unique(xs, return_index=True, return_counts=True)
-    avg = start + (counts + 1) / 2.0
-    ranks = np.empty(len(x))
-    ranks[order] = np.repeat(avg, counts)
-    return ranks, counts
-
-
 def wilcoxon_signed_rank(d) -> float:
-    """Two-sided p of the Wilcoxon signed-rank test of H0: d symmetric about 0."""
+    """Two-sided p of the Wilcoxon signed-rank test of H0: d symmetric about 0
+    (scipy.stats.wilcoxon: zeros dropped; exact for N <= 50 without ties, else the normal
+    approximation with tie and continuity corrections); 1 when no d is non-zero."""
     d = np.asarray(d, dtype=np.float64)
     d = d[np.isfinite(d) & (d != 0)]
-    n = d.size
-    if n == 0:
+    if d.size == 0:
         return 1.0
-    ranks, ties = _average_ranks(np.abs(d))
-    w_plus = ranks[d > 0].sum()
-    mean = n * (n + 1) / 4.0
-    var = n * (n + 1) * (2 * n + 1) / 24.0 - (ties**3 - ties).sum() / 48.0
-    if var <= 0:
-        return 1.0
-    diff = w_plus - mean
-    z = (abs(diff) - 0.5) / math.sqrt(var) if abs(diff) > 0.5 else 0.0
-    return float(math.erfc(z / math.sqrt(2)))
+    p = scipy.stats.wilcoxon(d, zero_method="wilcox", correction=True, method="auto").pvalue
+    return float(p) if math.isfinite(p) else 1.0
 
 
 def bootstrap_mean_ci(d, rng: np.random.Generator, n_boot: int = BOOTSTRAP,
                       level: float = 0.95) -> tuple[float, float]:
-    """Percentile bootstrap CI of the mean of d (resampling the paired episodes)."""
+    """Percentile bootstrap CI of the mean of d (resampling the paired episodes;
+    scipy.stats.bootstrap); a single value is its own interval."""
     d = np.asarray(d, dtype=np.float64)
-    idx = rng.integers(0, d.size, size=(n_boot, d.size))
-    means = d[idx].mean(1)
-    lo, hi = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
-    return float(lo), float(hi)
+    if d.size < 2:
+        return float(d.mean()), float(d.mean())
+    ci = scipy.stats.bootstrap((d,), np.mean, n_resamples=n_boot, confidence_level=level,
+                               method="percentile", vectorized=True, rng=rng).confidence_interval
+    return float(ci.low), float(ci.high)
+
+
+def wilson(successes: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a success rate k / n (scipy.stats.binomtest); (0, 1) when
+    n = 0."""
+    if n == 0:
+        return (0.0, 1.0)
+    ci = scipy.stats.binomtest(int(successes), int(n)).proportion_ci(level, method="wilson")
+    p = successes / n   # rounding alone can put a bound 1e-16 inside p at k = n
+    return (max(0.0, min(p, float(ci.low))), min(1.0, max(p, float(ci.high))))
 
 
 def comparison_rng(seed: int, name: str) -> np.random.Generator:
