@@ -10,6 +10,7 @@ it prints is computed from the bag (quad_eval.bag_metrics), like `analyze` would
     ros2 run quad_eval benchmark                       # GC-Opt-Liss-FF vs RL-Opt-Liss-FF, 20 eps
     ros2 run quad_eval benchmark --controllers gc:GC-Man-Liss-FF,gc,rl --episodes 5
     ros2 run quad_eval benchmark --controllers factory:my_module:make   # any Controller
+    ros2 run quad_eval benchmark --controllers factory:my_module:make=tuned.yaml,gc,rl
 """
 
 import argparse
@@ -89,14 +90,15 @@ def validate(args, specs: list[ControllerSpec]):
     import torch
 
     for spec in specs:
-        if spec.kind == "factory":
-            continue
         try:
             from quad_eval.controllers import build_controller
 
             build_controller(spec.kind, spec.source, vehicle, dtype=torch.float64)
         except (ValueError, FileNotFoundError, KeyError, NotImplementedError) as exc:
             raise BenchmarkError(f"controller {spec.kind}:{spec.source}: {exc}") from None
+        except Exception as exc:  # a user factory that fails to build, in one line
+            raise BenchmarkError(f"controller {spec.kind}:{spec.source}: building it failed: "
+                                 f"{type(exc).__name__}: {exc}") from None
     return vehicle
 
 
@@ -133,8 +135,9 @@ def build_parser():
     p = argparse.ArgumentParser(prog="ros2 run quad_eval benchmark", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--controllers", default="gc,rl",
-                   help="comma list of gc[:GAINS], rl[:POLICY], factory:MODULE:FUNCTION "
-                        "(default: gc,rl)")
+                   help="comma list of gc[:GAINS], rl[:POLICY], "
+                        "factory:MODULE:FUNCTION[=PARAMS.yaml], factory:PARAMS.yaml (a "
+                        "parameter file: factory, params, metadata; default: gc,rl)")
     p.add_argument("--gains", default=DEFAULT_GAINS, help="gain set of a bare 'gc'")
     p.add_argument("--policy", default=DEFAULT_POLICY, help="policy of a bare 'rl'")
     p.add_argument("--episodes", type=int, default=20, help="episodes per controller")

@@ -1,0 +1,1 @@
+"""Example controllers brought to the fair protocol (docs/your_controller.md)."""
