@@ -2,6 +2,8 @@
 
     ros2 run quad_eval experiments --experiment ablation|best|transient|ball|dr|dynamics|lag|all \\
         [--episodes 1000] [--seed 0] [--out runs/experiments] [--skip-missing]
+    ros2 run quad_eval experiments --controllers factory:MOD:FUNC=PARAMS.yaml,gc:NAME,rl:NAME \\
+        [--vehicle quadrotor] [--task lissajous]     # any controllers, paired statistics
 
 Evaluates every model an experiment needs on the same 'eval' episodes (batched; a cell that two
 experiments share runs once), and writes <out>/<experiment>/: README.md (table, figure, the
@@ -32,7 +34,14 @@ from quad_sim.devices import device_arg
 def build_parser():
     p = argparse.ArgumentParser(prog="ros2 run quad_eval experiments", description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--experiment", required=True, choices=[*EXPERIMENTS, "all"])
+    p.add_argument("--experiment", choices=[*EXPERIMENTS, "all"],
+                   help="required unless --controllers is given")
+    p.add_argument("--controllers", default=None,
+                   help="instead of --experiment: compare these controllers (gc:NAME, rl:NAME, "
+                        "factory:MODULE:FUNCTION[=PARAMS.yaml], factory:PARAMS.yaml; the first "
+                        "against each other) on --vehicle and --task (experiments/compare.py)")
+    p.add_argument("--vehicle", default="quadrotor", help="with --controllers")
+    p.add_argument("--task", default="lissajous", help="with --controllers: lissajous | hover")
     p.add_argument("--episodes", type=int, default=1000, help="'eval' episodes per cell")
     p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
     p.add_argument("--out", default="runs/experiments", help="output folder")
@@ -65,7 +74,7 @@ def main(argv=None) -> int:
     from quad_eval.experiments.registry import get_experiments
     from quad_eval.experiments.report import metadata, write_experiment, write_report
     from quad_eval.experiments.runner import (
-        Evaluator,
+        ExperimentEvaluator,
         RunOptions,
         missing_models,
         run_experiment,
@@ -80,7 +89,20 @@ def main(argv=None) -> int:
     except ValueError as exc:
         print(f"experiments: ERROR: {exc}", file=sys.stderr)
         return 2
-    experiments = get_experiments(args.experiment)
+    if (args.experiment is None) == (args.controllers is None):
+        print("experiments: ERROR: give --experiment or --controllers (one of them)",
+              file=sys.stderr)
+        return 2
+    try:
+        if args.controllers is not None:
+            from quad_eval.experiments.compare import compare_experiment
+
+            experiments = [compare_experiment(args.controllers, args.vehicle, args.task)]
+        else:
+            experiments = get_experiments(args.experiment)
+    except ValueError as exc:
+        print(f"experiments: ERROR: {exc}", file=sys.stderr)
+        return 2
     missing = missing_models(experiments)
     if missing and not args.skip_missing:
         for m in missing:
@@ -92,12 +114,12 @@ def main(argv=None) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     meta = metadata()
-    evaluator = Evaluator(options)
+    evaluator = ExperimentEvaluator(options)
     results, sections, failed = [], [], False
     for exp in experiments:
         t = time.monotonic()
         res = run_experiment(exp, evaluator)
-        number = list(EXPERIMENTS).index(exp.name) + 1
+        number = list(EXPERIMENTS).index(exp.name) + 1 if exp.name in EXPERIMENTS else 1
         section = write_experiment(res, out, meta, number)
         if args.ros and exp.name == "best":
             from quad_eval.experiments.ros_parity import ros_parity

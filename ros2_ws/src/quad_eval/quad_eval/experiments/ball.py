@@ -1,23 +1,14 @@
 """Batched ball catching (SPEC.md experiment 4) on the offline rollout: the episodes of the
 tasks 'ball-<T>' (quad_sim.ball), the same closed loop as every tracking rollout
-(quad_eval.rollout), the catch test on the end-effector positions it observes."""
+(quad_eval.evaluation, task 'ball'), the catch test on the end-effector positions it observes."""
 
 import dataclasses
 
 import numpy as np
 import torch
 
-from quad_eval.rollout import RolloutConfig, rollout
-from quad_sim.ball import (
-    BallConfig,
-    GoalSequence,
-    make_throws,
-    miss_distances,
-    task_episodes,
-    task_name,
-)
-from quad_sim.episodes import EpisodeBatch
-from quad_sim.tasks import CONTROL_DT
+from quad_eval.evaluation import BALL, Condition, evaluate
+from quad_sim.ball import BallConfig, make_throws, miss_distances
 
 
 def evaluate_ball(controller, vehicle, times_to_catch, evaluations: int, seed: int = 0,
@@ -37,28 +28,33 @@ def evaluate_ball(controller, vehicle, times_to_catch, evaluations: int, seed: i
     return out
 
 
+def ball_condition(vehicle, times_to_catch, evaluations: int, seed: int = 0, device="cpu",
+                   dtype=torch.float32, throw_origin: str = "start") -> Condition:
+    """The Condition of ball catching: `evaluations` per time-to-catch, every T in one batch."""
+    return Condition(vehicle, BALL, purpose="eval", seed=seed, episodes=evaluations,
+                     times_to_catch=tuple(float(t) for t in times_to_catch),
+                     throw_origin=throw_origin, dtype=str(dtype).removeprefix("torch."),
+                     device=str(device))
+
+
 def fly_ball(controller, vehicle, times_to_catch, evaluations: int, seed: int = 0,
              device="cpu", progress=None, dtype=torch.float32, throw_origin: str = "start"):
     """Fly the ball-catching evaluations of every T in one batched rollout: (times (S,) s,
     [end-effector x, y (evaluations, S, 2) m per T; NaN from a failure on], [Throws per T])."""
+    cond = ball_condition(vehicle, times_to_catch, evaluations, seed, device, dtype, throw_origin)
     base = BallConfig(throw_origin=throw_origin)
-    batches = [task_episodes(task_name(t, throw_origin), seed, range(evaluations),
-                             device=device, dtype=dtype) for t in times_to_catch]
     throws = [make_throws(dataclasses.replace(base, time_to_catch=float(t)), seed,
                           range(evaluations)) for t in times_to_catch]
-    episodes = _concat(batches)
-    cfg = RolloutConfig(vehicle=vehicle, steps=round(base.duration / CONTROL_DT),
-                        keep_history=True, track="ee" if vehicle.is_manipulator else "com")
     times = [0.0]
-    start = torch.as_tensor(base.start, dtype=torch.float64).expand(episodes.num, 3)
+    start = torch.as_tensor(base.start, dtype=torch.float64).expand(
+        evaluations * len(throws), 3)
     samples = [start[:, :2].clone()]
 
     def observe(k, t, point):
         times.append(t)
         samples.append(point.position_w[:, :2].double().cpu())
 
-    with torch.inference_mode():
-        result = rollout(controller, episodes, cfg, progress=progress, observer=observe)
+    result = evaluate(controller, cond, keep_history=True, observer=observe, progress=progress)
     ee_xy = torch.stack(samples, 1).numpy()
     # a diverged vehicle catches nothing from its failure on (the history is NaN from there)
     gone = torch.isnan(result.metrics.error_history[:, :, 0]).cpu().numpy()
@@ -113,10 +109,3 @@ def approach_summary(tau: np.ndarray, e: np.ndarray, dist: np.ndarray,
                 crossing).any() else float("nan"),
             "never_crossing": int(np.isnan(crossing).sum()),
             "peak_overshoot": float(np.median(overshoot))}
-
-
-def _concat(batches) -> EpisodeBatch:
-    cat = {f: torch.cat([getattr(b, f) for b in batches])
-           for f in ("indices", "position_offset", "velocity_offset", "yaw", "omega_b", "dr_unit")}
-    return EpisodeBatch(task="ball", seed=batches[0].seed, purpose=batches[0].purpose,
-                        trajectory=GoalSequence.cat([b.trajectory for b in batches]), **cat)

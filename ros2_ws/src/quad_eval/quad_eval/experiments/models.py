@@ -26,7 +26,7 @@ class ModelRef:
     """Task it was optimised on ('lissajous' | 'hover')."""
     dynamics: str = "simple"
     """Dynamics it was optimised under ('simple' | 'realistic')."""
-    dr: float = 0.0
+    dr_level: float = 0.0
     """Domain randomisation level it was optimised at."""
     options: tuple = ()
     """Controller options applied to the shipped file, as (name, value) pairs, e.g.

@@ -1,7 +1,7 @@
 """The six experiments of SPEC.md: what each evaluates, on which conditions, and which paired
 comparisons its report states.
 
-A *cell* is (model, condition); every cell of an experiment runs on the same 'eval' episodes
+A *cell* is (model, setting); every cell of an experiment runs on the same 'eval' episodes
 (seed, indices), so any two cells are paired episode by episode. Names follow SPEC.md:
 GC-Man-Liss-FF and GC-Man-Hover-FF are the one hand-tuned set GC-Man (there is one Man set per
 vehicle, used on every task). In the transient and ball experiments GC is GC-Opt-Hover-None:
@@ -16,13 +16,15 @@ AM, QUAD = "aerial_manipulator", "quadrotor"
 
 
 @dataclass(frozen=True)
-class Condition:
-    """Evaluation conditions: vehicle, task ('lissajous' | 'hover' | 'ball'), dynamics, DR."""
+class Setting:
+    """What a table column varies: vehicle, task ('lissajous' | 'hover' | 'ball'), dynamics,
+    DR level, motor lag. The runner makes it a quad_eval.evaluation.Condition with the run's
+    episodes (RunOptions)."""
 
     vehicle: str
     task: str
     dynamics: str = "simple"
-    dr: float = 0.0
+    dr_level: float = 0.0
     motor_time_constant: float | None = None
     """tau_m of the simulated motors (s; Realistic dynamics), None: the vehicle's (17 ms)."""
 
@@ -33,19 +35,19 @@ class Condition:
 
     @property
     def name(self) -> str:
-        return (f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr:.0f} %"
+        return (f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr_level:.0f} %"
                 + self._lag)
 
     @property
     def brief(self) -> str:
-        return f"{self.task}, {self.dynamics}, DR {100 * self.dr:.0f} %" + self._lag.replace(
+        return f"{self.task}, {self.dynamics}, DR {100 * self.dr_level:.0f} %" + self._lag.replace(
             " · ", ", ")
 
     @property
     def short(self) -> str:
         """File-name friendly name."""
         tau = self.motor_time_constant
-        return (f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr:.0f}"
+        return (f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr_level:.0f}"
                 + ("" if tau is None else f"-tau{1000 * tau:g}ms"))
 
 
@@ -55,7 +57,7 @@ class Comparison:
     between training and evaluation conditions, the same model under two conditions."""
 
     a: tuple
-    """(ModelRef, Condition)."""
+    """(ModelRef, Setting)."""
     b: tuple
     what: str
     """What the comparison is about, e.g. 'RL vs GC, Opt-Liss-FF'."""
@@ -68,7 +70,7 @@ class Experiment:
     spec: str
     """What SPEC.md asks for (one paragraph)."""
     cells: tuple
-    """(ModelRef, Condition) pairs, table order."""
+    """(ModelRef, Setting) pairs, table order."""
     comparisons: tuple
 
     @property
@@ -88,13 +90,14 @@ class Experiment:
         return out
 
 
-def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0,
+def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0,
        **options) -> ModelRef:
-    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr, tuple(sorted(options.items())))
+    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr_level,
+                    tuple(sorted(options.items())))
 
 
-def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr=0.0) -> ModelRef:
-    return ModelRef(label, "rl", vehicle, name, task, dynamics, dr)
+def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0) -> ModelRef:
+    return ModelRef(label, "rl", vehicle, name, task, dynamics, dr_level)
 
 
 # --------------------------------------------------------------------------- 1. ablation
@@ -132,7 +135,7 @@ def tags(label: str) -> dict:
 
 def _ablation() -> Experiment:
     by = {m.label: m for m in ABLATION_MODELS}
-    conds = (Condition(AM, "lissajous"), Condition(AM, "hover"))
+    conds = (Setting(AM, "lissajous"), Setting(AM, "hover"))
     cells = tuple((m, c) for c in conds for m in ABLATION_MODELS)
     pairs = [
         ("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", "RL vs GC (Opt, Liss, FF)"),
@@ -177,7 +180,7 @@ def _ablation() -> Experiment:
 def _best() -> Experiment:
     cells, comps = [], []
     for vehicle in (QUAD, AM):
-        c = Condition(vehicle, "lissajous")
+        c = Setting(vehicle, "lissajous")
         r, g = rl("RL-Opt-Liss-FF", vehicle, "RL-Opt-Liss-FF"), gc("GC-Opt-Liss-FF", vehicle,
                                                                     "GC-Opt-Liss-FF")
         cells += [(r, c), (g, c)]
@@ -199,7 +202,7 @@ HOVER_MODELS = (
 all with reference information None (GC = GC-Opt-Hover-None)."""
 
 
-def _hover_comparisons(c: Condition, suffix: str) -> tuple:
+def _hover_comparisons(c: Setting, suffix: str) -> tuple:
     ee, com, g = HOVER_MODELS
     return (Comparison((ee, c), (g, c), f"RL-EE vs GC{suffix}"),
             Comparison((com, c), (g, c), f"RL-COM vs GC{suffix}"),
@@ -207,7 +210,7 @@ def _hover_comparisons(c: Condition, suffix: str) -> tuple:
 
 
 def _transient() -> Experiment:
-    c = Condition(AM, "hover")
+    c = Setting(AM, "hover")
     return Experiment(
         "transient", "Transient (hover)",
         "SPEC.md experiment 3: RL-EE, RL-COM and GC on the aerial manipulator, hover goals: "
@@ -216,7 +219,7 @@ def _transient() -> Experiment:
 
 
 def _ball() -> Experiment:
-    c = Condition(AM, "ball")
+    c = Setting(AM, "ball")
     return Experiment(
         "ball", "Ball catching",
         "SPEC.md experiment 4: every 2 s a ball is thrown from 2 m with horizontal velocity "
@@ -253,8 +256,8 @@ def _dr() -> Experiment:
     models, pairs = [], []
     for p in (0, 20, 40):
         suffix = f"-DR{p}" if p else ""
-        r = rl(f"RL-{p}", QUAD, f"RL-Opt-Liss-FF{suffix}", dr=p / 100)
-        g = gc(f"GC-{p}", QUAD, f"GC-Opt-Liss-FF{suffix}", dr=p / 100)
+        r = rl(f"RL-{p}", QUAD, f"RL-Opt-Liss-FF{suffix}", dr_level=p / 100)
+        g = gc(f"GC-{p}", QUAD, f"GC-Opt-Liss-FF{suffix}", dr_level=p / 100)
         models += [r, g]
         pairs.append((r, g, f"RL-{p} vs GC-{p}, evaluated at DR 20 %"))
     by = {m.label: m for m in models}
@@ -267,8 +270,8 @@ def _dr() -> Experiment:
         "SPEC.md experiment 5: RL and GC (quadrotor, Opt-Liss-FF) optimised at DR 0, 20 and "
         "40 %, all evaluated on episodes drawn from the 20 % distribution; and each model's "
         "change from its training DR level to the 20 % evaluation.",
-        models, Condition(QUAD, "lissajous", dr=0.2),
-        lambda m: Condition(QUAD, "lissajous", dr=m.dr), pairs)
+        models, Setting(QUAD, "lissajous", dr_level=0.2),
+        lambda m: Setting(QUAD, "lissajous", dr_level=m.dr_level), pairs)
 
 
 def _dynamics_models() -> list:
@@ -291,8 +294,8 @@ def _dynamics() -> Experiment:
         "SPEC.md experiment 6: RL and GC (quadrotor, Opt-Liss-FF) optimised under Simple or "
         "Realistic dynamics, all evaluated under Realistic dynamics; and each model's change "
         "from its training dynamics to Realistic.",
-        models, Condition(QUAD, "lissajous", "realistic"),
-        lambda m: Condition(QUAD, "lissajous", m.dynamics), pairs)
+        models, Setting(QUAD, "lissajous", "realistic"),
+        lambda m: Setting(QUAD, "lissajous", m.dynamics), pairs)
 
 
 LAGS = (0.0, 0.002, 0.005, 0.010, 0.017, 0.030)
@@ -302,7 +305,7 @@ LAGS = (0.0, 0.002, 0.005, 0.010, 0.017, 0.030)
 def _lag() -> Experiment:
     rs, rr, gs, gr = _dynamics_models()
     models = [gs, rs, gr, rr, gc("GC-Man", QUAD, "GC-Man")]
-    conds = [Condition(QUAD, "lissajous", "realistic", motor_time_constant=t) for t in LAGS]
+    conds = [Setting(QUAD, "lissajous", "realistic", motor_time_constant=t) for t in LAGS]
     comps = [Comparison((a, c), (b, c), f"{what}, {c.brief}") for c in conds
              for a, b, what in ((rs, gs, "RL vs GC, optimised under Simple"),
                                 (rr, gr, "RL vs GC, optimised under Realistic"))]

@@ -19,15 +19,12 @@ TOLERANCE = 1e-6
 
 def _offline(model, vehicle_name: str, episodes: int, seed: int, steps: int):
     from quad_eval.controllers import build_controller
-    from quad_eval.rollout import RolloutConfig, rollout
-    from quad_sim.episodes import make_episodes
-    from quad_sim.vehicles import load_vehicle
+    from quad_eval.evaluation import Condition, evaluate
 
-    vehicle = load_vehicle(vehicle_name)
-    ctrl = build_controller(model.kind, model.name, vehicle, dtype=torch.float64)
-    eps = make_episodes("lissajous", seed, range(episodes), purpose="eval", dtype=torch.float64)
-    with torch.inference_mode():
-        return rollout(ctrl, eps, RolloutConfig(vehicle, steps=steps)).metrics
+    cond = Condition(vehicle_name, "lissajous", purpose="eval", seed=seed, episodes=episodes,
+                     steps=steps, dtype="float64")
+    ctrl = build_controller(model.kind, model.name, cond.vehicle_params, dtype=torch.float64)
+    return evaluate(ctrl, cond).metrics
 
 
 def bag_values(rows: list[dict], label: str, episodes: int) -> dict:

@@ -9,18 +9,15 @@ import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
-import torch
 
 from quad_eval.controllers import build_controller
+from quad_eval.evaluation import Condition, evaluate
 from quad_eval.experiments.models import MissingModel, provenance
-from quad_eval.experiments.registry import Condition, Experiment
+from quad_eval.experiments.registry import Experiment, Setting
 from quad_eval.experiments.stats import TRACKING_MEASURES, comparison_rng, holm, paired_test
 from quad_eval.metrics import RMSE_KEYS, EpisodeMetrics, reported_rmse
 from quad_eval.objective import ObjectiveConfig
-from quad_eval.rollout import RolloutConfig, rollout
 from quad_sim.ball import TIMES_TO_CATCH
-from quad_sim.dynamics import DynamicsConfig
-from quad_sim.episodes import make_episodes
 from quad_sim.tasks import EPISODE_STEPS
 from quad_sim.vehicles import load_vehicle
 
@@ -66,7 +63,7 @@ class ExperimentResult:
     missing: list
     """MissingModel of the models skipped (--skip-missing)."""
     metrics: dict = field(default_factory=dict)
-    """(model key, Condition) -> EpisodeMetrics (with error history)."""
+    """(model key, Setting) -> EpisodeMetrics (with error history)."""
     ball: dict = field(default_factory=dict)
     """model key -> {T: (E, J) bool catches}."""
     approach: dict = field(default_factory=dict)
@@ -81,8 +78,9 @@ class ExperimentResult:
         return model.key in self.models
 
 
-class Evaluator:
-    """Batched evaluation with a cache shared by all the experiments of one invocation."""
+class ExperimentEvaluator:
+    """Batched evaluation of (model, setting) cells with a cache shared by all the experiments
+    of one invocation."""
 
     def __init__(self, options: RunOptions):
         self.options = options
@@ -99,28 +97,29 @@ class Evaluator:
         return build_controller(model.kind, model.name, self.vehicle(model.vehicle),
                                 device=self.options.device, **dict(model.options))
 
-    def metrics(self, model, cond: Condition) -> EpisodeMetrics:
+    def condition(self, setting: Setting) -> Condition:
+        """The evaluation Condition of a tracking setting: this run's 'eval' episodes, scored at
+        delta_p and at AUTHORS_DELTA_P, with the reward's terms."""
+        o = self.options
+        vehicle = self.vehicle(setting.vehicle)
+        if setting.motor_time_constant is not None:   # the simulated motors only
+            vehicle = dataclasses.replace(vehicle, motor_time_constant=setting.motor_time_constant)
+        return Condition(vehicle, setting.task, setting.dynamics, setting.dr_level, "eval",
+                         o.seed, o.episodes, o.steps, objective=ObjectiveConfig(delta_p=o.delta_p),
+                         also_delta_p=(AUTHORS_DELTA_P,), keep_terms=True, device=o.device)
+
+    def metrics(self, model, cond: Setting) -> EpisodeMetrics:
         key = (model.kind, model.vehicle, model.name, model.options, cond)
         if key not in self._cache:
-            o = self.options
-            vehicle = self.vehicle(cond.vehicle)
-            if cond.motor_time_constant is not None:   # the simulated motors only
-                vehicle = dataclasses.replace(vehicle, motor_time_constant=cond.motor_time_constant)
-            episodes = make_episodes(cond.task, o.seed, range(o.episodes), purpose="eval",
-                                     device=o.device)
-            cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cond.dynamics),
-                                dr_level=cond.dr, steps=o.steps, keep_history=True,
-                                objective=ObjectiveConfig(delta_p=o.delta_p),
-                                also_delta_p=(AUTHORS_DELTA_P,), keep_terms=True)
-            with torch.inference_mode():
-                result = rollout(self.controller(model), episodes, cfg,
-                                 progress=self._bar(f"{model.label} @ {cond.name}", o.steps))
+            result = evaluate(self.controller(model), self.condition(cond), keep_history=True,
+                              progress=self._bar(f"{model.label} @ {cond.name}",
+                                                 self.options.steps))
             self._close()
             self._cache[key] = result.metrics
             self.rollouts += 1
         return self._cache[key]
 
-    def catches(self, model, cond: Condition) -> dict:
+    def catches(self, model, cond: Setting) -> dict:
         key = (model.kind, model.vehicle, model.name, model.options, cond, "ball")
         if key not in self._cache:
             from quad_eval.experiments.ball import evaluate_ball
@@ -134,7 +133,7 @@ class Evaluator:
             self.rollouts += 1
         return self._cache[key]
 
-    def approach(self, model, cond: Condition) -> tuple:
+    def approach(self, model, cond: Setting) -> tuple:
         key = (model.kind, model.vehicle, model.name, model.options, cond, "approach")
         if key not in self._cache:
             from quad_eval.experiments.ball import along_track, fly_ball
@@ -181,7 +180,7 @@ def per_episode(result: ExperimentResult, cell, measure: str) -> np.ndarray:
     return getattr(metrics, measure).double().cpu().numpy()
 
 
-def run_experiment(exp: Experiment, evaluator: Evaluator) -> ExperimentResult:
+def run_experiment(exp: Experiment, evaluator: ExperimentEvaluator) -> ExperimentResult:
     """Evaluate every cell whose model is shipped (the caller has dealt with missing ones)."""
     found, missing = provenance(exp.models)
     res = ExperimentResult(exp, evaluator.options, found, missing)

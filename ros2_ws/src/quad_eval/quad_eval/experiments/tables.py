@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from quad_eval.experiments.stats import NAMES, describe
+from quad_eval.experiments.stats import NAMES, describe, wilson
 from quad_eval.metrics import mean_rmse, summarize
 from quad_eval.metrics_csv import offline_rows
 from quad_eval.objective import REWARD_TERMS
@@ -57,7 +57,7 @@ def episode_rows(result) -> list[dict]:
         if not result.has(model):
             continue
         common = dict(run=name, label=model.label, vehicle=cond.vehicle, seed=seed,
-                      purpose="eval", dynamics=cond.dynamics, dr_level=cond.dr)
+                      purpose="eval", dynamics=cond.dynamics, dr_level=cond.dr_level)
         if cond.task == "ball":
             for t, c in sorted(result.ball[model.key].items()):
                 rows += [common | {"task": task_name(t), "index": e, "status": "completed",
@@ -79,17 +79,6 @@ def write_csv(rows: list[dict], path: Path):
         w = csv.DictWriter(f, fieldnames=keys)
         w.writeheader()
         w.writerows(rows)
-
-
-def wilson(successes: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score 95 % interval of a success rate."""
-    if n == 0:
-        return (0.0, 1.0)
-    p = successes / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    # The interval always contains p; rounding alone can put a bound 1e-16 inside it at k = n.
-    return (max(0.0, min(p, centre - half)), min(1.0, max(p, centre + half)))
 
 
 def metrics_markdown(result) -> str:
