@@ -8,12 +8,15 @@ Rules, per field of the dataclass:
   field sets it; ``metadata["cli"] = None`` gives the field no option;
 * a field in seconds (name ending ``_s``) is given in minutes: ``time_budget_s`` is
   ``--time-budget-min``, and the value must be a positive number;
-* the type comes from the annotation: ``bool`` is ``0`` / ``1``, ``tuple[int, ...]`` a
+* the type comes from the annotation: ``bool`` is ``0`` / ``1`` (or, with
+  ``metadata["flag"] = True``, a switch without a value that sets True), ``tuple[int, ...]`` a
   comma-separated list (``128,128``), ``int``, ``float`` and ``str`` as such, ``X | None`` as
-  ``X``; ``metadata["choices"]`` restricts the values;
-* the default is None, meaning "keep the named config's value";
+  ``X``; ``metadata["choices"]`` restricts the values and ``metadata["type"]`` (an argparse
+  ``type=`` callable) checks and converts the text;
+* the default is None, meaning "keep the named config's value" (``add_config_options(...,
+  defaults=CONFIG)`` names CONFIG's values in the help);
 * the help text is ``metadata["help"]`` or else the field's attribute docstring (the string
-  literal under the field in the class body).
+  literal under the field in the class body, or in a dataclass it inherits from).
 """
 
 import argparse
@@ -37,20 +40,31 @@ class ConfigOption:
     section: str
     field: str
     kind: str
-    """'bool', 'int_tuple', 'int', 'float' or 'str'."""
+    """'bool', 'flag', 'int_tuple', 'int', 'float' or 'str'."""
     choices: tuple | None
     help: str
     scale: float = 1.0
     """Config value = command-line value * scale (60 for minutes -> seconds)."""
+    parse: object = None
+    """argparse `type=` callable of the option (metadata["type"]); None: from the kind."""
 
     def to_config(self, value):
-        if self.kind == "bool":
+        if self.kind in ("bool", "flag"):
             return bool(value)
         return value * self.scale if self.scale != 1.0 else value
 
 
 def field_docs(cls) -> dict[str, str]:
-    """{field: attribute docstring} of a dataclass, from its source (empty when unavailable)."""
+    """{field: attribute docstring} of a dataclass and the dataclasses it inherits from, from
+    their source (empty when unavailable); a subclass's docstring wins."""
+    docs = {}
+    for klass in reversed(cls.__mro__):
+        if dataclasses.is_dataclass(klass):
+            docs.update(_own_field_docs(klass))
+    return docs
+
+
+def _own_field_docs(cls) -> dict[str, str]:
     try:
         tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
     except (OSError, TypeError, SyntaxError):
@@ -96,6 +110,8 @@ def config_options(cls, section: str, prefix: str = "") -> list[ConfigOption]:
             scale = 60.0
             help_text = f"{help_text} Given in minutes.".strip()
         kind = _kind(hints[f.name], f"{cls.__name__}.{f.name}")
+        if kind == "bool" and f.metadata.get("flag"):
+            kind = "flag"
         out.append(ConfigOption(
             flag="--" + name,
             dest=name.replace("-", "_"),
@@ -105,6 +121,7 @@ def config_options(cls, section: str, prefix: str = "") -> list[ConfigOption]:
             choices=tuple(f.metadata["choices"]) if "choices" in f.metadata else None,
             help=help_text,
             scale=scale,
+            parse=f.metadata.get("type"),
         ))
     return out
 
@@ -124,11 +141,24 @@ _TYPES = {"bool": int, "int_tuple": _int_tuple, "int": int, "float": float, "str
 
 
 def add_config_options(parser: argparse.ArgumentParser, options: list[ConfigOption],
-                       title: str | None = None) -> None:
-    """Add `options` to `parser` (in an argument group when `title` is given), default None."""
+                       title: str | None = None, defaults=None) -> None:
+    """Add `options` to `parser` (in an argument group when `title` is given), default None;
+    DEFAULTS (a config of the section) puts its values in the help texts."""
     group = parser.add_argument_group(title) if title else parser
     for opt in options:
-        kwargs = {"type": _TYPES[opt.kind], "default": None, "dest": opt.dest, "help": opt.help}
+        help_text = opt.help.replace("%", "%%")
+        if defaults is not None and opt.kind != "flag":
+            value = getattr(defaults, opt.field)
+            if value is not None and opt.scale != 1.0:
+                value = value / opt.scale
+            shown = "none" if value is None else _show(value)
+            help_text = f"{help_text} (default: {shown})".strip()
+        if opt.kind == "flag":
+            group.add_argument(opt.flag, action="store_const", const=True, default=None,
+                               dest=opt.dest, help=help_text)
+            continue
+        kwargs = {"type": opt.parse or _TYPES[opt.kind], "default": None, "dest": opt.dest,
+                  "help": help_text}
         if opt.kind == "bool":
             kwargs["choices"] = [0, 1]
             kwargs["metavar"] = "{0,1}"

@@ -1,5 +1,8 @@
 """Optuna tuning of the GC: reproducible, resumable, several workers on one SQLite study."""
 
+import json
+from pathlib import Path
+
 import optuna
 import pytest
 
@@ -195,4 +198,49 @@ def test_authors_pid_style_searches_the_attitude_integral_gains(tmp_path, capsys
     assert g.ki_R_xy == study.trials[g.metadata["trial"]].params["ki_R_xy"]
     with pytest.raises(SystemExit) as exc:
         tune_gc.parse_args(["--pid-style", "authors"])
-    assert exc.value.code == 2 and "--pid-style authors needs --mode pid" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and "--pid-style 'authors' needs --mode 'pid'" in err
+
+
+BASELINE = Path(__file__).resolve().parents[1] / "data" / "training" / "tune_gc_baseline.json"
+
+
+@pytest.mark.parametrize("study", ["ff32", "pidauth64"])
+def test_the_generic_tuning_loop_reproduces_the_one_file_tuner(study, tmp_path):
+    """tune_gc is a client of training/tuning.py: the same command line gives the trials (every
+    parameter exactly, values to float32 rounding), the chosen trial, its 'val' rewards, gains
+    and held-out metrics that tune_gc.py gave before it was (commit 70dd6a2,
+    tests/data/training/tune_gc_baseline.json): quadrotor FF float32, and the manipulator's
+    authors' PID on hover at DR 0.2 in float64."""
+    base = json.loads(BASELINE.read_text())["studies"][study]
+    out = tmp_path / "g.yaml"
+    argv = [*base["argv"], "--storage", f"sqlite:///{tmp_path}/s.db", "--out", str(out)]
+    assert tune_gc.main(argv) == 0
+    cfg, _ = tune_gc.parse_args(argv)
+    trials = sorted(tune_gc.open_study(cfg).trials, key=lambda t: t.number)
+    assert [(t.number, t.params) for t in trials] == [(n, p) for n, p, _ in base["trials"]]
+    assert [t.value for t in trials] == pytest.approx([v for *_, v in base["trials"]], rel=1e-6)
+    gains = load_gains(out, cfg.vehicle)
+    md = gains.metadata
+    assert gains.name == base["name"] and gains.values() == base["gains"]
+    assert md["trial"] == base["trial"]
+    assert {str(k): v for k, v in md["val_rewards"].items()} == pytest.approx(base["val_rewards"],
+                                                                             abs=1e-5)
+    for key, value in base["eval"].items():
+        assert md["eval"][key] == (pytest.approx(value, rel=1e-6) if isinstance(value, float)
+                                   else value), key
+
+
+def test_a_shipped_gain_files_held_out_metrics_are_what_the_generic_path_measures():
+    """GC-Opt-Hover-PID (aerial manipulator, tuned 250 x 256 in float32): the generic held-out
+    evaluation (tuning.held_out, 1000 'eval' episodes, seed 0) in float64 gives the file's
+    recorded metrics to the float32 rounding of the original run."""
+    gains = load_gains("GC-Opt-Hover-PID", "aerial_manipulator")
+    md = gains.metadata
+    cfg = TuneConfig(task=md["task"], vehicle="aerial_manipulator", dynamics=md["dynamics"],
+                     dr=md["dr"], mode=gains.mode, ff_derivatives=gains.ff_derivatives,
+                     pid_style=gains.pid_style, dtype="float64")
+    ev = tune_gc.held_out_metrics(cfg, gains, md["eval"]["episodes"], md["eval"]["seed"])
+    assert ev["episodes"] == 1000 and ev["failures"] == md["eval"]["failures"] == 0
+    for key in ("reward_mean", "reward_std", "reward_median", "pos_rmse_mean", "yaw_rmse_mean"):
+        assert ev[key] == pytest.approx(md["eval"][key], abs=1e-5), key
