@@ -17,6 +17,7 @@ from quad_sim.rotation import matrix_to_quat, vee, yaw_of, yaw_to_quat
 from quad_sim.state import make_plant, make_state, point_state
 from quad_sim.tasks import CONTROL_DT, Trajectory
 from quad_sim.vehicles import AERIAL_MANIPULATOR, GRAVITY, QUADROTOR
+from tests.quad_gc.analytic_gc import AnalyticReferenceController
 
 MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
            kw_z=6.0)
@@ -90,7 +91,7 @@ def closed_loop_attitude_derivatives(ff_derivatives, h, duration=1.0):
                        yaw_to_quat(g[:, 0, 3] + 0.2), torch.zeros(n, 3, dtype=dtype),
                        plant.hover_rotor_speed())
     gains = GainSet(**MAN, mode="ff", vehicle="quadrotor", ff_derivatives=ff_derivatives)
-    ctrl = GeometricController(gains, QUADROTOR, dtype=dtype, trajectory=traj, control_dt=h)
+    ctrl = AnalyticReferenceController(gains, QUADROTOR, traj, dtype=dtype, control_dt=h)
     ctrl.reset(torch.ones(n, dtype=torch.bool))
     cfg = DynamicsConfig(dt=h)
     r_d, omega_d, domega_d = [], [], []
@@ -151,8 +152,9 @@ def closed_loop_from_perfect_state(vehicle, traj, mode="ff", analytic=True, step
     rot, omega, _ = rd_of(traj, 0.0, ee_arg)
     state = make_state(ref.position, ref.velocity, matrix_to_quat(rot), omega,
                        plant.hover_rotor_speed())
-    ctrl = GeometricController(GainSet(**MAN, mode=mode, vehicle=vehicle.name), vehicle,
-                               dtype=dtype, trajectory=traj if analytic else None)
+    gains = GainSet(**MAN, mode=mode, vehicle=vehicle.name)
+    ctrl = (AnalyticReferenceController(gains, vehicle, traj, dtype=dtype) if analytic
+            else GeometricController(gains, vehicle, dtype=dtype))
     ctrl.reset(torch.ones(plant.num, dtype=torch.bool))
     cfg = DynamicsConfig()
     worst_p, worst_y = 0.0, 0.0

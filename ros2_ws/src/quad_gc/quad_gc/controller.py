@@ -8,7 +8,6 @@ One control step is the pure function `control_step`: one fused Warp kernel per 
 fit from the horizon, EE -> COM conversion, integral, law, clip), one thread per vehicle."""
 
 from collections.abc import Sequence
-from typing import Any
 
 import torch
 
@@ -21,20 +20,15 @@ from quad_gc.geometric import (
     GainTensors,
     GeometricOutput,
     check_pid_style,
-    gain_rows,
-    law_gains,
+    gain_args,
     unpack_output,
 )
-from quad_gc.reference_derivatives import (
-    fit_weights,
-    pack_flat,
-    reference_from_trajectory,
-)
+from quad_gc.reference_derivatives import fit_weights
 from quad_sim.control_interface import Observation
 from quad_sim.state import make_plant
-from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
+from quad_sim.tasks import CONTROL_DT, HORIZON
 from quad_sim.vehicles import VehicleParams, vehicle_mismatch
-from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
+from quad_sim.warp_core import Kernel, as_dtype
 
 
 def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=None,
@@ -60,68 +54,13 @@ def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=Non
     return GainTensors(**out)
 
 
-def _build(wp):
-    f = funcs(wp)
-    vec3_at = f["vec3_at"]
-    quat_to_matrix = rotation_funcs(wp)["quat_to_matrix"]
-    window_reference = refs.kernel_parts(wp)["window_reference"]
-    g = geometric.kernel_parts(wp)
-    law, update_integral = g["law"], g["update_integral"]
-    gain_row, write_output = g["gain_row"], g["write_output"]
+def _control_kernel():
+    from quad_gc import gc_kernels
 
-    @wp.kernel
-    def control_kernel(quaternion: Any, position: Any, velocity: Any, omega: Any, goals: Any,
-                       rate: Any, weights: Any, ff: int, convert: int, offset_b: Any, dt: Any,
-                       flat: Any, use_flat: int, pid: int, integral: Any, kp: Any, kv: Any,
-                       k_r: Any, kw: Any, ki: Any, ki_r: Any, mass: Any, inertia: Any,
-                       max_thrust: Any, moment_limits: Any, full: int, out: Any,
-                       integral_out: Any):
-        """One control step of vehicle i: COM reference from the window (or the given packed
-        FlatReference), the PID integrals, the law; out as geometric.OUTPUT_SIZE columns.
-        pid: 0 no integral, 1 the project's, 2 the authors' (PID_CODES); integral (N, 6)."""
-        i = wp.tid()
-        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
-        p_d, v_d, a_d, j_d, s_d, psi, dpsi, ddpsi = window_reference(goals, rate, weights, i,
-                                                                     ff, convert, r, dt)
-        if use_flat != 0:
-            p_d = vec3_at(flat, i)
-            v_d = wp.vector(flat[i, 3], flat[i, 4], flat[i, 5])
-            a_d = wp.vector(flat[i, 6], flat[i, 7], flat[i, 8])
-            j_d = wp.vector(flat[i, 9], flat[i, 10], flat[i, 11])
-            s_d = wp.vector(flat[i, 12], flat[i, 13], flat[i, 14])
-            psi = flat[i, 15]
-            dpsi = flat[i, 16]
-            ddpsi = flat[i, 17]
-        p = vec3_at(position, i)
-        ki_i = gain_row(ki, i)
-        acc_int = vec3_at(integral, i)
-        att_int = wp.vector(integral[i, 3], integral[i, 4], integral[i, 5])
-        authors = 0
-        if pid == 2:
-            authors = 1
-        if pid != 0:
-            acc_int = update_integral(acc_int, p - p_d, ki_i, dt, 1 - authors)
-        rot = quat_to_matrix(wp.vector(quaternion[i, 0], quaternion[i, 1], quaternion[i, 2],
-                                       quaternion[i, 3]))
-        fo, mo, r_d, e_r, w_d, dw_d, att_int = law(
-            rot, p, vec3_at(velocity, i), vec3_at(omega, i), p_d, v_d, a_d, j_d, s_d, psi,
-            dpsi, ddpsi, acc_int, att_int, gain_row(kp, i), gain_row(kv, i), gain_row(k_r, i),
-            gain_row(kw, i), ki_i, gain_row(ki_r, i), mass,
-            wp.vector(inertia[0], inertia[1], inertia[2]), max_thrust[0],
-            wp.vector(moment_limits[0], moment_limits[1], moment_limits[2]), full, dt, authors)
-        write_output(out, i, fo, mo, r_d, e_r, w_d, dw_d, att_int)
-        for k in range(3):
-            integral_out[i, k] = acc_int[k]
-            integral_out[i, 3 + k] = att_int[k]
-
-    return control_kernel
+    return gc_kernels.control_kernel
 
 
-_CONTROL = Kernel(_build, lambda wp, s: [
-    array_type(wp, s, n) for n in (2, 2, 2, 2, 3, 2, 2)] + [wp.int32, wp.int32,
-    array_type(wp, s, 1), s, array_type(wp, s, 2), wp.int32, wp.int32] + [
-    array_type(wp, s, 2)] * 7 + [s] + [array_type(wp, s, 1)] * 3 + [
-    wp.int32, array_type(wp, s, 2), array_type(wp, s, 2)], [])
+_CONTROL = Kernel(_control_kernel)
 
 
 PID_CODES = {"project": 1, "authors": 2}
@@ -131,34 +70,32 @@ INTEGRAL_SIZE = 6
 
 
 def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
-                 ee_offset_b, mode: str, dt: float, analytic=None, ff_derivatives: str = "full",
+                 ee_offset_b, mode: str, dt: float, ff_derivatives: str = "full",
                  pid_style: str = "project"):
     """One control step (pure): (GeometricOutput, new integral (N, INTEGRAL_SIZE)).
 
-    analytic: optional FlatReference that replaces the one estimated from the window (tests);
     pid_style: the integral style of mode 'pid' (ignored in the other modes)."""
     if mode not in refs.MODE_CODES:
         raise ValueError(f"reference mode must be 'ff', 'none' or 'pid', got '{mode}'")
     check_pid_style(pid_style)
     x = state.position_w
     n, dtype, device = x.shape[0], x.dtype, x.device
-    if mode == "ff" and analytic is None and weights.shape[1] != window.goals.shape[1] - 1:
+    if mode == "ff" and weights.shape[1] != window.goals.shape[1] - 1:
         raise ValueError(f"fit weights for a horizon of {weights.shape[1]} do not match a "
                          f"window of {window.goals.shape[1] - 1} future goals")
     out = torch.empty(n, geometric.OUTPUT_SIZE, dtype=dtype, device=device)
     integral_out = torch.empty(n, INTEGRAL_SIZE, dtype=dtype, device=device)
-    goals = as_dtype(window.goals, dtype)
     offset = ee_offset_b if ee_offset_b is not None else _zeros3(dtype, device)
-    flat = as_dtype(pack_flat(analytic), dtype) if analytic is not None else out
-    _CONTROL.launch(n, [
-        state.quaternion_wb, x, state.velocity_w, state.omega_b, goals,
-        as_dtype(window.rate, dtype), weights, int(mode == "ff"), int(ee_offset_b is not None),
-        as_dtype(offset, dtype), float(dt), flat, int(analytic is not None),
-        PID_CODES[pid_style] if mode == "pid" else 0, as_dtype(integral, dtype),
-        *(gain_rows(k, dtype) for k in law_gains(gains)), float(mass), as_dtype(inertia, dtype),
-        as_dtype(plant.max_thrust, dtype), as_dtype(plant.moment_limits, dtype),
-        geometric.FF_CODES[ff_derivatives], out, integral_out,
-    ], dtype, device)
+    _CONTROL.launch(
+        n, dtype, device, quaternion=state.quaternion_wb, position=x,
+        velocity=state.velocity_w, omega=state.omega_b, goals=as_dtype(window.goals, dtype),
+        rate=as_dtype(window.rate, dtype), weights=weights, ff=int(mode == "ff"),
+        convert=int(ee_offset_b is not None), offset_b=as_dtype(offset, dtype), dt=float(dt),
+        pid=PID_CODES[pid_style] if mode == "pid" else 0, integral=as_dtype(integral, dtype),
+        **gain_args(gains, dtype), mass=float(mass), inertia=as_dtype(inertia, dtype),
+        max_thrust=as_dtype(plant.max_thrust, dtype),
+        moment_limits=as_dtype(plant.moment_limits, dtype),
+        full=geometric.FF_CODES[ff_derivatives], out=out, integral_out=integral_out)
     return unpack_output(out), integral_out
 
 
@@ -179,15 +116,14 @@ class GeometricController:
     w_d and dw_d differentiate, its `pid_style` the integrals of mode 'pid') or, for batched
     tuning, a GainTensors with (N, 3) rows plus `mode` (and `ff_derivatives`, default 'full',
     and `pid_style`, default 'project'). reference_point: 'ee' when the observed reference
-    is that of the end-effector (default for a manipulator), 'com' otherwise.
-    trajectory: if given, the reference derivatives are analytic (tests) instead of estimated."""
+    is that of the end-effector (default for a manipulator), 'com' otherwise."""
 
     step_function = staticmethod(control_step)
     """The control step it runs (tests/oracle swaps in the eager-torch transcription)."""
 
     def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
                  mode: str | None = None, device=None, dtype=torch.float32,
-                 reference_point: str | None = None, trajectory: Trajectory | None = None,
+                 reference_point: str | None = None,
                  horizon: int = HORIZON, control_dt: float = CONTROL_DT,
                  ff_derivatives: str | None = None, pid_style: str | None = None):
         if isinstance(gains, GainSet):
@@ -237,7 +173,6 @@ class GeometricController:
         self.ee_offset_b = (torch.tensor(vehicle.ee_offset, **kw)
                             if point == "ee" and vehicle.is_manipulator else None)
         self.weights = fit_weights(horizon, control_dt, device=device, dtype=dtype)
-        self.trajectory = trajectory
         self.integral = None
 
     def reset(self, mask: torch.Tensor) -> None:
@@ -258,14 +193,8 @@ class GeometricController:
         if self.integral is None or self.integral.shape[0] != n:
             self.integral = torch.zeros(n, INTEGRAL_SIZE, device=state.position_w.device,
                                         dtype=self.dtype)
-        analytic = None
-        if self.trajectory is not None:
-            analytic = reference_from_trajectory(self.trajectory, observation.time,
-                                                 self.ee_offset_b)
-            if self.mode != "ff":
-                analytic = None
         out, self.integral = self.step_function(
             state, observation.reference, self.integral, self.gains, self.mass, self.inertia,
-            self.plant, self.weights, self.ee_offset_b, self.mode, self.control_dt, analytic,
-            self.ff_derivatives, self.pid_style)
+            self.plant, self.weights, self.ee_offset_b, self.mode, self.control_dt,
+            ff_derivatives=self.ff_derivatives, pid_style=self.pid_style)
         return out

@@ -7,7 +7,8 @@ come from is the *reference information* mode (SPEC.md):
   sees). The higher derivatives are the least-squares fit of a polynomial of degree
   FIT_DEGREE through the horizon, constrained to pass through g(t) with slope g'(t): a fixed linear
   map of the samples (`fit_weights`), applied per vehicle by the Warp function
-  `window_reference` (also fused into the control-step kernel of quad_gc.controller).
+  `window_reference` (quad_gc.gc_kernels; also fused into the control-step kernel of
+  quad_gc.controller).
 * ``none`` / ``pid``: only g(t) and g'(t); a_d, j_d, s_d and psi_d'' are zero.
 * analytic (tests): all derivatives from the Trajectory in closed form.
 
@@ -25,12 +26,11 @@ is what the tuned gains and the EE objective see.
 import math
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
 
 import torch
 
 from quad_sim.tasks import CONTROL_DT, HORIZON, ReferenceWindow, Trajectory
-from quad_sim.warp_core import KernelModule, array_type, funcs
+from quad_sim.warp_core import Kernel
 
 FIT_DEGREE = 5
 """Degree of the local polynomial fit of the horizon. Measured on 1000 SPEC Lissajous references
@@ -95,64 +95,13 @@ FLAT_SIZE = 18
 """Columns of a packed FlatReference: p, v, a, j, s (3 each), psi, psi', psi''."""
 
 
-def _build(wp):
-    f = funcs(wp)
-    wrap, com_sample, com_velocity = f["wrap"], f["com_goal"], f["com_goal_velocity"]
+def _reference_kernel():
+    from quad_gc import gc_kernels
 
-    @wp.func
-    def window_reference(goals: Any, rate: Any, weights: Any, i: int, ff: int, convert: int,
-                         r: Any, dt: Any):
-        """COM reference (p, v, a, j, s, psi, psi', psi'') of vehicle i from its window: mode
-        ff fits the horizon (fit_weights); otherwise a, j, s and psi'' are zero."""
-        zero = type(dt)(0.0)
-        p0 = com_sample(goals, i, 0, convert, r)
-        yaw = goals[i, 0, 3]
-        yaw_rate = rate[i, 3]
-        v = com_velocity(goals, rate, i, convert, r)
-        a = wp.vector(zero, zero, zero)
-        j = wp.vector(zero, zero, zero)
-        s = wp.vector(zero, zero, zero)
-        yaw_acc = zero
-        if ff != 0:
-            for k in range(goals.shape[1] - 1):
-                tau = type(dt)(k + 1) * dt
-                dp = (com_sample(goals, i, k + 1, convert, r) - p0) - tau * v
-                dy = wrap(goals[i, k + 1, 3] - yaw) - tau * yaw_rate
-                a = a + weights[0, k] * dp
-                j = j + weights[1, k] * dp
-                s = s + weights[2, k] * dp
-                yaw_acc = yaw_acc + weights[0, k] * dy
-        return p0, v, a, j, s, yaw, yaw_rate, yaw_acc
-
-    @wp.kernel
-    def reference_kernel(goals: Any, rate: Any, weights: Any, ff: int, convert: int,
-                         offset_b: Any, dt: Any, out: Any):
-        """Packed FlatReference (N, 18) of each vehicle's window."""
-        i = wp.tid()
-        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
-        p, v, a, j, s, yaw, yaw_rate, yaw_acc = window_reference(goals, rate, weights, i, ff,
-                                                                 convert, r, dt)
-        for c in range(3):
-            out[i, c] = p[c]
-            out[i, 3 + c] = v[c]
-            out[i, 6 + c] = a[c]
-            out[i, 9 + c] = j[c]
-            out[i, 12 + c] = s[c]
-        out[i, 15] = yaw
-        out[i, 16] = yaw_rate
-        out[i, 17] = yaw_acc
-
-    return {"window_reference": window_reference, "reference": reference_kernel}
+    return gc_kernels.reference_kernel
 
 
-
-
-_MODULE = KernelModule(_build)
-kernel_parts = _MODULE.parts
-"""The Warp functions and kernels of this module (built once)."""
-_REFERENCE = _MODULE.kernel("reference", lambda wp, s: [
-    array_type(wp, s, 3), array_type(wp, s, 2), array_type(wp, s, 2), wp.int32, wp.int32,
-    array_type(wp, s, 1), s, array_type(wp, s, 2)])
+_REFERENCE = Kernel(_reference_kernel)
 
 
 def pack_flat(ref: FlatReference) -> torch.Tensor:
@@ -187,8 +136,10 @@ def reference_from_window(window: ReferenceWindow, mode: str,
     offset = (torch.zeros(3, dtype=dtype, device=device) if ee_offset_b is None
               else ee_offset_b.to(dtype))
     out = torch.empty(n, FLAT_SIZE, dtype=dtype, device=device)
-    _REFERENCE.launch(n, [goals, window.rate.to(dtype), weights.to(dtype), int(mode == "ff"),
-                          int(ee_offset_b is not None), offset, float(dt), out], dtype, device)
+    _REFERENCE.launch(n, dtype, device, goals=goals, rate=window.rate.to(dtype),
+                      weights=weights.to(dtype), ff=int(mode == "ff"),
+                      convert=int(ee_offset_b is not None), offset_b=offset, dt=float(dt),
+                      out=out)
     return unpack_flat(out)
 
 

@@ -1,5 +1,5 @@
-"""The RL policy's observation (batched Warp kernel on torch tensors): a body-frame error
-representation. tests/oracle/observation_torch.py is the eager-torch oracle.
+"""The RL policy's observation (batched Warp kernel on torch tensors, quad_rl.observation_kernels):
+a body-frame error representation. tests/oracle/observation_torch.py is the eager-torch oracle.
 
 Base block (21 values, SPEC.md), in this order:
 
@@ -27,13 +27,12 @@ The layout is stored, by name, in every policy file (see ``ObservationLayout``).
 """
 
 from dataclasses import dataclass
-from typing import Any
 
 import torch
 
 from quad_sim.control_interface import Observation
 from quad_sim.tasks import HORIZON, ReferenceWindow
-from quad_sim.warp_core import KernelModule, array_type, as_dtype, funcs
+from quad_sim.warp_core import Kernel, as_dtype
 
 MODES = ("ff", "none")
 POINTS = ("ee", "com")
@@ -106,72 +105,14 @@ class ObservationLayout:
         return {name: obs[:, s] for name, s in self.slices.items()}
 
 
-def _build(wp):
-    f = funcs(wp)
-    wrap, vec3_at, mat3_at = f["wrap"], f["vec3_at"], f["mat3_at"]
-    goal_position, goal_velocity = f["com_goal"], f["com_goal_velocity"]
+def _kernels():
+    from quad_rl import observation_kernels
 
-    @wp.kernel
-    def observation_kernel(position: Any, velocity: Any, yaw: Any, omega_b: Any, rotation: Any,
-                           goals: Any, rate: Any, offset_b: Any, convert: int, horizon: int,
-                           out: Any):
-        """The observation vector (module docstring) of vehicle i into out[i, :]."""
-        i = wp.tid()
-        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
-        rot = mat3_at(rotation, i)
-        r_bw = wp.transpose(rot)
-        p = vec3_at(position, i)
-        e_p = r_bw @ (p - goal_position(goals, i, 0, convert, r))
-        e_v = r_bw @ (vec3_at(velocity, i) - goal_velocity(goals, rate, i, convert, r))
-        c = wp.cos(goals[i, 0, 3])
-        s = wp.sin(goals[i, 0, 3])
-        zero = type(c)(0.0)
-        r_d = wp.matrix_from_rows(wp.vector(c, -s, zero), wp.vector(s, c, zero),
-                                  wp.vector(zero, zero, type(c)(1.0)))
-        att = r_bw @ r_d
-        z_b = wp.vector(rot[2, 0], rot[2, 1], rot[2, 2])      # world z in the body frame
-        e_w = vec3_at(omega_b, i) - z_b * rate[i, 3]
-        for k in range(3):
-            out[i, k] = e_p[k]
-            for m in range(3):
-                out[i, 3 + 3 * k + m] = att[k, m]
-            out[i, 12 + k] = -z_b[k]
-            out[i, 15 + k] = e_v[k]
-            out[i, 18 + k] = e_w[k]
-        for h in range(horizon):
-            rel = r_bw @ (goal_position(goals, i, h + 1, convert, r) - p)
-            base = 21 + 4 * h
-            for k in range(3):
-                out[i, base + k] = rel[k]
-            out[i, base + 3] = wrap(goals[i, h + 1, 3] - yaw[i])
-
-    @wp.kernel
-    def com_reference_kernel(goals: Any, rate: Any, offset_b: Any, out_goals: Any,
-                             out_rate: Any):
-        """COM reference window of an EE reference (see com_reference)."""
-        i = wp.tid()
-        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
-        for k in range(goals.shape[1]):
-            p = goal_position(goals, i, k, 1, r)
-            for m in range(3):
-                out_goals[i, k, m] = p[m]
-            out_goals[i, k, 3] = goals[i, k, 3]
-        v = goal_velocity(goals, rate, i, 1, r)
-        for m in range(3):
-            out_rate[i, m] = v[m]
-        out_rate[i, 3] = rate[i, 3]
-
-    return {"observation": observation_kernel, "com_reference": com_reference_kernel}
+    return observation_kernels
 
 
-
-
-_MODULE = KernelModule(_build)
-_OBSERVATION = _MODULE.kernel("observation", lambda wp, s: [
-    array_type(wp, s, n) for n in (2, 2, 1, 2, 3, 3, 2, 1)] + [wp.int32, wp.int32,
-                                                               array_type(wp, s, 2)])
-_COM_REFERENCE = _MODULE.kernel("com_reference", lambda wp, s: [
-    array_type(wp, s, n) for n in (3, 2, 1, 3, 2)])
+_OBSERVATION = Kernel(lambda: _kernels().observation_kernel)
+_COM_REFERENCE = Kernel(lambda: _kernels().com_reference_kernel)
 
 
 def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> ReferenceWindow:
@@ -180,9 +121,9 @@ def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> Refe
     goals, rate = reference.goals, reference.rate
     out_goals, out_rate = torch.empty_like(goals), torch.empty_like(rate)
     if goals.shape[1]:
-        _COM_REFERENCE.launch(goals.shape[0], [goals, rate.to(goals.dtype),
-                                       ee_offset_b.to(goals.dtype), out_goals, out_rate],
-                              goals.dtype, goals.device)
+        _COM_REFERENCE.launch(goals.shape[0], goals.dtype, goals.device, goals=goals,
+                              rate=rate.to(goals.dtype), offset_b=ee_offset_b.to(goals.dtype),
+                              out_goals=out_goals, out_rate=out_rate)
     return ReferenceWindow(out_goals, out_rate)
 
 
@@ -237,8 +178,9 @@ def observation_from_point(
     out = torch.empty(n, layout.size, dtype=dtype, device=device)
     offset = (torch.zeros(3, dtype=dtype, device=device) if com_offset_b is None
               else as_dtype(com_offset_b, dtype))
-    _OBSERVATION.launch(n, [position_w, velocity_w, as_dtype(yaw, dtype), as_dtype(omega_b, dtype),
-                            as_dtype(rotation_wb, dtype), as_dtype(goals, dtype),
-                            as_dtype(reference.rate, dtype), offset, int(com_offset_b is not None),
-                            h, out], dtype, device)
+    _OBSERVATION.launch(n, dtype, device, position=position_w, velocity=velocity_w,
+                        yaw=as_dtype(yaw, dtype), omega_b=as_dtype(omega_b, dtype),
+                        rotation=as_dtype(rotation_wb, dtype), goals=as_dtype(goals, dtype),
+                        rate=as_dtype(reference.rate, dtype), offset_b=offset,
+                        convert=int(com_offset_b is not None), horizon=h, out=out)
     return out

@@ -7,7 +7,8 @@ from typing import Any
 
 import torch
 
-from quad_sim.warp_core import Kernel, array_type, rotation_funcs
+from quad_sim.warp_core import ClosureKernel as Kernel
+from quad_sim.warp_core import array_type, rotation_funcs
 
 
 def hat(v: torch.Tensor) -> torch.Tensor:

@@ -1,13 +1,12 @@
 """Batched vehicle state and the per-vehicle physical constants the dynamics use."""
 
 from dataclasses import dataclass, fields
-from typing import Any
 
 import torch
 
 from quad_sim.rotation import quat_to_matrix
 from quad_sim.vehicles import GRAVITY, VehicleParams
-from quad_sim.warp_core import Kernel, array_type, as_dtype, funcs, rotation_funcs
+from quad_sim.warp_core import Kernel, as_dtype
 
 
 @dataclass(frozen=True)
@@ -168,44 +167,23 @@ class PointState:
     """(N, 3, 3) body attitude."""
 
 
-def _build(wp):
-    vec3_at = funcs(wp)["vec3_at"]
-    quat_to_matrix_w = rotation_funcs(wp)["quat_to_matrix"]
+def _kernels():
+    from quad_sim import state_kernels
 
-    @wp.kernel
-    def point_kernel(position: Any, velocity: Any, quaternion: Any, omega: Any, offset_b: Any,
-                     out: Any):
-        """out (N, 19) = [p (m), v (m/s), yaw (rad), omega_w (rad/s), R_wb row-major] of the
-        point at offset_b (body, m): p + R r, v + R (omega_b x r), R omega_b, atan2(R10, R00)."""
-        i = wp.tid()
-        rot = quat_to_matrix_w(wp.vector(quaternion[i, 0], quaternion[i, 1], quaternion[i, 2],
-                                         quaternion[i, 3]))
-        r = wp.vector(offset_b[0], offset_b[1], offset_b[2])
-        om = vec3_at(omega, i)
-        p = vec3_at(position, i) + rot @ r
-        v = vec3_at(velocity, i) + rot @ wp.cross(om, r)
-        w = rot @ om
-        for k in range(3):
-            out[i, k] = p[k]
-            out[i, 3 + k] = v[k]
-            out[i, 7 + k] = w[k]
-            for c in range(3):
-                out[i, 10 + 3 * k + c] = rot[k, c]
-        out[i, 6] = wp.atan2(rot[1, 0], rot[0, 0])
-
-    return point_kernel
+    return state_kernels
 
 
-_POINT = Kernel(_build, lambda wp, s: [array_type(wp, s, n) for n in (2, 2, 2, 2, 1, 2)], [])
+_POINT = Kernel(lambda: _kernels().point_kernel)
 
 
 def point_state(state: State, offset_b: torch.Tensor) -> PointState:
     """Kinematics of the point at `offset_b` (3,) (body frame, m) from the COM:
-    p = p_com + R r, v = v_com + R (omega_b x r) (one Warp kernel)."""
+    p = p_com + R r, v = v_com + R (omega_b x r) (one Warp kernel, quad_sim.state_kernels)."""
     x = state.position_w
     n, dtype = x.shape[0], x.dtype
     out = torch.empty(n, 19, dtype=dtype, device=x.device)
-    _POINT.launch(n, [x, state.velocity_w, state.quaternion_wb, state.omega_b,
-                      as_dtype(offset_b, dtype), out], dtype, x.device)
+    _POINT.launch(n, dtype, x.device, position=x, velocity=state.velocity_w,
+                  quaternion=state.quaternion_wb, omega=state.omega_b,
+                  offset_b=as_dtype(offset_b, dtype), out=out)
     return PointState(out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10],
                       out[:, 10:19].unflatten(1, (3, 3)))

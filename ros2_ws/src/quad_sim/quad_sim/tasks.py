@@ -5,15 +5,14 @@ frequency w (rad/s), phase phi (rad) and offset delta (m or rad) uniformly and i
 per component, plus the initial conditions of the vehicle relative to the reference.
 
 g(t), its derivatives and the reference window are evaluated by Warp kernels (one thread per
-episode; tests/oracle/tasks_torch.py is the eager-torch oracle)."""
+episode; quad_sim.tasks_kernels; tests/oracle/tasks_torch.py is the eager-torch oracle)."""
 
 import math
 from dataclasses import dataclass
-from typing import Any
 
 import torch
 
-from quad_sim.warp_core import KernelModule, array_type
+from quad_sim.warp_core import Kernel
 
 HORIZON = 10
 """Number of future reference waypoints (H) every controller sees in 'ff' mode."""
@@ -79,61 +78,14 @@ def get_task(name: str) -> TaskSpec:
     return TASKS[name]
 
 
-def _build(wp):
-    @wp.func
-    def sinusoid(amplitude: Any, frequency: Any, phase: Any, t: Any, n: int):
-        """n-th time derivative of A sin(w t + phi): A w^n sin(w t + phi + n pi/2)."""
-        nf = type(t)(n)
-        return (amplitude * wp.pow(frequency, nf)
-                * wp.sin(frequency * t + phase + nf * type(t)(HALF_PI)))
+def _kernels():
+    from quad_sim import tasks_kernels
 
-    @wp.kernel
-    def derivatives_kernel(amplitude: Any, frequency: Any, phase: Any, offset: Any, t: Any,
-                           order: int, out: Any):
-        """out (N, order + 1, 4): g and its derivatives at t[i] (m, rad, per s^n)."""
-        i = wp.tid()
-        for c in range(4):
-            for n in range(order + 1):
-                v = sinusoid(amplitude[i, c], frequency[i, c], phase[i, c], t[i], n)
-                if n == 0:
-                    v = v + offset[i, c]
-                out[i, n, c] = v
-
-    @wp.kernel
-    def window_kernel(amplitude: Any, frequency: Any, phase: Any, offset: Any, t: Any,
-                      horizon: int, dt: Any, goals: Any, rate: Any):
-        """goals (N, H + 1, 4) = g(t + k dt), k = 0..H; rate (N, 4) = g'(t).
-
-        The phase advances by w dt per sample: (cos, sin) of the sample angle are rotated by
-        (cos w dt, sin w dt) instead of evaluating H + 1 sines (exact up to rounding, ~1e-16
-        relative per sample in float64)."""
-        i = wp.tid()
-        for c in range(4):
-            a = amplitude[i, c]
-            w = frequency[i, c]
-            angle = w * t[i] + phase[i, c]
-            sn = wp.sin(angle)
-            cs = wp.cos(angle)
-            step_c = wp.cos(w * dt)
-            step_s = wp.sin(w * dt)
-            for k in range(horizon + 1):
-                goals[i, k, c] = a * sn + offset[i, c]
-                sn_next = sn * step_c + cs * step_s
-                cs = cs * step_c - sn * step_s
-                sn = sn_next
-            rate[i, c] = sinusoid(a, w, phase[i, c], t[i], 1)
-
-    return {"derivatives": derivatives_kernel, "window": window_kernel}
+    return tasks_kernels
 
 
-
-
-_MODULE = KernelModule(_build)
-_DERIVATIVES = _MODULE.kernel("derivatives", lambda wp, s: [
-    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, array_type(wp, s, 3)])
-_WINDOW = _MODULE.kernel("window", lambda wp, s: [
-    array_type(wp, s, 2)] * 4 + [array_type(wp, s, 1), wp.int32, s, array_type(wp, s, 3),
-                                 array_type(wp, s, 2)])
+_DERIVATIVES = Kernel(lambda: _kernels().derivatives_kernel)
+_WINDOW = Kernel(lambda: _kernels().window_kernel)
 
 
 @dataclass(frozen=True)
@@ -144,6 +96,11 @@ class Trajectory:
     frequency: torch.Tensor
     phase: torch.Tensor
     offset: torch.Tensor
+
+    def _arrays(self) -> dict:
+        """The trajectory as the kernels' named arguments."""
+        return dict(amplitude=self.amplitude, frequency=self.frequency, phase=self.phase,
+                    offset=self.offset)
 
     def times(self, t: torch.Tensor | float) -> torch.Tensor:
         """Times t (scalar or (N,)) as an (N,) tensor of this trajectory's dtype and device."""
@@ -157,8 +114,8 @@ class Trajectory:
         t = self.times(t)
         a = self.amplitude
         out = torch.empty(a.shape[0], order + 1, 4, dtype=a.dtype, device=a.device)
-        _DERIVATIVES.launch(a.shape[0], [a, self.frequency, self.phase, self.offset, t,
-                                         int(order), out], a.dtype, a.device)
+        _DERIVATIVES.launch(a.shape[0], a.dtype, a.device, **self._arrays(), t=t,
+                            order=int(order), out=out)
         return out
 
     def at(self, t: torch.Tensor | float) -> torch.Tensor:
@@ -174,8 +131,8 @@ class Trajectory:
         n = a.shape[0]
         goals = torch.empty(n, horizon + 1, 4, dtype=a.dtype, device=a.device)
         rate = torch.empty(n, 4, dtype=a.dtype, device=a.device)
-        _WINDOW.launch(n, [a, self.frequency, self.phase, self.offset, t, int(horizon),
-                           float(dt), goals, rate], a.dtype, a.device)
+        _WINDOW.launch(n, a.dtype, a.device, **self._arrays(), t=t, horizon=int(horizon),
+                       dt=float(dt), goals=goals, rate=rate)
         return ReferenceWindow(goals, rate)
 
     def index(self, idx) -> "Trajectory":

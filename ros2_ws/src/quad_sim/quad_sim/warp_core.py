@@ -12,10 +12,11 @@ seeing torch tensors.
   recorded launch so that a batch of one costs microseconds.
 """
 
-import math
 import os
 import sys
 import threading
+import time
+from typing import Any
 
 import torch
 
@@ -60,36 +61,142 @@ def as_dtype(t: torch.Tensor, dtype) -> torch.Tensor:
     return t if t.dtype == dtype else t.to(dtype)
 
 
+WARP_VERSIONS = ((1, 19), (1, 20))
+"""Warp releases (major, minor) whose private launch internals `warp_internals` knows."""
+
+
+def warp_internals():
+    """The two private Warp functions this module uses, behind one version check:
+    (resolve_launch_block_dim(device, block_dim), build_launch_bounds(shape, kernel_dim)).
+    A Warp release outside WARP_VERSIONS raises a clear error instead of failing later."""
+    wp = init()
+    version = tuple(int(x) for x in wp.__version__.split(".")[:2])
+    if version not in WARP_VERSIONS:
+        raise RuntimeError(f"quad_sim.warp_core knows Warp {WARP_VERSIONS}, not "
+                           f"{wp.__version__}: check warp_internals() and pin warp-lang")
+    from warp._src.context import _build_launch_bounds_from_tuple, _resolve_launch_block_dim
+
+    return _resolve_launch_block_dim, _build_launch_bounds_from_tuple
+
+
 def _announce_compile(module, device: str) -> None:
     """Say once per process, before the first build, that kernels are being compiled (their
     binaries are not in the kernel cache yet: a fresh machine or a changed kernel)."""
     wp = init()
     if _WARNED:
         return
-    try:
-        from warp._src.context import _resolve_launch_block_dim
-
-        block_dim = _resolve_launch_block_dim(wp.get_device(device), None)
-        cached = os.path.isdir(os.path.join(wp.config.kernel_cache_dir,
-                                            module.get_module_identifier(block_dim)))
-    except Exception:  # pragma: no cover - cache layout is Warp-internal
-        cached = True
+    resolve_block_dim, _ = warp_internals()
+    block_dim = resolve_block_dim(wp.get_device(device), None)
+    cached = os.path.isdir(os.path.join(wp.config.kernel_cache_dir,
+                                        module.get_module_identifier(block_dim)))
     if not cached:
         _WARNED.add(module.name)
         print(f"quad_sim: compiling Warp kernels once for {device} (a few seconds per module; "
               f"cached in {wp.config.kernel_cache_dir})", file=sys.stderr, flush=True)
 
 
+def overload_types(wp, kernel, scalar) -> list:
+    """The concrete argument types of a generic kernel for one scalar type: an array of
+    dtype Any becomes an array of `scalar` (same ndim), an Any scalar becomes `scalar`,
+    concrete types (int, bool arrays) stay."""
+    types = []
+    for arg in kernel.adj.args:
+        t = arg.type
+        if wp.types.is_array(t) and t.dtype is Any:
+            t = wp.array(dtype=scalar, ndim=t.ndim)
+        elif t is Any:
+            t = scalar
+        types.append(t)
+    return types
+
+
+def instantiate(*kernels) -> None:
+    """Register the float32 and float64 overloads of module-level generic kernels (a kernels
+    module calls this once at import, for all of its kernels, so that its Warp module's hash —
+    its kernel-cache entry — never depends on which kernel or dtype ran first)."""
+    wp = init()
+    for kernel in kernels:
+        _OVERLOADS[kernel] = {
+            torch_dtype: (wp.overload(kernel, overload_types(wp, kernel, getattr(wp, name))),
+                          overload_types(wp, kernel, getattr(wp, name)))
+            for torch_dtype, name in SCALARS.items()}
+
+
+_OVERLOADS: dict = {}
+
+
 class Kernel:
-    """A generic Warp kernel and its recorded launches, one per (scalar type, device).
+    """Launches of one module-level generic Warp kernel, one recorded launch per (scalar
+    type, device).
 
-    signature(wp, scalar) returns the concrete argument types of the kernel for a scalar type
-    (wp.float32 or wp.float64); `launch(dim, args, dtype, device)` runs it with args given as
-    torch tensors (passed as zero-copy descriptors, any strides) or Python scalars.
+    load() returns the kernel (it imports the kernels module, so Warp loads on the first
+    launch, not at import). `launch(dim, dtype, device, **args)` runs it with every argument
+    named as in the kernel's signature: torch tensors (zero-copy descriptors, any strides) or
+    Python scalars."""
 
-    group: the Kernel objects of one Python module (one Warp module). Every overload of the
-    group is registered on the first use of any of them, so that the module's hash (its
-    kernel-cache entry) does not depend on which kernel or dtype ran first."""
+    def __init__(self, load):
+        self._load = load
+        self._kernel = None
+        self._names = None
+        self._launches = {}
+        _ALL_KERNELS.append(self)
+
+    @property
+    def kernel(self):
+        if self._kernel is None:
+            kernel = self._load()
+            if kernel not in _OVERLOADS:
+                raise RuntimeError(f"kernel {kernel.key} has no overloads: its module must "
+                                   "call warp_core.instantiate(...)")
+            self._names = [a.label for a in kernel.adj.args]
+            self._kernel = kernel
+        return self._kernel
+
+    @property
+    def name(self) -> str:
+        return self.kernel.key
+
+    def _record(self, dtype, device: str):
+        wp = init()
+        if dtype not in SCALARS:
+            raise TypeError(f"Warp kernels run in float32 or float64, not {dtype}")
+        overload, types = _OVERLOADS[self.kernel][dtype]
+        _announce_compile(overload.module, device)
+        params = [_default(wp, t) for t in types]
+        cmd = wp.launch(overload, dim=1, inputs=params, device=device, record_cmd=True)
+        return _Replay(cmd, [wp.types.is_array(t) for t in types])
+
+    def launch(self, dim: int, dtype, device, **args) -> None:
+        """Run the kernel over dim threads with its arguments by name."""
+        device = warp_device(device)
+        replay = self._launches.get((dtype, device))
+        if replay is None:
+            replay = self._launches[(dtype, device)] = self._record(dtype, device)
+        try:
+            ordered = [args[name] for name in self._names]
+        except KeyError as missing:
+            raise TypeError(f"kernel {self.name} needs argument {missing}") from None
+        if len(args) != len(ordered):
+            extra = sorted(set(args) - set(self._names))
+            raise TypeError(f"kernel {self.name} has no argument(s) {extra}")
+        if dim > 0:
+            if _COUNTING:
+                start = time.perf_counter()
+                replay(dim, ordered)
+                _count(self, dim, time.perf_counter() - start)
+            else:
+                replay(dim, ordered)
+
+
+class ClosureKernel:
+    """A generic Warp kernel built inside a closure (`build(wp)`) with a hand-written
+    signature(wp, scalar), launched with positional args: the older form, kept for the
+    modules not yet moved to module-level kernels (quad_eval.objective,
+    quad_gc.reference_derivatives, quad_sim.rotation).
+
+    group: the ClosureKernel objects of one Python module (one Warp module). Every overload
+    of the group is registered on the first use of any of them, so that the module's hash
+    does not depend on which kernel or dtype ran first."""
 
     def __init__(self, build, signature, group: list):
         self._build = build
@@ -107,6 +214,13 @@ class Kernel:
             for torch_dtype, name in SCALARS.items():
                 types = self._signature(wp, getattr(wp, name))
                 self._overloads[torch_dtype] = (wp.overload(kernel, types), types)
+
+    @property
+    def name(self) -> str:
+        """The kernel's Python function name ('?' before its first launch)."""
+        for overload, _ in (self._overloads or {}).values():
+            return overload.func.__name__
+        return "?"
 
     def _record(self, dtype, device: str):
         wp = init()
@@ -128,7 +242,12 @@ class Kernel:
         if replay is None:
             replay = self._launches[key] = self._record(dtype, device)
         if dim > 0:
-            replay(dim, args)
+            if _COUNTING:
+                start = time.perf_counter()
+                replay(dim, args)
+                _count(self, dim, time.perf_counter() - start)
+            else:
+                replay(dim, args)
 
 
 class KernelModule:
@@ -146,8 +265,34 @@ class KernelModule:
             self._parts.update(self._build(wp))
         return self._parts
 
-    def kernel(self, name: str, signature) -> Kernel:
-        return Kernel(lambda wp: self.parts(wp)[name], signature, self.group)
+    def kernel(self, name: str, signature) -> ClosureKernel:
+        return ClosureKernel(lambda wp: self.parts(wp)[name], signature, self.group)
+
+
+_COUNTING = []
+"""The open `count_launches` records (profiling only; empty: no timing on the hot path)."""
+
+
+def _count(kernel, dim: int, seconds: float) -> None:
+    for record in _COUNTING:
+        entry = record.setdefault(kernel.name, {"launches": 0, "threads": 0, "seconds": 0.0})
+        entry["launches"] += 1
+        entry["threads"] += dim
+        entry["seconds"] += seconds
+
+
+class count_launches:  # noqa: N801 - used as a context manager, like a function
+    """Count the kernel launches made inside `with count_launches() as record:`: record is
+    {kernel name: {'launches', 'threads' (summed dim), 'seconds' (wall time inside launch)}}
+    (bench/ profiling; adds a timer per launch while open)."""
+
+    def __enter__(self) -> dict:
+        self.record = {}
+        _COUNTING.append(self.record)
+        return self.record
+
+    def __exit__(self, *exc) -> None:
+        _COUNTING.remove(self.record)
 
 
 PARALLEL_MIN = 1024
@@ -173,13 +318,13 @@ def _pool():
     return _POOL["executor"]
 
 
-def warm_up(device="cpu") -> None:
+def warm_up(device="cpu", dtypes=tuple(SCALARS)) -> None:
     """Initialise Warp and load (compiling once, on a cold cache) the module of every kernel
-    imported so far, in both dtypes: a node calls this while it starts, so that its first
-    control step does not pay the ~1 s of Warp initialisation and module loading."""
+    imported so far, in `dtypes` (default both): a node calls this while it starts, so that
+    its first control step does not pay the ~1 s of Warp initialisation and module loading."""
     device = warp_device(device)
     for kernel in list(_ALL_KERNELS):
-        for dtype in SCALARS:
+        for dtype in dtypes:
             if (dtype, device) not in kernel._launches:
                 kernel._launches[(dtype, device)] = kernel._record(dtype, device)
 
@@ -252,8 +397,7 @@ class _Replay:
         independent, so the result equals one launch."""
         import ctypes
 
-        from warp._src.context import _build_launch_bounds_from_tuple
-
+        _, build_launch_bounds = warp_internals()
         threads = cpu_threads()
         edges = [dim * k // threads for k in range(threads + 1)]
         calls = []
@@ -264,7 +408,7 @@ class _Replay:
                     c = getattr(chunk, f"a{i}")
                     c.data = a.data_ptr() + start * a.stride(0) * a.element_size()
                     c.shape[0] = stop - start
-            bounds = _build_launch_bounds_from_tuple((stop - start,),
+            bounds = build_launch_bounds((stop - start,),
                                                      self.cmd.kernel.adj.kernel_dim)
             calls.append((bounds, chunk))
         forward = self.cmd.hooks.forward
@@ -282,75 +426,13 @@ def _default(wp, t):
     return t(0)
 
 
-_FUNCS = {}
-PI = math.pi
-TWO_PI = 2.0 * math.pi
-"""Module constants, read by the kernels in the precision of their scalar type (a Python float
-expression inside a kernel would be evaluated in float32)."""
-
-
 def funcs(wp) -> dict:
-    """Warp functions shared by the kernels of several packages (one home per formula)."""
-    if _FUNCS:
-        return _FUNCS
-    from typing import Any
+    """The shared Warp functions of quad_sim.kernel_maths by name (for the closure-built
+    kernels; module-level kernels import them directly)."""
+    from quad_sim import kernel_maths as m
 
-    @wp.func
-    def wrap(a: Any):
-        """Angle wrapped to [-pi, pi) rad, as torch.remainder(a + pi, 2 pi) - pi."""
-        two_pi = type(a)(TWO_PI)
-        m = wp.mod(a + type(a)(PI), two_pi)
-        if m < type(a)(0.0):
-            m = m + two_pi
-        return m - type(a)(PI)
-
-    @wp.func
-    def yaw_rotate(yaw: Any, r: Any):
-        """Rz(yaw) r (world rotation about z of a 3-vector)."""
-        c = wp.cos(yaw)
-        s = wp.sin(yaw)
-        return wp.vector(c * r[0] - s * r[1], s * r[0] + c * r[1], r[2])
-
-    @wp.func
-    def vec3_at(a: Any, i: int):
-        """Row i of an (N, 3) array as a vector."""
-        return wp.vector(a[i, 0], a[i, 1], a[i, 2])
-
-    @wp.func
-    def vec4_at(a: Any, i: int):
-        """Row i of an (N, 4) array as a vector."""
-        return wp.vector(a[i, 0], a[i, 1], a[i, 2], a[i, 3])
-
-    @wp.func
-    def mat3_at(a: Any, i: int):
-        """Entry i of an (N, 3, 3) array as a matrix."""
-        return wp.matrix_from_rows(wp.vector(a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]),
-                                   wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
-                                   wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
-
-    @wp.func
-    def com_goal(goals: Any, i: int, k: int, convert: int, r: Any):
-        """Goal position k of vehicle i (m, world); with convert, that of the COM under a level
-        vehicle at the goal yaw holding its end-effector (body offset r) on the goal:
-        p_com = p_ee - Rz(psi_d) r (the EE -> COM reference conversion of GC and RL)."""
-        p = wp.vector(goals[i, k, 0], goals[i, k, 1], goals[i, k, 2])
-        if convert != 0:
-            p = p - yaw_rotate(goals[i, k, 3], r)
-        return p
-
-    @wp.func
-    def com_goal_velocity(goals: Any, rate: Any, i: int, convert: int, r: Any):
-        """v_d of vehicle i (m/s, world); with convert, the COM's:
-        v_com = v_ee - psi_d' z_W x (Rz(psi_d) r) (the time derivative of com_goal)."""
-        v = wp.vector(rate[i, 0], rate[i, 1], rate[i, 2])
-        if convert != 0:
-            arm = yaw_rotate(goals[i, 0, 3], r)
-            v = v - wp.vector(-rate[i, 3] * arm[1], rate[i, 3] * arm[0], type(arm[0])(0.0))
-        return v
-
-    _FUNCS.update(wrap=wrap, yaw_rotate=yaw_rotate, vec3_at=vec3_at, vec4_at=vec4_at,
-                  mat3_at=mat3_at, com_goal=com_goal, com_goal_velocity=com_goal_velocity)
-    return _FUNCS
+    return {name: getattr(m, name) for name in ("wrap", "yaw_rotate", "vec3_at", "vec4_at",
+                                                 "mat3_at", "com_goal", "com_goal_velocity")}
 
 
 def array_type(wp, scalar, ndim: int):
@@ -358,31 +440,9 @@ def array_type(wp, scalar, ndim: int):
     return wp.array(dtype=scalar, ndim=ndim)
 
 
-_ROTATION = {}
-
-
 def rotation_funcs(wp) -> dict:
-    """quat_to_matrix as a Warp function (the formula of quad_sim.rotation.quat_to_matrix)."""
-    if _ROTATION:
-        return _ROTATION
-    from typing import Any
+    """quat_to_matrix as a Warp function (quad_sim.kernel_maths; the formula of
+    quad_sim.rotation.quat_to_matrix)."""
+    from quad_sim import kernel_maths as m
 
-    @wp.func
-    def quat_to_matrix(q: Any):
-        """R_wb of a unit quaternion q = (x, y, z, w)."""
-        one = type(q[0])(1.0)
-        two = type(q[0])(2.0)
-        x = q[0]
-        y = q[1]
-        z = q[2]
-        w = q[3]
-        xx = x * x
-        yy = y * y
-        zz = z * z
-        return wp.matrix_from_rows(
-            wp.vector(one - two * (yy + zz), two * (x * y - w * z), two * (x * z + w * y)),
-            wp.vector(two * (x * y + w * z), one - two * (xx + zz), two * (y * z - w * x)),
-            wp.vector(two * (x * z - w * y), two * (y * z + w * x), one - two * (xx + yy)))
-
-    _ROTATION.update(quat_to_matrix=quat_to_matrix)
-    return _ROTATION
+    return {"quat_to_matrix": m.quat_to_matrix}
