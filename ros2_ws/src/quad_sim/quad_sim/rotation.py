@@ -1,14 +1,12 @@
 """Batched rotation helpers (torch). Quaternions are (x, y, z, w) as in geometry_msgs;
 rotation matrices map body vectors to the world frame (R_wb). quat_to_matrix is the Warp
-function the kernels use (quad_sim.warp_core.rotation_funcs), launched on any leading shape."""
+function the kernels use (quad_sim.kernel_maths), launched on any leading shape."""
 
 import math
-from typing import Any
 
 import torch
 
-from quad_sim.warp_core import ClosureKernel as Kernel
-from quad_sim.warp_core import array_type, rotation_funcs
+from quad_sim.warp_core import Kernel
 
 
 def hat(v: torch.Tensor) -> torch.Tensor:
@@ -26,29 +24,20 @@ def vee(m: torch.Tensor) -> torch.Tensor:
     return torch.stack((m[..., 2, 1], m[..., 0, 2], m[..., 1, 0]), -1)
 
 
-def _build(wp):
-    quat_to_matrix_w = rotation_funcs(wp)["quat_to_matrix"]
+def _matrix_kernel():
+    from quad_sim import state_kernels
 
-    @wp.kernel
-    def matrix_kernel(q: Any, out: Any):
-        """out (M, 3, 3) = R_wb of the quaternions q (M, 4)."""
-        i = wp.tid()
-        r = quat_to_matrix_w(wp.vector(q[i, 0], q[i, 1], q[i, 2], q[i, 3]))
-        for k in range(3):
-            for c in range(3):
-                out[i, k, c] = r[k, c]
-
-    return matrix_kernel
+    return state_kernels.matrix_kernel
 
 
-_MATRIX = Kernel(_build, lambda wp, s: [array_type(wp, s, 2), array_type(wp, s, 3)], [])
+_MATRIX = Kernel(_matrix_kernel)
 
 
 def quat_to_matrix(q: torch.Tensor) -> torch.Tensor:
     """Unit quaternions (..., 4) as (x, y, z, w) -> rotation matrices (..., 3, 3)."""
     flat = q.reshape(-1, 4)
     out = torch.empty(flat.shape[0], 3, 3, dtype=q.dtype, device=q.device)
-    _MATRIX.launch(flat.shape[0], [flat, out], q.dtype, q.device)
+    _MATRIX.launch(flat.shape[0], q.dtype, q.device, q=flat, out=out)
     return out.reshape(*q.shape[:-1], 3, 3)
 
 

@@ -5,7 +5,7 @@ from typing import Any
 
 import warp as wp
 
-from quad_sim.kernel_maths import A1, A2, quat_to_matrix, vec3_at, vec3_of, vec4_at
+from quad_sim.kernel_maths import A1, A2, A3, quat_to_matrix, vec3_at, vec3_of, vec4_at
 from quad_sim.warp_core import instantiate
 
 
@@ -42,4 +42,14 @@ def point_kernel(position: A2, velocity: A2, quaternion: A2, omega: A2, offset_b
     write_point(out, i, p, v, yaw, w, rot)
 
 
-instantiate(point_kernel)
+@wp.kernel
+def matrix_kernel(q: A2, out: A3):
+    """out (M, 3, 3) = R_wb of the quaternions q (M, 4) (quad_sim.rotation.quat_to_matrix)."""
+    i = wp.tid()
+    r = quat_to_matrix(vec4_at(q, i))
+    for k in range(3):
+        for c in range(3):
+            out[i, k, c] = r[k, c]
+
+
+instantiate(point_kernel, matrix_kernel)

@@ -1,15 +1,19 @@
-"""Plumbing for the fused NVIDIA Warp kernels of the per-vehicle work (physics step, ...).
+"""Launch plumbing for the fused NVIDIA Warp kernels of the per-vehicle work (physics step, ...).
 
-One kernel source serves the CPU (compiled to native code) and CUDA. Kernels are generic in the
-scalar type (`typing.Any`) and instantiated for float32 and float64; they read and write torch
-tensors in place through zero-copy views (no copies, no Warp arrays kept alive), so callers keep
-seeing torch tensors.
+One kernel source serves the CPU (compiled to native code) and CUDA. The kernels are declared at
+module level in the *_kernels modules (quad_sim.kernel_maths holds the shared Warp functions),
+generic in the scalar type (`typing.Any`) and instantiated there for float32 and float64
+(`instantiate`); they read and write torch tensors in place through zero-copy views (no copies,
+no Warp arrays kept alive), so callers keep seeing torch tensors.
 
 * `init()` initialises Warp once, quietly. Compiled modules are cached on disk (by default in
   ~/.cache/warp); the first use of a module on a machine prints one line saying that it is
   compiling kernels once.
-* `Kernel` launches one generic kernel on the dtype and device of its tensors, replaying a
-  recorded launch so that a batch of one costs microseconds.
+* `Kernel` launches one generic kernel with named arguments on the dtype and device of its
+  tensors, replaying a recorded launch so that a batch of one costs microseconds. It imports
+  its kernels module on the first launch, so importing the packages does not load Warp.
+* `warp_internals()`: the private Warp functions used here, behind one version check.
+* `count_launches()`: launches and their time (profiling).
 """
 
 import os
@@ -188,87 +192,6 @@ class Kernel:
                 replay(dim, ordered)
 
 
-class ClosureKernel:
-    """A generic Warp kernel built inside a closure (`build(wp)`) with a hand-written
-    signature(wp, scalar), launched with positional args: the older form, kept for the
-    modules not yet moved to module-level kernels (quad_eval.objective,
-    quad_gc.reference_derivatives, quad_sim.rotation).
-
-    group: the ClosureKernel objects of one Python module (one Warp module). Every overload
-    of the group is registered on the first use of any of them, so that the module's hash
-    does not depend on which kernel or dtype ran first."""
-
-    def __init__(self, build, signature, group: list):
-        self._build = build
-        self._signature = signature
-        self._overloads = None
-        self._launches = {}
-        self._group = group
-        group.append(self)
-        _ALL_KERNELS.append(self)
-
-    def _register(self, wp):
-        if self._overloads is None:
-            kernel = self._build(wp)
-            self._overloads = {}
-            for torch_dtype, name in SCALARS.items():
-                types = self._signature(wp, getattr(wp, name))
-                self._overloads[torch_dtype] = (wp.overload(kernel, types), types)
-
-    @property
-    def name(self) -> str:
-        """The kernel's Python function name ('?' before its first launch)."""
-        for overload, _ in (self._overloads or {}).values():
-            return overload.func.__name__
-        return "?"
-
-    def _record(self, dtype, device: str):
-        wp = init()
-        for k in self._group:
-            k._register(wp)
-        if dtype not in SCALARS:
-            raise TypeError(f"Warp kernels run in float32 or float64, not {dtype}")
-        overload, types = self._overloads[dtype]
-        _announce_compile(overload.module, device)
-        params = [_default(wp, t) for t in types]
-        cmd = wp.launch(overload, dim=1, inputs=params, device=device, record_cmd=True)
-        return _Replay(cmd, [wp.types.is_array(t) for t in types])
-
-    def launch(self, dim: int, args: list, dtype, device) -> None:
-        """Run the kernel over dim threads; args in the kernel's order."""
-        device = warp_device(device)
-        key = (dtype, device)
-        replay = self._launches.get(key)
-        if replay is None:
-            replay = self._launches[key] = self._record(dtype, device)
-        if dim > 0:
-            if _COUNTING:
-                start = time.perf_counter()
-                replay(dim, args)
-                _count(self, dim, time.perf_counter() - start)
-            else:
-                replay(dim, args)
-
-
-class KernelModule:
-    """The Warp functions and kernels of one Python module: `build(wp) -> {name: func or
-    kernel}` runs once, on first use; `kernel(name, signature)` declares one of them as a
-    launchable Kernel of the module's group (so its overloads are registered together)."""
-
-    def __init__(self, build):
-        self._build = build
-        self._parts: dict = {}
-        self.group: list = []
-
-    def parts(self, wp) -> dict:
-        if not self._parts:
-            self._parts.update(self._build(wp))
-        return self._parts
-
-    def kernel(self, name: str, signature) -> ClosureKernel:
-        return ClosureKernel(lambda wp: self.parts(wp)[name], signature, self.group)
-
-
 _COUNTING = []
 """The open `count_launches` records (profiling only; empty: no timing on the hot path)."""
 
@@ -424,25 +347,3 @@ def _default(wp, t):
     if wp.types.is_array(t):
         return None
     return t(0)
-
-
-def funcs(wp) -> dict:
-    """The shared Warp functions of quad_sim.kernel_maths by name (for the closure-built
-    kernels; module-level kernels import them directly)."""
-    from quad_sim import kernel_maths as m
-
-    return {name: getattr(m, name) for name in ("wrap", "yaw_rotate", "vec3_at", "vec4_at",
-                                                 "mat3_at", "com_goal", "com_goal_velocity")}
-
-
-def array_type(wp, scalar, ndim: int):
-    """wp.array of `scalar` with ndim dimensions."""
-    return wp.array(dtype=scalar, ndim=ndim)
-
-
-def rotation_funcs(wp) -> dict:
-    """quat_to_matrix as a Warp function (quad_sim.kernel_maths; the formula of
-    quad_sim.rotation.quat_to_matrix)."""
-    from quad_sim import kernel_maths as m
-
-    return {"quat_to_matrix": m.quat_to_matrix}
