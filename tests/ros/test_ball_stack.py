@@ -1,5 +1,6 @@
 """Ball catching through the nodes: a brief lockstep benchmark of the task ball-1.53 (ball_node
-instead of trajectory_node), its bag (ball odometry, markers), the catches counted by `analyze`
+instead of trajectory_node; the nodes in one process, since what is checked is the graph and
+its messages, not the processes: tests/ros/test_stack.py runs them apart), its bag (ball odometry, markers), the catches counted by `analyze`
 and their parity with the batched offline ball-catching evaluation."""
 
 import numpy as np
@@ -20,7 +21,7 @@ def run(tmp_path_factory):
     res = run_cli("quad_eval.benchmark.cli",
                   ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
                    f"gc:{GC}", "--episodes", str(EVALUATIONS), "--runs-dir", str(out),
-                   "--name", "b"], new_domain())
+                   "--name", "b", "--single-process"], new_domain())
     assert res.returncode == 0, res.stdout + res.stderr
     return {"bag": out / "b" / "bag", "dir": out / "b", "stdout": res.stdout}
 

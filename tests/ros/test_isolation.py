@@ -184,7 +184,8 @@ def test_nan_command_is_scored_as_offline(tmp_path):
 
     res = run_cli("quad_eval.benchmark.cli",
                   ["--controllers", "factory:pd_controller:make_nan", "--episodes", "1",
-                   "--steps", "30", "--runs-dir", str(tmp_path), "--name", "n", "--no-report"],
+                   "--steps", "30", "--runs-dir", str(tmp_path), "--name", "n", "--no-report",
+                   "--single-process"],  # the scoring is checked, not the processes
                   new_domain())
     assert "non-finite command" in res.stderr, res.stderr
     (row,) = list(csv.DictReader(open(tmp_path / "n" / "metrics.csv")))
