@@ -112,3 +112,13 @@ class SearchSpace:
     def to_dict(self) -> dict:
         return {"parameters": {p.name: {"low": p.low, "high": p.high, "log": p.log,
                                         "integer": p.integer} for p in self.parameters}}
+
+
+def midpoint(space: SearchSpace) -> dict:
+    """{name: the middle of its range} (geometric middle on a log scale, rounded for an
+    integer): a valid set of values, e.g. to check a factory before any trial runs."""
+    out = {}
+    for p in space.parameters:
+        mid = math.sqrt(p.low * p.high) if p.log else 0.5 * (p.low + p.high)
+        out[p.name] = round(mid) if p.integer else float(mid)
+    return out
