@@ -115,3 +115,19 @@ def test_the_factory_declares_every_gain_and_refuses_bad_ones():
         build_factory_controller(SPEC, quad, torch.float32, params={"kp": 2.0})
     with pytest.raises(ValueError, match="max_tilt must be in"):
         build_factory_controller(SPEC, quad, torch.float32, params={"max_tilt": 2.0})
+
+
+def test_the_declared_search_space_names_factory_parameters_around_the_defaults():
+    from pathlib import Path
+
+    from quad_sim.controller_factory import check_params, import_factory
+    from training.search_space import SearchSpace
+
+    space = SearchSpace.load(Path(__file__).resolve().parents[2] / "examples"
+                             / "cascaded_pid_space.yaml")
+    check_params(import_factory(SPEC), {p.name: p.low for p in space.parameters})
+    assert "ff" not in space.names and "i_limit" not in space.names   # fixed, not gains
+    for p in space.parameters:
+        assert p.low <= GAINS[p.name] <= p.high, p.name
+    build_factory_controller(SPEC, load_vehicle("quadrotor"), torch.float32,
+                             params={p.name: p.high for p in space.parameters})
