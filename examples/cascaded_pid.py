@@ -6,10 +6,10 @@ Outer loop (world frame, the tracked point: the end-effector of a manipulator, e
     a_des = kp (p_d - p) + kd (v_d - v) + ki int(p_d - p) dt + ff a_d
 
 with a_d the reference acceleration fitted from the horizon g(t + k dt), k = 0..H (the same
-future-reference information the GC gets, SPEC.md 'FF'; none with H < 2), the integral clamped
-to +-i_limit (m s) and the tilt to max_tilt. a_des + g z_W gives the desired roll and pitch
-(ZYX Euler angles in the current heading's frame) and the collective thrust
-T = m (g + a_z) / (cos(roll) cos(pitch)).
+future-reference information the GC gets, SPEC.md 'FF'; none in mode 'none' or with H < 2),
+the integral clamped to +-i_limit (m s) and the tilt to max_tilt. a_des + g z_W gives the
+desired roll and pitch (ZYX Euler angles in the current heading's frame) and the collective
+thrust T = m (g + a_z) / (cos(roll) cos(pitch)).
 
 Inner loop (body frame): an attitude P on the Euler-angle errors plus a rate D,
 
@@ -143,13 +143,21 @@ class CascadedPID:
         return torch.cat((thrust.clamp(0.0, self.max_thrust)[:, None], moments), 1)
 
 
+MODES = ("ff", "none")
+"""Reference information (SPEC.md): 'ff' feeds the horizon's acceleration forward (times ff),
+'none' uses g(t) and g'(t) only."""
+
+
 def make_controller(vehicle: VehicleParams, dtype=torch.float32, device="cpu", *,
-                    kp_xy=6.0, kp_z=8.0, kd_xy=4.0, kd_z=5.0, ki_xy=0.3, ki_z=0.6,
+                    mode="ff", kp_xy=6.0, kp_z=8.0, kd_xy=4.0, kd_z=5.0, ki_xy=0.3, ki_z=0.6,
                     katt_xy=150.0, katt_z=20.0, krate_xy=20.0, krate_z=6.0, ff=1.0,
                     max_tilt=1.0, i_limit=0.5) -> CascadedPID:
     """The factory (quad_sim.controller_factory), `factory:examples.cascaded_pid:make_controller`:
-    every gain a keyword (defaults: GAINS), so a parameter file's unknown name is refused."""
+    every gain a keyword (defaults: GAINS), so a parameter file's unknown name is refused;
+    `mode` (MODES) is the reference information (training.tune --mode)."""
+    if mode not in MODES:
+        raise ValueError(f"CascadedPID: mode must be one of {MODES}, got {mode!r}")
     gains = dict(kp_xy=kp_xy, kp_z=kp_z, kd_xy=kd_xy, kd_z=kd_z, ki_xy=ki_xy, ki_z=ki_z,
-                 katt_xy=katt_xy, katt_z=katt_z, krate_xy=krate_xy, krate_z=krate_z, ff=ff,
-                 max_tilt=max_tilt, i_limit=i_limit)
+                 katt_xy=katt_xy, katt_z=katt_z, krate_xy=krate_xy, krate_z=krate_z,
+                 ff=ff if mode == "ff" else 0.0, max_tilt=max_tilt, i_limit=i_limit)
     return CascadedPID(vehicle, dtype, device, **gains)

@@ -63,6 +63,9 @@ def test_tracks_a_lissajous_from_a_perfect_start_with_the_horizon_feedforward():
                      ff=0.0)[..., 0]
     assert with_ff.mean() < 0.1                    # measured 0.077 m
     assert without.mean() > 3 * with_ff.mean()     # the horizon is what makes it track
+    none = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16,
+                  mode="none")[..., 0]
+    torch.testing.assert_close(none, without)       # mode 'none': no horizon feedforward
 
 
 def test_acceleration_weights_differentiate_a_quadratic_exactly():
@@ -113,6 +116,8 @@ def test_the_factory_declares_every_gain_and_refuses_bad_ones():
     assert ctl.gains == GAINS | {"kp_xy": 2.0}
     with pytest.raises(FactoryError, match="does not accept parameter 'kp'"):
         build_factory_controller(SPEC, quad, torch.float32, params={"kp": 2.0})
+    with pytest.raises(ValueError, match="mode must be one of"):
+        build_factory_controller(SPEC, quad, torch.float32, params={"mode": "pid"})
     with pytest.raises(ValueError, match="max_tilt must be in"):
         build_factory_controller(SPEC, quad, torch.float32, params={"max_tilt": 2.0})
 
@@ -126,6 +131,7 @@ def test_the_declared_search_space_names_factory_parameters_around_the_defaults(
     space = SearchSpace.load(Path(__file__).resolve().parents[2] / "examples"
                              / "cascaded_pid_space.yaml")
     check_params(import_factory(SPEC), {p.name: p.low for p in space.parameters})
+    assert set(space.names) | {"ff", "i_limit"} == set(GAINS)
     assert "ff" not in space.names and "i_limit" not in space.names   # fixed, not gains
     for p in space.parameters:
         assert p.low <= GAINS[p.name] <= p.high, p.name
