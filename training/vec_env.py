@@ -27,19 +27,18 @@ from dataclasses import dataclass, field
 import torch
 from tensordict import TensorDict
 
+from quad_eval.closed_loop import step_and_score
 from quad_eval.objective import (
     FAILURE_STEP_REWARD,
     ObjectiveConfig,
     diverged,
     reward_rate,
-    tracking_errors,
 )
 from quad_rl.action import NUM_ACTIONS, ActionScaling
-from quad_rl.observation import ObservationLayout, build_observation
-from quad_sim.control_interface import observe
-from quad_sim.dynamics import DynamicsConfig, step
+from quad_rl.observation import ObservationLayout, observation_at
+from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
-from quad_sim.state import Plant, State, point_state
+from quad_sim.state import Plant, State
 from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON, Trajectory, get_task
 from quad_sim.vehicles import load_vehicle
 
@@ -173,12 +172,12 @@ class QuadTrackingEnv(_VecEnvBase):
         bool and "log" / "episode" scalars."""
         delta_p = self.delta_p
         wrench = self.scaling.to_wrench(actions.to(device=self.device, dtype=self.dtype))
-        self.sim = sim = step(self.plant, self.sim, wrench, self.dynamics, substeps=self.substeps)
         self.episode_length_buf += 1
         t = self.episode_length_buf.to(self.dtype) * self.control_dt
-        errors = tracking_errors(
-            point_state(sim, self.tracked_offset_b), self.traj.window(t, 0, self.control_dt)
-        )
+        # physics, the tracked point and its errors at t: one launch (quad_eval.closed_loop)
+        self.sim, _, errors = step_and_score(self.plant, self.sim, wrench, self.dynamics,
+                                             self.substeps, self.traj, t, self.tracked_offset_b)
+        sim = self.sim
         rate = reward_rate(errors, ObjectiveConfig(delta_p=delta_p, kernel=self.cfg.kernel))
         failed = diverged(errors) | sim.failed
         remaining = (self.time_limit - self.episode_length_buf + 1).to(self.dtype)
@@ -221,11 +220,11 @@ class QuadTrackingEnv(_VecEnvBase):
 
     # --- internals ------------------------------------------------------------------------------
     def _observe(self) -> torch.Tensor:
+        """The policy input at the current time: window, observed point and observation
+        vector in one launch (quad_rl.observation.observation_at)."""
         t = self.episode_length_buf.to(self.dtype) * self.control_dt
-        horizon = self.layout.horizon if self.layout.mode == "ff" else 0
-        window = self.traj.window(t, horizon, self.control_dt)
-        observation = observe(self.sim, self.ee_offset_b, window, t)
-        return build_observation(observation, self.layout, self.ee_offset_b).to(torch.float32)
+        return observation_at(self.sim, self.traj, t, self.layout, self.ee_offset_b,
+                              self.control_dt).to(torch.float32)
 
     def _reset_envs(self, ids: torch.Tensor, first: bool = False) -> None:
         """Start new training episodes in environments `ids` (1-D long tensor)."""

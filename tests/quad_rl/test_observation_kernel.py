@@ -44,3 +44,26 @@ def test_com_reference_matches_the_oracle():
     b = oracle.com_reference(o.reference, offset)
     assert relative_error(a.goals, b.goals) <= 1e-14
     assert relative_error(a.rate, b.rate) <= 1e-14
+
+
+@pytest.mark.parametrize("vehicle", [QUADROTOR, AERIAL_MANIPULATOR], ids=lambda v: v.name)
+@pytest.mark.parametrize("mode", ["ff", "none"])
+@pytest.mark.parametrize("point", ["ee", "com"])
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_fused_env_observation_equals_build_observation(vehicle, mode, point, dtype):
+    """observation_at (window + point + observation in one launch, the RL environment's) is
+    build_observation(observe(state, window)) bit for bit."""
+    from quad_sim.episodes import make_episodes
+
+    eps = make_episodes("lissajous", 1, range(29), purpose="train", dtype=dtype)
+    plant = eps.plant(vehicle, 0.2)
+    state = eps.initial_state(plant, track_ee=vehicle.is_manipulator)
+    t = torch.linspace(0.0, 9.0, 29, dtype=dtype)
+    layout = obs.ObservationLayout(mode, point)
+    h = layout.horizon if mode == "ff" else 0
+    expected = obs.build_observation(observe(state, plant.ee_offset_b,
+                                             eps.trajectory.window(t, h), t),
+                                     layout, plant.ee_offset_b)
+    fused = obs.observation_at(state, eps.trajectory, t, layout, plant.ee_offset_b)
+    assert fused.shape == (29, layout.size)
+    assert torch.equal(fused, expected)

@@ -7,23 +7,31 @@ from typing import Any
 import warp as wp
 
 from quad_eval.objective import MAX_REWARD
-from quad_sim.kernel_maths import A1, A2, A3, BOOL1, vec3_at, wrap
+from quad_sim.kernel_maths import A1, A2, A3, BOOL1, vec3_at, vec4_at, wrap
 from quad_sim.warp_core import instantiate
+
+
+@wp.func
+def write_errors(out: Any, i: int, p: Any, v: Any, yaw: Any, w: Any, goal: Any, rate: Any):
+    """out[i] (10,) = [p - p_d (m), wrap(psi - psi_d) (rad), v - v_d (m/s),
+    omega_w - (0, 0, psi_d') (rad/s)], world frame; goal = g(t), rate = g'(t) (4-vectors)."""
+    for k in range(3):
+        out[i, k] = p[k] - goal[k]
+        out[i, 4 + k] = v[k] - rate[k]
+    out[i, 3] = wrap(yaw - goal[3])
+    out[i, 7] = w[0]
+    out[i, 8] = w[1]
+    out[i, 9] = w[2] - rate[3]
 
 
 @wp.kernel
 def errors_kernel(position: A2, velocity: A2, yaw: A1, omega: A2, goals: A3, rate: A2,
                   out: A2):
-    """out (N, 10) = [p - p_d (m), wrap(psi - psi_d) (rad), v - v_d (m/s),
-    omega_w - (0, 0, psi_d') (rad/s)], world frame."""
+    """write_errors of vehicle i against point 0 of its reference window."""
     i = wp.tid()
-    for k in range(3):
-        out[i, k] = position[i, k] - goals[i, 0, k]
-        out[i, 4 + k] = velocity[i, k] - rate[i, k]
-    out[i, 3] = wrap(yaw[i] - goals[i, 0, 3])
-    out[i, 7] = omega[i, 0]
-    out[i, 8] = omega[i, 1]
-    out[i, 9] = omega[i, 2] - rate[i, 3]
+    write_errors(out, i, vec3_at(position, i), vec3_at(velocity, i), yaw[i], vec3_at(omega, i),
+                 wp.vector(goals[i, 0, 0], goals[i, 0, 1], goals[i, 0, 2], goals[i, 0, 3]),
+                 vec4_at(rate, i))
 
 
 @wp.func

@@ -2,19 +2,22 @@
 
 Physics at 100 Hz, control at 50 Hz (each command held for two physics steps). At control step
 k (t_k = k * 0.02 s) the controller observes the state and the reference window at t_k; the
-step is scored on the state after the command has acted, at t_{k+1}, against g(t_{k+1})."""
+step is scored on the state after the command has acted, at t_{k+1}, against g(t_{k+1}).
+On sinusoidal references a control step is two kernel launches around the controller
+(quad_eval.closed_loop) plus the metrics; a ball task's goal sequence takes the separate ones."""
 
 from dataclasses import dataclass, field
 
 import torch
 
+from quad_eval.closed_loop import observe_window, step_and_score
 from quad_eval.metrics import EpisodeAccumulator, EpisodeMetrics
 from quad_eval.objective import ObjectiveConfig, tracking_errors
 from quad_sim.control_interface import Controller, observe
 from quad_sim.dynamics import DynamicsConfig, step
 from quad_sim.episodes import EpisodeBatch
 from quad_sim.state import State, point_state
-from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON
+from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON, Trajectory
 from quad_sim.vehicles import VehicleParams
 
 
@@ -74,16 +77,27 @@ def rollout(
     acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device,
                              also_delta_p=config.also_delta_p, keep_terms=config.keep_terms)
     substeps = config.physics_per_control
+    fused = isinstance(traj, Trajectory)          # sinusoids: the fused kernels
+    with_ee = bool(plant.ee_offset_b.abs().sum() > 0)
+    dt = config.control_dt
     for k in range(config.steps):
-        t = torch.full((n,), k * config.control_dt, dtype=dtype, device=device)
-        reference = traj.window(t, config.horizon, config.control_dt)
-        command = controller.act(observe(state, plant.ee_offset_b, reference, t))
-        state = step(plant, state, command, config.dynamics, substeps)
-        after = traj.window(t + config.control_dt, 0, config.control_dt)
-        point = point_state(state, offset)
-        acc.add(tracking_errors(point, after), state.failed)
+        t = torch.full((n,), k * dt, dtype=dtype, device=device)
+        if fused:
+            observation = observe_window(state, plant.ee_offset_b, traj, t, config.horizon, dt,
+                                         with_ee)
+        else:
+            observation = observe(state, plant.ee_offset_b, traj.window(t, config.horizon, dt), t)
+        command = controller.act(observation)
+        if fused:
+            state, point, errors = step_and_score(plant, state, command, config.dynamics,
+                                                  substeps, traj, t + dt, offset)
+        else:
+            state = step(plant, state, command, config.dynamics, substeps)
+            point = point_state(state, offset)
+            errors = tracking_errors(point, traj.window(t + dt, 0, dt))
+        acc.add(errors, state.failed)
         if observer is not None:
-            observer(k, (k + 1) * config.control_dt, point)
+            observer(k, (k + 1) * dt, point)
         if progress is not None:
             progress(k + 1, config.steps)
     return RolloutResult(acc.result(), state)

@@ -31,7 +31,8 @@ from dataclasses import dataclass
 import torch
 
 from quad_sim.control_interface import Observation
-from quad_sim.tasks import HORIZON, ReferenceWindow
+from quad_sim.state import State
+from quad_sim.tasks import CONTROL_DT, HORIZON, ReferenceWindow, Trajectory
 from quad_sim.warp_core import Kernel, as_dtype
 
 MODES = ("ff", "none")
@@ -112,6 +113,7 @@ def _kernels():
 
 
 _OBSERVATION = Kernel(lambda: _kernels().observation_kernel)
+_ENV_OBSERVATION = Kernel(lambda: _kernels().env_observation_kernel)
 _COM_REFERENCE = Kernel(lambda: _kernels().com_reference_kernel)
 
 
@@ -183,4 +185,29 @@ def observation_from_point(
                         rotation=as_dtype(rotation_wb, dtype), goals=as_dtype(goals, dtype),
                         rate=as_dtype(reference.rate, dtype), offset_b=offset,
                         convert=int(com_offset_b is not None), horizon=h, out=out)
+    return out
+
+
+def observation_at(state: State, trajectory: Trajectory, t: torch.Tensor,
+                   layout: ObservationLayout, ee_offset_b: torch.Tensor,
+                   dt: float = CONTROL_DT) -> torch.Tensor:
+    """build_observation(observe(state, ee_offset_b, trajectory.window(t, h, dt), t), layout,
+    ee_offset_b) in one launch (the RL environment's observation; h = layout.horizon in mode
+    'ff', else 0): (N, layout.size), times t (N,) s."""
+    x = state.position_w
+    n, dtype, device = x.shape[0], x.dtype, x.device
+    h = layout.horizon if layout.mode == "ff" else 0
+    manipulator = bool(ee_offset_b.abs().sum() > 0)
+    ee = as_dtype(ee_offset_b, dtype)
+    zeros = torch.zeros(3, dtype=dtype, device=device)
+    convert = layout.point == "com" and manipulator
+    out = torch.empty(n, layout.size, dtype=dtype, device=device)
+    _ENV_OBSERVATION.launch(
+        n, dtype, device, amplitude=trajectory.amplitude, frequency=trajectory.frequency,
+        phase=trajectory.phase, offset=trajectory.offset, t=t, horizon=h, dt=float(dt),
+        position=x, velocity=state.velocity_w, quaternion=state.quaternion_wb,
+        omega=state.omega_b, point_b=ee if layout.point == "ee" else zeros,
+        offset_b=ee if convert else zeros, convert=int(convert),
+        goals=torch.empty(n, h + 1, 4, dtype=dtype, device=device),
+        rate=torch.empty(n, 4, dtype=dtype, device=device), out=out)
     return out
