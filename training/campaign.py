@@ -36,9 +36,10 @@ from quad_eval.run_metadata import commit_label
 from quad_rl.policy import load_policy, save_policy
 from quad_sim.atomic_file import atomic_write_text
 from training.plateau import PlateauRule, judge
+from training.policy_export import evaluate
 from training.rl_configs import TrainConfig, apply_overrides, get_config
-from training.runs import latest_checkpoint, read_jsonl
-from training.train_rl import Trainer, evaluate
+from training.runs import read_jsonl, resume_latest
+from training.trainer import Trainer
 
 REPO = Path(__file__).resolve().parents[1]
 CAMPAIGN_DIR = REPO / "campaign"
@@ -193,9 +194,8 @@ def train_run(run: Run, committer: Committer, commit: str, command: str,
 
     trainer = Trainer(cfg, run.run_dir, seed=run.seed, tensorboard=False,
                       on_checkpoint=on_checkpoint)
-    latest = latest_checkpoint(run.run_dir)
+    latest = resume_latest(trainer)
     if latest is not None:
-        trainer.load_checkpoint(latest)
         print(f"=== {run.name}: resumed {latest.name} at {trainer.env.total_env_steps / 1e6:.1f} M "
               f"env-steps", flush=True)
     else:

@@ -1,4 +1,5 @@
-"""Run directories of the trainer: JSON-lines logs, checkpoints, atomic writes, safe loading.
+"""Run directories of the trainer: JSON-lines logs, checkpoints (their contents, writing,
+safe loading, train-or-resume), atomic writes.
 
 A run directory holds progress.jsonl (one row per PPO iteration), val.jsonl (one row per
 validation), checkpoints model_<iteration>.pt, best_val.pt (the best policy on 'val') and, once
@@ -76,3 +77,82 @@ def load_checkpoint_blob(path: Path, device="cpu") -> dict:
         raise ValueError(f"'{path}' is not a training checkpoint of training/train_rl.py "
                          "(no 'infos' or 'actor_state_dict')")
     return blob
+
+
+def config_identity(config: dict) -> dict:
+    """A checkpoint's config without the fields a resume may change (time budget, iteration
+    count); fields a checkpoint predates read as their defaults (rl_configs.config_from_dict).
+    A run resumes only with the same identity."""
+    from training.rl_configs import config_from_dict
+
+    out = config_from_dict(config).to_dict()
+    for key in ("time_budget_s", "max_iterations"):
+        out["schedule"].pop(key, None)
+    return out
+
+
+def resume_latest(trainer) -> Path | None:
+    """Train-or-resume: load the newest checkpoint of TRAINER's run directory into it (a
+    training.trainer.Trainer) and return its path; None (nothing loaded) for a new run."""
+    latest = latest_checkpoint(trainer.run_dir)
+    if latest is not None:
+        trainer.load_checkpoint(latest)
+    return latest
+
+
+def checkpoint_blob(trainer) -> dict:
+    """What a checkpoint of TRAINER (training.trainer.Trainer) holds: rsl_rl's save() (networks,
+    optimizer) plus 'iter' and 'infos': the environments' state (in-flight episodes, env-step
+    count, δ_p position), train time, config, seed, command and commit history, RNG state,
+    learning rate, best validation row and policy, validation clocks, recent episode rewards."""
+    blob = trainer.alg.save()
+    blob.update({
+        "iter": trainer.iteration,
+        "infos": {
+            "env": trainer.env.state_dict(),
+            "train_time": trainer.train_time,
+            "config": trainer.cfg.to_dict(),
+            "seed": trainer.seed,
+            "commands": trainer.commands,
+            "commits": trainer.commits,
+            "rng": torch.get_rng_state(),
+            "learning_rate": trainer.alg.learning_rate,
+            "best_val": trainer.best_val,
+            "best_policy": trainer._best_policy,
+            "next_val": trainer._next_val,
+            "next_val_step": trainer._next_val_step,
+            "last_val_iteration": trainer._last_val_iteration,
+            "episode_rewards": list(trainer._ep_rewards),
+        },
+    })
+    return blob
+
+
+def restore_checkpoint(trainer, blob: dict, path: Path) -> None:
+    """Put checkpoint BLOB (read from PATH) back into TRAINER; ValueError when it was trained
+    with another config (config_identity). Entries older checkpoints lack read as unset."""
+    infos = blob["infos"]
+    if config_identity(infos["config"]) != config_identity(trainer.cfg.to_dict()):
+        raise ValueError(
+            f"checkpoint '{path}' was trained with another config; resume needs the same one "
+            "(only the time budget and iteration count may change)"
+        )
+    alg = trainer.alg
+    alg.load(blob, None, True)
+    # the adaptive schedule writes its rate into the optimizer after every mini-batch
+    alg.learning_rate = float(infos.get("learning_rate", alg.optimizer.param_groups[0]["lr"]))
+    trainer.iteration = int(blob["iter"])
+    trainer.train_time = float(infos["train_time"])
+    trainer.env.load_state_dict(infos["env"])
+    torch.set_rng_state(infos["rng"])
+    trainer.commands = list(infos.get("commands", []))
+    trainer.commits = list(infos.get("commits", []))
+    trainer.best_val = infos.get("best_val")
+    trainer._best_policy = infos.get("best_policy")
+    trainer._next_val = infos.get("next_val")
+    trainer._next_val_step = infos.get("next_val_step")
+    trainer._last_val_iteration = infos.get("last_val_iteration")
+    trainer._ep_rewards = list(infos.get("episode_rewards", []))
+    first = Path(path).parent / "config.json"
+    if not trainer.commands and first.is_file():  # checkpoints written before the history
+        trainer.commands = [json.loads(first.read_text())["command"]]
