@@ -6,7 +6,8 @@
 
 The 5-minute sweep (bench/rl_sweep.py) cannot judge a change that acts late in training, and one
 run cannot tell a recipe from its luck: three runs of the cpu schedule span 12.8-13.5 on 'val'.
-Each variant here is `training/train_rl.py --schedule cpu` plus its overrides, trained for
+Each variant here (a row of VARIANTS) is `training/train_rl.py --schedule cpu` plus its
+overrides, run by training/variant_sweep.py, trained for
 --budget-min training minutes per seed (resuming an interrupted run) and validated every minute
 on --val-episodes 'val' episodes (seed 0, δ_p = 0.1); its best validation is the checkpoint it
 would ship. A run directory that already holds policy.pt is read, not retrained, and only its
@@ -20,16 +21,13 @@ bench/results/rl_seeds.md (the table) and bench/results/rl_seeds.png (the 'val' 
 
 import argparse
 import json
-import os
 import statistics
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 from training.rl_configs import get_config
-from training.runs import checkpoints, read_jsonl
 from training.scoring import gc_on_episodes, policy_file_on_val
+from training.variant_sweep import Sweep, run_all, variants
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -42,55 +40,7 @@ VARIANTS = {
     "M": ("recipe + γ 0.995: a divergence 2.5-5 s after the manoeuvre that starts a tumble is "
           "discounted by 0.28-0.53 instead of 0.08-0.28", ["--gamma", "0.995"]),
 }
-
-
-def train(variant: str, seed: int, budget_min: float, val_episodes: int, run_dir: Path,
-          log: Path) -> float | None:
-    """Train (or resume) one run unless it holds policy.pt; its wall time in s (None: read)."""
-    if (run_dir / "policy.pt").is_file():
-        return None
-    argv = ["--config", CONFIG, "--schedule", "cpu", "--seed", str(seed), *VARIANTS[variant][1],
-            "--time-budget-min", f"{budget_min:g}", "--val-every-min", "1",
-            "--val-episodes", str(val_episodes), "--eval-episodes", "0", "--threads", "2",
-            "--no-tensorboard", "--run-dir", str(run_dir)]
-    ckpts = checkpoints(run_dir)
-    if ckpts:
-        argv += ["--resume", str(ckpts[-1])]
-    t0 = time.monotonic()
-    with open(log, "a") as f:
-        subprocess.run([sys.executable, str(ROOT / "training" / "train_rl.py"), *argv],
-                       check=True, stdout=f, stderr=subprocess.STDOUT, cwd=ROOT)
-    return time.monotonic() - t0
-
-
-def _shown(path: Path) -> str:
-    """PATH (links resolved) relative to the repository when inside it."""
-    path = path.resolve()
-    return str(path.relative_to(ROOT)) if path.is_relative_to(ROOT) else str(path)
-
-
-def summarize_run(variant: str, seed: int, run_dir: Path, budget_min: float) -> dict:
-    """Best / half-budget / final validation of a run within the budget (+30 s for the final
-    validation), its env-steps and action std there, and the command lines that trained it."""
-    limit = budget_min * 60 + 30
-    vals = [v for v in read_jsonl(run_dir / "val.jsonl") if v["train_time_s"] <= limit]
-    progress = [p for p in read_jsonl(run_dir / "progress.jsonl") if p["train_time_s"] <= limit]
-    if not vals or not progress:
-        raise SystemExit(f"rl_seeds: run '{run_dir}' has no validation within {budget_min:g} min")
-    best = max(vals, key=lambda v: v["val_reward_mean"])
-    half = [v for v in vals if v["train_time_s"] <= budget_min * 30 + 30]
-    configs = [run_dir / "config.json", run_dir / "config-resume.json"]
-    return {
-        "variant": variant, "seed": seed, "run_dir": _shown(run_dir),
-        "commands": [json.loads(c.read_text())["command"] for c in configs if c.is_file()],
-        "val_episodes": vals[-1]["val_episodes"],
-        "env_steps": progress[-1]["env_steps"], "train_time_s": progress[-1]["train_time_s"],
-        "best_val": best["val_reward_mean"], "best_val_failures": best["val_failures"],
-        "best_val_at_min": best["train_time_s"] / 60,
-        "half_val": half[-1]["val_reward_mean"] if half else None,
-        "final_val": vals[-1]["val_reward_mean"], "final_action_std": progress[-1]["action_std"],
-        "validations": vals,
-    }
+TABLE = variants(VARIANTS)
 
 
 def references(val_episodes: int) -> dict:
@@ -193,33 +143,17 @@ def main(argv=None) -> int:
             p.error(f"--report-only: '{out_json}' does not exist")
         write(json.loads(out_json.read_text()), args.out)
         return 0
-    args.runs.mkdir(parents=True, exist_ok=True)
     old = json.loads(out_json.read_text()) if out_json.is_file() else {"rows": []}
-    kept = {(r["variant"], r["seed"]): r for r in old["rows"]}
     refs = old.get("references")
     if not refs or refs["gc"]["episodes"] != args.val_episodes:
         refs = references(args.val_episodes)
-    for variant in args.only or list(VARIANTS):
-        for seed in args.seeds:
-            run_dir = args.runs / f"{variant}-s{seed}"
-            load = os.getloadavg()
-            print(f"{variant} seed {seed}: {VARIANTS[variant][0]} (load {load[0]:.2f})",
-                  flush=True)
-            wall = train(variant, seed, args.budget_min, args.val_episodes, run_dir,
-                         args.runs / f"{variant}-s{seed}.log")
-            row = summarize_run(variant, seed, run_dir, args.budget_min)
-            row.update(wall_time_s=None if wall is None else round(wall, 1),
-                       loadavg_before=load, loadavg_after=os.getloadavg())
-            kept[(variant, seed)] = row
-            print(f"  {row['env_steps'] / 1e6:.1f} M steps, best val {row['best_val']:.3f} "
-                  f"({row['best_val_failures']} failures) at {row['best_val_at_min']:.1f} min, "
-                  f"final {row['final_val']:.3f}", flush=True)
-            rows = sorted(kept.values(), key=lambda r: (list(VARIANTS).index(r["variant"]),
-                                                        r["seed"]))
-            result = {"config": CONFIG, "budget_min": args.budget_min,
-                      "val_episodes": args.val_episodes, "rows": rows,
-                      "references": refs}
-            write(result, args.out)
+    sweep = Sweep(CONFIG, args.runs, args.budget_min, args.val_episodes)
+
+    def report(rows: list[dict]) -> None:
+        write({"config": CONFIG, "budget_min": args.budget_min,
+               "val_episodes": args.val_episodes, "rows": rows, "references": refs}, args.out)
+
+    run_all(sweep, TABLE, args.only or list(TABLE), args.seeds, old["rows"], on_rows=report)
     return 0
 
 

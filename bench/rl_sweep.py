@@ -3,7 +3,8 @@
 
     flock .git/heavy.lock python bench/rl_sweep.py [--budget-min 5] [--only A B ...]
 
-Each variant is `training/train_rl.py --schedule cpu` plus its overrides, trained for
+Each variant (a row of VARIANTS) is `training/train_rl.py --schedule cpu` plus its overrides,
+run by training/variant_sweep.py, trained for
 --budget-min minutes of training time (collection + PPO updates) on --threads torch threads,
 scored every minute on 200 validation episodes (purpose 'val', seed 0, δ_p = 0.1). Nothing here
 looks at 'eval' episodes (--eval-episodes 0): the choice is made on 'val' only.
@@ -15,14 +16,11 @@ directory already holds policy.pt is read back, not retrained.
 
 import argparse
 import json
-import os
-import subprocess
 import sys
-import time
 from pathlib import Path
 
-from training.runs import checkpoints, read_jsonl
 from training.scoring import policy_file_on_val
+from training.variant_sweep import Sweep, run_all, variants
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
@@ -47,50 +45,14 @@ VARIANTS = {
     "K": ("B with γ 0.995 (was 0.99): the failure score reaches 4 s back, not 2 s",
           ["--gamma", "0.995"]),
 }
+TABLE = variants(VARIANTS)
 RESCORE_EPISODES = 1000
 """'val' episodes on which a variant's exported checkpoint is re-scored (failures are rare)."""
 
 
-def run_variant(key: str, budget_min: float, threads: int, runs: Path) -> dict:
-    description, overrides = VARIANTS[key]
-    run_dir = runs / key
-    argv = ["--config", CONFIG, "--schedule", "cpu", *overrides,
-            "--time-budget-min", f"{budget_min:g}", "--val-every-min", "1",
-            "--val-episodes", "200", "--eval-episodes", "0", "--threads", str(threads),
-            "--no-tensorboard", "--run-dir", str(run_dir)]
-    load_before = os.getloadavg()
-    wall = None
-    if not (run_dir / "policy.pt").is_file():
-        ckpts = checkpoints(run_dir)
-        if ckpts:
-            argv += ["--resume", str(ckpts[-1])]
-        t0 = time.monotonic()
-        with open(runs / f"{key}.log", "a") as log:
-            subprocess.run([sys.executable, str(ROOT / "training" / "train_rl.py"), *argv],
-                           check=True, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
-        wall = time.monotonic() - t0
-    vals = read_jsonl(run_dir / "val.jsonl")
-    rescore = policy_file_on_val(run_dir / "policy.pt", RESCORE_EPISODES)
-    progress = read_jsonl(run_dir / "progress.jsonl")
-    best = max(vals, key=lambda r: r["val_reward_mean"])
-    return {
-        "variant": key, "description": description,
-        "command": "python training/train_rl.py " + " ".join(argv),
-        "env_steps": progress[-1]["env_steps"], "train_time_s": progress[-1]["train_time_s"],
-        "wall_time_s": None if wall is None else round(wall, 1),
-        "final_action_std": progress[-1]["action_std"], "final_lr": progress[-1]["lr"],
-        "best_val": best["val_reward_mean"], "best_val_at_min": best["train_time_s"] / 60,
-        "final_val": vals[-1]["val_reward_mean"], "val_failures_final": vals[-1]["val_failures"],
-        "rescore_val": rescore,
-        "loadavg_before": load_before, "loadavg_after": os.getloadavg(),
-        "validations": vals,
-    }
-
-
-def merged(old: list[dict], new: list[dict]) -> list[dict]:
-    """Rows of `old` with those of `new` replacing the same variant, in variant order."""
-    rows = {r["variant"]: r for r in old} | {r["variant"]: r for r in new}
-    return [rows[k] for k in sorted(rows)]
+def rescore(variant, seed: int, row: dict, runs: Path) -> None:
+    """The exported checkpoint (best on the 200 'val') re-scored on RESCORE_EPISODES 'val'."""
+    row["rescore_val"] = policy_file_on_val(runs / variant.key / "policy.pt", RESCORE_EPISODES)
 
 
 def markdown(rows: list[dict], budget_min: float) -> str:
@@ -145,20 +107,18 @@ def main(argv=None) -> int:
         rows = json.loads((args.out / "rl_sweep.json").read_text())
         (args.out / "rl_sweep.md").write_text(markdown(rows, args.budget_min))
         return 0
-    args.runs.mkdir(parents=True, exist_ok=True)
     args.out.mkdir(parents=True, exist_ok=True)
     out_json = args.out / "rl_sweep.json"
     old = json.loads(out_json.read_text()) if out_json.is_file() else []
-    rows = []
-    for key in args.only or sorted(VARIANTS):
-        print(f"variant {key}: {VARIANTS[key][0]} (load {os.getloadavg()[0]:.2f})", flush=True)
-        rows.append(run_variant(key, args.budget_min, args.threads, args.runs))
-        r = rows[-1]
-        print(f"  {r['env_steps'] / 1e6:.1f} M steps, best val {r['best_val']:.3f} at "
-              f"{r['best_val_at_min']:.1f} min, final {r['final_val']:.3f}", flush=True)
-        all_rows = merged(old, rows)
-        out_json.write_text(json.dumps(all_rows, indent=1) + "\n")
-        (args.out / "rl_sweep.md").write_text(markdown(all_rows, args.budget_min))
+    sweep = Sweep(CONFIG, args.runs, args.budget_min, val_episodes=200, threads=args.threads,
+                  run_name="{key}")
+
+    def write(rows: list[dict]) -> None:
+        out_json.write_text(json.dumps(rows, indent=1) + "\n")
+        (args.out / "rl_sweep.md").write_text(markdown(rows, args.budget_min))
+
+    run_all(sweep, TABLE, args.only or list(TABLE), [0], old, on_rows=write,
+            extra=lambda v, seed, row: rescore(v, seed, row, args.runs))
     return 0
 
 
