@@ -26,14 +26,11 @@ from pathlib import Path
 import optuna
 import torch
 
+from quad_eval.evaluation import Condition, evaluate
 from quad_eval.experiments.lag import BREAK_RATE
-from quad_eval.metrics import summarize
-from quad_eval.rollout import RolloutConfig, rollout
 from quad_eval.run_metadata import run_metadata
 from quad_gc.controller import GeometricController
 from quad_gc.gains import GainSet
-from quad_sim.dynamics import DynamicsConfig
-from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import QUADROTOR
 from training.tune_gc import TuneConfig, gain_names, open_study, tune
 
@@ -71,12 +68,10 @@ def tune_config(seed: int, trials: int, episodes: int, study_dir: Path = STUDY_D
     return dataclasses.replace(cfg, storage=f"sqlite:///{study_dir / cfg.study_name()}.db")
 
 
-def evaluate(gains: GainSet, model: str, episodes: int) -> dict:
+def score(gains: GainSet, model: str, episodes: int) -> dict:
     """Summary (reward r/dt, failures, ...) on `episodes` 'eval' Lissajous episodes, seed 0."""
-    eps = make_episodes("lissajous", 0, range(episodes), purpose="eval")
-    cfg = RolloutConfig(vehicle=QUADROTOR, dynamics=DynamicsConfig(model=model))
-    with torch.inference_mode():
-        return summarize(rollout(GeometricController(gains, QUADROTOR), eps, cfg).metrics)
+    cond = Condition(QUADROTOR, "lissajous", model, purpose="eval", episodes=episodes)
+    return evaluate(GeometricController(gains, QUADROTOR), cond).summary()
 
 
 def summary_sentences(rows: list[dict]) -> list[str]:
@@ -180,8 +175,8 @@ def main(argv=None) -> int:
             values = {k: float(t.params[k]) for k in gain_names(cfg.mode)}
             gains = GainSet(**values, mode=cfg.mode, vehicle="quadrotor",
                             name=f"{cfg.study_name()}-t{t.number}")
-            simple = evaluate(gains, "simple", args.eval_episodes)
-            real = evaluate(gains, "realistic", args.eval_episodes)
+            simple = score(gains, "simple", args.eval_episodes)
+            real = score(gains, "realistic", args.eval_episodes)
             row = {"seed": seed, "trial": t.number, "objective": float(t.value), **values,
                    "zeta_xy": damping_ratio(values["kR_xy"], values["kw_xy"]),
                    "zeta_z": damping_ratio(values["kR_z"], values["kw_z"]),

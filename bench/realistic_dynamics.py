@@ -21,13 +21,10 @@ from pathlib import Path
 
 import torch
 
-from quad_eval.metrics import summarize
-from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.evaluation import Condition, evaluate
 from quad_eval.run_metadata import write_bench_record
 from quad_gc.controller import GeometricController
 from quad_gc.gains import find_gains, load_gains
-from quad_sim.dynamics import DynamicsConfig
-from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import QUADROTOR
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,12 +32,10 @@ ROOT = Path(__file__).resolve().parents[1]
 TAUS = (0.01, 0.017, 0.03)
 
 
-def evaluate(gains, vehicle, model: str, episodes: int) -> dict:
-    eps = make_episodes("lissajous", 0, range(episodes), purpose="eval")
-    ctrl = GeometricController(gains, vehicle)
-    cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=model))
-    with torch.inference_mode():
-        return summarize(rollout(ctrl, eps, cfg).metrics)
+def score(gains, vehicle, model: str, episodes: int) -> dict:
+    """Summary on `episodes` 'eval' Lissajous episodes (seed 0) under dynamics MODEL."""
+    cond = Condition(vehicle, "lissajous", model, purpose="eval", episodes=episodes)
+    return evaluate(GeometricController(gains, vehicle), cond).summary()
 
 
 def main(argv=None) -> int:
@@ -59,7 +54,7 @@ def main(argv=None) -> int:
         for model, tau in conditions:
             vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau)
             t0 = time.perf_counter()
-            s = evaluate(gains, vehicle, model, args.episodes)
+            s = score(gains, vehicle, model, args.episodes)
             row = {"gains": name, "tuned_dynamics": gains.metadata.get("dynamics"),
                    "dynamics": model, "tau_m": tau if model == "realistic" else None,
                    "seconds": round(time.perf_counter() - t0, 1), **s}

@@ -26,15 +26,13 @@ from pathlib import Path
 import torch
 
 from quad_eval.controllers import build_controller
-from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.evaluation import evaluate
 from quad_rl.controller import PolicyController
 from quad_rl.policy import load_policy, resolve_policy_path
-from quad_sim.dynamics import DynamicsConfig
-from quad_sim.episodes import make_episodes
 from quad_sim.tasks import CONTROL_DT
-from quad_sim.vehicles import load_vehicle
 from training.results_tables import gc_counterpart
 from training.rl_configs import config_from_dict
+from training.scoring import train_condition
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -92,22 +90,17 @@ def failure_rows(model: str, episodes: int) -> tuple[list[dict], dict]:
     """One row per diverged 'val' episode of `model` (a shipped NAME_vehicle or a policy file,
     e.g. a candidate run's policy.pt), and a summary."""
     policy = load_policy(resolve_policy_path(model))
-    cfg = config_from_dict(policy.metadata["config"])
-    vehicle = load_vehicle(cfg.env.vehicle)
-    eps = make_episodes(cfg.env.task, 0, range(episodes), purpose="val")
-    rc = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=cfg.env.dynamics),
-                       dr_level=cfg.env.dr_level, keep_history=True)
+    cond = train_condition(config_from_dict(policy.metadata["config"]), episodes, purpose="val")
+    vehicle = cond.vehicle_params
     rl_watch, gc_watch = AttitudeWatch(episodes), AttitudeWatch(episodes)
-    with torch.inference_mode():
-        m = rollout(PolicyController(policy, vehicle), eps, rc, observer=rl_watch).metrics
+    rl = evaluate(PolicyController(policy, vehicle), cond, keep_history=True, observer=rl_watch)
+    m = rl.metrics
     lowest_rzz, highest_omega = rl_watch.lowest_rzz, rl_watch.highest_omega
     failed = torch.nonzero(m.failed).flatten().tolist()
     gains = gc_counterpart(policy.metadata["name"])
-    with torch.inference_mode():
-        gc = rollout(build_controller("gc", gains, vehicle), eps,
-                     RolloutConfig(vehicle=vehicle, dynamics=rc.dynamics, dr_level=rc.dr_level,
-                                   keep_history=True), observer=gc_watch)
-    traj = eps.trajectory
+    gc = evaluate(build_controller("gc", gains, vehicle), cond, keep_history=True,
+                  observer=gc_watch)
+    traj = rl.episodes.trajectory
     peak = (traj.amplitude.abs() * traj.frequency ** 2)[:, :3].double()
     summary = {"episodes": episodes, "failures": len(failed),
                "rl_reward_mean": float(m.reward.double().mean()),
