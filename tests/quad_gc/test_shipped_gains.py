@@ -3,13 +3,10 @@
 import dataclasses
 
 import pytest
-import torch
 
-from quad_eval.rollout import RolloutConfig, rollout
+from quad_eval.evaluation import Condition, evaluate
 from quad_gc.controller import GeometricController, gain_tensors
 from quad_gc.gains import list_gains, load_gains
-from quad_sim.dynamics import DynamicsConfig
-from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import load_vehicle
 
 EPISODES = 12
@@ -31,12 +28,9 @@ def test_tuned_set_beats_gc_man_on_held_out_episodes_of_its_task(vehicle_name, n
     man = load_gains("GC-Man", vehicle_name)
     md = opt.metadata
     assert md["episode_purpose"] == "tune" and md["vehicle"] == vehicle_name
-    eps = make_episodes(md["task"], 0, range(EPISODES), purpose="eval")
-    both = eps.index(torch.arange(EPISODES).repeat(2))
+    cond = Condition(vehicle, md["task"], md["dynamics"], md["dr"], "eval", 0, EPISODES)
     ctrl = GeometricController(gain_tensors([opt, man], repeat=EPISODES), vehicle, mode="ff")
-    cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model=md["dynamics"]),
-                        dr_level=md["dr"])
-    reward = rollout(ctrl, both, cfg).metrics.reward.view(2, EPISODES).mean(1)
+    reward = evaluate(ctrl, cond, repeats=2).metrics.reward.view(2, EPISODES).mean(1)
     assert reward[0] > reward[1], (name, reward.tolist())
 
 
@@ -51,13 +45,12 @@ def test_a_gc_not_tuned_on_simple_dynamics_loses_little_under_realistic_dynamics
     former = dataclasses.replace(vehicle, arm_length=0.5 / 5.886, drag_ratio=0.025 / (2 * 5.886),
                                  motor_time_constant=0.03, max_rotor_speed=1000.0)
     gains = load_gains("GC-Man", "quadrotor")
-    eps = make_episodes("lissajous", 0, range(32), purpose="eval")
     metrics = {}
     for label, plant_vehicle, model in (("simple", vehicle, "simple"),
                                         ("realistic", vehicle, "realistic"),
                                         ("former", former, "realistic")):
-        cfg = RolloutConfig(vehicle=plant_vehicle, dynamics=DynamicsConfig(model=model))
-        metrics[label] = rollout(GeometricController(gains, vehicle), eps, cfg).metrics
+        cond = Condition(plant_vehicle, "lissajous", model, purpose="eval", episodes=32)
+        metrics[label] = evaluate(GeometricController(gains, vehicle), cond).metrics
     assert not metrics["simple"].failed.any() and not metrics["realistic"].failed.any()
     simple, realistic = (float(metrics[k].reward.mean()) for k in ("simple", "realistic"))
     assert realistic > simple - 0.3, (simple, realistic)
