@@ -162,9 +162,10 @@ class GeometricController:
         self.vehicle = vehicle
         self.device, self.dtype = device, dtype
         self.control_dt = control_dt
-        point = reference_point or ("ee" if vehicle.is_manipulator else "com")
-        if point not in ("ee", "com"):
-            raise ValueError(f"reference_point must be 'ee' or 'com', got '{point}'")
+        try:
+            point = vehicle.tracked_point(reference_point)   # None: the vehicle's default
+        except ValueError as exc:
+            raise ValueError(f"reference_point: {exc}") from None
         self.reference_point = point
         kw = dict(device=device, dtype=dtype)
         self.plant = make_plant(vehicle, 1, device=device, dtype=dtype)   # nominal model

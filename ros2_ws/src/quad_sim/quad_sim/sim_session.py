@@ -112,8 +112,7 @@ class SimSession:
             episodes = task_episodes(params["task"], params["seed"], [params["episode_index"]],
                                      params["purpose"], dtype=self.dtype)
             plant = episodes.plant(vehicle, params["dr_level"])
-            track = params["track"] if params["track"] != "auto" else (
-                "ee" if vehicle.is_manipulator else "com")
+            track = vehicle.tracked_point(None if params["track"] == "auto" else params["track"])
             state = episodes.initial_state(plant, track_ee=track == "ee")
         except (ValueError, FileNotFoundError) as exc:
             return False, f"cannot start episode: {exc}", out
