@@ -24,13 +24,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from quad_sim.control_interface import observe
 from quad_sim.control_session import Act, ControlSession, Rejected, Resend, Reset
 from quad_sim.lockstep import CLOCK_MODES, episode_event, parse_event
-from quad_sim.ros.conversions import (
-    com_arrays_from_odometry,
-    stamp_to_ns,
-    state_from_arrays,
-    window_from_reference,
-    wrench_message,
-)
+from quad_sim.ros.conversions import Batch1Inputs, stamp_to_ns, wrench_message
 from quad_sim.ros.params import (
     DTYPES,
     Param,
@@ -79,6 +73,8 @@ class ControllerNode(Node):
         self.horizon = get("horizon")
         self.ee_offset = torch.tensor(self.vehicle.ee_offset, dtype=self.dtype)
         self.input_offset = self.vehicle.ee_offset if get("input") == "ee" else None
+        self.inputs = Batch1Inputs(self.horizon, self.dtype)     # staging, refilled per step
+        self.command_msg = WrenchStamped()                        # reused: publish serializes
         try:
             self.controller, self.info = self.make_controller(
                 {p.name: get(p.name) for p in self.extra_params}, self.vehicle, self.dtype)
@@ -150,12 +146,11 @@ class ControllerNode(Node):
 
     def _act(self, act: Act):
         t0 = time.perf_counter()
-        state = state_from_arrays([com_arrays_from_odometry(act.state, self.input_offset)],
-                                  self.dtype)
-        window = window_from_reference(act.reference, self.horizon, self.dtype)
-        obs = observe(state, self.ee_offset, window, torch.full((1,), act.time_s,
-                                                                dtype=self.dtype))
-        command = wrench_message(act.stamp_ns, self.controller.act(obs)[0].tolist())
+        inputs = self.inputs
+        obs = observe(inputs.state(act.state, self.input_offset), self.ee_offset,
+                      inputs.window(act.reference), inputs.time(act.time_s))
+        command = wrench_message(act.stamp_ns, self.controller.act(obs)[0].tolist(),
+                                 self.command_msg)
         self.pub_cmd.publish(command)
         self.session.sent(command)
         self.act_times.append(time.perf_counter() - t0)

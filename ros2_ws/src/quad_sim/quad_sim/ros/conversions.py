@@ -31,6 +31,11 @@ def ns_to_stamp(ns: int) -> Time:
     return Time(sec=sec, nanosec=nanosec)
 
 
+def set_stamp(stamp: Time, ns: int) -> None:
+    """Write integer ns into an existing builtin_interfaces/Time (no new message)."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), 1_000_000_000)
+
+
 def quat_rotate(q, v):
     """R(q) v for a unit quaternion q = (x, y, z, w) and a 3-vector v (tuples of floats)."""
     x, y, z, w = q
@@ -72,9 +77,11 @@ def unwrap_near(angle: float, reference: float) -> float:
 def fill_odometry(msg: Odometry, stamp_ns: int, child_frame: str, position_w, quaternion_wb,
                   velocity_w, omega_b) -> Odometry:
     """Fill an Odometry: pose in world, twist in the child (body-fixed) frame (REP-105)."""
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.child_frame_id = child_frame
+    set_stamp(msg.header.stamp, stamp_ns)
+    if msg.header.frame_id != WORLD_FRAME:
+        msg.header.frame_id = WORLD_FRAME
+    if msg.child_frame_id != child_frame:
+        msg.child_frame_id = child_frame
     pose = msg.pose.pose
     pose.position.x, pose.position.y, pose.position.z = position_w
     o = pose.orientation
@@ -86,19 +93,22 @@ def fill_odometry(msg: Odometry, stamp_ns: int, child_frame: str, position_w, qu
     return msg
 
 
-def odometry_pair(state: State, ee_offset_b, stamp_ns: int) -> tuple[Odometry, Odometry]:
-    """COM odometry (base_link) and end-effector odometry (ee_link) of vehicle 0 of `state`."""
+def odometry_pair(state: State, ee_offset_b, stamp_ns: int,
+                  out: tuple[Odometry, Odometry] | None = None) -> tuple[Odometry, Odometry]:
+    """COM odometry (base_link) and end-effector odometry (ee_link) of vehicle 0 of `state`;
+    out: two messages to fill in place (a publisher reuses them every step: rclpy serializes
+    a message when it is published)."""
     p = tuple(state.position_w[0].tolist())
     q = tuple(state.quaternion_wb[0].tolist())
     v = tuple(state.velocity_w[0].tolist())
     w = tuple(state.omega_b[0].tolist())
     r = tuple(float(x) for x in ee_offset_b)
-    com = fill_odometry(Odometry(), stamp_ns, BASE_FRAME, p, q, v, w)
+    com, ee = out if out is not None else (Odometry(), Odometry())
+    fill_odometry(com, stamp_ns, BASE_FRAME, p, q, v, w)
     rp = quat_rotate(q, r)
     rv = quat_rotate(q, cross(w, r))
-    ee = fill_odometry(Odometry(), stamp_ns, EE_FRAME,
-                       (p[0] + rp[0], p[1] + rp[1], p[2] + rp[2]), q,
-                       (v[0] + rv[0], v[1] + rv[1], v[2] + rv[2]), w)
+    fill_odometry(ee, stamp_ns, EE_FRAME, (p[0] + rp[0], p[1] + rp[1], p[2] + rp[2]), q,
+                  (v[0] + rv[0], v[1] + rv[1], v[2] + rv[2]), w)
     return com, ee
 
 
@@ -148,31 +158,44 @@ def state_from_odometry(msg: Odometry, ee_offset_b=None, dtype=torch.float64, de
 
 
 def reference_message(goals, rate, stamp_ns: int, control_dt: float,
-                      joint: str = BASE_FRAME) -> MultiDOFJointTrajectory:
+                      joint: str = BASE_FRAME,
+                      out: MultiDOFJointTrajectory | None = None) -> MultiDOFJointTrajectory:
     """Reference of one vehicle: goals (H+1, 4) (x, y, z, yaw) at t + k dt and rate (4,)
     g'(t). Point 0 carries g(t) with velocities (v_d; angular z = yaw rate); points 1..H are
-    the horizon (transforms only), time_from_start = k dt."""
-    msg = MultiDOFJointTrajectory()
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.header.frame_id = WORLD_FRAME
-    msg.joint_names = [joint]
-    points = []
-    for k, (x, y, z, yaw) in enumerate(goals):
-        tf = Transform()
+    the horizon (transforms only), time_from_start = k dt. out: a message of the same
+    horizon to fill in place (the trajectory node reuses one)."""
+    msg = out if out is not None and len(out.points) == len(goals) else _reference_template(
+        len(goals), control_dt)
+    set_stamp(msg.header.stamp, stamp_ns)
+    if msg.header.frame_id != WORLD_FRAME:
+        msg.header.frame_id = WORLD_FRAME
+    if list(msg.joint_names) != [joint]:
+        msg.joint_names = [joint]
+    for pt, (x, y, z, yaw) in zip(msg.points, goals, strict=True):
+        tf = pt.transforms[0]
         tf.translation.x, tf.translation.y, tf.translation.z = float(x), float(y), float(z)
         r = tf.rotation
         r.x, r.y, r.z, r.w = yaw_quaternion(float(yaw))
+    tw = msg.points[0].velocities[0]
+    tw.linear.x, tw.linear.y, tw.linear.z = (float(v) for v in rate[:3])
+    tw.angular.z = float(rate[3])
+    return msg
+
+
+def _reference_template(points: int, control_dt: float) -> MultiDOFJointTrajectory:
+    """A reference message of `points` points with their transforms, point 0's velocity and
+    every time_from_start = k control_dt set (the values are filled per step)."""
+    msg = MultiDOFJointTrajectory()
+    pts = []
+    for k in range(points):
         pt = MultiDOFJointTrajectoryPoint()
-        pt.transforms = [tf]
+        pt.transforms = [Transform()]
         if k == 0:
-            tw = Twist()
-            tw.linear.x, tw.linear.y, tw.linear.z = (float(v) for v in rate[:3])
-            tw.angular.z = float(rate[3])
-            pt.velocities = [tw]
+            pt.velocities = [Twist()]
         sec, nanosec = divmod(int(round(k * control_dt * 1e9)), 1_000_000_000)
         pt.time_from_start.sec, pt.time_from_start.nanosec = sec, nanosec
-        points.append(pt)
-    msg.points = points
+        pts.append(pt)
+    msg.points = pts
     return msg
 
 
@@ -207,14 +230,54 @@ def window_from_reference(msg: MultiDOFJointTrajectory, horizon: int | None = No
     return ReferenceWindow(torch.tensor([goals], **kw), torch.tensor([rate], **kw))
 
 
+class Batch1Inputs:
+    """A controller node's batch-1 inputs, written from the messages into preallocated
+    numpy-backed staging tensors (dtype) and handed out as one fresh copy each (so a
+    controller that keeps an input tensor keeps its own): `state(msg, ee_offset_b)` (the COM
+    State of an odometry, as state_from_odometry), `window(msg)` (as window_from_reference,
+    cut to `horizon`) and `time(t)`."""
+
+    def __init__(self, horizon: int, dtype=torch.float64):
+        self.horizon = horizon
+        self._state = torch.zeros(1, 17, dtype=dtype)
+        self._goals = torch.zeros(1, horizon + 1, 4, dtype=dtype)
+        self._rate = torch.zeros(1, 4, dtype=dtype)
+        self._time = torch.zeros(1, dtype=dtype)
+        self._views = [t.numpy() for t in (self._state, self._goals, self._rate, self._time)]
+        self._failed = torch.zeros(1, dtype=torch.bool)
+
+    def state(self, msg: Odometry, ee_offset_b=None) -> State:
+        p, q, v, w = com_arrays_from_odometry(msg, ee_offset_b)
+        row = self._views[0][0]
+        row[0:3], row[3:6], row[6:10], row[10:13] = p, v, q, w
+        x = self._state.clone()
+        return State(x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13], x[:, 13:17],
+                     self._failed.clone())
+
+    def window(self, msg: MultiDOFJointTrajectory) -> ReferenceWindow:
+        goals, rate = reference_arrays(msg)
+        if len(goals) < self.horizon + 1:
+            raise ValueError(f"reference has {len(goals) - 1} horizon points, {self.horizon} "
+                             "needed")
+        self._views[1][0] = goals[:self.horizon + 1]
+        self._views[2][0] = rate
+        return ReferenceWindow(self._goals.clone(), self._rate.clone())
+
+    def time(self, seconds: float) -> torch.Tensor:
+        self._views[3][0] = seconds
+        return self._time.clone()
+
+
 # ----------------------------------------------------------------------------- wrench
 
 
-def wrench_message(stamp_ns: int, wrench) -> WrenchStamped:
-    """cmd_wrench: body frame, force.z = collective thrust (N), torque = moments (N m)."""
-    msg = WrenchStamped()
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    msg.header.frame_id = BASE_FRAME
+def wrench_message(stamp_ns: int, wrench, out: WrenchStamped | None = None) -> WrenchStamped:
+    """cmd_wrench: body frame, force.z = collective thrust (N), torque = moments (N m); out: a
+    message to fill in place."""
+    msg = out if out is not None else WrenchStamped()
+    set_stamp(msg.header.stamp, stamp_ns)
+    if msg.header.frame_id != BASE_FRAME:
+        msg.header.frame_id = BASE_FRAME
     f, mx, my, mz = (float(x) for x in wrench)
     msg.wrench.force.z = f
     msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = mx, my, mz

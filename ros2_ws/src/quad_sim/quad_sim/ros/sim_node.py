@@ -25,7 +25,7 @@ from quad_sim.ball import parse_task
 from quad_sim.episodes import PURPOSES
 from quad_sim.lockstep import CLOCK_MODES, dt_ns, episode_event
 from quad_sim.names import WORLD_FRAME
-from quad_sim.ros.conversions import ns_to_stamp, odometry_pair, stamp_to_ns, wrench_values
+from quad_sim.ros.conversions import odometry_pair, set_stamp, stamp_to_ns, wrench_values
 from quad_sim.ros.params import (
     DTYPES,
     Param,
@@ -129,6 +129,8 @@ class SimNode(Node):
         self.create_service(Trigger, "reset", self._on_reset)
         self.create_service(Trigger, "stop", self._on_stop)
         self.last_marker_ns = None
+        self.odometry_msgs = (Odometry(), Odometry())   # reused every step: publish serializes
+        self.clock_msg = Clock()
         self.timer = None
         if lockstep:
             self.create_timer(min(0.25, get("lockstep_timeout") / 4), lambda: self._publish(
@@ -198,9 +200,11 @@ class SimNode(Node):
                     episode_id=self.session.episode_id, stamp_ns=out.stamp_ns)))
 
     def _publish_state(self, out: PublishState):
-        com, ee = odometry_pair(out.state, self.session.plant.ee_offset_b.tolist(), out.stamp_ns)
+        com, ee = odometry_pair(out.state, self.session.plant.ee_offset_b.tolist(), out.stamp_ns,
+                                self.odometry_msgs)
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=ns_to_stamp(out.stamp_ns)))
+            set_stamp(self.clock_msg.clock, out.stamp_ns)
+            self.pub_clock.publish(self.clock_msg)
         self.session.publishing(out)
         self.pub_odom.publish(com)
         self.pub_ee.publish(ee)
@@ -208,7 +212,7 @@ class SimNode(Node):
         if period > 0 and (self.last_marker_ns is None
                            or out.stamp_ns - self.last_marker_ns >= dt_ns(period)):
             self.last_marker_ns = out.stamp_ns
-            self.pub_markers.publish(vehicle_markers(com, ee))
+            self.pub_markers.publish(vehicle_markers(com, ee))   # shares com/ee: published now
 
 
 def resolve(namespace: str, name: str) -> str:

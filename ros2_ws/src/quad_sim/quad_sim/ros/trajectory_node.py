@@ -61,6 +61,7 @@ class TrajectoryNode(Node):
         self.pending: list[int] = []
         self.last_k = None
         self.last_goal_ns = None
+        self.reference_msg = None
         if self.clock_mode == "lockstep":
             self.create_subscription(Clock, "/clock", self._on_clock, STATE_QOS)
         else:
@@ -81,6 +82,7 @@ class TrajectoryNode(Node):
         self.episode_started(data)
         self.joint = EE_FRAME if data["track"] == "ee" else BASE_FRAME
         self.last_k = None
+        self.reference_msg = None                   # a new episode may have a new control_dt
         self._publish_path()
         pending, self.pending = self.pending, []
         for stamp in pending:
@@ -132,8 +134,9 @@ class TrajectoryNode(Node):
         window = self.trajectory.window(t, self.horizon, self.control_dt)
         stamp = ep.start_ns + k * ep.control_dt_ns
         goals = window.goals[0].tolist()
-        self.pub_ref.publish(reference_message(goals, window.rate[0].tolist(), stamp,
-                                               self.control_dt, self.joint))
+        self.reference_msg = reference_message(goals, window.rate[0].tolist(), stamp,
+                                               self.control_dt, self.joint, self.reference_msg)
+        self.pub_ref.publish(self.reference_msg)     # reused every step: publish serializes
         self.step_published(k, stamp)
         period = self.get_parameter("goal_marker_period").value
         if period > 0 and (self.last_goal_ns is None or stamp - self.last_goal_ns >= period * 1e9
