@@ -1,24 +1,27 @@
-"""Benchmark of the ROS loop (prints and records figures; never asserts on time).
+#!/usr/bin/env python3
+"""Issue 25's ROS rows in one command (prints and records figures; never asserts on time).
 
-    python bench/ros_loop.py [--episodes 3] [--steps 500] [--realtime-steps 500]
-                             [--parity-episodes 100] [--out bench/results]
+    flock /work/main/.git/heavy.lock python bench/ros_loop.py
+    flock /work/main/.git/heavy.lock python bench/ros_loop.py --baseline /path/to/old/checkout
 
-Measures, for the shipped GC-Opt-Liss-FF and RL-Opt-Liss-FF on the quadrotor (Lissajous):
-* lockstep control steps per second, separate processes vs --single-process (wall time of each
-  episode as measured by sim_node, start-up excluded);
-* real time: the simulator's period jitter |period - 10 ms| (p50, p99), odometry -> command
-  latency measured in sim_node from publishing the control-step odometry to receiving the
-  command stamped with it (p50, p99), dropped commands (control steps without a command), and
-  the controllers' own act() time;
-* parity: metrics from the lockstep bag vs the batched offline rollout (max relative
-  difference) on --parity-episodes episodes (a separate lockstep run of that many).
-Results: JSON in bench/results/ros_loop-<UTC time>.json.
+Rows, for the shipped GC-Opt-Liss-FF and RL-Opt-Liss-FF on the quadrotor (Lissajous):
+* lockstep control steps per second in one process (--single-process) and in separate
+  processes (wall time of each episode as sim_node measures it, start-up excluded);
+* real time: odometry -> command latency p99 (from sim_node publishing a control-step odometry
+  to receiving the command stamped with it), the simulator's period jitter and dropped
+  commands;
+* the wall time of the default `ros2 run quad_eval benchmark` (20 episodes of GC and RL, with
+  its report), start-up included;
+* optionally (--parity-episodes N) the lockstep bag's metrics against the batched rollout.
+
+With --baseline every row is measured alternating between the baseline checkout (its packages,
+this script: quad_eval.checkout_env) and this one, --repeats times, best of each kept.
+Writes bench/results/ros_loop.json (quad_eval.run_metadata.write_bench_record).
 """
 
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -28,51 +31,90 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 NS = "/quad"
 
+ROWS = {
+    "lockstep_single_process_steps_per_s": ("ROS lockstep, one process (control steps/s)",
+                                            1000.0, "min"),
+    "lockstep_separate_processes_steps_per_s": (
+        "ROS lockstep, separate processes (control steps/s)", 600.0, "min"),
+    "realtime_latency_p99_ms": ("real-time odometry -> command latency p99 (ms)", 2.0, "max"),
+    "realtime_dropped_commands": ("real-time dropped commands", 0, "max"),
+    "realtime_jitter_p99_ms": ("real-time period jitter p99 (ms)", None, "max"),
+    "default_benchmark_s": ("default `ros2 run quad_eval benchmark` (s)", 45.0, "max"),
+}
+"""Row key -> (label, issue-25 target, whether the target is a maximum or a minimum)."""
 
-def benchmark(args: list, runs: Path, name: str) -> Path:
-    env = dict(os.environ)
+
+def benchmark(root: Path | None, args: list, runs: Path, name: str) -> tuple[Path, float]:
+    """Run the benchmark CLI of checkout `root` (None: this one); (bag path, wall s)."""
+    from quad_eval.checkout_env import checkout_environment
+
+    env = checkout_environment(root)
     env.setdefault("ROS_LOG_DIR", str(runs / "roslog"))
     cmd = [sys.executable, "-m", "quad_eval.benchmark.cli", "--runs-dir", str(runs), "--name",
-           name, "--no-report", "--quiet", *args]
-    print("$", " ".join(cmd[1:]), flush=True)
-    res = subprocess.run(cmd, env=env, capture_output=True, text=True)
+           name, "--quiet", *args]
+    start = time.perf_counter()
+    res = subprocess.run(cmd, env=env, cwd=str(root or ROOT), capture_output=True, text=True)
+    wall = time.perf_counter() - start
     if res.returncode != 0:
-        raise SystemExit(f"benchmark failed ({res.returncode}):\n{res.stderr[-3000:]}")
-    return runs / name / "bag"
+        raise SystemExit(f"benchmark failed ({res.returncode}) in {root or ROOT}:\n"
+                         f"{res.stderr[-3000:]}")
+    return runs / name / "bag", wall
 
 
 def episode_timing(bag: Path) -> dict:
+    """Per controller label: control steps/s over its episodes and, in real time, the
+    latency / jitter percentiles and dropped commands of its episodes (worst p99)."""
     from quad_eval.bag import read_bag
 
-    contents = read_bag(bag, topics=[f"{NS}/episode", f"{NS}/events"])
+    contents = read_bag(bag, topics=[f"{NS}/episode"])
     ends = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")]
-    ends = [e for e in ends if e["event"] == "end"]
-    stats = [json.loads(m.data) for _, m in contents.get(f"{NS}/events")]
-    stats = [e for e in stats if e.get("kind") == "controller_stats"]
-    by_label = {}
-    for e in ends:
-        by_label.setdefault(e["label"], []).append(e)
     out = {}
-    for label, es in by_label.items():
-        steps = sum(e["steps_done"] for e in es)
-        wall = sum(e["timing"]["wall_s"] for e in es)
-        entry = {"episodes": len(es), "control_steps": steps, "wall_s": wall,
-                 "control_steps_per_s": steps / wall}
-        if "latency_ms" in es[0]["timing"]:
-            t = es[-1]["timing"]
-            entry |= {"jitter_ms": t["jitter_ms"], "period_ms": t["period_ms"],
-                      "latency_ms": t["latency_ms"],
-                      "dropped_commands": sum(e["timing"]["dropped_commands"] for e in es)}
-        ids = {e["episode_id"] for e in es}
-        acts = [s for s in stats if s.get("episode_id") in ids]
-        if acts:
-            entry["controller_act_ms"] = {k: acts[-1][k] for k in
-                                          ("act_ms_p50", "act_ms_p99", "act_ms_max")}
-        out[label] = entry
+    for e in (e for e in ends if e["event"] == "end"):
+        entry = out.setdefault(e["label"], {"control_steps": 0, "wall_s": 0.0, "episodes": 0})
+        entry["control_steps"] += e["steps_done"]
+        entry["wall_s"] += e["timing"]["wall_s"]
+        entry["episodes"] += 1
+        if "latency_ms" in e["timing"]:
+            t = e["timing"]
+            entry["latency_p99_ms"] = max(entry.get("latency_p99_ms", 0.0), t["latency_ms"]["p99"])
+            entry["jitter_p99_ms"] = max(entry.get("jitter_p99_ms", 0.0), t["jitter_ms"]["p99"])
+            entry["dropped_commands"] = (entry.get("dropped_commands", 0)
+                                         + t["dropped_commands"])
+    for entry in out.values():
+        entry["control_steps_per_s"] = entry["control_steps"] / entry["wall_s"]
     return out
 
 
+def measure_tree(root: Path | None, args, runs: Path) -> tuple[dict, dict]:
+    """(rows, per-controller details) of one checkout."""
+    common = ["--controllers", "gc,rl", "--steps", str(args.steps), "--no-report"]
+    details = {}
+    bag, _ = benchmark(root, common + ["--episodes", str(args.episodes), "--single-process"],
+                       runs, "single")
+    details["single"] = episode_timing(bag)
+    bag, _ = benchmark(root, common + ["--episodes", str(args.episodes)], runs, "separate")
+    details["separate"] = episode_timing(bag)
+    bag, _ = benchmark(root, ["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
+                              "--episodes", "1", "--clock", "realtime", "--max-dropped", "1",
+                              "--no-report"], runs, "realtime")
+    details["realtime"] = episode_timing(bag)
+    rt = details["realtime"].values()
+    rows = {
+        "lockstep_single_process_steps_per_s": min(
+            e["control_steps_per_s"] for e in details["single"].values()),
+        "lockstep_separate_processes_steps_per_s": min(
+            e["control_steps_per_s"] for e in details["separate"].values()),
+        "realtime_latency_p99_ms": max(e["latency_p99_ms"] for e in rt),
+        "realtime_jitter_p99_ms": max(e["jitter_p99_ms"] for e in rt),
+        "realtime_dropped_commands": sum(e["dropped_commands"] for e in rt),
+    }
+    if not args.skip_default:
+        _, rows["default_benchmark_s"] = benchmark(root, [], runs, "default")
+    return rows, details
+
+
 def parity(bag: Path, episodes: int, steps: int) -> dict:
+    """Max relative difference of the bag's metrics from the batched rollout (float64)."""
     import torch
 
     from quad_eval.bag_metrics import analyze_bag
@@ -81,7 +123,6 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     from quad_sim.episodes import make_episodes
     from quad_sim.vehicles import QUADROTOR
 
-    torch.set_num_threads(1)
     result = analyze_bag(bag, NS)
     out = {}
     for kind, label in (("gc", "GC-Opt-Liss-FF"), ("rl", "RL-Opt-Liss-FF")):
@@ -89,54 +130,65 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
         ref = rollout(ctrl, make_episodes("lissajous", 0, range(episodes), dtype=torch.float64),
                       RolloutConfig(QUADROTOR, steps=steps)).metrics
         ros = result.metrics[label]
-        rel = {}
-        for name in ("reward", "pos_rmse", "yaw_rmse"):
-            a, b = getattr(ros, name), getattr(ref, name)
-            rel[name] = float(((a - b).abs() / b.abs().clamp(min=1e-12)).max())
+        rel = {name: float(((getattr(ros, name) - getattr(ref, name)).abs()
+                            / getattr(ref, name).abs().clamp(min=1e-12)).max())
+               for name in ("reward", "pos_rmse", "yaw_rmse")}
         out[label] = {"episodes": episodes, "max_relative_difference": rel,
                       "failures_equal": bool(torch.equal(ros.failed, ref.failed))}
     return out
 
 
-def main():
-    p = argparse.ArgumentParser(description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def _best(a: dict | None, b: dict) -> dict:
+    if a is None:
+        return b
+    return {k: (min(a[k], b[k]) if ROWS[k][2] == "max" else max(a[k], b[k])) for k in b}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--baseline", type=Path, help="checkout to measure before this one")
+    p.add_argument("--repeats", type=int, default=1, help="alternations per tree")
     p.add_argument("--episodes", type=int, default=3)
     p.add_argument("--steps", type=int, default=500)
     p.add_argument("--realtime-steps", type=int, default=500)
-    p.add_argument("--parity-episodes", type=int, default=100)
-    p.add_argument("--out", default=str(ROOT / "bench" / "results"))
-    p.add_argument("--parity-only", action="store_true", help="skip the timing runs")
-    args = p.parse_args()
-    runs = Path(tempfile.mkdtemp(prefix="ros_loop-"))
-    common = ["--controllers", "gc,rl", "--steps", str(args.steps)]
-    results = {"host": platform.node(), "cpus": os.cpu_count(),
-               "load_average_at_start": os.getloadavg(),
-               "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-               "episodes": args.episodes, "steps": args.steps}
-    if not args.parity_only:
-        bag = benchmark(common + ["--episodes", str(args.episodes)], runs, "separate")
-        results["lockstep_separate_processes"] = episode_timing(bag)
-        bag = benchmark(common + ["--episodes", str(args.episodes), "--single-process"], runs,
-                        "single")
-        results["lockstep_single_process"] = episode_timing(bag)
-        bag = benchmark(["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
-                         "--episodes", "1", "--clock", "realtime", "--max-dropped", "1"],
-                        runs, "realtime")  # a measurement: record the drops, do not fail
-        results["realtime_separate_processes"] = episode_timing(bag)
-    if args.parity_episodes > 0:
-        bag = benchmark(common + ["--episodes", str(args.parity_episodes)], runs, "parity")
-        results["parity"] = parity(bag, args.parity_episodes, args.steps)
-        from quad_eval.bag_metrics import analyze_bag
+    p.add_argument("--skip-default", action="store_true",
+                   help="skip the default-benchmark wall time row (~1 min per tree)")
+    p.add_argument("--parity-episodes", type=int, default=0)
+    p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
+    p.add_argument("--name", default="ros_loop")
+    args = p.parse_args(argv)
+    trees = {"after": None} if args.baseline is None else {"before": args.baseline,
+                                                           "after": None}
+    record = {"load_average_before": os.getloadavg(), "cpus": os.cpu_count(),
+              "episodes": args.episodes, "steps": args.steps, "repeats": args.repeats}
+    best, details = {n: None for n in trees}, {}
+    with tempfile.TemporaryDirectory(prefix="ros_loop-") as tmp:
+        for r in range(args.repeats):
+            for name, root in trees.items():
+                runs = Path(tmp) / f"{name}-{r}"
+                rows, details[f"{name}-{r}"] = measure_tree(root, args, runs)
+                print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
+                best[name] = _best(best[name], rows)
+        if args.parity_episodes > 0:
+            bag, _ = benchmark(None, ["--controllers", "gc,rl", "--steps", str(args.steps),
+                                      "--episodes", str(args.parity_episodes), "--no-report"],
+                               Path(tmp) / "parity", "parity")
+            record["parity"] = parity(bag, args.parity_episodes, args.steps)
+    record["rows"] = {key: {"label": label, "target": target, "target_is": kind,
+                            **{n: best[n].get(key) for n in trees}}
+                      for key, (label, target, kind) in ROWS.items()}
+    record["details"] = details
+    record["load_average_after"] = os.getloadavg()
+    if args.baseline is not None:
+        from quad_eval.run_metadata import git_commit
 
-        results["parity_bag_warnings"] = analyze_bag(bag, NS).warnings
-    results["load_average_at_end"] = os.getloadavg()
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    path = out / f"ros_loop-{time.strftime('%Y%m%d-%H%M%S', time.gmtime())}.json"
-    path.write_text(json.dumps(results, indent=2))
-    print(json.dumps(results, indent=2))
-    print(f"written {path}")
+        record["baseline"] = {"path": str(args.baseline), **git_commit(args.baseline)}
+    for row in record["rows"].values():
+        print(f"{row['label']:55s} " + "  ".join(
+            f"{n} {row[n]:.4g}" for n in trees if row[n] is not None))
+    from quad_eval.run_metadata import write_bench_record
+
+    write_bench_record(args.out, args.name, record)
 
 
 if __name__ == "__main__":
