@@ -50,7 +50,7 @@ def write_task_bag(path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), ep
     """A recorder-like bag of `episodes` episodes per label: the vehicle flies near the
     reference (tracked point = g(t) + a few cm, yawing and rolling), with the reference topic
     (unless `reference` is False) and, for ball catching, the ball odometry."""
-    track = "ee" if vehicle.is_manipulator else "com"
+    track = vehicle.default_point
     offset = vehicle.ee_offset if track == "ee" else (0.0, 0.0, 0.0)
     w = BagWriter(path, "mcap", {"run": "synthetic"})
     w.write_string(f"{NS}/run_metadata", 1, json.dumps({"task": task, "vehicle": vehicle.name}))
