@@ -178,8 +178,7 @@ def test_realtime_measures_jitter_and_latency_and_fails_a_slow_controller(tmp_pa
 def test_nan_command_is_scored_as_offline(tmp_path):
     from pd_controller import make_nan
 
-    from quad_eval.rollout import RolloutConfig, rollout
-    from quad_sim.episodes import make_episodes
+    from quad_eval.evaluation import Condition, evaluate
     from quad_sim.vehicles import QUADROTOR
 
     res = run_cli("quad_eval.benchmark.cli",
@@ -189,9 +188,8 @@ def test_nan_command_is_scored_as_offline(tmp_path):
                   new_domain())
     assert "non-finite command" in res.stderr, res.stderr
     (row,) = list(csv.DictReader(open(tmp_path / "n" / "metrics.csv")))
-    offline = rollout(make_nan(QUADROTOR, torch.float64),
-                      make_episodes("lissajous", 0, range(1), dtype=torch.float64),
-                      RolloutConfig(QUADROTOR, steps=30)).metrics
+    offline = evaluate(make_nan(QUADROTOR, torch.float64),
+                       Condition(QUADROTOR, episodes=1, steps=30, dtype="float64")).metrics
     assert row["status"] == "failed" and row["failed"] == "True"
     assert float(row["reward"]) == pytest.approx(float(offline.reward[0]), rel=1e-9)
     assert float(row["reward"]) < 0  # not scored like hovering
