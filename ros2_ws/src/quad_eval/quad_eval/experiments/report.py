@@ -31,8 +31,9 @@ STATS_NOTE = (
     "indices, same 'eval' seed). *Mean advantage of a* is the mean over episodes of a − b for "
     "the reward (b − a for an RMSE, so > 0 always means a is better), with a percentile "
     f"bootstrap 95 % CI ({BOOTSTRAP} resamples); *median* is the median of the same per-episode "
-    "advantage; *Holm p* is the two-sided Wilcoxon signed-rank p (normal approximation), "
-    "Holm-Bonferroni adjusted over every comparison × measure of the experiment. A controller "
+    "advantage; *Holm p* is the two-sided Wilcoxon signed-rank p (scipy.stats.wilcoxon: exact "
+    "up to 50 distinct non-zero differences, else the normal approximation), Holm-Bonferroni "
+    "adjusted over every comparison × measure of the experiment. A controller "
     f"*wins* a measure when Holm p < {ALPHA} and the whole CI is on its side (and the median "
     "agrees); *mixed* when the test rejects but the mean's CI or the median disagree; otherwise "
     "*not significant*.")
