@@ -286,3 +286,29 @@ def test_a_frame_after_the_ball_crossed_draws_without_it(tmp_path, monkeypatch):
         assert np.isfinite(np.ravel(fig.panels[0]["ball"].get_data_3d())).all()
     finally:
         fig.close()
+
+
+def test_the_view_holds_the_start_but_not_a_divergence(tmp_path):
+    """A hover episode starts up to 2 m from its goal: the vehicle at t = 0 must be inside the
+    drawn volume (it was drawn outside the box); a flight that diverges tens of metres away
+    does not shrink the view of the others."""
+    bag = write_task_bag(tmp_path / "bag", "hover", AERIAL_MANIPULATOR, episodes=1)
+    flight = anim.load_flights(bag)[0]
+    flight.position_w[0] = flight.goal_w[0] + [2.5, -1.5, 0.8]
+    flight.position_w[-5:] = flight.goal_w[0] + [60.0, 0.0, 0.0]
+    lims = anim.scene_limits([flight])
+    for axis, (lo, hi) in enumerate(lims):
+        assert lo < flight.position_w[0, axis] < hi
+        assert lo < flight.goal_w[0, axis] < hi
+    assert lims[0][1] < flight.goal_w[0, 0] + 4.0
+
+
+def test_three_flights_side_by_side_in_one_row(tmp_path):
+    bag = write_task_bag(tmp_path / "bag", labels=("A", "B", "C"), episodes=1)
+    fig = anim.FlightFigure(anim.load_flights(bag), size=(320, 180))
+    try:
+        boxes = [p["ax"].get_position() for p in fig.panels]
+        assert len({round(b.y0, 6) for b in boxes}) == 1            # one row, no empty cell
+        assert boxes[0].x1 <= boxes[1].x0 and boxes[1].x1 <= boxes[2].x0
+    finally:
+        fig.close()

@@ -306,10 +306,12 @@ def load_flights(bag_path, namespace: str = DEFAULT_NAMESPACE, episode: int | No
 
 # ----------------------------------------------------------------------------- drawing
 def scene_limits(flights: list[Flight], margin: float = 0.25, min_span: float = 0.6):
-    """((lo, hi) x, y, z) m covering every reference, horizon and ball, and the vehicle path
-    where it stays within 1 m of them (a diverged flight does not shrink the view)."""
+    """((lo, hi) x, y, z) m covering every reference, horizon and ball, every start position
+    (a hover episode starts up to 2 m from its goal), and the vehicle path where it stays
+    within 1 m of those (a diverged flight does not shrink the view)."""
     ref = [f.goal_w for f in flights] + [f.horizon_w.reshape(-1, 3) for f in flights]
     ref += [f.ball_w for f in flights if f.ball_w is not None]
+    ref += [f.position_w[:1] for f in flights]
     ref = np.concatenate(ref)
     ref = ref[np.isfinite(ref).all(1)]
     lo, hi = ref.min(0), ref.max(0)
@@ -361,11 +363,11 @@ class FlightFigure:
         fig = plt.figure(figsize=(w / dpi, h / dpi), dpi=dpi)
         self.fig = fig
         n = len(flights)
-        cols = min(n, 2 if n <= 4 else 3)
+        cols = n if n <= 3 else (2 if n == 4 else 3)   # 3 flights: one row, no empty cell
         rows = math.ceil(n / cols)
         outer = fig.add_gridspec(1, 2, width_ratios=(1.7 if n == 1 else 2.8, 1.0),
                                  left=0.0, right=0.98, bottom=0.11, top=0.92, wspace=0.2)
-        left = outer[0].subgridspec(rows, cols, wspace=0.02, hspace=0.05)
+        left = outer[0].subgridspec(rows, cols, wspace=0.15, hspace=0.05)  # z ticks clear
         right = outer[1].subgridspec(2, 1, hspace=0.12)
         lims = scene_limits(flights)
         self.dynamic = []
@@ -416,7 +418,7 @@ class FlightFigure:
             axis.labelpad = -2
         ax.tick_params(pad=-1, labelsize="small")
         ax.set_title(f.label + ("" if f.status == "completed" else f" ({f.status})"),
-                     color=color, y=1.0, pad=-6)
+                     color=color, y=1.0, pad=10)
         g = f.goal_w
         ref, = ax.plot(g[:, 0], g[:, 1], g[:, 2], "--", color="0.55", lw=0.8,
                        label="reference g(t)" if f.ball_w is None else "goal (catch points)")
