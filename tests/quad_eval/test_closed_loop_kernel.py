@@ -92,3 +92,37 @@ def test_rollout_scores_as_the_loop_of_separate_kernels():
     separate = acc.result()
     for name in ("reward", "pos_rmse", "yaw_rmse", "failed"):
         assert torch.equal(getattr(fused, name), getattr(separate, name)), name
+
+
+@pytest.mark.parametrize("dtype", DTYPES)
+def test_one_launch_accumulator_equals_the_torch_one(dtype):
+    """EpisodeAccumulator.add in one launch (objective.accumulate_step: no history, extra
+    tolerances or terms) scores as its torch path (taken with keep_history): rewards, RMSEs,
+    failures and the failure step, with divergence by distance, by NaN and by failed_state.
+    The rewards agree to float64 round-off; in float32 the RMSEs to float32's (the kernel's
+    |e_p| is not torch's norm, ~2e-8 relative)."""
+    from quad_eval.objective import StepErrors
+
+    n, steps = 9, 30
+    g = torch.Generator().manual_seed(7)
+    fast = EpisodeAccumulator(n, ObjectiveConfig(kernel="linear", delta_p=0.3))
+    torch_path = EpisodeAccumulator(n, ObjectiveConfig(kernel="linear", delta_p=0.3),
+                                    keep_history=True)
+    for k in range(steps):
+        e = (torch.randn(n, 10, generator=g, dtype=torch.float64) * 0.5).to(dtype)
+        e[0, 0] = 4.0 + k                       # crosses 10 m at k = 6
+        if k == 11:
+            e[1, 3] = float("nan")
+        failed_state = torch.zeros(n, dtype=torch.bool)
+        failed_state[2] = k >= 20
+        errors = StepErrors(e[:, 0:3], e[:, 3], e[:, 4:7], e[:, 7:10])
+        torch.testing.assert_close(fast.add(errors, failed_state),
+                                   torch_path.add(errors, failed_state), rtol=1e-12, atol=0)
+    a, b = fast.result(), torch_path.result()
+    assert a.failed[:3].all() and not a.failed[3:].any()
+    assert fast.failed_step[:3].tolist() == [6, 11, 20] == torch_path.failed_step[:3].tolist()
+    torch.testing.assert_close(a.reward, b.reward, rtol=1e-12, atol=0)
+    rtol = 1e-12 if dtype == torch.float64 else 1e-6
+    for name in ("pos_rmse", "yaw_rmse"):
+        torch.testing.assert_close(getattr(a, name), getattr(b, name), rtol=rtol, atol=0)
+    assert torch.equal(a.failed, b.failed)

@@ -90,3 +90,43 @@ def test_reference_message_round_trip_unwraps_the_horizon_yaw():
     assert float(yaw_of(quat_to_matrix(torch.tensor([[0.0, 0.0, math.sin(1.5),
                                                       math.cos(1.5)]]))[0:1])[0]) == \
         pytest.approx(3.0)
+
+
+@pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
+def test_reused_messages_and_staging_equal_fresh_ones(dtype):
+    """The nodes' reused messages (odometry_pair / reference_message / wrench_message with
+    out=) equal fresh ones field by field (their CDR bytes differ only in the serializer's
+    uninitialised alignment padding), and Batch1Inputs gives the State, window and time
+    that state_from_odometry / window_from_reference give, as copies of its own."""
+    from quad_sim.ros.conversions import Batch1Inputs, wrench_message
+
+    offset = AERIAL_MANIPULATOR.ee_offset
+    inputs = Batch1Inputs(10, dtype)
+    reused = odometry_pair(random_state(0), offset, 5)
+    ref_msg = reference_message([(0.0, 0.0, 0.0, 0.0)] * 11, (0.0,) * 4, 5, 0.02)
+    wrench_msg = wrench_message(5, (1.0, 0.0, 0.0, 0.0))
+    for seed in (1, 2):
+        state, stamp = random_state(seed), 10**9 + seed * 20_000_000
+        fresh = odometry_pair(state, offset, stamp)
+        again = odometry_pair(state, offset, stamp, reused)
+        assert again[0] is reused[0] and again[0] == fresh[0] and again[1] == fresh[1]
+        g = torch.Generator().manual_seed(seed)
+        goals = torch.randn(11, 4, generator=g, dtype=torch.float64).tolist()
+        rate = torch.randn(4, generator=g, dtype=torch.float64).tolist()
+        out = reference_message(goals, rate, stamp, 0.02, EE_FRAME, ref_msg)
+        assert out is ref_msg
+        assert out == reference_message(goals, rate, stamp, 0.02, EE_FRAME)
+        command = torch.randn(4, generator=g, dtype=torch.float64).tolist()
+        assert wrench_message(stamp, command, wrench_msg) == wrench_message(stamp, command)
+        got = inputs.state(fresh[1], offset)
+        want = state_from_odometry(fresh[1], offset, dtype)
+        for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed",
+                     "failed"):
+            assert torch.equal(getattr(got, name), getattr(want, name)), name
+        window, expected = inputs.window(out), window_from_reference(out, 10, dtype)
+        assert torch.equal(window.goals, expected.goals)
+        assert torch.equal(window.rate, expected.rate)
+        assert float(inputs.time(0.5 * seed)) == 0.5 * seed
+        kept = got.position_w.clone()
+        inputs.state(odometry_pair(random_state(9), offset, stamp)[0])
+        assert torch.equal(got.position_w, kept)          # a kept input is not overwritten

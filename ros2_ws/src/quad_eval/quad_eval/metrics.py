@@ -18,6 +18,7 @@ from quad_eval.objective import (
     REWARD_TERMS,
     ObjectiveConfig,
     StepErrors,
+    accumulate_step,
     diverged,
     reward_rate,
     reward_terms,
@@ -55,9 +56,19 @@ class EpisodeAccumulator:
         self.failed = torch.zeros(num, dtype=torch.bool, device=device)
         self.failed_step = torch.full((num,), -1, dtype=torch.long, device=device)
         self.history = [] if keep_history else None
+        self._sums = dict(reward_sum=self.reward_sum, pos_sq_sum=self.pos_sq_sum,
+                          yaw_sq_sum=self.yaw_sq_sum, flown=self.flown, failed=self.failed,
+                          failed_step=self.failed_step)
 
     def add(self, errors: StepErrors, failed_state: torch.Tensor | None = None) -> torch.Tensor:
         """Add one control step; returns the (N,) reward rate r/dt that step scored."""
+        if (self.history is None and not self.reward_sum_at and self.terms_sum is None
+                and self.reward_sum.dtype == torch.float64):
+            # the common case in one kernel launch (quad_eval.objective.accumulate_step)
+            reward = accumulate_step(errors, failed_state, self.config, self.steps,
+                                     self._sums)
+            self.steps += 1
+            return reward
         now_failed = diverged(errors)
         if failed_state is not None:
             now_failed |= failed_state

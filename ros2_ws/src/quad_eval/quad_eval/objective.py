@@ -66,6 +66,7 @@ _ERRORS = Kernel(lambda: _kernels().errors_kernel)
 _REWARD = Kernel(lambda: _kernels().reward_kernel)
 _TERMS = Kernel(lambda: _kernels().terms_kernel)
 _DIVERGED = Kernel(lambda: _kernels().diverged_kernel)
+_ACCUMULATE = Kernel(lambda: _kernels().accumulate_kernel)
 
 REWARD_TERMS = ("tracking", "yaw", "velocity", "rate")
 """The terms of r/dt, in reward_terms' column order."""
@@ -113,3 +114,22 @@ def diverged(errors: StepErrors) -> torch.Tensor:
     _DIVERGED.launch(p.shape[0], p.dtype, p.device, **_error_args(errors),
                      limit=DIVERGENCE_DISTANCE, out=out)
     return out
+
+
+def accumulate_step(errors: StepErrors, failed_state: torch.Tensor | None,
+                    config: ObjectiveConfig, step: int, sums: dict) -> torch.Tensor:
+    """One control step of per-episode scoring in one launch (quad_eval.metrics'
+    EpisodeAccumulator): divergence (or failed_state), the reward r/dt (FAILURE_STEP_REWARD
+    from the failure on), the flown steps' squared errors. sums: float64 (N,) 'reward_sum',
+    'pos_sq_sum', 'yaw_sq_sum', 'flown', bool 'failed' and int64 'failed_step', updated in
+    place. Returns the step's reward (N,) float64."""
+    p = errors.position
+    n, dtype = p.shape[0], p.dtype
+    reward = torch.empty(n, dtype=torch.float64, device=p.device)
+    _ACCUMULATE.launch(n, dtype, p.device, **_error_args(errors),
+                       failed_state=sums["failed"] if failed_state is None else failed_state,
+                       with_state=int(failed_state is not None), limit=DIVERGENCE_DISTANCE,
+                       delta_p=config.delta_p, linear=int(config.kernel == "linear"),
+                       step=int(step), failure_reward=FAILURE_STEP_REWARD, **sums,
+                       reward=reward)
+    return reward

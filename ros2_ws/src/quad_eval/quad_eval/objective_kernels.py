@@ -73,17 +73,57 @@ def terms_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, l
         out[i, k] = t[k]
 
 
+@wp.func
+def diverged_of(e: Any, yaw: Any, v: Any, w: Any, limit: Any):
+    """An error is non-finite or |p - p_d| > limit (m)."""
+    finite = wp.isfinite(yaw)
+    for k in range(3):
+        finite = finite and wp.isfinite(e[k]) and wp.isfinite(v[k]) and wp.isfinite(w[k])
+    return not finite or wp.length(e) > limit
+
+
 @wp.kernel
 def diverged_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, limit: Any, out: BOOL1):
     """True where an error is non-finite or |p - p_d| > limit (m)."""
     i = wp.tid()
+    out[i] = diverged_of(vec3_at(position, i), yaw[i], vec3_at(velocity, i),
+                         vec3_at(omega, i), limit)
+
+
+F64 = wp.array(dtype=wp.float64, ndim=1)
+
+
+@wp.kernel
+def accumulate_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, failed_state: BOOL1,
+                      with_state: int, limit: Any, delta_p: Any, linear: int, step: int,
+                      failure_reward: wp.float64, reward_sum: F64, pos_sq_sum: F64,
+                      yaw_sq_sum: F64, flown: F64, failed: BOOL1,
+                      failed_step: wp.array(dtype=wp.int64, ndim=1), reward: F64):
+    """One control step of quad_eval.metrics.EpisodeAccumulator.add for episode i: divergence
+    (or failed_state when with_state), the step's reward r/dt (failure_reward from the
+    failure on; float64 sums) and the flown steps' squared position / yaw errors."""
+    i = wp.tid()
     e = vec3_at(position, i)
     v = vec3_at(velocity, i)
     w = vec3_at(omega, i)
-    finite = wp.isfinite(yaw[i])
-    for k in range(3):
-        finite = finite and wp.isfinite(e[k]) and wp.isfinite(v[k]) and wp.isfinite(w[k])
-    out[i] = not finite or wp.length(e) > limit
+    now = diverged_of(e, yaw[i], v, w, limit)
+    if with_state != 0:
+        now = now or failed_state[i]
+    if now and not failed[i]:
+        failed_step[i] = wp.int64(step)
+    gone = failed[i] or now
+    failed[i] = gone
+    r = failure_reward
+    if not gone:
+        t = terms(e, yaw[i], v, w, delta_p, linear)
+        r = wp.float64(t[0] + t[1] + t[2] + t[3])
+        pos_err = wp.float64(wp.length(e))
+        yaw_err = wp.float64(wp.abs(yaw[i]))
+        pos_sq_sum[i] = pos_sq_sum[i] + pos_err * pos_err
+        yaw_sq_sum[i] = yaw_sq_sum[i] + yaw_err * yaw_err
+        flown[i] = flown[i] + wp.float64(1.0)
+    reward_sum[i] = reward_sum[i] + r
+    reward[i] = r
 
 
-instantiate(errors_kernel, reward_kernel, terms_kernel, diverged_kernel)
+instantiate(errors_kernel, reward_kernel, terms_kernel, diverged_kernel, accumulate_kernel)
