@@ -9,7 +9,7 @@ import json
 import numpy as np
 import pytest
 import torch
-from ros_helpers import new_domain, run_cli
+from ros_helpers import new_domain, run_cli, start_node
 
 from quad_sim.controller_factory import write_params_file
 
@@ -104,3 +104,26 @@ def test_analyze_animates_the_recorded_bag(run, tmp_path):
             assert np.allclose(np.ravel(panel["com"].get_data_3d()), p, atol=1e-12)
     finally:
         fig.close()
+
+
+def test_the_node_refuses_a_bad_parameter_file_in_its_log(tmp_path):
+    """Exit code 2 and the reason, naming the file and the parameter, in the node's log."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"factory: {SPEC}\nparams: {{kp_xy: 1.0, kq: 2.0}}\n")
+    other = tmp_path / "other.yaml"
+    write_params_file(other, SPEC, {}, {})
+    cases = {
+        "unknown": ({"params_file": str(bad)}, "does not accept parameter 'kq'"),
+        "missing": ({"factory": SPEC, "params_file": str(tmp_path / "none.yaml")},
+                    "none.yaml' does not exist"),
+        "mismatch": ({"factory": "pd_controller:make", "params_file": str(other)},
+                     f"is for factory '{SPEC}', not 'pd_controller:make'"),
+        "neither": ({}, "give factory:=module:function or params_file:=PARAMS.yaml"),
+    }
+    domain, logs = new_domain(), tmp_path / "logs"
+    procs = {k: start_node("quad_sim.ros.controller_node", p, domain, logs, k)
+             for k, (p, _) in cases.items()}
+    for key, proc in procs.items():
+        assert proc.wait(120) == 2, key
+        text = (logs / f"{key}.log").read_text()
+        assert "ERROR" in text and cases[key][1] in text, text
