@@ -38,7 +38,7 @@ from quad_sim.controller_factory import (
     write_params_file,
 )
 from training.search_space import SearchSpace, midpoint
-from training.tuning import TASK_LABELS, TuningConfig
+from training.tuning import MODE_LABELS, TASK_LABELS, TuningConfig
 from training.tuning_cli import TunerCLI, run_tuning, summary_line
 
 
@@ -60,10 +60,11 @@ class FactoryTuneConfig(TuningConfig):
         return self.controller.removeprefix("factory:")
 
     def label(self) -> str:
-        """<module>-Opt-<Liss|Hover>[-<mode>][-DR20][-Realistic]: the default set name."""
+        """<module>-Opt-<Liss|Hover>[-<FF|None|PID|mode>][-DR20][-Realistic]: the default set
+        name (e.g. cascaded_pid-Opt-Liss-FF)."""
         name = f"{self.factory.split(':')[0].rsplit('.', 1)[-1]}-Opt-{TASK_LABELS[self.task]}"
         if self.mode:
-            name += f"-{self.mode}"
+            name += f"-{MODE_LABELS.get(self.mode, self.mode)}"
         if self.dr > 0:
             name += f"-DR{round(self.dr * 100)}"
         return name + ("-Realistic" if self.dynamics == "realistic" else "")

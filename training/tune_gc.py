@@ -37,10 +37,16 @@ from quad_gc.geometric import FF_DERIVATIVES, PID_STYLES
 from training import optuna_storage, tuning
 from training.optuna_storage import HEARTBEAT_S, check_storage_url, make_storage  # noqa: F401
 from training.search_space import SearchSpace
-from training.tuning import EVAL_EPISODES, TASK_LABELS, VAL_EPISODES, VAL_TOP_K, TuningConfig
+from training.tuning import (
+    EVAL_EPISODES,
+    MODE_LABELS,
+    TASK_LABELS,
+    VAL_EPISODES,
+    VAL_TOP_K,
+    TuningConfig,
+)
 from training.tuning_cli import TunerCLI, check_writable, run_tuning, summary_line  # noqa: F401
 
-MODE_LABELS = {"ff": "FF", "none": "None", "pid": "PID"}
 PID_STYLE_LABELS = {"project": "", "authors": "-Authors"}
 
 
@@ -139,22 +145,6 @@ class GainProblem:
 
     def metrics(self, params, condition: Condition):
         return self.metrics_of([params], condition)
-
-
-class Evaluator:
-    """GainProblem on fixed episodes (the interface bench/shipped_rewards.py uses)."""
-
-    def __init__(self, cfg: TuneConfig, purpose: str = "tune", episodes: int | None = None,
-                 seed: int | None = None):
-        self.problem = GainProblem(cfg)
-        self.condition = cfg.condition(purpose, episodes, seed)
-        self.gain_set = self.problem.gain_set
-
-    def metrics(self, sets: list):
-        return self.problem.metrics_of(sets, self.condition)
-
-    def score(self, sets: list) -> list[float]:
-        return tuning.scores(self.problem, sets, self.condition)
 
 
 def open_study(cfg: TuneConfig, seed_offset: int = 0) -> optuna.Study:

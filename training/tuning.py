@@ -46,6 +46,8 @@ FAILED_SCORE = -1e3
 """The objective of a trial whose mean reward is not finite."""
 OBJECTIVE_NAME = "mean average reward (r/dt, delta_p = 0.1, squared kernel)"
 TASK_LABELS = {"lissajous": "Liss", "hover": "Hover"}
+MODE_LABELS = {"ff": "FF", "none": "None", "pid": "PID"}
+"""Reference-information modes (SPEC.md) as set names write them."""
 
 
 @dataclass(frozen=True)
