@@ -2,7 +2,9 @@
 decodes with the expected frame count and size, the first frame draws the bag's first
 odometry, several bags / controllers side by side, the GIF fallback, one-line errors, and the
 benchmark summary's animation. Bags are written offline with BagWriter, laid out like a
-recorder's (odometry, reference with its horizon, ball odometry, episode events)."""
+recorder's (odometry, reference with its horizon, ball odometry, episode events), and one ball
+catching bag is recorded through the nodes (the Lissajous one: tests/examples/
+test_example_node.py)."""
 
 import json
 import math
@@ -310,5 +312,44 @@ def test_three_flights_side_by_side_in_one_row(tmp_path):
         boxes = [p["ax"].get_position() for p in fig.panels]
         assert len({round(b.y0, 6) for b in boxes}) == 1            # one row, no empty cell
         assert boxes[0].x1 <= boxes[1].x0 and boxes[1].x1 <= boxes[2].x0
+    finally:
+        fig.close()
+
+
+# ----------------------------------------------------------------------------- a real bag
+@pytest.mark.ros
+def test_a_ball_catching_bag_recorded_through_the_nodes(tmp_path):
+    """A short lockstep run of the ball task on the aerial manipulator (real sim, ball and
+    controller nodes, the recorder's bag), animated: the file decodes with the expected frame
+    count and size; the first frame draws the bag's first odometry, the end-effector on its arm
+    and the ball at its first recorded position."""
+    from ros_helpers import new_domain, run_cli
+
+    steps, size = 60, (320, 180)
+    res = run_cli("quad_eval.benchmark.cli",
+                  ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
+                   "gc:GC-Opt-Hover-None", "--episodes", "1", "--steps", str(steps),
+                   "--runs-dir", str(tmp_path), "--name", "b", "--single-process",
+                   "--no-report"], new_domain())
+    assert res.returncode == 0, res.stdout + res.stderr
+    bag = tmp_path / "b" / "bag"
+    out = tmp_path / "anim"
+    assert analyze_main([str(bag), "--animate", "--out", str(out), "--size",
+                         f"{size[0]}x{size[1]}"]) == 0
+    meta, frames = decode_mp4(out / "figures" / "flight_ball-1.53_episode0.mp4")
+    assert meta["size"] == size and len(frames) == steps // 2 + 1
+    flights = anim.load_flights(bag)
+    fig = anim.FlightFigure(flights, size=size)
+    try:
+        fig.draw(0)
+        p, q = first_odometry(bag)
+        panel = fig.panels[0]
+        assert np.allclose(np.ravel(panel["com"].get_data_3d()), p, atol=1e-12)
+        ee = p + np.array(quat_rotate(tuple(q), AERIAL_MANIPULATOR.ee_offset))
+        assert np.allclose(np.ravel(panel["ee"].get_data_3d()), ee, atol=1e-12)
+        balls = read_bag(bag, topics=[f"{NS}/ball/odom"]).get(f"{NS}/ball/odom")
+        b0 = balls[0][1].pose.pose.position
+        assert np.allclose(np.ravel(panel["ball"].get_data_3d()), [b0.x, b0.y, b0.z])
+        assert flights[0].reference_source == "recorded"
     finally:
         fig.close()
