@@ -28,6 +28,8 @@ from quad_sim.ros.spin import make_executor
 
 NEWEST_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 """The benchmark's own `reference` subscription: only the newest stamp matters."""
+ABORT_GRACE_S = 5.0
+"""Seconds an aborted episode waits for a node process to show that it died."""
 
 
 @dataclass
@@ -247,7 +249,20 @@ class Orchestrator:
                         "--timeout + 30 s in lockstep) although the simulator's per-step "
                         "watchdog did not fire")
         self.check_commanders(controller)
-        return self.ends[eid]
+        end = self.ends[eid]
+        if end.get("status") == "aborted":
+            self._name_a_dead_node(host, params)
+        return end
+
+    def _name_a_dead_node(self, host, params: dict):
+        """An aborted episode is most often a node that died: a crashing Python node can take
+        seconds to unwind on a loaded machine, longer than the simulator's per-step watchdog,
+        so give its process ABORT_GRACE_S to exit and, if one does, fail naming it (rather than
+        the simulator's guess 'controller silent or dead?')."""
+        deadline = time.monotonic() + ABORT_GRACE_S
+        while time.monotonic() < deadline:
+            host.check(f"during episode {params.get('episode_index')} ({params.get('label')})")
+            self.spin_once(0.1)
 
 
 def _in_process_failure(exc: Exception) -> str:
