@@ -143,6 +143,8 @@ class Kernel:
         self._kernel = None
         self._names = None
         self._launches = {}
+        self._by_device = {}
+        """(dtype, the device as the caller gave it) -> replay: skips parsing the device."""
         _ALL_KERNELS.append(self)
 
     @property
@@ -172,10 +174,13 @@ class Kernel:
 
     def launch(self, dim: int, dtype, device, **args) -> None:
         """Run the kernel over dim threads with its arguments by name."""
-        device = warp_device(device)
-        replay = self._launches.get((dtype, device))
+        replay = self._by_device.get((dtype, device))
         if replay is None:
-            replay = self._launches[(dtype, device)] = self._record(dtype, device)
+            name = warp_device(device)
+            replay = self._launches.get((dtype, name))
+            if replay is None:
+                replay = self._launches[(dtype, name)] = self._record(dtype, name)
+            self._by_device[(dtype, device)] = replay
         try:
             ordered = [args[name] for name in self._names]
         except KeyError as missing:
@@ -265,6 +270,9 @@ class _Replay:
         self.cmd = cmd
         self.is_array = is_array
         self.meta = [None] * len(is_array)
+        self.last = [None] * len(is_array)
+        """The tensors of the last launch, held so that an unchanged one (same object, so the
+        same storage: nothing here resizes or re-points a tensor) is not re-described."""
         self.dim = None
         self.struct = None
         self.lock = threading.Lock()
@@ -282,9 +290,12 @@ class _Replay:
             self._launch(dim, args)
 
     def _launch(self, dim: int, args: list) -> None:
-        cmd, meta, struct = self.cmd, self.meta, self.struct
+        cmd, meta, struct, last = self.cmd, self.meta, self.struct, self.last
         for i, a in enumerate(args):
             if self.is_array[i]:
+                if a is last[i]:    # the same tensor as last launch (a constant): unchanged
+                    continue
+                last[i] = a
                 c = self.targets[i] if struct is not None else cmd.params[i + 1]
                 layout = (a.shape, a.stride())
                 if meta[i] != layout:
