@@ -227,8 +227,9 @@ def test_the_generic_tuning_loop_reproduces_the_one_file_tuner(study, tmp_path):
     assert {str(k): v for k, v in md["val_rewards"].items()} == pytest.approx(base["val_rewards"],
                                                                              abs=1e-5)
     for key, value in base["eval"].items():
-        assert md["eval"][key] == (pytest.approx(value, rel=1e-6) if isinstance(value, float)
-                                   else value), key
+        numeric = isinstance(value, float) or (isinstance(value, list) and value
+                                               and isinstance(value[0], float))
+        assert md["eval"][key] == (pytest.approx(value, rel=1e-6) if numeric else value), key
 
 
 def test_a_shipped_gain_files_held_out_metrics_are_what_the_generic_path_measures():
