@@ -30,8 +30,11 @@ ROWS = {
     "closed_loop_n1_us": ("closed loop, N = 1 (us per control step)", 50.0, "max"),
     "closed_loop_n4096_env_steps_per_s": ("closed loop, N = 4096 (env-steps/s)", 3e6, "min"),
     "evaluate_16384_s": ("whole-process evaluate, 16384 Lissajous episodes (s)", None, "max"),
-    "bare_dynamics_16384_s": ("bare fused dynamics kernel, the same 16.4 M physics steps (s)",
-                              None, "max"),
+    "bare_dynamics_16384_s": (
+        "bare fused dynamics kernel, the same 16.4 M physics steps (s)",
+        None,
+        "max",
+    ),
     "evaluate_over_bare_dynamics": ("evaluate / bare dynamics kernel (x)", 8.0, "max"),
     "rl_env_n4096_env_steps_per_s": ("RL environment step, N = 4096 (env-steps/s)", 2e6, "min"),
     "startup_cached_s": ("cached start-up: import + every kernel once (s)", None, "max"),
@@ -86,6 +89,7 @@ def bare_dynamics(n: int, steps: int) -> float:
         state = start_state
         for _ in range(steps):
             state = step(plant, state, command, config, 2)
+
     return _timed(run)
 
 
@@ -102,6 +106,7 @@ def rl_env(n: int, steps: int) -> float:
     def run():
         for _ in range(steps):
             env.step(actions)
+
     return n * steps / _timed(run)
 
 
@@ -135,8 +140,14 @@ def startup(root: Path | None) -> float:
     (kernels loaded from the cache), best of 3."""
     times = []
     for _ in range(3):
-        out = subprocess.run([sys.executable, "-c", START_SCRIPT], env=_env(root),
-                             cwd=_cwd(root), capture_output=True, text=True, check=True)
+        out = subprocess.run(
+            [sys.executable, "-c", START_SCRIPT],
+            env=_env(root),
+            cwd=_cwd(root),
+            capture_output=True,
+            text=True,
+            check=True,
+        )
         times.append(float(out.stdout.strip().splitlines()[-1]))
     return min(times)
 
@@ -144,20 +155,35 @@ def startup(root: Path | None) -> float:
 def evaluate_process(root: Path | None, episodes: int) -> float:
     """Wall time (s) of the whole `evaluate` process (start-up included) on `episodes`."""
     with tempfile.TemporaryDirectory(prefix="bench-evaluate-") as out:
-        cmd = [sys.executable, "-m", "quad_eval.evaluate_cli", "--controller", "gc", "--gains",
-               "GC-Opt-Liss-FF", "--episodes", str(episodes), "--out", out, "--no-progress"]
+        cmd = [
+            sys.executable,
+            "-m",
+            "quad_eval.evaluate_cli",
+            "--controller",
+            "gc",
+            "--gains",
+            "GC-Opt-Liss-FF",
+            "--episodes",
+            str(episodes),
+            "--out",
+            out,
+            "--no-progress",
+        ]
         start = time.perf_counter()
-        subprocess.run(cmd, env=_env(root), cwd=_cwd(root), capture_output=True, text=True,
-                       check=True)
+        subprocess.run(
+            cmd, env=_env(root), cwd=_cwd(root), capture_output=True, text=True, check=True
+        )
         return time.perf_counter() - start
 
 
 def measure_in_process(args) -> dict:
     """The in-process rows (run in a child process per tree)."""
     steps = args.steps
-    rows = {"closed_loop_n1_us": closed_loop(1, steps) / steps * 1e6,
-            "closed_loop_n4096_env_steps_per_s": 4096 * 50 / closed_loop(4096, 50),
-            "rl_env_n4096_env_steps_per_s": rl_env(4096, 50)}
+    rows = {
+        "closed_loop_n1_us": closed_loop(1, steps) / steps * 1e6,
+        "closed_loop_n4096_env_steps_per_s": 4096 * 50 / closed_loop(4096, 50),
+        "rl_env_n4096_env_steps_per_s": rl_env(4096, 50),
+    }
     if args.evaluate_episodes:
         rows["bare_dynamics_16384_s"] = bare_dynamics(args.evaluate_episodes, 500)
     return rows
@@ -165,16 +191,24 @@ def measure_in_process(args) -> dict:
 
 def measure_tree(root: Path | None, args) -> dict:
     """Every row for one checkout (None: this one)."""
-    cmd = [sys.executable, __file__, "--child", "--steps", str(args.steps),
-           "--evaluate-episodes", str(args.evaluate_episodes)]
+    cmd = [
+        sys.executable,
+        __file__,
+        "--child",
+        "--steps",
+        str(args.steps),
+        "--evaluate-episodes",
+        str(args.evaluate_episodes),
+    ]
     res = subprocess.run(cmd, env=_env(root), cwd=_cwd(root), capture_output=True, text=True)
     if res.returncode != 0:
         raise SystemExit(f"measurement failed in {root or ROOT}:\n{res.stderr[-3000:]}")
     rows = json.loads(res.stdout.strip().splitlines()[-1])
     if args.evaluate_episodes:
         rows["evaluate_16384_s"] = evaluate_process(root, args.evaluate_episodes)
-        rows["evaluate_over_bare_dynamics"] = (rows["evaluate_16384_s"]
-                                               / rows["bare_dynamics_16384_s"])
+        rows["evaluate_over_bare_dynamics"] = (
+            rows["evaluate_16384_s"] / rows["bare_dynamics_16384_s"]
+        )
     rows["startup_cached_s"] = startup(root)
     return rows
 
@@ -198,8 +232,7 @@ def main(argv=None):
     if args.child:
         print(json.dumps(measure_in_process(args)))
         return
-    trees = {"after": None} if args.baseline is None else {"before": args.baseline,
-                                                           "after": None}
+    trees = {"after": None} if args.baseline is None else {"before": args.baseline, "after": None}
     load_before = os.getloadavg()
     best = {name: None for name in trees}
     for r in range(args.repeats):
@@ -207,20 +240,34 @@ def main(argv=None):
             rows = measure_tree(root, args)
             print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
             best[name] = _best(best[name], rows)
-    table = {key: {"label": label, "target": target, "target_is": kind,
-                   **{name: best[name].get(key) for name in trees}}
-             for key, (label, target, kind) in ROWS.items()}
+    table = {
+        key: {
+            "label": label,
+            "target": target,
+            "target_is": kind,
+            **{name: best[name].get(key) for name in trees},
+        }
+        for key, (label, target, kind) in ROWS.items()
+    }
     for row in table.values():
-        print(f"{row['label']:62s} " + "  ".join(
-            f"{n} {row[n]:.4g}" for n in trees if row[n] is not None)
-            + (f"  target {row['target']:.3g}" if row["target"] else ""))
+        print(
+            f"{row['label']:62s} "
+            + "  ".join(f"{n} {row[n]:.4g}" for n in trees if row[n] is not None)
+            + (f"  target {row['target']:.3g}" if row["target"] else "")
+        )
     from quad_eval.run_metadata import git_commit, write_bench_record
 
-    record = {"rows": table, "repeats": args.repeats, "load_average_before": load_before,
-              "load_average_after": os.getloadavg(), "cpus": os.cpu_count(),
-              "baseline": ({"path": str(args.baseline), **git_commit(args.baseline)}
-                           if args.baseline else None),
-              "threads": int(os.environ.get("BENCH_THREADS", "2"))}
+    record = {
+        "rows": table,
+        "repeats": args.repeats,
+        "load_average_before": load_before,
+        "load_average_after": os.getloadavg(),
+        "cpus": os.cpu_count(),
+        "baseline": (
+            {"path": str(args.baseline), **git_commit(args.baseline)} if args.baseline else None
+        ),
+        "threads": int(os.environ.get("BENCH_THREADS", "2")),
+    }
     write_bench_record(args.out, args.name, record)
 
 

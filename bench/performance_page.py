@@ -43,8 +43,10 @@ def _met(row: dict) -> str:
 def _load_text(record: dict) -> str:
     before = record.get("load_average_before") or []
     after = record.get("load_average_after") or record.get("loadavg_at_end") or []
-    return (f"load average {', '.join(f'{x:.2f}' for x in before)} at the start, "
-            f"{', '.join(f'{x:.2f}' for x in after)} at the end")
+    return (
+        f"load average {', '.join(f'{x:.2f}' for x in before)} at the start, "
+        f"{', '.join(f'{x:.2f}' for x in after)} at the end"
+    )
 
 
 def offline_reasons(profile: dict | None) -> dict:
@@ -61,14 +63,16 @@ def offline_reasons(profile: dict | None) -> dict:
         + ", ".join(f"{k} {v['us_per_launch']:.0f} us" for k, v in top[:3])
         + f"), {n1['us_outside_launches_per_control_step']:.0f} us of Python and torch "
         "around them (controller, tensors, metrics): the per-launch cost of a batch of one "
-        "(argument packing, the call into the compiled kernel) and the interpreter bound it")
+        "(argument packing, the call into the compiled kernel) and the interpreter bound it"
+    )
     n4 = off["rollout_N4096"]
     top = sorted(n4["kernels"].items(), key=lambda kv: -kv[1]["us_per_launch"])
     share = n4["us_in_launches_per_control_step"] / n4["us_per_control_step"]
     out["closed_loop_n4096_env_steps_per_s"] = (
         f"{share:.0%} of a control step is inside {n4['launches_per_control_step']:.1f} kernel "
         "launches: compute-bound, mostly "
-        + ", ".join(f"{k} {v['us_per_launch']:.0f} us" for k, v in top[:3]))
+        + ", ".join(f"{k} {v['us_per_launch']:.0f} us" for k, v in top[:3])
+    )
     env = off["vec_env_N4096"]
     top = sorted(env["kernels"].items(), key=lambda kv: -kv[1]["us_per_launch"])
     out["rl_env_n4096_env_steps_per_s"] = (
@@ -76,7 +80,8 @@ def offline_reasons(profile: dict | None) -> dict:
         f"{env['us_in_launches_per_control_step']:.0f} us (mostly "
         + ", ".join(f"{k} {v['us_per_launch']:.0f} us" for k, v in top[:2])
         + f"); {env['us_outside_launches_per_control_step']:.0f} us are torch outside them "
-        "(action scaling, reward bookkeeping, auto-reset, TensorDict)")
+        "(action scaling, reward bookkeeping, auto-reset, TensorDict)"
+    )
     return out
 
 
@@ -84,36 +89,53 @@ def ros_reasons(profile: dict | None) -> dict:
     if not profile or "lockstep" not in profile:
         return {}
     lock, budget = profile["lockstep"], profile["ros_per_step_us"]
-    text = (f"one lockstep control step in one process takes {lock['us_per_control_step']:.0f}"
-            f" us; the nodes' own parts (take, conversion, compute, publish, timed one by one)"
-            f" sum to {budget['sum_us']:.0f} us (sim {budget['sim_node_us']:.0f}, trajectory "
-            f"{budget['trajectory_node_us']:.0f}, GC {budget['gc_node_us']:.0f}); the other "
-            f"{lock['us_left_to_executor_and_dds']:.0f} us are the executor, DDS and the "
-            "recorder (cProfile: bench/results/profile_step.json)")
-    return {"lockstep_single_process_steps_per_s": text,
-            "lockstep_separate_processes_steps_per_s": text}
+    text = (
+        f"one lockstep control step in one process takes {lock['us_per_control_step']:.0f}"
+        f" us; the nodes' own parts (take, conversion, compute, publish, timed one by one)"
+        f" sum to {budget['sum_us']:.0f} us (sim {budget['sim_node_us']:.0f}, trajectory "
+        f"{budget['trajectory_node_us']:.0f}, GC {budget['gc_node_us']:.0f}); the other "
+        f"{lock['us_left_to_executor_and_dds']:.0f} us are the executor, DDS and the "
+        "recorder (cProfile: bench/results/profile_step.json)"
+    )
+    return {
+        "lockstep_single_process_steps_per_s": text,
+        "lockstep_separate_processes_steps_per_s": text,
+    }
 
 
 def table(record: dict | None, reasons: dict, title: str) -> list:
     if record is None:
         return [f"## {title}", "", "Not measured yet (no record in bench/results).", ""]
-    lines = [f"## {title}", "",
-             f"Measured {record.get('created_utc', '?')} on {record.get('host', '?')} "
-             f"({record.get('cpus', '?')} CPUs), commit {record.get('commit', '?')}"
-             f"{' (dirty)' if record.get('dirty') else ''}; {_load_text(record)}."]
+    lines = [
+        f"## {title}",
+        "",
+        f"Measured {record.get('created_utc', '?')} on {record.get('host', '?')} "
+        f"({record.get('cpus', '?')} CPUs), commit {record.get('commit', '?')}"
+        f"{' (dirty)' if record.get('dirty') else ''}; {_load_text(record)}.",
+    ]
     base = record.get("baseline")
     if base:
-        lines.append(f"Before = checkout {base.get('path')} at {base.get('commit')}, measured "
-                     "alternately with this one in the same run.")
-    lines += ["", "| figure | before | after | target | | measured reason for a miss |",
-              "|---|---|---|---|---|---|"]
+        lines.append(
+            f"Before = checkout {base.get('path')} at {base.get('commit')}, measured "
+            "alternately with this one in the same run."
+        )
+    lines += [
+        "",
+        "| figure | before | after | target | | measured reason for a miss |",
+        "|---|---|---|---|---|---|",
+    ]
     for key, row in record["rows"].items():
         met = _met(row)
         reason = reasons.get(key, "") if met == "**missed**" else ""
-        target = ("≤ " if row["target_is"] == "max" else "≥ ") + _fmt(row["target"]) \
-            if row.get("target") is not None else ""
-        lines.append(f"| {row['label']} | {_fmt(row.get('before'))} | {_fmt(row.get('after'))}"
-                     f" | {target} | {met} | {reason} |")
+        target = (
+            ("≤ " if row["target_is"] == "max" else "≥ ") + _fmt(row["target"])
+            if row.get("target") is not None
+            else ""
+        )
+        lines.append(
+            f"| {row['label']} | {_fmt(row.get('before'))} | {_fmt(row.get('after'))}"
+            f" | {target} | {met} | {reason} |"
+        )
     return lines + [""]
 
 
@@ -122,13 +144,19 @@ def profile_section(after: dict | None, before: dict | None) -> list:
     if after is None and before is None:
         return lines + ["Not measured yet.", ""]
     lines += ["| loop | before: launches, us/step | after: launches, us/step |", "|---|---|---|"]
-    for key, label in (("rollout_N1", "rollout, N = 1"), ("rollout_N4096", "rollout, N = 4096"),
-                       ("vec_env_N4096", "RL env step, N = 4096")):
+    for key, label in (
+        ("rollout_N1", "rollout, N = 1"),
+        ("rollout_N4096", "rollout, N = 4096"),
+        ("vec_env_N4096", "RL env step, N = 4096"),
+    ):
         cells = []
         for rec in (before, after):
             r = rec["offline"].get(key) if rec else None
-            cells.append(f"{r['launches_per_control_step']:.1f}, "
-                         f"{r['us_per_control_step']:.0f}" if r else "—")
+            cells.append(
+                f"{r['launches_per_control_step']:.1f}, {r['us_per_control_step']:.0f}"
+                if r
+                else "—"
+            )
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
     for name, rec in (("before", before), ("after", after)):
         if rec:
@@ -142,19 +170,29 @@ def main(argv=None):
     p.add_argument("--out", type=Path, default=ROOT / "docs" / "performance.md")
     args = p.parse_args(argv)
     kernels, ros = _load(args.results, "kernels"), _load(args.results, "ros_loop")
-    prof, prof_before = _load(args.results, "profile_step"), _load(args.results,
-                                                                   "profile_step-before")
-    lines = ["# Performance", "",
-             "Generated by `python bench/performance_page.py` from bench/results (do not edit "
-             "by hand). Issue 25's figures, before and after, each with the load and machine "
-             "it was measured under; figures taken beside other work (load above ~1 on this "
-             "2-core machine) are provisional.", "",
-             "Rerun on an idle machine (RL campaign paused with `kill -STOP`, resumed with "
-             "`kill -CONT`):", "", "```",
-             "flock .git/heavy.lock python bench/profile_step.py",
-             "flock .git/heavy.lock python bench/kernels.py --baseline BEFORE_CHECKOUT",
-             "flock .git/heavy.lock python bench/ros_loop.py --baseline BEFORE_CHECKOUT",
-             "python bench/performance_page.py", "```", ""]
+    prof, prof_before = (
+        _load(args.results, "profile_step"),
+        _load(args.results, "profile_step-before"),
+    )
+    lines = [
+        "# Performance",
+        "",
+        "Generated by `python bench/performance_page.py` from bench/results (do not edit "
+        "by hand). Issue 25's figures, before and after, each with the load and machine "
+        "it was measured under; figures taken beside other work (load above ~1 on this "
+        "2-core machine) are provisional.",
+        "",
+        "Rerun on an idle machine (RL campaign paused with `kill -STOP`, resumed with "
+        "`kill -CONT`):",
+        "",
+        "```",
+        "flock .git/heavy.lock python bench/profile_step.py",
+        "flock .git/heavy.lock python bench/kernels.py --baseline BEFORE_CHECKOUT",
+        "flock .git/heavy.lock python bench/ros_loop.py --baseline BEFORE_CHECKOUT",
+        "python bench/performance_page.py",
+        "```",
+        "",
+    ]
     lines += table(kernels, offline_reasons(prof), "Offline (bench/kernels.py)")
     lines += table(ros, ros_reasons(prof), "ROS (bench/ros_loop.py)")
     lines += profile_section(prof, prof_before)

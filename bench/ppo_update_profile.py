@@ -71,9 +71,13 @@ def time_iterations(trainer: train_rl.Trainer, iterations: int, warmup: int = 2)
             collect_s.append(c)
             update_s.append(u)
     c, u = statistics.median(collect_s), statistics.median(update_s)
-    return {"collect_s": round(c, 4), "update_s": round(u, 4),
-            "env_steps_per_s": round(trainer.cfg.steps_per_iteration / (c + u)),
-            "iterations": iterations, "loadavg_1min": os.getloadavg()[0]}
+    return {
+        "collect_s": round(c, 4),
+        "update_s": round(u, 4),
+        "env_steps_per_s": round(trainer.cfg.steps_per_iteration / (c + u)),
+        "iterations": iterations,
+        "loadavg_1min": os.getloadavg()[0],
+    }
 
 
 def op_breakdown(trainer: train_rl.Trainer, top: int = 12) -> list[dict]:
@@ -84,9 +88,15 @@ def op_breakdown(trainer: train_rl.Trainer, top: int = 12) -> list[dict]:
         trainer.alg.update()
     rows = sorted(prof.key_averages(), key=lambda e: e.self_cpu_time_total, reverse=True)
     total = sum(e.self_cpu_time_total for e in rows)
-    return [{"op": e.key, "self_ms": round(e.self_cpu_time_total / 1e3, 2),
-             "share": round(e.self_cpu_time_total / total, 3), "calls": e.count}
-            for e in rows[:top]]
+    return [
+        {
+            "op": e.key,
+            "self_ms": round(e.self_cpu_time_total / 1e3, 2),
+            "share": round(e.self_cpu_time_total / total, 3),
+            "calls": e.count,
+        }
+        for e in rows[:top]
+    ]
 
 
 def matmul_flops(trainer: train_rl.Trainer) -> float:
@@ -104,45 +114,62 @@ def matmul_flops(trainer: train_rl.Trainer) -> float:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--config", default="RL-Opt-Liss-FF_quadrotor")
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--iterations", type=int, default=8)
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
-    out: dict = {"config": args.config, "torch_threads": args.threads,
-                 "loadavg_at_start": os.getloadavg()}
+    out: dict = {
+        "config": args.config,
+        "torch_threads": args.threads,
+        "loadavg_at_start": os.getloadavg(),
+    }
     with tempfile.TemporaryDirectory() as tmp:
         trainer = make_trainer(args.config, Path(tmp) / "base")
         out["baseline"] = base = time_iterations(trainer, args.iterations)
-        print(f"baseline: collect {base['collect_s']:.3f} s, update {base['update_s']:.3f} s, "
-              f"{base['env_steps_per_s']} env-steps/s", flush=True)
+        print(
+            f"baseline: collect {base['collect_s']:.3f} s, update {base['update_s']:.3f} s, "
+            f"{base['env_steps_per_s']} env-steps/s",
+            flush=True,
+        )
         out["ops"] = op_breakdown(trainer)
         for row in out["ops"]:
             print(f"  {row['op']:28s} {row['self_ms']:8.1f} ms  {row['share']:.1%}")
         mm_ms = sum(r["self_ms"] for r in out["ops"] if r["op"] in ("aten::mm", "aten::addmm"))
         flops = matmul_flops(trainer)
         bound = trainer.cfg.steps_per_iteration / (base["collect_s"] + mm_ms / 1e3)
-        out["matmul"] = {"gflop_per_update": round(flops / 1e9, 2), "ms": round(mm_ms, 1),
-                         "gflop_per_s": round(flops / mm_ms / 1e6, 1),
-                         "env_steps_per_s_bound_collect_plus_matmul": round(bound)}
-        print(f"matmuls: {flops / 1e9:.1f} GFLOP in {mm_ms:.0f} ms = "
-              f"{flops / mm_ms / 1e6:.0f} GFLOP/s; collection + matmuls alone bound the "
-              f"recipe at {bound:.0f} env-steps/s", flush=True)
+        out["matmul"] = {
+            "gflop_per_update": round(flops / 1e9, 2),
+            "ms": round(mm_ms, 1),
+            "gflop_per_s": round(flops / mm_ms / 1e6, 1),
+            "env_steps_per_s_bound_collect_plus_matmul": round(bound),
+        }
+        print(
+            f"matmuls: {flops / 1e9:.1f} GFLOP in {mm_ms:.0f} ms = "
+            f"{flops / mm_ms / 1e6:.0f} GFLOP/s; collection + matmuls alone bound the "
+            f"recipe at {bound:.0f} env-steps/s",
+            flush=True,
+        )
 
         levers = {}
         adam = trainer.alg.optimizer
-        trainer.alg.optimizer = torch.optim.Adam(adam.param_groups[0]["params"],
-                                                 lr=trainer.alg.learning_rate, fused=True)
+        trainer.alg.optimizer = torch.optim.Adam(
+            adam.param_groups[0]["params"], lr=trainer.alg.learning_rate, fused=True
+        )
         levers["fused_adam"] = time_iterations(trainer, args.iterations)
         with contextlib.redirect_stderr(io.StringIO()):
             compiled = make_trainer(args.config, Path(tmp) / "compiled", "default")
             levers["torch_compile_default"] = time_iterations(compiled, args.iterations, warmup=3)
         for name, row in levers.items():
-            print(f"{name}: update {row['update_s']:.3f} s (baseline {base['update_s']:.3f}), "
-                  f"{row['env_steps_per_s']} env-steps/s", flush=True)
+            print(
+                f"{name}: update {row['update_s']:.3f} s (baseline {base['update_s']:.3f}), "
+                f"{row['env_steps_per_s']} env-steps/s",
+                flush=True,
+            )
         out["levers"] = levers
     write_bench_record(args.out, "ppo_update_profile", out)
     return 0

@@ -55,8 +55,10 @@ def top_functions(profile: cProfile.Profile, count=25) -> list:
         where = f"{Path(file).name}:{line}({name})" if line else name
         rows.append((where, calls, own, cum))
     rows.sort(key=lambda r: -r[2])
-    return [{"function": w, "calls": c, "own_s": round(o, 5), "cumulative_s": round(cu, 5)}
-            for w, c, o, cu in rows[:count]]
+    return [
+        {"function": w, "calls": c, "own_s": round(o, 5), "cumulative_s": round(cu, 5)}
+        for w, c, o, cu in rows[:count]
+    ]
 
 
 def offline(steps: int) -> dict:
@@ -72,7 +74,7 @@ def offline(steps: int) -> dict:
         ctrl = build_controller("gc", "GC-Opt-Liss-FF", QUADROTOR)
         eps = make_episodes("lissajous", 0, range(n), purpose="val")
         config = RolloutConfig(QUADROTOR, steps=steps)
-        rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=5))      # warm
+        rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=5))  # warm
         with count_launches() as record:
             start = time.perf_counter()
             rollout(ctrl, eps, config)
@@ -102,14 +104,20 @@ def _launch_summary(record: dict, wall: float, steps: int, n: int) -> dict:
     launches = sum(e["launches"] for e in record.values())
     inside = sum(e["seconds"] for e in record.values())
     return {
-        "n": n, "control_steps": steps, "us_per_control_step": wall / steps * 1e6,
+        "n": n,
+        "control_steps": steps,
+        "us_per_control_step": wall / steps * 1e6,
         "env_steps_per_s": n * steps / wall,
         "launches_per_control_step": launches / steps,
         "us_in_launches_per_control_step": inside / steps * 1e6,
         "us_outside_launches_per_control_step": (wall - inside) / steps * 1e6,
-        "kernels": {k: {"launches_per_step": e["launches"] / steps,
-                        "us_per_launch": e["seconds"] / e["launches"] * 1e6}
-                    for k, e in sorted(record.items())},
+        "kernels": {
+            k: {
+                "launches_per_step": e["launches"] / steps,
+                "us_per_launch": e["seconds"] / e["launches"] * 1e6,
+            }
+            for k, e in sorted(record.items())
+        },
     }
 
 
@@ -144,29 +152,38 @@ def ros_parts() -> dict:
     command = torch.tensor([[plant.mass[0] * 9.81, 0.0, 0.0, 0.0]], dtype=f64)
     wrench = conv.wrench_message(10**9, command[0].tolist())
     dyn = DynamicsConfig()
-    raw = {name: serialize_message(m) for name, m in
-           (("odom", odom), ("reference", ref), ("cmd", wrench))}
+    raw = {
+        name: serialize_message(m)
+        for name, m in (("odom", odom), ("reference", ref), ("cmd", wrench))
+    }
     parts = {
         "sim: physics step (1 substep, 1 launch)": lambda: step(plant, state, command, dyn),
-        "sim: odometry_pair (state -> 2 Odometry)": lambda: conv.odometry_pair(state, offset,
-                                                                               10**9),
-        "sim: take cmd_wrench (CDR -> message)": lambda: deserialize_message(raw["cmd"],
-                                                                             WrenchStamped),
+        "sim: odometry_pair (state -> 2 Odometry)": lambda: conv.odometry_pair(
+            state, offset, 10**9
+        ),
+        "sim: take cmd_wrench (CDR -> message)": lambda: deserialize_message(
+            raw["cmd"], WrenchStamped
+        ),
         "sim: wrench_values + command tensor": lambda: torch.tensor(
-            [conv.wrench_values(wrench)[0]], dtype=f64),
+            [conv.wrench_values(wrench)[0]], dtype=f64
+        ),
         "trajectory: window (1 launch)": lambda: eps.trajectory.window(t),
         "trajectory: reference_message (11 points)": lambda: conv.reference_message(
-            window.goals[0].tolist(), window.rate[0].tolist(), 10**9, 0.02),
+            window.goals[0].tolist(), window.rate[0].tolist(), 10**9, 0.02
+        ),
         "gc: take odom (CDR -> message)": lambda: deserialize_message(raw["odom"], Odometry),
         "gc: take reference (CDR -> message)": lambda: deserialize_message(
-            raw["reference"], MultiDOFJointTrajectory),
+            raw["reference"], MultiDOFJointTrajectory
+        ),
         "gc: odometry -> State": lambda: conv.state_from_arrays(
-            [conv.com_arrays_from_odometry(odom)], f64),
+            [conv.com_arrays_from_odometry(odom)], f64
+        ),
         "gc: reference -> ReferenceWindow": lambda: conv.window_from_reference(ref, 10, f64),
         "gc: observe (1-2 launches)": lambda: observe(state, plant.ee_offset_b, window, t),
         "gc: act (control kernel)": lambda: ctrl.act(obs),
         "gc: wrench tensor -> WrenchStamped": lambda: conv.wrench_message(
-            10**9, command[0].tolist()),
+            10**9, command[0].tolist()
+        ),
     }
     out = {name: per_call_us(fn, 0.5) for name, fn in parts.items()}
     rclpy.init()
@@ -174,21 +191,28 @@ def ros_parts() -> dict:
         node = rclpy.create_node("profile_publishers")
         from quad_sim.ros.qos import STATE_QOS
 
-        pubs = {"odom": node.create_publisher(Odometry, "odom_p", STATE_QOS),
-                "reference": node.create_publisher(MultiDOFJointTrajectory, "ref_p", STATE_QOS),
-                "cmd": node.create_publisher(WrenchStamped, "cmd_p", STATE_QOS),
-                "clock": node.create_publisher(Clock, "clock_p", STATE_QOS)}
+        pubs = {
+            "odom": node.create_publisher(Odometry, "odom_p", STATE_QOS),
+            "reference": node.create_publisher(MultiDOFJointTrajectory, "ref_p", STATE_QOS),
+            "cmd": node.create_publisher(WrenchStamped, "cmd_p", STATE_QOS),
+            "clock": node.create_publisher(Clock, "clock_p", STATE_QOS),
+        }
         clock = Clock(clock=conv.ns_to_stamp(10**9))
-        out["publish Odometry (no subscriber)"] = per_call_us(lambda: pubs["odom"].publish(odom),
-                                                              0.5)
+        out["publish Odometry (no subscriber)"] = per_call_us(
+            lambda: pubs["odom"].publish(odom), 0.5
+        )
         out["publish serialized Odometry (no subscriber)"] = per_call_us(
-            lambda: pubs["odom"].publish(raw["odom"]), 0.5)
+            lambda: pubs["odom"].publish(raw["odom"]), 0.5
+        )
         out["publish reference (no subscriber)"] = per_call_us(
-            lambda: pubs["reference"].publish(ref), 0.5)
+            lambda: pubs["reference"].publish(ref), 0.5
+        )
         out["publish WrenchStamped (no subscriber)"] = per_call_us(
-            lambda: pubs["cmd"].publish(wrench), 0.5)
-        out["publish Clock (no subscriber)"] = per_call_us(lambda: pubs["clock"].publish(clock),
-                                                           0.5)
+            lambda: pubs["cmd"].publish(wrench), 0.5
+        )
+        out["publish Clock (no subscriber)"] = per_call_us(
+            lambda: pubs["clock"].publish(clock), 0.5
+        )
         node.destroy_node()
     finally:
         rclpy.try_shutdown()
@@ -201,18 +225,38 @@ def per_step_budget(parts: dict) -> dict:
     node publishes one reference; the controller takes odom + reference, converts, acts and
     publishes cmd_wrench. The recorder takes every message (not counted here)."""
     p = parts
-    sim = (p["sim: take cmd_wrench (CDR -> message)"] + p["sim: wrench_values + command tensor"]
-           + 2 * (p["sim: physics step (1 substep, 1 launch)"]
-                  + p["sim: odometry_pair (state -> 2 Odometry)"]
-                  + 2 * p["publish Odometry (no subscriber)"] + p["publish Clock (no subscriber)"]))
-    traj = (p["trajectory: window (1 launch)"] + p["trajectory: reference_message (11 points)"]
-            + p["publish reference (no subscriber)"])
-    gc = (p["gc: take odom (CDR -> message)"] + p["gc: take reference (CDR -> message)"]
-          + p["gc: odometry -> State"] + p["gc: reference -> ReferenceWindow"]
-          + p["gc: observe (1-2 launches)"] + p["gc: act (control kernel)"]
-          + p["gc: wrench tensor -> WrenchStamped"] + p["publish WrenchStamped (no subscriber)"])
-    return {"sim_node_us": sim, "trajectory_node_us": traj, "gc_node_us": gc,
-            "sum_us": sim + traj + gc}
+    sim = (
+        p["sim: take cmd_wrench (CDR -> message)"]
+        + p["sim: wrench_values + command tensor"]
+        + 2
+        * (
+            p["sim: physics step (1 substep, 1 launch)"]
+            + p["sim: odometry_pair (state -> 2 Odometry)"]
+            + 2 * p["publish Odometry (no subscriber)"]
+            + p["publish Clock (no subscriber)"]
+        )
+    )
+    traj = (
+        p["trajectory: window (1 launch)"]
+        + p["trajectory: reference_message (11 points)"]
+        + p["publish reference (no subscriber)"]
+    )
+    gc = (
+        p["gc: take odom (CDR -> message)"]
+        + p["gc: take reference (CDR -> message)"]
+        + p["gc: odometry -> State"]
+        + p["gc: reference -> ReferenceWindow"]
+        + p["gc: observe (1-2 launches)"]
+        + p["gc: act (control kernel)"]
+        + p["gc: wrench tensor -> WrenchStamped"]
+        + p["publish WrenchStamped (no subscriber)"]
+    )
+    return {
+        "sim_node_us": sim,
+        "trajectory_node_us": traj,
+        "gc_node_us": gc,
+        "sum_us": sim + traj + gc,
+    }
 
 
 def lockstep_profile(steps: int) -> dict:
@@ -223,9 +267,21 @@ def lockstep_profile(steps: int) -> dict:
     out = {}
     with tempfile.TemporaryDirectory(prefix="profile_step-") as runs:
         env = dict(os.environ, ROS_LOG_DIR=str(Path(runs) / "roslog"))
-        base = ["-m", "quad_eval.benchmark.cli", "--runs-dir", runs, "--no-report", "--quiet",
-                "--controllers", "gc", "--episodes", "2", "--steps", str(steps),
-                "--single-process"]
+        base = [
+            "-m",
+            "quad_eval.benchmark.cli",
+            "--runs-dir",
+            runs,
+            "--no-report",
+            "--quiet",
+            "--controllers",
+            "gc",
+            "--episodes",
+            "2",
+            "--steps",
+            str(steps),
+            "--single-process",
+        ]
         prof_file = Path(runs) / "lockstep.prof"
         for name, pre in (("plain", []), ("profiled", ["-m", "cProfile", "-o", str(prof_file)])):
             cmd = [sys.executable, *pre, *base, "--name", name]
@@ -241,8 +297,14 @@ def lockstep_profile(steps: int) -> dict:
         stats = pstats.Stats(str(prof_file), stream=io.StringIO())
         rows = []
         for (file, line, fname), (_, calls, own, cum, _) in stats.stats.items():
-            rows.append({"function": f"{Path(file).name}:{line}({fname})" if line else fname,
-                         "calls": calls, "own_s": round(own, 5), "cumulative_s": round(cum, 5)})
+            rows.append(
+                {
+                    "function": f"{Path(file).name}:{line}({fname})" if line else fname,
+                    "calls": calls,
+                    "own_s": round(own, 5),
+                    "cumulative_s": round(cum, 5),
+                }
+            )
         rows.sort(key=lambda r: -r["own_s"])
         out["cprofile_top_own"] = rows[:30]
     return out
@@ -260,9 +322,11 @@ def main(argv=None):
     record["offline"] = offline(args.steps)
     for key in ("rollout_N1", "rollout_N4096", "vec_env_N4096"):
         r = record["offline"][key]
-        print(f"{key}: {r['us_per_control_step']:.1f} us/step, "
-              f"{r['launches_per_control_step']:.1f} launches/step, "
-              f"{r['us_in_launches_per_control_step']:.1f} us inside them")
+        print(
+            f"{key}: {r['us_per_control_step']:.1f} us/step, "
+            f"{r['launches_per_control_step']:.1f} launches/step, "
+            f"{r['us_in_launches_per_control_step']:.1f} us inside them"
+        )
     if not args.no_ros:
         parts = ros_parts()
         record["ros_parts_us"] = parts
@@ -274,9 +338,12 @@ def main(argv=None):
         rate = record["lockstep"]["plain_control_steps_per_s"]
         record["lockstep"]["us_per_control_step"] = 1e6 / rate
         record["lockstep"]["us_left_to_executor_and_dds"] = (
-            1e6 / rate - record["ros_per_step_us"]["sum_us"])
-        print(f"lockstep single process: {rate:.0f} control steps/s = {1e6 / rate:.0f} us/step; "
-              f"parts sum {record['ros_per_step_us']['sum_us']:.0f} us")
+            1e6 / rate - record["ros_per_step_us"]["sum_us"]
+        )
+        print(
+            f"lockstep single process: {rate:.0f} control steps/s = {1e6 / rate:.0f} us/step; "
+            f"parts sum {record['ros_per_step_us']['sum_us']:.0f} us"
+        )
     record["load_average_after"] = os.getloadavg()
     from quad_eval.run_metadata import write_bench_record
 

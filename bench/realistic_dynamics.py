@@ -40,8 +40,9 @@ def score(gains, vehicle, model: str, episodes: int) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--gains", nargs="+",
-                   default=["GC-Opt-Liss-FF", "GC-Opt-Liss-FF-Realistic", "GC-Man"])
+    p.add_argument(
+        "--gains", nargs="+", default=["GC-Opt-Liss-FF", "GC-Opt-Liss-FF-Realistic", "GC-Man"]
+    )
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
     args = p.parse_args(argv)
@@ -55,19 +56,38 @@ def main(argv=None) -> int:
             vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau)
             t0 = time.perf_counter()
             s = score(gains, vehicle, model, args.episodes)
-            row = {"gains": name, "tuned_dynamics": gains.metadata.get("dynamics"),
-                   "dynamics": model, "tau_m": tau if model == "realistic" else None,
-                   "seconds": round(time.perf_counter() - t0, 1), **s}
+            row = {
+                "gains": name,
+                "tuned_dynamics": gains.metadata.get("dynamics"),
+                "dynamics": model,
+                "tau_m": tau if model == "realistic" else None,
+                "seconds": round(time.perf_counter() - t0, 1),
+                **s,
+            }
             rows.append(row)
             label = f"realistic tau_m={tau:g}" if model == "realistic" else "simple"
-            print(f"{name:28s} {label:24s} reward {s['reward_mean']:7.3f} ± "
-                  f"{s['reward_std']:.3f}  pos RMSE {s['pos_rmse_mean']:.3f} m  "
-                  f"failures {s['failures']}", flush=True)
-    write_bench_record(args.out, "realistic_dynamics", {
-        "episodes": args.episodes, "purpose": "eval", "seed": 0,
-        "gain_files": {n: str(find_gains(n, "quadrotor").relative_to(ROOT)) for n in args.gains},
-        "loadavg_before": load_before, "loadavg_after": os.getloadavg(), "torch_threads": 1,
-        "rows": rows})
+            print(
+                f"{name:28s} {label:24s} reward {s['reward_mean']:7.3f} ± "
+                f"{s['reward_std']:.3f}  pos RMSE {s['pos_rmse_mean']:.3f} m  "
+                f"failures {s['failures']}",
+                flush=True,
+            )
+    write_bench_record(
+        args.out,
+        "realistic_dynamics",
+        {
+            "episodes": args.episodes,
+            "purpose": "eval",
+            "seed": 0,
+            "gain_files": {
+                n: str(find_gains(n, "quadrotor").relative_to(ROOT)) for n in args.gains
+            },
+            "loadavg_before": load_before,
+            "loadavg_after": os.getloadavg(),
+            "torch_threads": 1,
+            "rows": rows,
+        },
+    )
     return 0
 
 

@@ -38,27 +38,42 @@ FLAT = 0.3
 def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
     """A curve from validation rows (val.jsonl's, or a policy file's metadata['val_curve']):
     its points, best, last and the change over its last third."""
-    points = [{"train_time_min": r["train_time_s"] / 60, "env_steps": r["env_steps"],
-               "reward_mean": r["val_reward_mean"], "failures": r["val_failures"]}
-              for r in rows]
+    points = [
+        {
+            "train_time_min": r["train_time_s"] / 60,
+            "env_steps": r["env_steps"],
+            "reward_mean": r["val_reward_mean"],
+            "failures": r["val_failures"],
+        }
+        for r in rows
+    ]
     last_third = [p for p in points if p["train_time_min"] >= 2 / 3 * points[-1]["train_time_min"]]
     change = last_third[-1]["reward_mean"] - last_third[0]["reward_mean"]
     minutes = points[-1]["train_time_min"]
-    return {"model": model, "source": source, "cfg": cfg, "episodes": rows[0]["val_episodes"],
-            "points": points, "best": max(points, key=lambda p: p["reward_mean"]),
-            "last": points[-1],
-            "env_steps_per_s": points[-1]["env_steps"] / (minutes * 60) if minutes else None,
-            "last_third_change": change, "flattened": abs(change) < FLAT}
+    return {
+        "model": model,
+        "source": source,
+        "cfg": cfg,
+        "episodes": rows[0]["val_episodes"],
+        "points": points,
+        "best": max(points, key=lambda p: p["reward_mean"]),
+        "last": points[-1],
+        "env_steps_per_s": points[-1]["env_steps"] / (minutes * 60) if minutes else None,
+        "last_third_change": change,
+        "flattened": abs(change) < FLAT,
+    }
 
 
 def _holds_selection(points: list[dict], selection: dict, tolerance: float = 1e-9) -> bool:
     """Whether a curve passes through the checkpoint the policy file ships (same env-steps and
     'val' reward within TOLERANCE), i.e. is the curve of that training run and not of another."""
-    if "env_steps" not in selection:          # selection 'last iteration': its last point
+    if "env_steps" not in selection:  # selection 'last iteration': its last point
         return bool(points)
-    return any(p["env_steps"] == selection["env_steps"]
-               and abs(p["reward_mean"] - selection["val_reward_mean"]) < tolerance
-               for p in points)
+    return any(
+        p["env_steps"] == selection["env_steps"]
+        and abs(p["reward_mean"] - selection["val_reward_mean"]) < tolerance
+        for p in points
+    )
 
 
 RESCORE_TOLERANCE = 1e-3
@@ -77,9 +92,16 @@ def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | No
         data = json.loads(path.read_text())
         if data.get("purpose") != "val" or Path(data.get("run_dir", "")).name != run_name:
             continue
-        rows = [{"train_time_s": p["train_time_min"] * 60, "env_steps": p["env_steps"],
-                 "val_reward_mean": p["reward_mean"], "val_failures": p["failures"],
-                 "val_episodes": data["episodes"]} for p in data["points"]]
+        rows = [
+            {
+                "train_time_s": p["train_time_min"] * 60,
+                "env_steps": p["env_steps"],
+                "val_reward_mean": p["reward_mean"],
+                "val_failures": p["failures"],
+                "val_episodes": data["episodes"],
+            }
+            for p in data["points"]
+        ]
         source = f"{path.relative_to(REPO)} (checkpoints re-scored on 'val')"
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection, RESCORE_TOLERANCE):
@@ -96,8 +118,10 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     model, selection = md["name"], md.get("selection", {})
     run_dir = runs_dir / f"{model}-{cfg.schedule_name}-s{md['seed']}"
     rel = run_dir.relative_to(REPO) if run_dir.is_relative_to(REPO) else run_dir
-    sources = [(f"{rel}/val.jsonl", read_jsonl(run_dir / "val.jsonl")),
-               ("policy file metadata['val_curve']", md.get("val_curve") or [])]
+    sources = [
+        (f"{rel}/val.jsonl", read_jsonl(run_dir / "val.jsonl")),
+        ("policy file metadata['val_curve']", md.get("val_curve") or []),
+    ]
     for source, rows in sources:
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection):
@@ -108,8 +132,12 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     old = previous.get(model)
     if old and _holds_selection(old["points"], selection):
         # the source stays the one the curve was first read from (older files: its run_dir)
-        return {**old, "cfg": cfg, "source": old.get("source") or f"{old['run_dir']}/val.jsonl",
-                "carried_over": True}
+        return {
+            **old,
+            "cfg": cfg,
+            "source": old.get("source") or f"{old['run_dir']}/val.jsonl",
+            "carried_over": True,
+        }
     return None
 
 
@@ -129,12 +157,17 @@ def plot(curves: list[dict], path: Path) -> None:
         ax.plot(x, y, "o-", ms=3, color="C0", label="RL, 'val' (δ_p = 0.1)")
         gc = c.get("gc")
         if gc:
-            ax.axhline(gc["reward_mean"], color="C3", ls="--",
-                       label=f"{gc['gains']} ({gc['reward_mean']:.2f})")
+            ax.axhline(
+                gc["reward_mean"],
+                color="C3",
+                ls="--",
+                label=f"{gc['gains']} ({gc['reward_mean']:.2f})",
+            )
         ax.set_ylim(max(-20.0, min(y) - 1), 15)
         steps = c["last"]["env_steps"] / 1e6
-        ax.set_title(f"{c['model']}\n{steps:.0f} M steps, {c['env_steps_per_s'] / 1e3:.1f} k/s",
-                     fontsize=9)
+        ax.set_title(
+            f"{c['model']}\n{steps:.0f} M steps, {c['env_steps_per_s'] / 1e3:.1f} k/s", fontsize=9
+        )
         ax.set_xlabel("training minutes")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
@@ -148,8 +181,11 @@ def plot(curves: list[dict], path: Path) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--runs-dir", type=Path,
-                    help="run dirs of training/train_all_rl.sh (default runs/rl, if present)")
+    ap.add_argument(
+        "--runs-dir",
+        type=Path,
+        help="run dirs of training/train_all_rl.sh (default runs/rl, if present)",
+    )
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     ap.add_argument("--threads", type=int, default=2)
     args = ap.parse_args(argv)
@@ -159,15 +195,20 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()
     json_path = args.out / "rl_curves.json"
-    previous = ({c["model"]: c for c in json.loads(json_path.read_text())["curves"]}
-                if json_path.is_file() else {})
+    previous = (
+        {c["model"]: c for c in json.loads(json_path.read_text())["curves"]}
+        if json_path.is_file()
+        else {}
+    )
     curves = []
     for policy in load_all_policies():
         curve = shipped_curve(policy, args.runs_dir, previous)
         if curve is None:
-            print(f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "
-                  f"(no run dir under {args.runs_dir}, no metadata['val_curve'], none in "
-                  f"{json_path}); skipped")
+            print(
+                f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "
+                f"(no run dir under {args.runs_dir}, no metadata['val_curve'], none in "
+                f"{json_path}); skipped"
+            )
         else:
             curves.append(curve)
     if not curves:
@@ -179,24 +220,32 @@ def main(argv=None) -> int:
         except FileNotFoundError as exc:
             print(f"{c['model']}: no GC counterpart ({exc})")
         gap = c["best"]["reward_mean"] - c["gc"]["reward_mean"] if c.get("gc") else None
-        print(f"{c['model']:45s} {vehicle:18s} best {c['best']['reward_mean']:7.3f} at "
-              f"{c['best']['train_time_min']:5.1f} min, last {c['last']['reward_mean']:7.3f} "
-              f"at {c['last']['train_time_min']:5.1f} min, last-third change "
-              f"{c['last_third_change']:+.3f} ({'flat' if c['flattened'] else 'moving'}), "
-              f"{c['env_steps_per_s'] / 1e3:.1f} k steps/s"
-              + (f", GC {c['gc']['reward_mean']:.3f} (best − GC {gap:+.3f})" if gap is not None
-                 else ""))
+        print(
+            f"{c['model']:45s} {vehicle:18s} best {c['best']['reward_mean']:7.3f} at "
+            f"{c['best']['train_time_min']:5.1f} min, last {c['last']['reward_mean']:7.3f} "
+            f"at {c['last']['train_time_min']:5.1f} min, last-third change "
+            f"{c['last_third_change']:+.3f} ({'flat' if c['flattened'] else 'moving'}), "
+            f"{c['env_steps_per_s'] / 1e3:.1f} k steps/s"
+            + (
+                f", GC {c['gc']['reward_mean']:.3f} (best − GC {gap:+.3f})"
+                if gap is not None
+                else ""
+            )
+        )
     args.out.mkdir(parents=True, exist_ok=True)
     plot(curves, args.out / "rl_curves.png")
     rates = [c["env_steps_per_s"] for c in curves if c["env_steps_per_s"]]
     record = {
-        "load_average_before": load_before, "load_average_after": os.getloadavg(),
+        "load_average_before": load_before,
+        "load_average_after": os.getloadavg(),
         "env_steps_per_s": percentiles(rates, (0, 50, 100)),
         "curves": [{k: v for k, v in c.items() if k != "cfg"} for c in curves],
     }
     (args.out / "rl_curves.json").write_text(json.dumps(record, indent=1) + "\n")
-    print(f"wrote {args.out / 'rl_curves.json'} and {args.out / 'rl_curves.png'} "
-          f"(load {load_before[0]:.1f})")
+    print(
+        f"wrote {args.out / 'rl_curves.json'} and {args.out / 'rl_curves.png'} "
+        f"(load {load_before[0]:.1f})"
+    )
     return 0
 
 

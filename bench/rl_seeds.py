@@ -35,10 +35,15 @@ GAINS = "GC-Opt-Liss-FF"
 SHIPPED = ROOT / "ros2_ws/src/quad_rl/config/policies/quadrotor/RL-Opt-Liss-FF.pt"
 VARIANTS = {
     "recipe": ("the cpu schedule (variant B of rl_sweep.md)", []),
-    "L": ("recipe + action-std ceiling 0.2 once δ_p has reached 0.1 (from ~15 M steps)",
-          ["--final-max-std", "0.2"]),
-    "M": ("recipe + γ 0.995: a divergence 2.5-5 s after the manoeuvre that starts a tumble is "
-          "discounted by 0.28-0.53 instead of 0.08-0.28", ["--gamma", "0.995"]),
+    "L": (
+        "recipe + action-std ceiling 0.2 once δ_p has reached 0.1 (from ~15 M steps)",
+        ["--final-max-std", "0.2"],
+    ),
+    "M": (
+        "recipe + γ 0.995: a divergence 2.5-5 s after the manoeuvre that starts a tumble is "
+        "discounted by 0.28-0.53 instead of 0.08-0.28",
+        ["--gamma", "0.995"],
+    ),
 }
 TABLE = variants(VARIANTS)
 
@@ -48,8 +53,10 @@ def references(val_episodes: int) -> dict:
     cfg = get_config(CONFIG, "cpu")
     gc = gc_on_episodes(GAINS, cfg, val_episodes)
     shipped = policy_file_on_val(SHIPPED, val_episodes)
-    return {"gc": {"gains": GAINS, "episodes": val_episodes, "reward_mean": gc["reward_mean"]},
-            "shipped": {"policy": str(SHIPPED.relative_to(ROOT)), **shipped}}
+    return {
+        "gc": {"gains": GAINS, "episodes": val_episodes, "reward_mean": gc["reward_mean"]},
+        "shipped": {"policy": str(SHIPPED.relative_to(ROOT)), **shipped},
+    }
 
 
 def markdown(result: dict) -> str:
@@ -77,15 +84,23 @@ def markdown(result: dict) -> str:
             f"| {r['variant']} | {VARIANTS[r['variant']][0]} | {r['seed']} | "
             f"{r['env_steps'] / 1e6:.1f} M | **{r['best_val']:.3f}** ({r['best_val_failures']}) | "
             f"{r['best_val_at_min']:.1f} | {half} | {r['final_val']:.3f} | "
-            f"{r['final_val'] - r['best_val']:+.3f} | {r['final_action_std']:.2f} |")
-    lines += ["", "Until a change acts (L: until δ_p reaches 0.1), its runs run the recipe's code, "
-              f"so the gap at {budget / 2:g} min between rows is run-to-run spread.",
-              "", "| variant | seeds | mean of best val | min | max |", "|---|---|---|---|---|"]
+            f"{r['final_val'] - r['best_val']:+.3f} | {r['final_action_std']:.2f} |"
+        )
+    lines += [
+        "",
+        "Until a change acts (L: until δ_p reaches 0.1), its runs run the recipe's code, "
+        f"so the gap at {budget / 2:g} min between rows is run-to-run spread.",
+        "",
+        "| variant | seeds | mean of best val | min | max |",
+        "|---|---|---|---|---|",
+    ]
     for variant in VARIANTS:
         best = [r["best_val"] for r in rows if r["variant"] == variant]
         if best:
-            lines.append(f"| {variant} | {len(best)} | {statistics.fmean(best):.3f} | "
-                         f"{min(best):.3f} | {max(best):.3f} |")
+            lines.append(
+                f"| {variant} | {len(best)} | {statistics.fmean(best):.3f} | "
+                f"{min(best):.3f} | {max(best):.3f} |"
+            )
     lines += ["", "Commands (each row's run, as recorded in its run directory):", ""]
     lines += [f"- {r['variant']} s{r['seed']}: `{c}`" for r in rows for c in r["commands"]]
     return "\n".join(lines) + "\n"
@@ -101,12 +116,17 @@ def plot(result: dict, path: Path) -> None:
     styles = {"recipe": "-", "L": "--", "M": "-."}
     for r in result["rows"]:
         v = r["validations"]
-        ax.plot([p["train_time_s"] / 60 for p in v], [p["val_reward_mean"] for p in v],
-                styles.get(r["variant"], ":"), marker=".", label=f"{r['variant']} seed {r['seed']}")
+        ax.plot(
+            [p["train_time_s"] / 60 for p in v],
+            [p["val_reward_mean"] for p in v],
+            styles.get(r["variant"], ":"),
+            marker=".",
+            label=f"{r['variant']} seed {r['seed']}",
+        )
     ref = result["references"]
     ax.axhline(ref["gc"]["reward_mean"], color="k", lw=1, label=ref["gc"]["gains"])
     ax.axhline(ref["shipped"]["reward_mean"], color="grey", lw=1, ls=":", label="shipped policy")
-    ax.set_ylim(max(5.0, ax.get_ylim()[0]), 15)      # the first minutes fly far below
+    ax.set_ylim(max(5.0, ax.get_ylim()[0]), 15)  # the first minutes fly far below
     ax.set_xlabel("training time (min)")
     ax.set_ylabel("'val' mean reward")
     ax.set_title(f"{CONFIG}: recipe changes at the full budget")
@@ -132,8 +152,11 @@ def main(argv=None) -> int:
     p.add_argument("--val-episodes", type=int, default=1000)
     p.add_argument("--runs", type=Path, default=ROOT / "runs" / "rl_seeds")
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
-    p.add_argument("--report-only", action="store_true",
-                   help="rewrite rl_seeds.md/.png from rl_seeds.json, train nothing")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="rewrite rl_seeds.md/.png from rl_seeds.json, train nothing",
+    )
     args = p.parse_args(argv)
     if args.budget_min <= 0 or args.val_episodes < 1:
         p.error("--budget-min must be positive and --val-episodes >= 1")
@@ -150,8 +173,16 @@ def main(argv=None) -> int:
     sweep = Sweep(CONFIG, args.runs, args.budget_min, args.val_episodes)
 
     def report(rows: list[dict]) -> None:
-        write({"config": CONFIG, "budget_min": args.budget_min,
-               "val_episodes": args.val_episodes, "rows": rows, "references": refs}, args.out)
+        write(
+            {
+                "config": CONFIG,
+                "budget_min": args.budget_min,
+                "val_episodes": args.val_episodes,
+                "rows": rows,
+                "references": refs,
+            },
+            args.out,
+        )
 
     run_all(sweep, TABLE, args.only or list(TABLE), args.seeds, old["rows"], on_rows=report)
     return 0

@@ -26,24 +26,36 @@ ROOT = Path(__file__).resolve().parents[1]
 CONFIG = "RL-Opt-Liss-FF_quadrotor"
 BASE = ["--init-std", "0.5", "--delta-p-halve-every", "5e6"]
 VARIANTS = {
-    "A": ("entropy 0.005, init std 0.5, δ_p halved every 5 M (the issue's starting point)",
-          [*BASE, "--entropy-coef", "0.005"]),
+    "A": (
+        "entropy 0.005, init std 0.5, δ_p halved every 5 M (the issue's starting point)",
+        [*BASE, "--entropy-coef", "0.005"],
+    ),
     "B": ("A + action-std ceiling 1.0", [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0"]),
     "C": ("B with entropy 0.002", [*BASE, "--entropy-coef", "0.002", "--max-std", "1.0"]),
-    "D": ("no entropy bonus, action-std floor 0.2 instead",
-          [*BASE, "--entropy-coef", "0", "--min-std", "0.2"]),
-    "E": ("B with 3x256 actor and critic (the paper's network)",
-          [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--hidden-dims", "256,256,256"]),
-    "F": ("B with 2048 envs x 32 steps per update",
-          [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--num-envs", "2048"]),
+    "D": (
+        "no entropy bonus, action-std floor 0.2 instead",
+        [*BASE, "--entropy-coef", "0", "--min-std", "0.2"],
+    ),
+    "E": (
+        "B with 3x256 actor and critic (the paper's network)",
+        [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--hidden-dims", "256,256,256"],
+    ),
+    "F": (
+        "B with 2048 envs x 32 steps per update",
+        [*BASE, "--entropy-coef", "0.005", "--max-std", "1.0", "--num-envs", "2048"],
+    ),
     # B is the cpu schedule since; G-K vary it one setting at a time, G is its idle baseline.
     "G": ("B (the cpu schedule) rerun on the idle machine: the baseline of H-K", []),
-    "H": ("B with 2 epochs x 2 mini-batches per update (half the update time per sample)",
-          ["--num-learning-epochs", "2", "--num-mini-batches", "2"]),
+    "H": (
+        "B with 2 epochs x 2 mini-batches per update (half the update time per sample)",
+        ["--num-learning-epochs", "2", "--num-mini-batches", "2"],
+    ),
     "I": ("B with adaptive-KL target 0.005 (was 0.01)", ["--desired-kl", "0.005"]),
     "J": ("B with δ_p halved every 10 M steps (was 5 M)", ["--delta-p-halve-every", "1e7"]),
-    "K": ("B with γ 0.995 (was 0.99): the failure score reaches 4 s back, not 2 s",
-          ["--gamma", "0.995"]),
+    "K": (
+        "B with γ 0.995 (was 0.99): the failure score reaches 4 s back, not 2 s",
+        ["--gamma", "0.995"],
+    ),
 }
 TABLE = variants(VARIANTS)
 RESCORE_EPISODES = 1000
@@ -84,12 +96,16 @@ def markdown(rows: list[dict], budget_min: float) -> str:
             f"| {r['variant']} | {r['description']} | {r['env_steps'] / 1e6:.1f} M | "
             f"{r['train_time_s'] / 60:.1f} | {by_min} | {by_steps} | "
             f"**{r['best_val']:.3f}** | {r['final_val']:.3f} | {r['final_action_std']:.2f} | "
-            f"{rescore} | {r['loadavg_before'][0]:.2f} |")
-    lines += ["", "Validation is by training time, so under a shared CPU the same minute is a "
-              "different number of samples; the env-steps columns compare equal samples. "
-              f"'best on {RESCORE_EPISODES} val': the exported checkpoint (best on the 200) "
-              f"re-scored on {RESCORE_EPISODES} 'val' episodes, where rare divergences show "
-              "(each costs ~0.1 of the mean); '-': not re-scored (run before this column)."]
+            f"{rescore} | {r['loadavg_before'][0]:.2f} |"
+        )
+    lines += [
+        "",
+        "Validation is by training time, so under a shared CPU the same minute is a "
+        "different number of samples; the env-steps columns compare equal samples. "
+        f"'best on {RESCORE_EPISODES} val': the exported checkpoint (best on the 200) "
+        f"re-scored on {RESCORE_EPISODES} 'val' episodes, where rare divergences show "
+        "(each costs ~0.1 of the mean); '-': not re-scored (run before this column).",
+    ]
     return "\n".join(lines) + "\n"
 
 
@@ -100,8 +116,11 @@ def main(argv=None) -> int:
     p.add_argument("--only", nargs="+", choices=sorted(VARIANTS))
     p.add_argument("--runs", type=Path, default=ROOT / "runs" / "rl_sweep")
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
-    p.add_argument("--report-only", action="store_true",
-                   help="rewrite rl_sweep.md from rl_sweep.json, train nothing")
+    p.add_argument(
+        "--report-only",
+        action="store_true",
+        help="rewrite rl_sweep.md from rl_sweep.json, train nothing",
+    )
     args = p.parse_args(argv)
     if args.report_only:
         rows = json.loads((args.out / "rl_sweep.json").read_text())
@@ -110,15 +129,23 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     out_json = args.out / "rl_sweep.json"
     old = json.loads(out_json.read_text()) if out_json.is_file() else []
-    sweep = Sweep(CONFIG, args.runs, args.budget_min, val_episodes=200, threads=args.threads,
-                  run_name="{key}")
+    sweep = Sweep(
+        CONFIG, args.runs, args.budget_min, val_episodes=200, threads=args.threads, run_name="{key}"
+    )
 
     def write(rows: list[dict]) -> None:
         out_json.write_text(json.dumps(rows, indent=1) + "\n")
         (args.out / "rl_sweep.md").write_text(markdown(rows, args.budget_min))
 
-    run_all(sweep, TABLE, args.only or list(TABLE), [0], old, on_rows=write,
-            extra=lambda v, seed, row: rescore(v, seed, row, args.runs))
+    run_all(
+        sweep,
+        TABLE,
+        args.only or list(TABLE),
+        [0],
+        old,
+        on_rows=write,
+        extra=lambda v, seed, row: rescore(v, seed, row, args.runs),
+    )
     return 0
 
 

@@ -32,10 +32,16 @@ ROOT = Path(__file__).resolve().parents[1]
 NS = "/quad"
 
 ROWS = {
-    "lockstep_single_process_steps_per_s": ("ROS lockstep, one process (control steps/s)",
-                                            1000.0, "min"),
+    "lockstep_single_process_steps_per_s": (
+        "ROS lockstep, one process (control steps/s)",
+        1000.0,
+        "min",
+    ),
     "lockstep_separate_processes_steps_per_s": (
-        "ROS lockstep, separate processes (control steps/s)", 600.0, "min"),
+        "ROS lockstep, separate processes (control steps/s)",
+        600.0,
+        "min",
+    ),
     "realtime_latency_p99_ms": ("real-time odometry -> command latency p99 (ms)", 2.0, "max"),
     "realtime_dropped_commands": ("real-time dropped commands", 0, "max"),
     "realtime_jitter_p99_ms": ("real-time period jitter p99 (ms)", None, "max"),
@@ -50,14 +56,24 @@ def benchmark(root: Path | None, args: list, runs: Path, name: str) -> tuple[Pat
 
     env = checkout_environment(root)
     env.setdefault("ROS_LOG_DIR", str(runs / "roslog"))
-    cmd = [sys.executable, "-m", "quad_eval.benchmark.cli", "--runs-dir", str(runs), "--name",
-           name, "--quiet", *args]
+    cmd = [
+        sys.executable,
+        "-m",
+        "quad_eval.benchmark.cli",
+        "--runs-dir",
+        str(runs),
+        "--name",
+        name,
+        "--quiet",
+        *args,
+    ]
     start = time.perf_counter()
     res = subprocess.run(cmd, env=env, cwd=str(root or ROOT), capture_output=True, text=True)
     wall = time.perf_counter() - start
     if res.returncode != 0:
-        raise SystemExit(f"benchmark failed ({res.returncode}) in {root or ROOT}:\n"
-                         f"{res.stderr[-3000:]}")
+        raise SystemExit(
+            f"benchmark failed ({res.returncode}) in {root or ROOT}:\n{res.stderr[-3000:]}"
+        )
     return runs / name / "bag", wall
 
 
@@ -78,8 +94,7 @@ def episode_timing(bag: Path) -> dict:
             t = e["timing"]
             entry["latency_p99_ms"] = max(entry.get("latency_p99_ms", 0.0), t["latency_ms"]["p99"])
             entry["jitter_p99_ms"] = max(entry.get("jitter_p99_ms", 0.0), t["jitter_ms"]["p99"])
-            entry["dropped_commands"] = (entry.get("dropped_commands", 0)
-                                         + t["dropped_commands"])
+            entry["dropped_commands"] = entry.get("dropped_commands", 0) + t["dropped_commands"]
     for entry in out.values():
         entry["control_steps_per_s"] = entry["control_steps"] / entry["wall_s"]
     return out
@@ -89,21 +104,39 @@ def measure_tree(root: Path | None, args, runs: Path) -> tuple[dict, dict]:
     """(rows, per-controller details) of one checkout."""
     common = ["--controllers", "gc,rl", "--steps", str(args.steps), "--no-report"]
     details = {}
-    bag, _ = benchmark(root, common + ["--episodes", str(args.episodes), "--single-process"],
-                       runs, "single")
+    bag, _ = benchmark(
+        root, common + ["--episodes", str(args.episodes), "--single-process"], runs, "single"
+    )
     details["single"] = episode_timing(bag)
     bag, _ = benchmark(root, common + ["--episodes", str(args.episodes)], runs, "separate")
     details["separate"] = episode_timing(bag)
-    bag, _ = benchmark(root, ["--controllers", "gc,rl", "--steps", str(args.realtime_steps),
-                              "--episodes", "1", "--clock", "realtime", "--max-dropped", "1",
-                              "--no-report"], runs, "realtime")
+    bag, _ = benchmark(
+        root,
+        [
+            "--controllers",
+            "gc,rl",
+            "--steps",
+            str(args.realtime_steps),
+            "--episodes",
+            "1",
+            "--clock",
+            "realtime",
+            "--max-dropped",
+            "1",
+            "--no-report",
+        ],
+        runs,
+        "realtime",
+    )
     details["realtime"] = episode_timing(bag)
     rt = details["realtime"].values()
     rows = {
         "lockstep_single_process_steps_per_s": min(
-            e["control_steps_per_s"] for e in details["single"].values()),
+            e["control_steps_per_s"] for e in details["single"].values()
+        ),
         "lockstep_separate_processes_steps_per_s": min(
-            e["control_steps_per_s"] for e in details["separate"].values()),
+            e["control_steps_per_s"] for e in details["separate"].values()
+        ),
         "realtime_latency_p99_ms": max(e["latency_p99_ms"] for e in rt),
         "realtime_jitter_p99_ms": max(e["jitter_p99_ms"] for e in rt),
         "realtime_dropped_commands": sum(e["dropped_commands"] for e in rt),
@@ -127,14 +160,26 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     out = {}
     for kind, label in (("gc", "GC-Opt-Liss-FF"), ("rl", "RL-Opt-Liss-FF")):
         ctrl = build_controller(kind, label, QUADROTOR, dtype=torch.float64)
-        ref = rollout(ctrl, make_episodes("lissajous", 0, range(episodes), dtype=torch.float64),
-                      RolloutConfig(QUADROTOR, steps=steps)).metrics
+        ref = rollout(
+            ctrl,
+            make_episodes("lissajous", 0, range(episodes), dtype=torch.float64),
+            RolloutConfig(QUADROTOR, steps=steps),
+        ).metrics
         ros = result.metrics[label]
-        rel = {name: float(((getattr(ros, name) - getattr(ref, name)).abs()
-                            / getattr(ref, name).abs().clamp(min=1e-12)).max())
-               for name in ("reward", "pos_rmse", "yaw_rmse")}
-        out[label] = {"episodes": episodes, "max_relative_difference": rel,
-                      "failures_equal": bool(torch.equal(ros.failed, ref.failed))}
+        rel = {
+            name: float(
+                (
+                    (getattr(ros, name) - getattr(ref, name)).abs()
+                    / getattr(ref, name).abs().clamp(min=1e-12)
+                ).max()
+            )
+            for name in ("reward", "pos_rmse", "yaw_rmse")
+        }
+        out[label] = {
+            "episodes": episodes,
+            "max_relative_difference": rel,
+            "failures_equal": bool(torch.equal(ros.failed, ref.failed)),
+        }
     return out
 
 
@@ -151,16 +196,23 @@ def main(argv=None):
     p.add_argument("--episodes", type=int, default=3)
     p.add_argument("--steps", type=int, default=500)
     p.add_argument("--realtime-steps", type=int, default=500)
-    p.add_argument("--skip-default", action="store_true",
-                   help="skip the default-benchmark wall time row (~1 min per tree)")
+    p.add_argument(
+        "--skip-default",
+        action="store_true",
+        help="skip the default-benchmark wall time row (~1 min per tree)",
+    )
     p.add_argument("--parity-episodes", type=int, default=0)
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
     p.add_argument("--name", default="ros_loop")
     args = p.parse_args(argv)
-    trees = {"after": None} if args.baseline is None else {"before": args.baseline,
-                                                           "after": None}
-    record = {"load_average_before": os.getloadavg(), "cpus": os.cpu_count(),
-              "episodes": args.episodes, "steps": args.steps, "repeats": args.repeats}
+    trees = {"after": None} if args.baseline is None else {"before": args.baseline, "after": None}
+    record = {
+        "load_average_before": os.getloadavg(),
+        "cpus": os.cpu_count(),
+        "episodes": args.episodes,
+        "steps": args.steps,
+        "repeats": args.repeats,
+    }
     best, details = {n: None for n in trees}, {}
     with tempfile.TemporaryDirectory(prefix="ros_loop-") as tmp:
         for r in range(args.repeats):
@@ -170,13 +222,30 @@ def main(argv=None):
                 print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
                 best[name] = _best(best[name], rows)
         if args.parity_episodes > 0:
-            bag, _ = benchmark(None, ["--controllers", "gc,rl", "--steps", str(args.steps),
-                                      "--episodes", str(args.parity_episodes), "--no-report"],
-                               Path(tmp) / "parity", "parity")
+            bag, _ = benchmark(
+                None,
+                [
+                    "--controllers",
+                    "gc,rl",
+                    "--steps",
+                    str(args.steps),
+                    "--episodes",
+                    str(args.parity_episodes),
+                    "--no-report",
+                ],
+                Path(tmp) / "parity",
+                "parity",
+            )
             record["parity"] = parity(bag, args.parity_episodes, args.steps)
-    record["rows"] = {key: {"label": label, "target": target, "target_is": kind,
-                            **{n: best[n].get(key) for n in trees}}
-                      for key, (label, target, kind) in ROWS.items()}
+    record["rows"] = {
+        key: {
+            "label": label,
+            "target": target,
+            "target_is": kind,
+            **{n: best[n].get(key) for n in trees},
+        }
+        for key, (label, target, kind) in ROWS.items()
+    }
     record["details"] = details
     record["load_average_after"] = os.getloadavg()
     if args.baseline is not None:
@@ -184,8 +253,10 @@ def main(argv=None):
 
         record["baseline"] = {"path": str(args.baseline), **git_commit(args.baseline)}
     for row in record["rows"].values():
-        print(f"{row['label']:55s} " + "  ".join(
-            f"{n} {row[n]:.4g}" for n in trees if row[n] is not None))
+        print(
+            f"{row['label']:55s} "
+            + "  ".join(f"{n} {row[n]:.4g}" for n in trees if row[n] is not None)
+        )
     from quad_eval.run_metadata import write_bench_record
 
     write_bench_record(args.out, args.name, record)

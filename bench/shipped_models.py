@@ -55,8 +55,18 @@ def records():
         for key in ("eval", "eval_float64"):
             if key in md:
                 dtype = "float64" if key.endswith("float64") else "float32"
-                out.append(("rl", vehicle, name, key, md[key], dtype, kernel,
-                            md.get("eval_commit") or md.get("commit")))
+                out.append(
+                    (
+                        "rl",
+                        vehicle,
+                        name,
+                        key,
+                        md[key],
+                        dtype,
+                        kernel,
+                        md.get("eval_commit") or md.get("commit"),
+                    )
+                )
     return out
 
 
@@ -88,9 +98,15 @@ def main(argv=None) -> int:
         if args.only and name not in args.only:
             continue
         t0 = time.perf_counter()
-        row = {"kind": kind, "vehicle": vehicle, "name": name, "record": key,
-               "recorded_commit": commit,
-               "recorded_dtype": rec_dtype, "recorded": {m: rec[m] for m in MEASURES}}
+        row = {
+            "kind": kind,
+            "vehicle": vehicle,
+            "name": name,
+            "record": key,
+            "recorded_commit": commit,
+            "recorded_dtype": rec_dtype,
+            "recorded": {m: rec[m] for m in MEASURES},
+        }
         for dtype in DTYPES:
             got = reevaluate(kind, vehicle, name, rec, kernel, dtype)
             row[dtype] = {m: got[m] for m in MEASURES}
@@ -99,19 +115,32 @@ def main(argv=None) -> int:
         row["reproduces"] = row[f"max_abs_diff_{rec_dtype}"] <= TOLERANCE
         row["seconds"] = round(time.perf_counter() - t0, 1)
         rows.append(row)
-        print(f"{kind} {vehicle:18s} {name:26s} {key:18s} recorded ({rec_dtype}) "
-              f"{rec['reward_mean']:.6f} / {rec['failures']} | float64 "
-              f"{row['float64']['reward_mean']:.6f} / {row['float64']['failures']} "
-              f"(Δ {row['max_abs_diff_float64']:.1e}) | float32 "
-              f"{row['float32']['reward_mean']:.6f} (Δ {row['max_abs_diff_float32']:.1e}; "
-              f"reward Δ {row['abs_diff_float32']['reward_mean']:.1e}) | "
-              f"{'reproduces' if row['reproduces'] else 'DIFFERS'}", flush=True)
+        print(
+            f"{kind} {vehicle:18s} {name:26s} {key:18s} recorded ({rec_dtype}) "
+            f"{rec['reward_mean']:.6f} / {rec['failures']} | float64 "
+            f"{row['float64']['reward_mean']:.6f} / {row['float64']['failures']} "
+            f"(Δ {row['max_abs_diff_float64']:.1e}) | float32 "
+            f"{row['float32']['reward_mean']:.6f} (Δ {row['max_abs_diff_float32']:.1e}; "
+            f"reward Δ {row['abs_diff_float32']['reward_mean']:.1e}) | "
+            f"{'reproduces' if row['reproduces'] else 'DIFFERS'}",
+            flush=True,
+        )
     ok = sum(r["reproduces"] for r in rows)
-    print(f"{ok} of {len(rows)} records reproduce to {TOLERANCE:g} in their own precision; "
-          f"{sum(r['recorded_dtype'] == 'float64' for r in rows)} are float64 records")
-    write_bench_record(args.out, "shipped_models", {
-        "tolerance": TOLERANCE, "measures": MEASURES, "loadavg_before": list(load_before),
-        "torch_threads": torch.get_num_threads(), "rows": rows})
+    print(
+        f"{ok} of {len(rows)} records reproduce to {TOLERANCE:g} in their own precision; "
+        f"{sum(r['recorded_dtype'] == 'float64' for r in rows)} are float64 records"
+    )
+    write_bench_record(
+        args.out,
+        "shipped_models",
+        {
+            "tolerance": TOLERANCE,
+            "measures": MEASURES,
+            "loadavg_before": list(load_before),
+            "torch_threads": torch.get_num_threads(),
+            "rows": rows,
+        },
+    )
     return 0 if ok == len(rows) else 1
 
 

@@ -74,9 +74,13 @@ def bench_env(num_envs: int, steps: int = 50, device: str = "cpu") -> dict:
         for _ in range(steps):
             env.step(a)
         dt = time.perf_counter() - t0
-    return {"num_envs": num_envs, "env_steps_per_s": num_envs * steps / dt,
-            "ms_per_step": 1e3 * dt / steps, "warmup_s": warm,
-            "loadavg_1min": os.getloadavg()[0]}
+    return {
+        "num_envs": num_envs,
+        "env_steps_per_s": num_envs * steps / dt,
+        "ms_per_step": 1e3 * dt / steps,
+        "warmup_s": warm,
+        "loadavg_1min": os.getloadavg()[0],
+    }
 
 
 def bench_training(schedule: str, iterations: int, tmp: Path, device: str = "cpu") -> dict:
@@ -105,13 +109,20 @@ def bench_training(schedule: str, iterations: int, tmp: Path, device: str = "cpu
     if schedule == "paper":
         total = statistics.mean(per_it) * cfg.schedule.max_iterations
         out["extrapolated_750_iterations_h"] = total / 3600
-        out["note"] = (f"EXTRAPOLATED from {iterations} measured iteration(s) to "
-                       f"{cfg.schedule.max_iterations}")
+        out["note"] = (
+            f"EXTRAPOLATED from {iterations} measured iteration(s) to {cfg.schedule.max_iterations}"
+        )
     return out
 
 
-def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0.0,
-                 gc_gains: str | None = None, name: str = "reward_vs_wallclock") -> dict:
+def reward_curve(
+    run_dir: Path,
+    episodes: int,
+    out: Path,
+    min_gap_min: float = 0.0,
+    gc_gains: str | None = None,
+    name: str = "reward_vs_wallclock",
+) -> dict:
     """Validation reward of the run's checkpoints against training time and env-steps, next to
     the GC set's on the same episodes -> <out>/<name>.{json,png}."""
     load = os.getloadavg()[0]
@@ -125,18 +136,34 @@ def reward_curve(run_dir: Path, episodes: int, out: Path, min_gap_min: float = 0
             continue
         last = minutes
         ev = evaluate(policy, infos["cfg"], episodes, purpose="val")
-        points.append({"checkpoint": path.name, "iteration": infos["iteration"],
-                       "train_time_min": infos["train_time"] / 60,
-                       "env_steps": infos["env"]["total_env_steps"],
-                       **{k: ev[k] for k in ("reward_mean", "reward_std", "pos_rmse_mean",
-                                             "failures")}})
+        points.append(
+            {
+                "checkpoint": path.name,
+                "iteration": infos["iteration"],
+                "train_time_min": infos["train_time"] / 60,
+                "env_steps": infos["env"]["total_env_steps"],
+                **{k: ev[k] for k in ("reward_mean", "reward_std", "pos_rmse_mean", "failures")},
+            }
+        )
         print(f"  {path.name}: {minutes:.1f} min -> {ev['reward_mean']:.3f}", flush=True)
     progress = read_jsonl(run_dir / "progress.jsonl")
-    train = [{"train_time_min": r["train_time_s"] / 60, "env_steps": r["env_steps"],
-              "train_episode_avg_reward": r["train_episode_avg_reward"], "delta_p": r["delta_p"]}
-             for r in progress]
-    curve = {"run_dir": str(run_dir), "purpose": "val", "episodes": episodes, "points": points,
-             "train": train, "loadavg": load}
+    train = [
+        {
+            "train_time_min": r["train_time_s"] / 60,
+            "env_steps": r["env_steps"],
+            "train_episode_avg_reward": r["train_episode_avg_reward"],
+            "delta_p": r["delta_p"],
+        }
+        for r in progress
+    ]
+    curve = {
+        "run_dir": str(run_dir),
+        "purpose": "val",
+        "episodes": episodes,
+        "points": points,
+        "train": train,
+        "loadavg": load,
+    }
     if gc_gains:
         curve["gc"] = gc_on_episodes(gc_gains, infos["cfg"], episodes)
     (out / f"{name}.json").write_text(json.dumps(curve, indent=1))
@@ -152,15 +179,32 @@ def _plot(curve: dict, path: Path) -> None:
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
     tr, ev, gc = curve["train"], curve["points"], curve.get("gc")
-    for ax, key, scale, label in ((axes[0], "train_time_min", 1.0, "training wall-clock (min)"),
-                                  (axes[1], "env_steps", 1e-6, "environment steps (M)")):
-        ax.plot([r[key] * scale for r in tr], [r["train_episode_avg_reward"] for r in tr],
-                color="0.6", lw=1, label="training episodes (current δ_p)")
-        ax.plot([p[key] * scale for p in ev], [p["reward_mean"] for p in ev], "o-", color="C0",
-                ms=3, label=f"'{curve['purpose']}' episodes ({curve['episodes']}, δ_p = 0.1)")
+    for ax, key, scale, label in (
+        (axes[0], "train_time_min", 1.0, "training wall-clock (min)"),
+        (axes[1], "env_steps", 1e-6, "environment steps (M)"),
+    ):
+        ax.plot(
+            [r[key] * scale for r in tr],
+            [r["train_episode_avg_reward"] for r in tr],
+            color="0.6",
+            lw=1,
+            label="training episodes (current δ_p)",
+        )
+        ax.plot(
+            [p[key] * scale for p in ev],
+            [p["reward_mean"] for p in ev],
+            "o-",
+            color="C0",
+            ms=3,
+            label=f"'{curve['purpose']}' episodes ({curve['episodes']}, δ_p = 0.1)",
+        )
         if gc is not None:
-            ax.axhline(gc["reward_mean"], color="C3", ls="--",
-                       label=f"{gc['gains']} on the same episodes ({gc['reward_mean']:.2f})")
+            ax.axhline(
+                gc["reward_mean"],
+                color="C3",
+                ls="--",
+                label=f"{gc['gains']} on the same episodes ({gc['reward_mean']:.2f})",
+            )
         ax.set_xlabel(label)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("average reward (max 15)")
@@ -213,25 +257,39 @@ def latency(policy_path: str, calls: int) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     ap.add_argument("--run-dir", type=Path, help="training run of the CPU recipe (for the curve)")
     ap.add_argument("--policy", default=CONFIG, help="policy NAME or file for the latency test")
     ap.add_argument("--curve-episodes", type=int, default=200)
-    ap.add_argument("--curve-min-gap-min", type=float, default=2.0,
-                    help="evaluate checkpoints at least this many training minutes apart")
+    ap.add_argument(
+        "--curve-min-gap-min",
+        type=float,
+        default=2.0,
+        help="evaluate checkpoints at least this many training minutes apart",
+    )
     ap.add_argument("--recipe-iterations", type=int, default=3)
     ap.add_argument("--paper-iterations", type=int, default=1)
     ap.add_argument("--latency-calls", type=int, default=5000)
-    ap.add_argument("--gc-gains", default="GC-Opt-Liss-FF",
-                    help="GC set drawn next to the curve, scored on the same 'val' episodes")
-    ap.add_argument("--curve-name", default=DEFAULT_CURVE_NAME,
-                    help="file stem of the curve's JSON and PNG under --out")
+    ap.add_argument(
+        "--gc-gains",
+        default="GC-Opt-Liss-FF",
+        help="GC set drawn next to the curve, scored on the same 'val' episodes",
+    )
+    ap.add_argument(
+        "--curve-name",
+        default=DEFAULT_CURVE_NAME,
+        help="file stem of the curve's JSON and PNG under --out",
+    )
     ap.add_argument("--skip", nargs="*", default=[], choices=["env", "e2e", "curve", "latency"])
     ap.add_argument("--threads", type=int, default=1)
-    ap.add_argument("--device", default="cuda" if torch.cuda.is_available() else "cpu",
-                    help="env + training device for env/e2e (default: cuda when present)")
+    ap.add_argument(
+        "--device",
+        default="cuda" if torch.cuda.is_available() else "cpu",
+        help="env + training device for env/e2e (default: cuda when present)",
+    )
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -256,20 +314,31 @@ def main(argv=None) -> int:
         import tempfile
 
         with tempfile.TemporaryDirectory() as tmp:
-            result["e2e_cpu_recipe"] = bench_training("cpu", args.recipe_iterations,
-                                                      Path(tmp), args.device)
+            result["e2e_cpu_recipe"] = bench_training(
+                "cpu", args.recipe_iterations, Path(tmp), args.device
+            )
             print("e2e cpu", json.dumps(result["e2e_cpu_recipe"]), flush=True)
             save()
-            result["e2e_paper"] = bench_training("paper", args.paper_iterations, Path(tmp),
-                                                 args.device)
+            result["e2e_paper"] = bench_training(
+                "paper", args.paper_iterations, Path(tmp), args.device
+            )
             print("e2e paper", json.dumps(result["e2e_paper"]), flush=True)
             save()
     if "curve" not in args.skip and args.run_dir:
-        curve = reward_curve(args.run_dir, args.curve_episodes, args.out, args.curve_min_gap_min,
-                             args.gc_gains, args.curve_name)
+        curve = reward_curve(
+            args.run_dir,
+            args.curve_episodes,
+            args.out,
+            args.curve_min_gap_min,
+            args.gc_gains,
+            args.curve_name,
+        )
         if args.curve_name == DEFAULT_CURVE_NAME:  # another name is a side curve: its own JSON
-            result["curve"] = {"json": f"{args.curve_name}.json",
-                               "png": f"{args.curve_name}.png", "points": len(curve["points"])}
+            result["curve"] = {
+                "json": f"{args.curve_name}.json",
+                "png": f"{args.curve_name}.png",
+                "points": len(curve["points"]),
+            }
             save()
     return 0
 

@@ -29,14 +29,19 @@ from quad_sim.tasks import CONTROL_DT
 from quad_sim.vehicles import GRAVITY, VehicleParams
 
 GAINS = {
-    "kp_xy": 6.0, "kp_z": 8.0,          # 1/s^2
-    "kd_xy": 4.0, "kd_z": 5.0,          # 1/s
-    "ki_xy": 0.3, "ki_z": 0.6,          # 1/s^3
-    "katt_xy": 150.0, "katt_z": 20.0,   # 1/s^2 (angular acceleration per rad)
-    "krate_xy": 20.0, "krate_z": 6.0,   # 1/s
-    "ff": 1.0,                          # share of the horizon's acceleration fed forward
-    "max_tilt": 1.0,                    # rad
-    "i_limit": 0.5,                     # m s, per axis
+    "kp_xy": 6.0,
+    "kp_z": 8.0,  # 1/s^2
+    "kd_xy": 4.0,
+    "kd_z": 5.0,  # 1/s
+    "ki_xy": 0.3,
+    "ki_z": 0.6,  # 1/s^3
+    "katt_xy": 150.0,
+    "katt_z": 20.0,  # 1/s^2 (angular acceleration per rad)
+    "krate_xy": 20.0,
+    "krate_z": 6.0,  # 1/s
+    "ff": 1.0,  # share of the horizon's acceleration fed forward
+    "max_tilt": 1.0,  # rad
+    "i_limit": 0.5,  # m s, per axis
 }
 """Hand-set defaults (stable on both vehicles; tune them with training.tune)."""
 
@@ -67,25 +72,23 @@ class CascadedPID:
         g = GAINS | gains
         for name, value in g.items():
             if not (math.isfinite(float(value)) and float(value) >= 0):
-                raise ValueError(f"CascadedPID: gain '{name}' must be a finite number >= 0, "
-                                 f"got {value}")
+                raise ValueError(
+                    f"CascadedPID: gain '{name}' must be a finite number >= 0, got {value}"
+                )
         if not 0 < g["max_tilt"] < math.pi / 2:
-            raise ValueError(f"CascadedPID: max_tilt must be in (0, pi/2) rad, got "
-                             f"{g['max_tilt']}")
+            raise ValueError(f"CascadedPID: max_tilt must be in (0, pi/2) rad, got {g['max_tilt']}")
         self.gains = {k: float(v) for k, v in g.items()}
         self.dtype, self.device = dtype, torch.device(device)
 
         def vec(xy, z):
             return torch.tensor([g[xy], g[xy], g[z]], dtype=dtype, device=self.device)
 
-        self.kp, self.kd, self.ki = vec("kp_xy", "kp_z"), vec("kd_xy", "kd_z"), vec("ki_xy",
-                                                                                    "ki_z")
+        self.kp, self.kd, self.ki = vec("kp_xy", "kp_z"), vec("kd_xy", "kd_z"), vec("ki_xy", "ki_z")
         self.katt, self.krate = vec("katt_xy", "katt_z"), vec("krate_xy", "krate_z")
         self.mass = vehicle.mass
         self.inertia = torch.tensor(vehicle.inertia, dtype=dtype, device=self.device)
         self.max_thrust = vehicle.max_thrust
-        self.moment_limits = torch.tensor(vehicle.moment_limits, dtype=dtype,
-                                          device=self.device)
+        self.moment_limits = torch.tensor(vehicle.moment_limits, dtype=dtype, device=self.device)
         self._weights = {}
         self.integral = torch.zeros(0, 3, dtype=dtype, device=self.device)
         """(N, 3) int(p_d - p) dt, m s (world)."""
@@ -102,7 +105,8 @@ class CascadedPID:
             return torch.zeros_like(goals[:, 0, :3])
         if horizon not in self._weights:
             self._weights[horizon] = acceleration_weights(horizon, CONTROL_DT).to(
-                self.device, self.dtype)
+                self.device, self.dtype
+            )
         return torch.einsum("k,nkd->nd", self._weights[horizon], goals[:, :, :3])
 
     def act(self, obs: Observation) -> torch.Tensor:
@@ -114,9 +118,13 @@ class CascadedPID:
         e_p = ref.position - point.position_w
         e_v = ref.velocity - point.velocity_w
         self.integral = (self.integral + e_p * CONTROL_DT).clamp(-g["i_limit"], g["i_limit"])
-        acc = (self.kp * e_p + self.kd * e_v + self.ki * self.integral
-               + g["ff"] * self._reference_acceleration(ref.goals))
-        lift = (acc[:, 2] + GRAVITY).clamp(min=0.2 * GRAVITY)      # never ask to fall freely
+        acc = (
+            self.kp * e_p
+            + self.kd * e_v
+            + self.ki * self.integral
+            + g["ff"] * self._reference_acceleration(ref.goals)
+        )
+        lift = (acc[:, 2] + GRAVITY).clamp(min=0.2 * GRAVITY)  # never ask to fall freely
         horizontal = acc[:, :2]
         limit = lift * math.tan(g["max_tilt"])
         norm = horizontal.norm(dim=1).clamp(min=1e-12)
@@ -130,15 +138,14 @@ class CascadedPID:
         total = torch.sqrt(forward**2 + left**2 + lift**2)
         roll_d = torch.asin((-left / total).clamp(-1.0, 1.0))
         pitch_d = torch.atan2(forward, lift)
-        thrust = self.mass * lift / (torch.cos(euler[:, 0]) * torch.cos(euler[:, 1])).clamp(
-            min=0.5)
+        thrust = self.mass * lift / (torch.cos(euler[:, 0]) * torch.cos(euler[:, 1])).clamp(min=0.5)
 
-        e_euler = torch.stack((roll_d - euler[:, 0], pitch_d - euler[:, 1],
-                               wrap_angle(ref.yaw - euler[:, 2])), 1)
+        e_euler = torch.stack(
+            (roll_d - euler[:, 0], pitch_d - euler[:, 1], wrap_angle(ref.yaw - euler[:, 2])), 1
+        )
         omega_ff = torch.zeros_like(e_euler)
         omega_ff[:, 2] = ref.yaw_rate
-        moments = self.inertia * (self.katt * e_euler - self.krate * (obs.state.omega_b
-                                                                      - omega_ff))
+        moments = self.inertia * (self.katt * e_euler - self.krate * (obs.state.omega_b - omega_ff))
         moments = torch.maximum(torch.minimum(moments, self.moment_limits), -self.moment_limits)
         return torch.cat((thrust.clamp(0.0, self.max_thrust)[:, None], moments), 1)
 
@@ -148,16 +155,44 @@ MODES = ("ff", "none")
 'none' uses g(t) and g'(t) only."""
 
 
-def make_controller(vehicle: VehicleParams, dtype=torch.float32, device="cpu", *,
-                    mode="ff", kp_xy=6.0, kp_z=8.0, kd_xy=4.0, kd_z=5.0, ki_xy=0.3, ki_z=0.6,
-                    katt_xy=150.0, katt_z=20.0, krate_xy=20.0, krate_z=6.0, ff=1.0,
-                    max_tilt=1.0, i_limit=0.5) -> CascadedPID:
+def make_controller(
+    vehicle: VehicleParams,
+    dtype=torch.float32,
+    device="cpu",
+    *,
+    mode="ff",
+    kp_xy=6.0,
+    kp_z=8.0,
+    kd_xy=4.0,
+    kd_z=5.0,
+    ki_xy=0.3,
+    ki_z=0.6,
+    katt_xy=150.0,
+    katt_z=20.0,
+    krate_xy=20.0,
+    krate_z=6.0,
+    ff=1.0,
+    max_tilt=1.0,
+    i_limit=0.5,
+) -> CascadedPID:
     """The factory (quad_sim.controller_factory), `factory:examples.cascaded_pid:make_controller`:
     every gain a keyword (defaults: GAINS), so a parameter file's unknown name is refused;
     `mode` (MODES) is the reference information (training.tune --mode)."""
     if mode not in MODES:
         raise ValueError(f"CascadedPID: mode must be one of {MODES}, got {mode!r}")
-    gains = dict(kp_xy=kp_xy, kp_z=kp_z, kd_xy=kd_xy, kd_z=kd_z, ki_xy=ki_xy, ki_z=ki_z,
-                 katt_xy=katt_xy, katt_z=katt_z, krate_xy=krate_xy, krate_z=krate_z,
-                 ff=ff if mode == "ff" else 0.0, max_tilt=max_tilt, i_limit=i_limit)
+    gains = dict(
+        kp_xy=kp_xy,
+        kp_z=kp_z,
+        kd_xy=kd_xy,
+        kd_z=kd_z,
+        ki_xy=ki_xy,
+        ki_z=ki_z,
+        katt_xy=katt_xy,
+        katt_z=katt_z,
+        krate_xy=krate_xy,
+        krate_z=krate_z,
+        ff=ff if mode == "ff" else 0.0,
+        max_tilt=max_tilt,
+        i_limit=i_limit,
+    )
     return CascadedPID(vehicle, dtype, device, **gains)

@@ -46,16 +46,18 @@ def test_every_pure_module_imports_with_rclpy_unimportable():
     )
     # The installed packages (QUAD_BENCH_ROOT: tests/conftest.py); from / so that nothing is
     # found through the working directory.
-    res = subprocess.run([sys.executable, "-c", code], cwd="/", capture_output=True, text=True,
-                         timeout=300)
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd="/", capture_output=True, text=True, timeout=300
+    )
     assert res.returncode == 0, f"pure modules that need rclpy:\n{res.stdout}{res.stderr[-2000:]}"
 
 
 def test_the_check_catches_a_module_that_imports_rclpy(tmp_path):
     (tmp_path / "leaky.py").write_text("import rclpy.node\n")
     code = "import sys; sys.modules['rclpy'] = None; import leaky"
-    res = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
-                         text=True)  # `python -c` finds leaky.py in its working directory
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True
+    )  # `python -c` finds leaky.py in its working directory
     assert res.returncode != 0 and "rclpy" in res.stderr
 
 

@@ -95,16 +95,23 @@ RUNS = (
 def campaign_config(model: str) -> TrainConfig:
     """The cpu recipe of MODEL on the campaign's env-step schedule (no wall-clock budget)."""
     cfg = get_config(model, "cpu")
-    cfg = apply_overrides(cfg, schedule={"max_iterations": 10**9, "val_episodes": VAL_EPISODES,
-                                         "val_every_steps": VAL_EVERY_STEPS,
-                                         "save_every": 10**9,
-                                         "save_every_s": CHECKPOINT_EVERY_S,
-                                         "keep_checkpoints": 1,
-                                         "max_env_steps": RULE.max_env_steps,
-                                         "plateau_gain": RULE.gain,
-                                         "plateau_min_env_steps": RULE.min_env_steps})
-    return dataclasses.replace(cfg, schedule=dataclasses.replace(
-        cfg.schedule, time_budget_s=None, val_every_s=None))
+    cfg = apply_overrides(
+        cfg,
+        schedule={
+            "max_iterations": 10**9,
+            "val_episodes": VAL_EPISODES,
+            "val_every_steps": VAL_EVERY_STEPS,
+            "save_every": 10**9,
+            "save_every_s": CHECKPOINT_EVERY_S,
+            "keep_checkpoints": 1,
+            "max_env_steps": RULE.max_env_steps,
+            "plateau_gain": RULE.gain,
+            "plateau_min_env_steps": RULE.min_env_steps,
+        },
+    )
+    return dataclasses.replace(
+        cfg, schedule=dataclasses.replace(cfg.schedule, time_budget_s=None, val_every_s=None)
+    )
 
 
 class Committer:
@@ -119,12 +126,17 @@ class Committer:
         if self.every_s is None or not (force or time.monotonic() - self.last >= self.every_s):
             return False
         rel = [str(Path(p).resolve().relative_to(self.repo.resolve())) for p in paths]
-        for cmd in (["git", "add", "-A", "--", *rel],
-                    ["git", "commit", "-q", "-m", message, "--", *rel]):
+        for cmd in (
+            ["git", "add", "-A", "--", *rel],
+            ["git", "commit", "-q", "-m", message, "--", *rel],
+        ):
             done = subprocess.run(cmd, cwd=self.repo, capture_output=True, text=True)
             if done.returncode != 0 and "nothing to commit" not in done.stdout + done.stderr:
-                print(f"campaign: '{' '.join(cmd[:2])}' failed, retried at the next checkpoint: "
-                      f"{(done.stderr or done.stdout).strip().splitlines()[:1]}", flush=True)
+                print(
+                    f"campaign: '{' '.join(cmd[:2])}' failed, retried at the next checkpoint: "
+                    f"{(done.stderr or done.stdout).strip().splitlines()[:1]}",
+                    flush=True,
+                )
                 return False
         self.last = time.monotonic()
         return True
@@ -134,8 +146,10 @@ def status_line(run: Run) -> str:
     result = run.run_dir / "result.json"
     if result.is_file():
         data = json.loads(result.read_text())
-        return (f"{run.name:50s} done     {data['verdict']['summary']}; "
-                f"{data['val_failures']['failures']} failures of {FAILURE_EPISODES} 'val'")
+        return (
+            f"{run.name:50s} done     {data['verdict']['summary']}; "
+            f"{data['val_failures']['failures']} failures of {FAILURE_EPISODES} 'val'"
+        )
     rows = read_jsonl(run.run_dir / "val.jsonl")
     if not rows:
         return f"{run.name:50s} pending"
@@ -168,8 +182,11 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
     save_policy(run.run_dir / "policy.pt", policy.network, policy.metadata)
     if run.ship:
         best = trainer.best_val["val_reward_mean"]
-        old = (evaluate(load_policy(run.shipped_path), cfg, VAL_EPISODES, purpose="val")
-               if run.shipped_path.is_file() else None)
+        old = (
+            evaluate(load_policy(run.shipped_path), cfg, VAL_EPISODES, purpose="val")
+            if run.shipped_path.is_file()
+            else None
+        )
         result["shipped_before_val"] = old["reward_mean"] if old else None
         if old is None or best > old["reward_mean"]:
             save_policy(run.shipped_path, policy.network, policy.metadata)
@@ -181,23 +198,30 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
     return result
 
 
-def train_run(run: Run, committer: Committer, commit: str, command: str,
-              cfg: TrainConfig | None = None) -> dict:
+def train_run(
+    run: Run, committer: Committer, commit: str, command: str, cfg: TrainConfig | None = None
+) -> dict:
     """Train (or resume) RUN until the rule stops it, then finish it; CFG defaults to
     campaign_config(run.model)."""
     cfg = cfg or campaign_config(run.model)
 
     def on_checkpoint(path: Path) -> None:
         rows = read_jsonl(run.run_dir / "val.jsonl")
-        committer.maybe([run.run_dir], f"campaign: {run.name} checkpoint {path.name}, "
-                        f"{judge(rows, RULE).describe()}")
+        committer.maybe(
+            [run.run_dir],
+            f"campaign: {run.name} checkpoint {path.name}, {judge(rows, RULE).describe()}",
+        )
 
-    trainer = Trainer(cfg, run.run_dir, seed=run.seed, tensorboard=False,
-                      on_checkpoint=on_checkpoint)
+    trainer = Trainer(
+        cfg, run.run_dir, seed=run.seed, tensorboard=False, on_checkpoint=on_checkpoint
+    )
     latest = resume_latest(trainer)
     if latest is not None:
-        print(f"=== {run.name}: resumed {latest.name} at {trainer.env.total_env_steps / 1e6:.1f} M "
-              f"env-steps", flush=True)
+        print(
+            f"=== {run.name}: resumed {latest.name} at {trainer.env.total_env_steps / 1e6:.1f} M "
+            f"env-steps",
+            flush=True,
+        )
     else:
         print(f"=== {run.name}: new run in {run.run_dir}", flush=True)
     trainer.commands.append(command)
@@ -208,23 +232,35 @@ def train_run(run: Run, committer: Committer, commit: str, command: str,
     from training.results_tables import RL_TABLE
 
     paths = [run.run_dir, RL_TABLE] + ([run.shipped_path] if result["shipped"] else [])
-    committer.maybe(paths, f"campaign: {run.name} finished, {result['verdict']['summary']}; "
-                    f"{result['val_failures']['failures']} failures of {FAILURE_EPISODES} 'val'"
-                    + ("; shipped" if result["shipped"] else ""), force=True)
+    committer.maybe(
+        paths,
+        f"campaign: {run.name} finished, {result['verdict']['summary']}; "
+        f"{result['val_failures']['failures']} failures of {FAILURE_EPISODES} 'val'"
+        + ("; shipped" if result["shipped"] else ""),
+        force=True,
+    )
     print(f"=== {run.name}: {result['verdict']['summary']}", flush=True)
     return result
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--only", nargs="+", metavar="RUN",
-                    help=f"run names to train (default: all, in order): "
-                         f"{', '.join(r.name for r in RUNS)}")
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--only",
+        nargs="+",
+        metavar="RUN",
+        help=f"run names to train (default: all, in order): {', '.join(r.name for r in RUNS)}",
+    )
     ap.add_argument("--status", action="store_true", help="print each run's state and exit")
     ap.add_argument("--threads", type=int, default=2, help="torch intra-op threads")
-    ap.add_argument("--commit-every-min", type=float, default=25.0,
-                    help="commit a run's folder this often (0: never commit)")
+    ap.add_argument(
+        "--commit-every-min",
+        type=float,
+        default=25.0,
+        help="commit a run's folder this often (0: never commit)",
+    )
     args = ap.parse_args(argv)
     names = {r.name: r for r in RUNS}
     unknown = sorted(set(args.only or []) - set(names))
@@ -240,7 +276,8 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     commit = commit_label()
     command = "python -m training.campaign " + " ".join(
-        shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
+        shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv)
+    )
     committer = Committer(args.commit_every_min * 60 if args.commit_every_min > 0 else None)
     for run in runs:
         if (run.run_dir / "result.json").is_file():

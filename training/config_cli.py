@@ -72,9 +72,13 @@ def _own_field_docs(cls) -> dict[str, str]:
     body = tree.body[0].body if tree.body and isinstance(tree.body[0], ast.ClassDef) else []
     docs = {}
     for node, nxt in zip(body, body[1:], strict=False):
-        if (isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name)
-                and isinstance(nxt, ast.Expr) and isinstance(nxt.value, ast.Constant)
-                and isinstance(nxt.value.value, str)):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and isinstance(nxt, ast.Expr)
+            and isinstance(nxt.value, ast.Constant)
+            and isinstance(nxt.value.value, str)
+        ):
             docs[node.target.id] = " ".join(nxt.value.value.split())
     return docs
 
@@ -112,17 +116,19 @@ def config_options(cls, section: str, prefix: str = "") -> list[ConfigOption]:
         kind = _kind(hints[f.name], f"{cls.__name__}.{f.name}")
         if kind == "bool" and f.metadata.get("flag"):
             kind = "flag"
-        out.append(ConfigOption(
-            flag="--" + name,
-            dest=name.replace("-", "_"),
-            section=section,
-            field=f.name,
-            kind=kind,
-            choices=tuple(f.metadata["choices"]) if "choices" in f.metadata else None,
-            help=help_text,
-            scale=scale,
-            parse=f.metadata.get("type"),
-        ))
+        out.append(
+            ConfigOption(
+                flag="--" + name,
+                dest=name.replace("-", "_"),
+                section=section,
+                field=f.name,
+                kind=kind,
+                choices=tuple(f.metadata["choices"]) if "choices" in f.metadata else None,
+                help=help_text,
+                scale=scale,
+                parse=f.metadata.get("type"),
+            )
+        )
     return out
 
 
@@ -133,15 +139,20 @@ def _int_tuple(text: str) -> tuple[int, ...]:
         values = ()
     if not values:
         raise argparse.ArgumentTypeError(
-            f"expected comma-separated integers such as 128,128, got '{text}'")
+            f"expected comma-separated integers such as 128,128, got '{text}'"
+        )
     return values
 
 
 _TYPES = {"bool": int, "int_tuple": _int_tuple, "int": int, "float": float, "str": str}
 
 
-def add_config_options(parser: argparse.ArgumentParser, options: list[ConfigOption],
-                       title: str | None = None, defaults=None) -> None:
+def add_config_options(
+    parser: argparse.ArgumentParser,
+    options: list[ConfigOption],
+    title: str | None = None,
+    defaults=None,
+) -> None:
     """Add `options` to `parser` (in an argument group when `title` is given), default None;
     DEFAULTS (a config of the section) puts its values in the help texts."""
     group = parser.add_argument_group(title) if title else parser
@@ -154,11 +165,21 @@ def add_config_options(parser: argparse.ArgumentParser, options: list[ConfigOpti
             shown = "none" if value is None else _show(value)
             help_text = f"{help_text} (default: {shown})".strip()
         if opt.kind == "flag":
-            group.add_argument(opt.flag, action="store_const", const=True, default=None,
-                               dest=opt.dest, help=help_text)
+            group.add_argument(
+                opt.flag,
+                action="store_const",
+                const=True,
+                default=None,
+                dest=opt.dest,
+                help=help_text,
+            )
             continue
-        kwargs = {"type": opt.parse or _TYPES[opt.kind], "default": None, "dest": opt.dest,
-                  "help": help_text}
+        kwargs = {
+            "type": opt.parse or _TYPES[opt.kind],
+            "default": None,
+            "dest": opt.dest,
+            "help": help_text,
+        }
         if opt.kind == "bool":
             kwargs["choices"] = [0, 1]
             kwargs["metavar"] = "{0,1}"
@@ -189,9 +210,12 @@ def config_overrides(args, options: list[ConfigOption]) -> dict[str, dict]:
 
 def name_given_options(message: str, args, options: list[ConfigOption]) -> str:
     """`message` (a config's ValueError) plus the given options whose field it names."""
-    given = [f"{opt.flag} {_show(getattr(args, opt.dest))}" for opt in options
-             if getattr(args, opt.dest) is not None
-             and re.search(rf"\b{re.escape(opt.field)}\b", message)]
+    given = [
+        f"{opt.flag} {_show(getattr(args, opt.dest))}"
+        for opt in options
+        if getattr(args, opt.dest) is not None
+        and re.search(rf"\b{re.escape(opt.field)}\b", message)
+    ]
     return f"{message} (from {', '.join(given)})" if given else message
 
 

@@ -34,8 +34,9 @@ def _header(path: Path) -> str | None:
     return "\n".join(lines) or None
 
 
-def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES,
-                  dtype: str = "float32") -> dict:
+def evaluate_file(
+    path: Path, tasks: list[str], episodes: int = EVAL_EPISODES, dtype: str = "float32"
+) -> dict:
     """Add held-out metrics for `tasks` to the gain file at `path`; returns them by task."""
     data = load_yaml_file(path, "gains file")
     vehicle = data.get("vehicle") if isinstance(data, dict) else None
@@ -43,13 +44,21 @@ def evaluate_file(path: Path, tasks: list[str], episodes: int = EVAL_EPISODES,
     md = dict(gains.metadata)
     results = {}
     for task in tasks:
-        cond = Condition(gains.vehicle, task, md.get("dynamics", "simple"),
-                         float(md.get("dr") or 0.0), "eval", 0, episodes, dtype=dtype)
+        cond = Condition(
+            gains.vehicle,
+            task,
+            md.get("dynamics", "simple"),
+            float(md.get("dr") or 0.0),
+            "eval",
+            0,
+            episodes,
+            dtype=dtype,
+        )
         results[task] = score_gains(str(path), cond)
         md[f"eval_{task}" if dtype == "float32" else f"eval_{dtype}_{task}"] = results[task]
     if dtype == "float32":
         md["eval"] = results[tasks[0]]
-    md["eval_commit"] = commit_label()   # the code that measured them (the file may be older)
+    md["eval_commit"] = commit_label()  # the code that measured them (the file may be older)
     save_gains(gains.with_values(metadata=md), path, header=_header(path))
     return results
 
@@ -66,8 +75,10 @@ def main(argv=None) -> int:
     if args.episodes < 1:
         p.error("--episodes must be >= 1")
     for task, ev in evaluate_file(args.file, args.task, args.episodes, args.dtype).items():
-        print(f"{args.file.name} on {task}: reward {ev['reward_mean']:.3f} ± "
-              f"{ev['reward_std']:.3f}, {ev['failures']} failures")
+        print(
+            f"{args.file.name} on {task}: reward {ev['reward_mean']:.3f} ± "
+            f"{ev['reward_std']:.3f}, {ev['failures']} failures"
+        )
     return 0
 
 

@@ -24,7 +24,7 @@ from training.scoring import policy_held_out
 
 def evaluate_file(path: Path, episodes: int = 1000, dtype: str = "float32") -> dict:
     summary = policy_held_out(load_policy(path), episodes, dtype=dtype)
-    policy = load_policy(path)   # a fresh copy: the evaluation cast the network to `dtype`
+    policy = load_policy(path)  # a fresh copy: the evaluation cast the network to `dtype`
     meta = dict(policy.metadata)
     if dtype == "float32":
         if "eval" in meta:
@@ -50,8 +50,10 @@ def main(argv=None) -> int:
         p.error("--episodes must be >= 1")
     for path in args.file:
         s = evaluate_file(path, args.episodes, args.dtype)
-        print(f"{path.name}: reward {s['reward_mean']:.3f} ± {s['reward_std']:.3f}, "
-              f"{s['failures']} failures ({s['episodes']} eval episodes)")
+        print(
+            f"{path.name}: reward {s['reward_mean']:.3f} ± {s['reward_std']:.3f}, "
+            f"{s['failures']} failures ({s['episodes']} eval episodes)"
+        )
     return 0
 
 

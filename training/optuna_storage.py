@@ -26,8 +26,11 @@ STORAGE_ATTEMPTS = 5
 """Tries to open an RDB storage: workers starting together on a fresh database race to create
 its schema (one gets IntegrityError on alembic_version, or 'database is locked'); the loser
 retries once the winner's schema is in."""
-COUNTED_STATES = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.RUNNING,
-                  optuna.trial.TrialState.WAITING)
+COUNTED_STATES = (
+    optuna.trial.TrialState.COMPLETE,
+    optuna.trial.TrialState.RUNNING,
+    optuna.trial.TrialState.WAITING,
+)
 """The trials that count towards a study's total (done, being evaluated, queued retries)."""
 
 
@@ -51,9 +54,13 @@ def make_storage(url: str, heartbeat: int = HEARTBEAT_S) -> optuna.storages.RDBS
         try:
             with quiet_optuna():
                 return RDBStorage(
-                    url, heartbeat_interval=heartbeat, grace_period=GRACE_PERIODS * heartbeat,
+                    url,
+                    heartbeat_interval=heartbeat,
+                    grace_period=GRACE_PERIODS * heartbeat,
                     heartbeat_stale_trial_callback=RetryHeartbeatStaleTrialCallback(
-                        max_retry=MAX_RETRIES))
+                        max_retry=MAX_RETRIES
+                    ),
+                )
         except (IntegrityError, OperationalError):
             if attempt == STORAGE_ATTEMPTS - 1:
                 raise
@@ -69,12 +76,15 @@ def check_storage_url(url: str, option: str = "--storage") -> None:
     try:
         make_url(url).get_dialect()
     except (ArgumentError, NoSuchModuleError, ValueError) as exc:
-        raise ValueError(f"{option} '{url}' is not a usable database URL (e.g. "
-                         f"sqlite:///study.db, postgresql+psycopg2://user@host/db): "
-                         f"{str(exc).splitlines()[0]}") from None
+        raise ValueError(
+            f"{option} '{url}' is not a usable database URL (e.g. "
+            f"sqlite:///study.db, postgresql+psycopg2://user@host/db): "
+            f"{str(exc).splitlines()[0]}"
+        ) from None
     except ImportError as exc:
-        raise ValueError(f"{option} '{url}': its database driver is not installed "
-                         f"({exc.name or exc})") from None
+        raise ValueError(
+            f"{option} '{url}': its database driver is not installed ({exc.name or exc})"
+        ) from None
 
 
 def sampler(seed: int) -> optuna.samplers.TPESampler:
@@ -88,8 +98,13 @@ def sampler_label(seed: int) -> str:
 
 def open_study(name: str, url: str, seed: int, heartbeat: int = HEARTBEAT_S) -> optuna.Study:
     """Create or load the maximising study NAME in storage URL, with sampler(seed)."""
-    return optuna.create_study(study_name=name, storage=make_storage(url, heartbeat),
-                               direction="maximize", load_if_exists=True, sampler=sampler(seed))
+    return optuna.create_study(
+        study_name=name,
+        storage=make_storage(url, heartbeat),
+        direction="maximize",
+        load_if_exists=True,
+        sampler=sampler(seed),
+    )
 
 
 def counted_trials(study: optuna.Study) -> int:
@@ -100,8 +115,9 @@ def counted_trials(study: optuna.Study) -> int:
 def fail_stale_trials(study: optuna.Study) -> int:
     """Mark the study's RUNNING/WAITING trials FAIL (left by a killed run). Only safe while no
     other worker is running on the study. Returns how many were marked."""
-    stale = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.RUNNING,
-                                                     optuna.trial.TrialState.WAITING))
+    stale = study.get_trials(
+        deepcopy=False, states=(optuna.trial.TrialState.RUNNING, optuna.trial.TrialState.WAITING)
+    )
     for t in stale:
         study.tell(t.number, state=optuna.trial.TrialState.FAIL)
     return len(stale)

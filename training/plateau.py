@@ -26,16 +26,20 @@ class PlateauRule:
 
     def __post_init__(self):
         if not 0 < self.min_env_steps <= self.max_env_steps:
-            raise ValueError(f"plateau rule needs 0 < min_env_steps <= max_env_steps, got "
-                             f"{self.min_env_steps}, {self.max_env_steps}")
+            raise ValueError(
+                f"plateau rule needs 0 < min_env_steps <= max_env_steps, got "
+                f"{self.min_env_steps}, {self.max_env_steps}"
+            )
         if not self.gain > 0:
             raise ValueError(f"plateau rule 'gain' must be positive, got {self.gain}")
 
     def describe(self) -> str:
-        return (f"stop at the first validation with S >= {self.min_env_steps / 1e6:.0f} M "
-                f"env-steps where the best 'val' reward gained < {self.gain} over the last third "
-                f"of S (best(S) - best(2S/3)), or at the cap S >= "
-                f"{self.max_env_steps / 1e6:.0f} M")
+        return (
+            f"stop at the first validation with S >= {self.min_env_steps / 1e6:.0f} M "
+            f"env-steps where the best 'val' reward gained < {self.gain} over the last third "
+            f"of S (best(S) - best(2S/3)), or at the cap S >= "
+            f"{self.max_env_steps / 1e6:.0f} M"
+        )
 
 
 @dataclass(frozen=True)
@@ -59,10 +63,15 @@ class Verdict:
         return self.state != "training"
 
     def describe(self) -> str:
-        head = {"training": "still training", "plateau": "plateau",
-                "cap": "cap reached while rising" if self.rising else "cap reached"}
-        return (f"{head[self.state]} at {self.env_steps / 1e6:.1f} M env-steps: best 'val' "
-                f"{self.best:.3f}, gain over the last third {self.gain:+.3f}")
+        head = {
+            "training": "still training",
+            "plateau": "plateau",
+            "cap": "cap reached while rising" if self.rising else "cap reached",
+        }
+        return (
+            f"{head[self.state]} at {self.env_steps / 1e6:.1f} M env-steps: best 'val' "
+            f"{self.best:.3f}, gain over the last third {self.gain:+.3f}"
+        )
 
     def to_dict(self) -> dict:
         return {**asdict(self), "gain": self.gain, "summary": self.describe()}

@@ -16,8 +16,16 @@ from quad_sim.vehicles import load_vehicle, vehicle_to_dict
 from training.rl_configs import TrainConfig, config_from_dict
 from training.runs import load_checkpoint_blob, read_jsonl
 
-VAL_CURVE_KEYS = ("iteration", "env_steps", "train_time_s", "delta_p", "action_std",
-                  "val_episodes", "val_reward_mean", "val_failures")
+VAL_CURVE_KEYS = (
+    "iteration",
+    "env_steps",
+    "train_time_s",
+    "delta_p",
+    "action_std",
+    "val_episodes",
+    "val_reward_mean",
+    "val_failures",
+)
 """The columns of val.jsonl a policy file keeps as metadata['val_curve'] (its training curve on
 the 'val' episodes, so bench/rl_curves.py can redraw it from the shipped file alone)."""
 DELTA_P = 0.1
@@ -62,30 +70,53 @@ def policy_from_checkpoint(path: str | Path) -> tuple[Policy, dict]:
     return Policy(net, meta, Path(path)), {**infos, "cfg": cfg, "iteration": int(blob["iter"])}
 
 
-def condition(cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu",
-              purpose: str = "eval") -> Condition:
+def condition(
+    cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu", purpose: str = "eval"
+) -> Condition:
     """Episodes 0..episodes-1 of (CFG's task, seed, purpose) under CFG's vehicle, dynamics and
     DR level, scored at δ_p = 0.1 with CFG's reward kernel."""
-    return Condition(vehicle=cfg.env.vehicle, task=cfg.env.task, dynamics=cfg.env.dynamics,
-                     dr_level=cfg.env.dr_level, purpose=purpose, seed=seed, episodes=episodes,
-                     objective=ObjectiveConfig(delta_p=DELTA_P, kernel=cfg.env.kernel),
-                     device=device)
+    return Condition(
+        vehicle=cfg.env.vehicle,
+        task=cfg.env.task,
+        dynamics=cfg.env.dynamics,
+        dr_level=cfg.env.dr_level,
+        purpose=purpose,
+        seed=seed,
+        episodes=episodes,
+        objective=ObjectiveConfig(delta_p=DELTA_P, kernel=cfg.env.kernel),
+        device=device,
+    )
 
 
-def evaluate(policy: Policy, cfg: TrainConfig, episodes: int, seed: int = 0, device="cpu",
-             purpose: str = "eval") -> dict:
+def evaluate(
+    policy: Policy,
+    cfg: TrainConfig,
+    episodes: int,
+    seed: int = 0,
+    device="cpu",
+    purpose: str = "eval",
+) -> dict:
     """Held-out metrics (δ_p = 0.1) on episodes 0..episodes-1 of (task, seed, purpose): 'val'
     to choose anything (a checkpoint, a recipe), 'eval' only to report."""
     cond = condition(cfg, episodes, seed, device, purpose)
     controller = PolicyController(policy, cond.vehicle_params, device=device)
     out = summarize(evaluate_condition(controller, cond).metrics)
-    out.update({"task": cfg.env.task, "seed": seed, "purpose": purpose, "delta_p": DELTA_P,
-                "dynamics": cfg.env.dynamics, "dr_level": cfg.env.dr_level})
+    out.update(
+        {
+            "task": cfg.env.task,
+            "seed": seed,
+            "purpose": purpose,
+            "delta_p": DELTA_P,
+            "dynamics": cfg.env.dynamics,
+            "dr_level": cfg.env.dr_level,
+        }
+    )
     return out
 
 
-def export_policy(trainer, path: Path, eval_episodes: int, command: str,
-                  select: str = "best_val") -> Policy:
+def export_policy(
+    trainer, path: Path, eval_episodes: int, command: str, select: str = "best_val"
+) -> Policy:
     """Write TRAINER's policy file: the best checkpoint on the validation episodes (select
     'best_val', when validation ran) or the last one ('last'), with its provenance and its
     metrics on `eval_episodes` held-out 'eval' episodes (reported, never used to choose).
@@ -105,8 +136,10 @@ def export_policy(trainer, path: Path, eval_episodes: int, command: str,
     if select == "best_val" and trainer.best_val is not None:
         best = load_policy(trainer.run_dir / "best_val.pt")
         policy = Policy(best.network, {**best.metadata, **meta})
-        policy.metadata["selection"] = {"rule": "best 'val' reward of the validations",
-                                        **trainer.best_val}
+        policy.metadata["selection"] = {
+            "rule": "best 'val' reward of the validations",
+            **trainer.best_val,
+        }
     else:
         policy.metadata["selection"] = {"rule": "last iteration"}
     if rows := read_jsonl(trainer.val_path):

@@ -58,8 +58,11 @@ def _gc_rows(g) -> list[str]:
     md = g.metadata
     if md.get("trials_completed"):
         budget = f"{md['trials_completed']} × {md['episodes']}"
-        chosen = (f"{md['objective']:.3f} / {md['val_reward']:.3f}"
-                  if "val_reward" in md else f"{md['objective']:.3f} / -")
+        chosen = (
+            f"{md['objective']:.3f} / {md['val_reward']:.3f}"
+            if "val_reward" in md
+            else f"{md['objective']:.3f} / -"
+        )
         wall = md.get("tuning_wall_time_s", md.get("wall_time_s"))
         wall = f"{wall / 60:.1f}" if wall is not None else "-"
     else:
@@ -71,10 +74,14 @@ def _gc_rows(g) -> list[str]:
         if ev is None:
             metrics = "| not evaluated | | | | "
         else:
-            metrics = (f"| {_pm(ev, 'reward', 3)} | {_iqr(ev, 'reward', 3)} | "
-                       f"{_pm(ev, 'pos_rmse', 3)} | {_pm(ev, 'yaw_rmse', 3)} | {ev['failures']} ")
-        rows.append(f"| {g.vehicle} | {g.name} | {g.mode} | {conditions} | {budget} | {chosen} "
-                    f"{metrics}| {wall} | {commit} |")
+            metrics = (
+                f"| {_pm(ev, 'reward', 3)} | {_iqr(ev, 'reward', 3)} | "
+                f"{_pm(ev, 'pos_rmse', 3)} | {_pm(ev, 'yaw_rmse', 3)} | {ev['failures']} "
+            )
+        rows.append(
+            f"| {g.vehicle} | {g.name} | {g.mode} | {conditions} | {budget} | {chosen} "
+            f"{metrics}| {wall} | {commit} |"
+        )
     return rows
 
 
@@ -105,8 +112,11 @@ def load_all_policies() -> list:
     from quad_rl.policy import load_policy, policy_search_dirs
 
     source = policy_search_dirs()[-1]
-    return [load_policy(path) for vehicle in VEHICLES
-            for path in sorted((source / vehicle).glob("*.pt"))]
+    return [
+        load_policy(path)
+        for vehicle in VEHICLES
+        for path in sorted((source / vehicle).glob("*.pt"))
+    ]
 
 
 def gc_counterpart(rl_name: str) -> str:
@@ -122,25 +132,38 @@ def _rl_row(policy, gc_sets: dict) -> str:
     name = md["name"].split("_")[0]
     tr, sel, ev = md.get("training", {}), md.get("selection", {}), md.get("eval")
     steps, seconds = tr.get("env_steps"), tr.get("train_time_s")
-    training = (f"{seconds / 60:.1f} min, {steps / 1e6:.1f} M, {steps / seconds / 1e3:.1f} k/s"
-                if steps and seconds else "-")
-    chosen = (f"{sel['train_time_s'] / 60:.1f} min: {sel['val_reward_mean']:.3f}"
-              if "val_reward_mean" in sel else "-")
+    training = (
+        f"{seconds / 60:.1f} min, {steps / 1e6:.1f} M, {steps / seconds / 1e3:.1f} k/s"
+        if steps and seconds
+        else "-"
+    )
+    chosen = (
+        f"{sel['train_time_s'] / 60:.1f} min: {sel['val_reward_mean']:.3f}"
+        if "val_reward_mean" in sel
+        else "-"
+    )
     gc_name = gc_counterpart(md["name"])
     gc = gc_sets.get((vehicle, gc_name))
     gc_eval = gc.metadata.get("eval") if gc is not None else None
     if ev is None:
         metrics, gap = "| not evaluated | | | | ", "-"
     else:
-        metrics = (f"| {_pm(ev, 'reward', 3)} | {_iqr(ev, 'reward', 3)} | "
-                   f"{_pm(ev, 'pos_rmse', 3)} | {_pm(ev, 'yaw_rmse', 3)} | {ev['failures']} ")
+        metrics = (
+            f"| {_pm(ev, 'reward', 3)} | {_iqr(ev, 'reward', 3)} | "
+            f"{_pm(ev, 'pos_rmse', 3)} | {_pm(ev, 'yaw_rmse', 3)} | {ev['failures']} "
+        )
         gap = "-" if gc_eval is None else f"{ev['reward_mean'] - gc_eval['reward_mean']:+.3f}"
-    gc_text = "-" if gc_eval is None else (f"{gc_name}: {gc_eval['reward_mean']:.3f} "
-                                           f"({gc_eval['failures']} failures)")
+    gc_text = (
+        "-"
+        if gc_eval is None
+        else (f"{gc_name}: {gc_eval['reward_mean']:.3f} ({gc_eval['failures']} failures)")
+    )
     commit = str(md.get("commit") or "-")[:10]
-    return (f"| {vehicle} | {name} | {md.get('task', '-')}, {md.get('dynamics', '-')}, DR "
-            f"{100 * float(md.get('dr_level') or 0):.0f} % | {training} | {chosen} {metrics}"
-            f"| {gc_text} | {gap} | {commit} |")
+    return (
+        f"| {vehicle} | {name} | {md.get('task', '-')}, {md.get('dynamics', '-')}, DR "
+        f"{100 * float(md.get('dr_level') or 0):.0f} % | {training} | {chosen} {metrics}"
+        f"| {gc_text} | {gap} | {commit} |"
+    )
 
 
 def render_rl_table(policies=None, gc_sets=None) -> str:
@@ -174,8 +197,11 @@ def render_campaign_section(results: dict | None = None) -> list[str]:
     from training import campaign
 
     if results is None:
-        results = {run.name: json.loads((run.run_dir / "result.json").read_text())
-                   for run in campaign.RUNS if (run.run_dir / "result.json").is_file()}
+        results = {
+            run.name: json.loads((run.run_dir / "result.json").read_text())
+            for run in campaign.RUNS
+            if (run.run_dir / "result.json").is_file()
+        }
     lines = [
         "## The campaign: every model trained to a plateau (`python -m training.campaign`)",
         "",
@@ -200,7 +226,8 @@ def render_campaign_section(results: dict | None = None) -> list[str]:
         lines.append(
             f"| {run.name} | {r['env_steps'] / 1e6:.1f} M | {r['train_time_s'] / 3600:.2f} h | "
             f"{r['verdict']['summary']} | {r['best_val']['val_reward_mean']:.3f} | "
-            f"{r['val_failures']['failures']} | {held_out} | {'yes' if r['shipped'] else 'no'} |")
+            f"{r['val_failures']['failures']} | {held_out} | {'yes' if r['shipped'] else 'no'} |"
+        )
     return lines
 
 
@@ -208,16 +235,21 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("table", choices=sorted(TABLES), help="which table")
     p.add_argument("--out", type=Path, help="default: docs/results/<table>.md")
-    p.add_argument("--check", action="store_true",
-                   help="do not write; exit 1 when the file differs from the shipped models")
+    p.add_argument(
+        "--check",
+        action="store_true",
+        help="do not write; exit 1 when the file differs from the shipped models",
+    )
     args = p.parse_args(argv)
     args.out = args.out or TABLES[args.table]
     text = render_gc_table() if args.table == "gc" else render_rl_table()
     if args.check:
         current = args.out.read_text() if args.out.is_file() else ""
         if current != text:
-            print(f"{args.out} is stale: run python -m training.results_tables {args.table}",
-                  file=sys.stderr)
+            print(
+                f"{args.out} is stale: run python -m training.results_tables {args.table}",
+                file=sys.stderr,
+            )
             return 1
         print(f"{args.out} matches the shipped models")
         return 0

@@ -68,8 +68,9 @@ class PPOConfig:
     flies the states it was trained near."""
     learning_rate: float = 5e-4
     """Adam learning rate (the start value under the adaptive schedule)."""
-    schedule: str = field(default="adaptive",
-                          metadata={"cli": "lr-schedule", "choices": LR_SCHEDULES})
+    schedule: str = field(
+        default="adaptive", metadata={"cli": "lr-schedule", "choices": LR_SCHEDULES}
+    )
     """Learning-rate schedule: 'adaptive' (scaled to keep the KL near desired_kl) or 'fixed'."""
     desired_kl: float = 0.01
     """KL divergence target of the adaptive learning-rate schedule."""
@@ -101,18 +102,24 @@ class PPOConfig:
         if self.std_type not in STD_TYPES:
             raise ValueError(f"ppo 'std_type' must be 'scalar' or 'log', got {self.std_type!r}")
         if self.activation not in ACTIVATIONS:
-            raise ValueError(f"ppo 'activation' must be one of {ACTIVATIONS}, "
-                             f"got {self.activation!r}")
+            raise ValueError(
+                f"ppo 'activation' must be one of {ACTIVATIONS}, got {self.activation!r}"
+            )
         if self.schedule not in LR_SCHEDULES:
             raise ValueError(f"ppo 'schedule' must be one of {LR_SCHEDULES}, got {self.schedule!r}")
         if not (0.0 <= self.min_std < self.init_std <= self.max_std):
-            raise ValueError(f"ppo action std must satisfy 0 <= min_std < init_std <= max_std, "
-                             f"got {self.min_std}, {self.init_std}, {self.max_std}")
+            raise ValueError(
+                f"ppo action std must satisfy 0 <= min_std < init_std <= max_std, "
+                f"got {self.min_std}, {self.init_std}, {self.max_std}"
+            )
         if self.final_max_std is not None and not (
-                self.min_std < self.final_max_std <= self.max_std):
-            raise ValueError(f"ppo 'final_max_std' must satisfy min_std < final_max_std <= "
-                             f"max_std, got {self.final_max_std} (min_std {self.min_std}, "
-                             f"max_std {self.max_std})")
+            self.min_std < self.final_max_std <= self.max_std
+        ):
+            raise ValueError(
+                f"ppo 'final_max_std' must satisfy min_std < final_max_std <= "
+                f"max_std, got {self.final_max_std} (min_std {self.min_std}, "
+                f"max_std {self.max_std})"
+            )
         for name in ("learning_rate", "desired_kl", "clip_param"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"ppo '{name}' must be positive, got {getattr(self, name)!r}")
@@ -157,8 +164,14 @@ class ScheduleConfig:
     """No plateau is declared before this many env-steps."""
 
     def __post_init__(self):
-        for name in ("num_envs", "num_steps_per_env", "max_iterations", "save_every",
-                     "val_episodes", "plateau_min_env_steps"):
+        for name in (
+            "num_envs",
+            "num_steps_per_env",
+            "max_iterations",
+            "save_every",
+            "val_episodes",
+            "plateau_min_env_steps",
+        ):
             value = getattr(self, name)
             if not (isinstance(value, int) and value >= 1):
                 raise ValueError(f"schedule '{name}' must be an integer >= 1, got {value!r}")
@@ -168,16 +181,19 @@ class ScheduleConfig:
                 raise ValueError(f"schedule '{name}' must be an integer >= 1, got {value!r}")
         if self.plateau_gain is not None:
             if not (math.isfinite(self.plateau_gain) and self.plateau_gain > 0):
-                raise ValueError(f"schedule 'plateau_gain' must be positive, got "
-                                 f"{self.plateau_gain!r}")
+                raise ValueError(
+                    f"schedule 'plateau_gain' must be positive, got {self.plateau_gain!r}"
+                )
             if self.val_every_s is None and self.val_every_steps is None:
-                raise ValueError("schedule 'plateau_gain' needs validations: set val_every_s "
-                                 "or val_every_steps")
+                raise ValueError(
+                    "schedule 'plateau_gain' needs validations: set val_every_s or val_every_steps"
+                )
         for name in ("time_budget_s", "save_every_s", "val_every_s"):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
-                raise ValueError(f"schedule '{name}' must be a positive number of seconds, "
-                                 f"got {value!r}")
+                raise ValueError(
+                    f"schedule '{name}' must be a positive number of seconds, got {value!r}"
+                )
 
 
 @dataclass(frozen=True)
@@ -274,15 +290,18 @@ def get_config(name: str, schedule: str = "cpu", **overrides) -> TrainConfig:
     )
 
 
-def apply_overrides(cfg: TrainConfig, ppo: dict | None = None, schedule: dict | None = None,
-                    curriculum: dict | None = None) -> TrainConfig:
+def apply_overrides(
+    cfg: TrainConfig,
+    ppo: dict | None = None,
+    schedule: dict | None = None,
+    curriculum: dict | None = None,
+) -> TrainConfig:
     """CFG with fields of its PPOConfig, ScheduleConfig and δ_p CurriculumConfig replaced (each
     validated by its dataclass); the environment's gamma follows the PPO gamma."""
     new_ppo = dataclasses.replace(cfg.ppo, **(ppo or {}))
     env = cfg.env
     if curriculum:
-        env = dataclasses.replace(env, curriculum=dataclasses.replace(env.curriculum,
-                                                                      **curriculum))
+        env = dataclasses.replace(env, curriculum=dataclasses.replace(env.curriculum, **curriculum))
     return dataclasses.replace(
         cfg,
         env=dataclasses.replace(env, gamma=new_ppo.gamma),

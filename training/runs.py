@@ -71,11 +71,14 @@ def load_checkpoint_blob(path: Path, device="cpu") -> dict:
     except FileNotFoundError:
         raise
     except Exception as exc:  # unpickling refused or a damaged file: one line, no pickle advice
-        raise ValueError(f"'{path}' is not a loadable training checkpoint: "
-                         f"{load_error_reason(exc)}") from None
+        raise ValueError(
+            f"'{path}' is not a loadable training checkpoint: {load_error_reason(exc)}"
+        ) from None
     if not isinstance(blob, dict) or "infos" not in blob or "actor_state_dict" not in blob:
-        raise ValueError(f"'{path}' is not a training checkpoint of training/train_rl.py "
-                         "(no 'infos' or 'actor_state_dict')")
+        raise ValueError(
+            f"'{path}' is not a training checkpoint of training/train_rl.py "
+            "(no 'infos' or 'actor_state_dict')"
+        )
     return blob
 
 
@@ -106,25 +109,27 @@ def checkpoint_blob(trainer) -> dict:
     count, δ_p position), train time, config, seed, command and commit history, RNG state,
     learning rate, best validation row and policy, validation clocks, recent episode rewards."""
     blob = trainer.alg.save()
-    blob.update({
-        "iter": trainer.iteration,
-        "infos": {
-            "env": trainer.env.state_dict(),
-            "train_time": trainer.train_time,
-            "config": trainer.cfg.to_dict(),
-            "seed": trainer.seed,
-            "commands": trainer.commands,
-            "commits": trainer.commits,
-            "rng": torch.get_rng_state(),
-            "learning_rate": trainer.alg.learning_rate,
-            "best_val": trainer.best_val,
-            "best_policy": trainer._best_policy,
-            "next_val": trainer._next_val,
-            "next_val_step": trainer._next_val_step,
-            "last_val_iteration": trainer._last_val_iteration,
-            "episode_rewards": list(trainer._ep_rewards),
-        },
-    })
+    blob.update(
+        {
+            "iter": trainer.iteration,
+            "infos": {
+                "env": trainer.env.state_dict(),
+                "train_time": trainer.train_time,
+                "config": trainer.cfg.to_dict(),
+                "seed": trainer.seed,
+                "commands": trainer.commands,
+                "commits": trainer.commits,
+                "rng": torch.get_rng_state(),
+                "learning_rate": trainer.alg.learning_rate,
+                "best_val": trainer.best_val,
+                "best_policy": trainer._best_policy,
+                "next_val": trainer._next_val,
+                "next_val_step": trainer._next_val_step,
+                "last_val_iteration": trainer._last_val_iteration,
+                "episode_rewards": list(trainer._ep_rewards),
+            },
+        }
+    )
     return blob
 
 

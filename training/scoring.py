@@ -11,17 +11,25 @@ from training.policy_export import condition as train_condition
 from training.rl_configs import TrainConfig, config_from_dict
 
 
-def recorded_condition(record: dict, vehicle: str, kernel: str = "squared",
-                       dtype: str = "float32") -> Condition:
+def recorded_condition(
+    record: dict, vehicle: str, kernel: str = "squared", dtype: str = "float32"
+) -> Condition:
     """The Condition of a held-out summary recorded in a gain or policy file (`metadata.eval`:
     task, dynamics, DR level as 'dr_level' or the gain files' 'dr', purpose, seed, episodes,
     delta_p), in DTYPE."""
     try:
         dr = record["dr_level"] if "dr_level" in record else record["dr"]
-        return Condition(vehicle, record["task"], record["dynamics"], float(dr or 0.0),
-                         record["purpose"], int(record["seed"]), int(record["episodes"]),
-                         objective=ObjectiveConfig(delta_p=float(record["delta_p"]),
-                                                   kernel=kernel), dtype=dtype)
+        return Condition(
+            vehicle,
+            record["task"],
+            record["dynamics"],
+            float(dr or 0.0),
+            record["purpose"],
+            int(record["seed"]),
+            int(record["episodes"]),
+            objective=ObjectiveConfig(delta_p=float(record["delta_p"]), kernel=kernel),
+            dtype=dtype,
+        )
     except KeyError as exc:
         raise ValueError(f"held-out record lacks {exc.args[0]!r}: {sorted(record)}") from None
 
@@ -39,16 +47,18 @@ def gains_records(metadata: dict) -> dict:
 
 def score_gains(gains: str, condition: Condition) -> dict:
     """Summary of GC set GAINS (a shipped NAME or a file) on CONDITION."""
-    ctrl = build_controller("gc", gains, condition.vehicle_params, device=condition.device,
-                            dtype=condition.torch_dtype)
+    ctrl = build_controller(
+        "gc", gains, condition.vehicle_params, device=condition.device, dtype=condition.torch_dtype
+    )
     return evaluate(ctrl, condition).summary()
 
 
 def score_policy(policy, condition: Condition) -> dict:
     """Summary of a policy (a quad_rl.policy.Policy, a shipped NAME or a file) on CONDITION
     (a Policy object's network is cast to the condition's dtype in place)."""
-    ctrl = build_controller("rl", policy, condition.vehicle_params, device=condition.device,
-                            dtype=condition.torch_dtype)
+    ctrl = build_controller(
+        "rl", policy, condition.vehicle_params, device=condition.device, dtype=condition.torch_dtype
+    )
     return evaluate(ctrl, condition).summary()
 
 
@@ -56,8 +66,13 @@ def gc_on_episodes(gains: str, cfg: TrainConfig, episodes: int, purpose: str = "
     """GC set GAINS on episodes 0..EPISODES-1 of CFG's task, dynamics and DR level (seed 0):
     the same episodes a training run of CFG validates on (purpose 'val')."""
     s = score_gains(gains, train_condition(cfg, episodes, purpose=purpose))
-    return {"gains": gains, "purpose": purpose, "episodes": episodes,
-            "reward_mean": s["reward_mean"], "reward_std": s["reward_std"]}
+    return {
+        "gains": gains,
+        "purpose": purpose,
+        "episodes": episodes,
+        "reward_mean": s["reward_mean"],
+        "reward_std": s["reward_std"],
+    }
 
 
 def policy_file_on_val(policy_path: Path, episodes: int) -> dict:
@@ -68,12 +83,15 @@ def policy_file_on_val(policy_path: Path, episodes: int) -> dict:
     policy = load_policy(policy_path)
     cfg = config_from_dict(policy.metadata["config"])
     s = score_policy(policy, train_condition(cfg, episodes, purpose="val"))
-    return {"episodes": episodes, "reward_mean": s["reward_mean"],
-            "reward_median": s["reward_median"], "failures": s["failures"]}
+    return {
+        "episodes": episodes,
+        "reward_mean": s["reward_mean"],
+        "reward_median": s["reward_median"],
+        "failures": s["failures"],
+    }
 
 
-def policy_held_out(policy, episodes: int = 1000, seed: int = 0,
-                    dtype: str = "float32") -> dict:
+def policy_held_out(policy, episodes: int = 1000, seed: int = 0, dtype: str = "float32") -> dict:
     """A policy's held-out summary: EPISODES 'eval' episodes (SEED) of its own training
     config, as train_rl's export records it."""
     cfg = config_from_dict(policy.metadata["config"])

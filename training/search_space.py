@@ -29,16 +29,20 @@ class Parameter:
         where = f"search space parameter '{self.name}'"
         for key in ("low", "high"):
             value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(
-                    value):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, (int, float))
+                or not math.isfinite(value)
+            ):
                 raise ValueError(f"{where}: '{key}' must be a finite number, got {value!r}")
         if self.low > self.high:
             raise ValueError(f"{where}: low {self.low} > high {self.high}")
         if self.log and self.low <= 0:
             raise ValueError(f"{where}: a log range needs low > 0, got {self.low}")
         if self.integer and (self.low != int(self.low) or self.high != int(self.high)):
-            raise ValueError(f"{where}: an integer range needs whole bounds, got "
-                             f"[{self.low}, {self.high}]")
+            raise ValueError(
+                f"{where}: an integer range needs whole bounds, got [{self.low}, {self.high}]"
+            )
 
     def suggest(self, trial):
         if self.integer:
@@ -68,35 +72,53 @@ class SearchSpace:
 
     def scaled(self, factor: float) -> "SearchSpace":
         """Every upper bound times FACTOR (e.g. the wide-range ablation)."""
-        return SearchSpace(tuple(Parameter(p.name, p.low, p.high * factor, p.log, p.integer)
-                                 for p in self.parameters))
+        return SearchSpace(
+            tuple(
+                Parameter(p.name, p.low, p.high * factor, p.log, p.integer) for p in self.parameters
+            )
+        )
 
     @staticmethod
     def from_ranges(ranges: dict) -> "SearchSpace":
         """From {name: (low, high)} linear real ranges."""
-        return SearchSpace(tuple(Parameter(n, float(lo), float(hi))
-                                 for n, (lo, hi) in ranges.items()))
+        return SearchSpace(
+            tuple(Parameter(n, float(lo), float(hi)) for n, (lo, hi) in ranges.items())
+        )
 
     @staticmethod
     def from_dict(data, source: str = "search space") -> "SearchSpace":
         if not isinstance(data, dict) or not isinstance(data.get("parameters"), dict):
-            raise ValueError(f"{source}: expected a mapping 'parameters: {{NAME: {{low: .., "
-                             "high: ..}}}}'")
+            raise ValueError(
+                f"{source}: expected a mapping 'parameters: {{NAME: {{low: .., high: ..}}}}}}}}'"
+            )
         out = []
         for name, spec in data["parameters"].items():
             if not isinstance(spec, dict):
-                raise ValueError(f"{source}: parameter '{name}' must be a mapping with low "
-                                 f"and high, got {spec!r}")
+                raise ValueError(
+                    f"{source}: parameter '{name}' must be a mapping with low "
+                    f"and high, got {spec!r}"
+                )
             unknown = set(spec) - {"low", "high", "log", "integer"}
             missing = {"low", "high"} - set(spec)
             if unknown or missing:
-                raise ValueError(f"{source}: parameter '{name}': "
-                                 + (f"unknown key(s) {sorted(unknown)}" if unknown else
-                                    f"missing {sorted(missing)}"))
+                raise ValueError(
+                    f"{source}: parameter '{name}': "
+                    + (
+                        f"unknown key(s) {sorted(unknown)}"
+                        if unknown
+                        else f"missing {sorted(missing)}"
+                    )
+                )
             try:
-                out.append(Parameter(str(name), spec["low"], spec["high"],
-                                     bool(spec.get("log", False)),
-                                     bool(spec.get("integer", False))))
+                out.append(
+                    Parameter(
+                        str(name),
+                        spec["low"],
+                        spec["high"],
+                        bool(spec.get("log", False)),
+                        bool(spec.get("integer", False)),
+                    )
+                )
             except ValueError as exc:
                 raise ValueError(f"{source}: {exc}") from None
         return SearchSpace(tuple(out))
@@ -106,12 +128,17 @@ class SearchSpace:
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"search space file '{path}' does not exist")
-        return SearchSpace.from_dict(load_yaml_file(path, "search space file"),
-                                     f"search space file '{path}'")
+        return SearchSpace.from_dict(
+            load_yaml_file(path, "search space file"), f"search space file '{path}'"
+        )
 
     def to_dict(self) -> dict:
-        return {"parameters": {p.name: {"low": p.low, "high": p.high, "log": p.log,
-                                        "integer": p.integer} for p in self.parameters}}
+        return {
+            "parameters": {
+                p.name: {"low": p.low, "high": p.high, "log": p.log, "integer": p.integer}
+                for p in self.parameters
+            }
+        }
 
 
 def midpoint(space: SearchSpace) -> dict:

@@ -56,8 +56,9 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG_OPTIONS = {
     "PPO and network (PPOConfig)": config_options(PPOConfig, "ppo"),
     "schedule (ScheduleConfig)": config_options(ScheduleConfig, "schedule"),
-    "δ_p curriculum (CurriculumConfig)": config_options(CurriculumConfig, "curriculum",
-                                                        prefix="delta-p-"),
+    "δ_p curriculum (CurriculumConfig)": config_options(
+        CurriculumConfig, "curriculum", prefix="delta-p-"
+    ),
 }
 """The config options, generated from the dataclasses' fields (training/config_cli.py); each
 defaults to the value of the named config under --schedule."""
@@ -75,8 +76,12 @@ def parse_args(argv=None):
     ap.add_argument(
         "--iterations", type=int, help="number of PPO updates (default: the schedule's)"
     )
-    ap.add_argument("--select", choices=["best_val", "last"], default="best_val",
-                    help="which policy is exported: the best on 'val' (default) or the last")
+    ap.add_argument(
+        "--select",
+        choices=["best_val", "last"],
+        default="best_val",
+        help="which policy is exported: the best on 'val' (default) or the last",
+    )
     ap.add_argument("--threads", type=int, default=1, help="torch intra-op threads")
     ap.add_argument("--run-dir", type=Path)
     ap.add_argument("--resume", type=Path, help="checkpoint model_<it>.pt to continue from")

@@ -137,8 +137,12 @@ class Trainer:
         if sched.val_every_steps is not None and self._next_val_step is None:
             self._next_val_step = self.env.total_env_steps + sched.val_every_steps
         end_it = self.iteration + iterations
-        while (self.iteration < end_it and (budget is None or self.train_time < budget)
-               and not self._steps_reached() and not (self.verdict and self.verdict.done)):
+        while (
+            self.iteration < end_it
+            and (budget is None or self.train_time < budget)
+            and not self._steps_reached()
+            and not (self.verdict and self.verdict.done)
+        ):
             self._apply_final_std_ceiling()
             t0 = time.perf_counter()
             with torch.inference_mode():
@@ -162,7 +166,8 @@ class Trainer:
             )
             due_val = (sched.val_every_s is not None and self.train_time >= self._next_val) or (
                 sched.val_every_steps is not None
-                and self.env.total_env_steps >= self._next_val_step)
+                and self.env.total_env_steps >= self._next_val_step
+            )
             if due_val or (validates and self._steps_reached()):
                 self.validate()
             if due_it or due_time or due_val:
@@ -180,8 +185,11 @@ class Trainer:
         """Once δ_p has reached its final value, lower the action-std ceiling to
         ppo.final_max_std (when set); also after a resume past that point."""
         final = self.cfg.ppo.final_max_std
-        if (final is None or self._final_std_applied
-                or self.env.delta_p > self.cfg.env.curriculum.final):
+        if (
+            final is None
+            or self._final_std_applied
+            or self.env.delta_p > self.cfg.env.curriculum.final
+        ):
             return
         set_std_ceiling(self.alg.get_policy().distribution, final)
         self._final_std_applied = True
@@ -197,8 +205,9 @@ class Trainer:
     def _validate(self) -> dict:
         t0 = time.perf_counter()
         policy = current_policy(self.alg, self.cfg, self.env)
-        ev = evaluate(policy, self.cfg, self.cfg.schedule.val_episodes, device=self.device,
-                      purpose="val")
+        ev = evaluate(
+            policy, self.cfg, self.cfg.schedule.val_episodes, device=self.device, purpose="val"
+        )
         row = {
             "iteration": self.iteration,
             "env_steps": self.env.total_env_steps,
@@ -219,24 +228,29 @@ class Trainer:
         if sched.val_every_s is not None:
             self._next_val = self.train_time + sched.val_every_s
         if sched.val_every_steps is not None:  # a fixed grid of env-steps
-            self._next_val_step = (self.env.total_env_steps // sched.val_every_steps + 1
-                                   ) * sched.val_every_steps
+            self._next_val_step = (
+                self.env.total_env_steps // sched.val_every_steps + 1
+            ) * sched.val_every_steps
         if self.best_val is None or row["val_reward_mean"] > self.best_val["val_reward_mean"]:
             self.best_val = row
             self._best_policy = {
-                "state_dict": {k: v.detach().cpu().clone()
-                               for k, v in policy.network.state_dict().items()},
+                "state_dict": {
+                    k: v.detach().cpu().clone() for k, v in policy.network.state_dict().items()
+                },
                 "metadata": policy.metadata,
             }
             self._write_best_policy()
         if self.plateau_rule is not None:
             self.verdict = judge(read_jsonl(self.val_path), self.plateau_rule)
         if not self.quiet:
-            print(f"[{self.cfg.name}] val {row['val_reward_mean']:7.3f} ± "
-                  f"{row['val_reward_std']:.3f} ({row['val_failures']} failures) at "
-                  f"{self.train_time / 60:.2f} min, {row['env_steps'] / 1e6:.1f} M steps; best "
-                  f"{self.best_val['val_reward_mean']:.3f}"
-                  + (f"; {self.verdict.describe()}" if self.verdict else ""), flush=True)
+            print(
+                f"[{self.cfg.name}] val {row['val_reward_mean']:7.3f} ± "
+                f"{row['val_reward_std']:.3f} ({row['val_failures']} failures) at "
+                f"{self.train_time / 60:.2f} min, {row['env_steps'] / 1e6:.1f} M steps; best "
+                f"{self.best_val['val_reward_mean']:.3f}"
+                + (f"; {self.verdict.describe()}" if self.verdict else ""),
+                flush=True,
+            )
         return row
 
     def _write_best_policy(self) -> None:
@@ -293,7 +307,6 @@ class Trainer:
             "torch_threads": torch.get_num_threads(),
         }
 
-    def export(self, path: Path, eval_episodes: int, command: str,
-               select: str = "best_val"):
+    def export(self, path: Path, eval_episodes: int, command: str, select: str = "best_val"):
         """Write the policy file (training.policy_export.export_policy)."""
         return export_policy(self, path, eval_episodes, command, select)

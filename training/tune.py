@@ -92,9 +92,13 @@ class FactoryProblem:
         return {**({"mode": self.cfg.mode} if self.cfg.mode else {}), **values}
 
     def controller(self, values: dict, condition: Condition):
-        return build_factory_controller(self.cfg.factory, condition.vehicle_params,
-                                        condition.torch_dtype, self.cfg.device,
-                                        self.params(values))
+        return build_factory_controller(
+            self.cfg.factory,
+            condition.vehicle_params,
+            condition.torch_dtype,
+            self.cfg.device,
+            self.params(values),
+        )
 
     def metrics(self, values: dict, condition: Condition):
         return evaluate(self.controller(values, condition), condition).metrics
@@ -133,10 +137,18 @@ def main(argv=None) -> int:
     problem = FactoryProblem(cfg)
     outcome = run_tuning(problem, run, command)
     name = run.name or cfg.label()
-    metadata = {"name": name, "controller": f"factory:{cfg.factory}", "task": cfg.task,
-                "vehicle": cfg.vehicle, "dynamics": cfg.dynamics, "dr": cfg.dr,
-                "mode": cfg.mode, "optimisation": "Opt (Optuna TPE)",
-                "search_space": problem.space.to_dict()["parameters"], **outcome.metadata}
+    metadata = {
+        "name": name,
+        "controller": f"factory:{cfg.factory}",
+        "task": cfg.task,
+        "vehicle": cfg.vehicle,
+        "dynamics": cfg.dynamics,
+        "dr": cfg.dr,
+        "mode": cfg.mode,
+        "optimisation": "Opt (Optuna TPE)",
+        "search_space": problem.space.to_dict()["parameters"],
+        **outcome.metadata,
+    }
     out = Path(run.out or f"runs/tuning/{name}.yaml")
     write_params_file(out, cfg.factory, problem.params(outcome.params), metadata)
     print(summary_line(metadata, out))

@@ -74,8 +74,7 @@ class TuneConfig(TuningConfig):
         if self.mode not in MODES:
             raise ValueError(f"mode must be one of {MODES}, got '{self.mode}'")
         if self.pid_style != "project" and self.mode != "pid":
-            raise ValueError(f"pid_style '{self.pid_style}' needs mode 'pid', got "
-                             f"'{self.mode}'")
+            raise ValueError(f"pid_style '{self.pid_style}' needs mode 'pid', got '{self.mode}'")
         if not (self.range_scale > 0 and self.range_scale < float("inf")):
             raise ValueError(f"range_scale must be a positive number, got {self.range_scale}")
 
@@ -99,13 +98,15 @@ def gain_names(mode: str, pid_style: str = "project") -> tuple[str, ...]:
     return tuned_gain_names(mode, pid_style)
 
 
-def search_ranges(mode: str, range_scale: float = 1.0,
-                  pid_style: str = "project") -> dict[str, tuple[float, float]]:
+def search_ranges(
+    mode: str, range_scale: float = 1.0, pid_style: str = "project"
+) -> dict[str, tuple[float, float]]:
     """{gain: (low, high)} searched for a mode (and pid_style); every upper bound times
     range_scale."""
     ranges = {**SEARCH_RANGES, **INTEGRAL_SEARCH_RANGES, **ATTITUDE_INTEGRAL_SEARCH_RANGES}
-    return {k: (ranges[k][0], ranges[k][1] * range_scale)
-            for k in tuned_gain_names(mode, pid_style)}
+    return {
+        k: (ranges[k][0], ranges[k][1] * range_scale) for k in tuned_gain_names(mode, pid_style)
+    }
 
 
 def search_space(cfg: TuneConfig) -> SearchSpace:
@@ -124,24 +125,37 @@ class GainProblem:
     def gain_set(self, values, **kw) -> GainSet:
         if isinstance(values, GainSet):
             return values
-        return GainSet(**{k: float(v) for k, v in values.items()}, mode=self.cfg.mode,
-                       ff_derivatives=self.cfg.ff_derivatives, pid_style=self.cfg.pid_style,
-                       vehicle=self.cfg.vehicle, **kw)
+        return GainSet(
+            **{k: float(v) for k, v in values.items()},
+            mode=self.cfg.mode,
+            ff_derivatives=self.cfg.ff_derivatives,
+            pid_style=self.cfg.pid_style,
+            vehicle=self.cfg.vehicle,
+            **kw,
+        )
 
     def metrics_of(self, sets: list, condition: Condition):
         """Per-episode metrics of every set (GainSet or {gain: value}), one batched rollout."""
         sets = [self.gain_set(s) for s in sets]
         cfg = self.cfg
-        gains = gain_tensors(sets, repeat=condition.episodes, device=cfg.device,
-                             dtype=condition.torch_dtype)
-        ctrl = GeometricController(gains, condition.vehicle_params, mode=cfg.mode,
-                                   device=cfg.device, dtype=condition.torch_dtype,
-                                   ff_derivatives=cfg.ff_derivatives, pid_style=cfg.pid_style)
+        gains = gain_tensors(
+            sets, repeat=condition.episodes, device=cfg.device, dtype=condition.torch_dtype
+        )
+        ctrl = GeometricController(
+            gains,
+            condition.vehicle_params,
+            mode=cfg.mode,
+            device=cfg.device,
+            dtype=condition.torch_dtype,
+            ff_derivatives=cfg.ff_derivatives,
+            pid_style=cfg.pid_style,
+        )
         return evaluate(ctrl, condition, repeats=len(sets)).metrics
 
     def rewards(self, param_sets: list, condition: Condition):
-        return self.metrics_of(param_sets, condition).reward.view(len(param_sets),
-                                                                  condition.episodes)
+        return self.metrics_of(param_sets, condition).reward.view(
+            len(param_sets), condition.episodes
+        )
 
     def metrics(self, params, condition: Condition):
         return self.metrics_of([params], condition)
@@ -163,8 +177,9 @@ def tune(cfg: TuneConfig, workers: int = 1, progress: bool = True) -> optuna.Stu
     return tuning.tune(GainProblem(cfg), workers, progress)
 
 
-def held_out_metrics(cfg: TuneConfig, gains: GainSet, episodes: int = EVAL_EPISODES,
-                     seed: int = 0) -> dict:
+def held_out_metrics(
+    cfg: TuneConfig, gains: GainSet, episodes: int = EVAL_EPISODES, seed: int = 0
+) -> dict:
     """Summary of GAINS on `episodes` 'eval' episodes (seed) under CFG's conditions."""
     return tuning.held_out(GainProblem(cfg), gains, episodes, seed)
 
@@ -172,27 +187,41 @@ def held_out_metrics(cfg: TuneConfig, gains: GainSet, episodes: int = EVAL_EPISO
 def gain_file(cfg: TuneConfig, params: dict, metadata: dict, name: str | None = None) -> GainSet:
     """The shipped set: PARAMS with the GC's description ahead of the tuning METADATA."""
     head = {
-        "task": cfg.task, "vehicle": cfg.vehicle, "dynamics": cfg.dynamics, "dr": cfg.dr,
-        "mode": cfg.mode, "ff_derivatives": cfg.ff_derivatives,
+        "task": cfg.task,
+        "vehicle": cfg.vehicle,
+        "dynamics": cfg.dynamics,
+        "dr": cfg.dr,
+        "mode": cfg.mode,
+        "ff_derivatives": cfg.ff_derivatives,
         **({"pid_style": cfg.pid_style} if cfg.mode == "pid" else {}),
         "optimisation": "Opt (Optuna TPE)",
-        "search_ranges": {k: list(v) for k, v in search_ranges(cfg.mode, cfg.range_scale,
-                                                               cfg.pid_style).items()},
+        "search_ranges": {
+            k: list(v) for k, v in search_ranges(cfg.mode, cfg.range_scale, cfg.pid_style).items()
+        },
     }
-    return GainProblem(cfg).gain_set(params, name=name or default_name(cfg),
-                                     metadata={**head, **metadata})
+    return GainProblem(cfg).gain_set(
+        params, name=name or default_name(cfg), metadata={**head, **metadata}
+    )
 
 
-def best_gain_set(cfg: TuneConfig, study: optuna.Study, command: str, name: str | None = None,
-                  elapsed_s: float | None = None, eval_episodes: int = EVAL_EPISODES,
-                  val_episodes: int = VAL_EPISODES, top_k: int = VAL_TOP_K) -> GainSet:
+def best_gain_set(
+    cfg: TuneConfig,
+    study: optuna.Study,
+    command: str,
+    name: str | None = None,
+    elapsed_s: float | None = None,
+    eval_episodes: int = EVAL_EPISODES,
+    val_episodes: int = VAL_EPISODES,
+    top_k: int = VAL_TOP_K,
+) -> GainSet:
     """The shipped set of a tuned STUDY: the best of the top_k trials on 'val', with its
     provenance and its metrics on eval_episodes 'eval' episodes (seed 0; 0: none)."""
     problem = GainProblem(cfg)
     best, val_scores = tuning.choose_on_val(problem, study, top_k, val_episodes)
     params = tuning.trial_params(problem, best)
-    metadata = tuning.selection_metadata(problem, study, best, val_scores, command, top_k,
-                                         val_episodes, elapsed_s)
+    metadata = tuning.selection_metadata(
+        problem, study, best, val_scores, command, top_k, val_episodes, elapsed_s
+    )
     if eval_episodes > 0:
         metadata["eval"] = tuning.held_out(problem, params, eval_episodes)
     return gain_file(cfg, params, metadata, name)

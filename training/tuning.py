@@ -100,14 +100,22 @@ class TuningConfig:
         Path("runs/tuning").mkdir(parents=True, exist_ok=True)
         return f"sqlite:///runs/tuning/{self.study_name()}.db"
 
-    def condition(self, purpose: str = "tune", episodes: int | None = None,
-                  seed: int | None = None) -> Condition:
+    def condition(
+        self, purpose: str = "tune", episodes: int | None = None, seed: int | None = None
+    ) -> Condition:
         """The episodes of a purpose: 'tune' (cfg.episodes, cfg.seed) unless told otherwise."""
-        return Condition(vehicle=self.vehicle, task=self.task, dynamics=self.dynamics,
-                         dr_level=float(self.dr), purpose=purpose,
-                         seed=self.seed if seed is None else seed,
-                         episodes=self.episodes if episodes is None else episodes,
-                         steps=self.steps, dtype=self.dtype, device=self.device)
+        return Condition(
+            vehicle=self.vehicle,
+            task=self.task,
+            dynamics=self.dynamics,
+            dr_level=float(self.dr),
+            purpose=purpose,
+            seed=self.seed if seed is None else seed,
+            episodes=self.episodes if episodes is None else episodes,
+            steps=self.steps,
+            dtype=self.dtype,
+            device=self.device,
+        )
 
     def check(self) -> None:
         """ValueError naming the field of a value no study can run with."""
@@ -120,12 +128,13 @@ class TuningConfig:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
         if not 0.0 <= self.dr < 1.0:
             raise ValueError(f"dr must be in [0, 1), got {self.dr}")
-        self.condition()   # task, dynamics, dtype
+        self.condition()  # task, dynamics, dtype
 
 
 def open_study(cfg: TuningConfig, seed_offset: int = 0) -> optuna.Study:
-    return storage.open_study(cfg.study_name(), cfg.storage_url(), cfg.seed + seed_offset,
-                              cfg.heartbeat)
+    return storage.open_study(
+        cfg.study_name(), cfg.storage_url(), cfg.seed + seed_offset, cfg.heartbeat
+    )
 
 
 def scores(problem, param_sets: list[dict], condition: Condition) -> list[float]:
@@ -145,21 +154,27 @@ def run_worker(problem, worker: int = 0, progress: bool = True) -> int:
     bar = None
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=cfg.trials, initial=min(storage.counted_trials(study), cfg.trials),
-                   unit="trial", desc=f"tune {cfg.study_name()}" + (f" [w{worker}]" if worker
-                                                                     else ""))
+
+        bar = tqdm(
+            total=cfg.trials,
+            initial=min(storage.counted_trials(study), cfg.trials),
+            unit="trial",
+            desc=f"tune {cfg.study_name()}" + (f" [w{worker}]" if worker else ""),
+        )
     heartbeat = storage.Heartbeat(study._storage, cfg.heartbeat)
     ran, waited = 0, None
     try:
         with storage.quiet_optuna():
             while True:
                 optuna.storages.fail_stale_trials(study)  # a dead worker's trials: FAIL + retry
-                waiting = len(study.get_trials(deepcopy=False,
-                                               states=(optuna.trial.TrialState.WAITING,)))
+                waiting = len(
+                    study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.WAITING,))
+                )
                 todo = min(cfg.batch, cfg.trials - storage.counted_trials(study) + waiting)
                 if todo <= 0:
-                    running = study.get_trials(deepcopy=False,
-                                               states=(optuna.trial.TrialState.RUNNING,))
+                    running = study.get_trials(
+                        deepcopy=False, states=(optuna.trial.TrialState.RUNNING,)
+                    )
                     if not running:
                         break
                     # another worker's trials: they complete, or go stale and are retried here
@@ -167,9 +182,12 @@ def run_worker(problem, worker: int = 0, progress: bool = True) -> int:
                     if time.monotonic() - waited > 4 * storage.GRACE_PERIODS * cfg.heartbeat:
                         # a worker killed between ask and its first heartbeat leaves a RUNNING
                         # trial that never goes stale: do not wait for it forever
-                        print(f"tune: warning: trial(s) {[t.number for t in running]} still "
-                              "RUNNING without a live worker's heartbeat; `--fail-stale` (with "
-                              "no other worker running) marks them FAIL", file=sys.stderr)
+                        print(
+                            f"tune: warning: trial(s) {[t.number for t in running]} still "
+                            "RUNNING without a live worker's heartbeat; `--fail-stale` (with "
+                            "no other worker running) marks them FAIL",
+                            file=sys.stderr,
+                        )
                         break
                     time.sleep(cfg.heartbeat)
                     continue
@@ -179,8 +197,9 @@ def run_worker(problem, worker: int = 0, progress: bool = True) -> int:
                 param_sets = [problem.space.suggest(t) for t in trials]
                 for trial in trials:
                     trial.set_user_attr("worker", worker)
-                for trial, value in zip(trials, scores(problem, param_sets, condition),
-                                        strict=True):
+                for trial, value in zip(
+                    trials, scores(problem, param_sets, condition), strict=True
+                ):
                     study.tell(trial, value)
                 heartbeat.untrack(t._trial_id for t in trials)
                 ran += todo
@@ -201,14 +220,16 @@ def _worker_main(problem, worker: int, progress: bool):
 def tune(problem, workers: int = 1, progress: bool = True) -> optuna.Study:
     """Run (or resume) the problem's study with `workers` processes; returns the study."""
     cfg = problem.cfg
-    open_study(cfg)                                   # create once before the workers race
+    open_study(cfg)  # create once before the workers race
     first = cfg.worker_index * workers
     if workers <= 1:
         run_worker(problem, first, progress)
     else:
         ctx = mp.get_context("spawn")
-        procs = [ctx.Process(target=_worker_main, args=(problem, first + w, progress and w == 0))
-                 for w in range(workers)]
+        procs = [
+            ctx.Process(target=_worker_main, args=(problem, first + w, progress and w == 0))
+            for w in range(workers)
+        ]
         for p in procs:
             p.start()
         for p in procs:
@@ -236,14 +257,16 @@ def trial_params(problem, trial: optuna.trial.FrozenTrial) -> dict:
     return {name: trial.params[name] for name in problem.space.names}
 
 
-def choose_on_val(problem, study: optuna.Study, top_k: int = VAL_TOP_K,
-                  episodes: int = VAL_EPISODES) -> tuple[optuna.trial.FrozenTrial, dict]:
+def choose_on_val(
+    problem, study: optuna.Study, top_k: int = VAL_TOP_K, episodes: int = VAL_EPISODES
+) -> tuple[optuna.trial.FrozenTrial, dict]:
     """Re-score the study's top_k trials (by tuning objective) on `episodes` validation
     episodes (purpose 'val', seed cfg.seed) and return the best one with {trial: val reward}."""
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     top = sorted(complete, key=lambda t: t.value, reverse=True)[:top_k]
-    values = scores(problem, [trial_params(problem, t) for t in top],
-                    problem.cfg.condition("val", episodes))
+    values = scores(
+        problem, [trial_params(problem, t) for t in top], problem.cfg.condition("val", episodes)
+    )
     best = max(range(len(top)), key=lambda i: values[i])
     return top[best], {t.number: round(v, 6) for t, v in zip(top, values, strict=True)}
 
@@ -253,37 +276,64 @@ def held_out(problem, params, episodes: int = EVAL_EPISODES, seed: int = 0) -> d
     reported in the parameter file, never used to choose."""
     cfg = problem.cfg
     out = summarize(problem.metrics(params, cfg.condition("eval", episodes, seed)))
-    out.update({"purpose": "eval", "seed": seed, "task": cfg.task, "dynamics": cfg.dynamics,
-                "dr": cfg.dr, "delta_p": ObjectiveConfig().delta_p})
+    out.update(
+        {
+            "purpose": "eval",
+            "seed": seed,
+            "task": cfg.task,
+            "dynamics": cfg.dynamics,
+            "dr": cfg.dr,
+            "delta_p": ObjectiveConfig().delta_p,
+        }
+    )
     return out
 
 
-def selection_metadata(problem, study: optuna.Study, best: optuna.trial.FrozenTrial,
-                       val_scores: dict, command: str, top_k: int, val_episodes: int,
-                       elapsed_s: float | None = None) -> dict:
+def selection_metadata(
+    problem,
+    study: optuna.Study,
+    best: optuna.trial.FrozenTrial,
+    val_scores: dict,
+    command: str,
+    top_k: int,
+    val_episodes: int,
+    elapsed_s: float | None = None,
+) -> dict:
     """The provenance of a chosen trial: study, objective, the 'val' choice, the episodes,
     sampler, precision, command, commit, date and wall times."""
     cfg = problem.cfg
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     md = {
-        "study": cfg.study_name(), "storage": cfg.storage_url(), "trial": best.number,
-        "objective": float(best.value), "objective_name": OBJECTIVE_NAME,
-        "best_tune_trial": study.best_trial.number, "best_tune_objective": study.best_value,
+        "study": cfg.study_name(),
+        "storage": cfg.storage_url(),
+        "trial": best.number,
+        "objective": float(best.value),
+        "objective_name": OBJECTIVE_NAME,
+        "best_tune_trial": study.best_trial.number,
+        "best_tune_objective": study.best_value,
         "selection": f"best 'val' reward ({val_episodes} episodes, seed {cfg.seed}) of the "
-                     f"{top_k} best trials on the tuning episodes",
-        "val_rewards": val_scores, "val_reward": val_scores[best.number],
-        "trials_completed": len(complete), "episodes": cfg.episodes, "episode_seed": cfg.seed,
-        "episode_purpose": "tune", "steps": cfg.steps, "batch": cfg.batch,
-        "sampler": storage.sampler_label(cfg.seed), "dtype": cfg.dtype, "device": cfg.device,
-        "command": command, "commit": commit_label(),
+        f"{top_k} best trials on the tuning episodes",
+        "val_rewards": val_scores,
+        "val_reward": val_scores[best.number],
+        "trials_completed": len(complete),
+        "episodes": cfg.episodes,
+        "episode_seed": cfg.seed,
+        "episode_purpose": "tune",
+        "steps": cfg.steps,
+        "batch": cfg.batch,
+        "sampler": storage.sampler_label(cfg.seed),
+        "dtype": cfg.dtype,
+        "device": cfg.device,
+        "command": command,
+        "commit": commit_label(),
         "date": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"),
     }
     if elapsed_s is not None:
         md["wall_time_s"] = round(elapsed_s, 1)
     tuning_s = study.user_attrs.get("tuning_wall_time_s")
     if tuning_s is not None:
-        md["tuning_wall_time_s"] = round(tuning_s, 1)   # all invocations' trials
+        md["tuning_wall_time_s"] = round(tuning_s, 1)  # all invocations' trials
     history = study.user_attrs.get("commands")
     if history and history != [command]:
-        md["command_history"] = list(history)   # a resumed study: every invocation
+        md["command_history"] = list(history)  # a resumed study: every invocation
     return md

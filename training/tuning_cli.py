@@ -61,10 +61,10 @@ class TunerCLI:
     def __init__(self, config_cls, description: str, prog_name: str):
         self.config_cls, self.prog_name = config_cls, prog_name
         self.parser = argparse.ArgumentParser(
-            description=description, formatter_class=argparse.RawDescriptionHelpFormatter)
+            description=description, formatter_class=argparse.RawDescriptionHelpFormatter
+        )
         study, invocation = config_options(config_cls, "config"), config_options(RunOptions, "run")
-        add_config_options(self.parser, study, f"the study ({config_cls.__name__})",
-                           config_cls())
+        add_config_options(self.parser, study, f"the study ({config_cls.__name__})", config_cls())
         add_config_options(self.parser, invocation, "this invocation (RunOptions)", RunOptions())
         self.options = study + invocation
 
@@ -123,16 +123,29 @@ def run_tuning(problem, run: RunOptions, command: str) -> TuningOutcome:
     tuning.record_wall_time(study, time.monotonic() - start)
     best, val_scores = tuning.choose_on_val(problem, study, run.val_top_k, run.val_episodes)
     params = tuning.trial_params(problem, best)
-    metadata = tuning.selection_metadata(problem, study, best, val_scores, command,
-                                         run.val_top_k, run.val_episodes,
-                                         time.monotonic() - start)
+    metadata = tuning.selection_metadata(
+        problem,
+        study,
+        best,
+        val_scores,
+        command,
+        run.val_top_k,
+        run.val_episodes,
+        time.monotonic() - start,
+    )
     if run.eval_episodes > 0:
         metadata["eval"] = tuning.held_out(problem, params, run.eval_episodes)
     return TuningOutcome(params, metadata)
 
 
 def summary_line(metadata: dict, out) -> str:
-    held_out = (f"; held-out eval reward {metadata['eval']['reward_mean']:.4f} "
-                f"({metadata['eval']['failures']} failures)" if "eval" in metadata else "")
-    return (f"chosen trial {metadata['trial']} (tune {metadata['objective']:.4f}, val "
-            f"{metadata['val_reward']:.4f}){held_out} -> {out}")
+    held_out = (
+        f"; held-out eval reward {metadata['eval']['reward_mean']:.4f} "
+        f"({metadata['eval']['failures']} failures)"
+        if "eval" in metadata
+        else ""
+    )
+    return (
+        f"chosen trial {metadata['trial']} (tune {metadata['objective']:.4f}, val "
+        f"{metadata['val_reward']:.4f}){held_out} -> {out}"
+    )

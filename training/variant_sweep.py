@@ -61,12 +61,28 @@ class Sweep:
 
     def argv(self, variant: Variant, seed: int) -> list[str]:
         """train_rl.py's options for this run (without --resume)."""
-        return ["--config", self.config, "--schedule", self.schedule, "--seed", str(seed),
-                *variant.options, "--time-budget-min", f"{self.budget_min:g}",
-                "--val-every-min", f"{self.val_every_min:g}",
-                "--val-episodes", str(self.val_episodes), "--eval-episodes", "0",
-                "--threads", str(self.threads), "--no-tensorboard",
-                "--run-dir", str(self.run_dir(variant, seed))]
+        return [
+            "--config",
+            self.config,
+            "--schedule",
+            self.schedule,
+            "--seed",
+            str(seed),
+            *variant.options,
+            "--time-budget-min",
+            f"{self.budget_min:g}",
+            "--val-every-min",
+            f"{self.val_every_min:g}",
+            "--val-episodes",
+            str(self.val_episodes),
+            "--eval-episodes",
+            "0",
+            "--threads",
+            str(self.threads),
+            "--no-tensorboard",
+            "--run-dir",
+            str(self.run_dir(variant, seed)),
+        ]
 
     def train(self, variant: Variant, seed: int) -> float | None:
         """Train (or resume) one run unless it holds policy.pt; its wall time in s (None:
@@ -81,8 +97,13 @@ class Sweep:
         self.runs.mkdir(parents=True, exist_ok=True)
         t0 = time.monotonic()
         with open(self.runs / f"{run_dir.name}.log", "a") as log:
-            subprocess.run([sys.executable, str(ROOT / "training" / "train_rl.py"), *argv],
-                           check=True, stdout=log, stderr=subprocess.STDOUT, cwd=ROOT)
+            subprocess.run(
+                [sys.executable, str(ROOT / "training" / "train_rl.py"), *argv],
+                check=True,
+                stdout=log,
+                stderr=subprocess.STDOUT,
+                cwd=ROOT,
+            )
         return time.monotonic() - t0
 
     def summarize(self, variant: Variant, seed: int) -> dict:
@@ -92,46 +113,63 @@ class Sweep:
         run_dir = self.run_dir(variant, seed)
         limit = self.budget_min * 60 + 30
         vals = [v for v in read_jsonl(run_dir / "val.jsonl") if v["train_time_s"] <= limit]
-        progress = [p for p in read_jsonl(run_dir / "progress.jsonl")
-                    if p["train_time_s"] <= limit]
+        progress = [p for p in read_jsonl(run_dir / "progress.jsonl") if p["train_time_s"] <= limit]
         if not vals or not progress:
-            raise SystemExit(f"variant_sweep: run '{run_dir}' has no validation within "
-                             f"{self.budget_min:g} min")
+            raise SystemExit(
+                f"variant_sweep: run '{run_dir}' has no validation within {self.budget_min:g} min"
+            )
         best = max(vals, key=lambda v: v["val_reward_mean"])
         half = [v for v in vals if v["train_time_s"] <= self.budget_min * 30 + 30]
         configs = [run_dir / "config.json", run_dir / "config-resume.json"]
         return {
-            "variant": variant.key, "description": variant.description, "seed": seed,
+            "variant": variant.key,
+            "description": variant.description,
+            "seed": seed,
             "run_dir": shown(run_dir),
             "commands": [json.loads(c.read_text())["command"] for c in configs if c.is_file()],
             "val_episodes": vals[-1]["val_episodes"],
-            "env_steps": progress[-1]["env_steps"], "train_time_s": progress[-1]["train_time_s"],
-            "best_val": best["val_reward_mean"], "best_val_failures": best["val_failures"],
+            "env_steps": progress[-1]["env_steps"],
+            "train_time_s": progress[-1]["train_time_s"],
+            "best_val": best["val_reward_mean"],
+            "best_val_failures": best["val_failures"],
             "best_val_at_min": best["train_time_s"] / 60,
             "half_val": half[-1]["val_reward_mean"] if half else None,
             "final_val": vals[-1]["val_reward_mean"],
             "val_failures_final": vals[-1]["val_failures"],
-            "final_action_std": progress[-1]["action_std"], "final_lr": progress[-1]["lr"],
+            "final_action_std": progress[-1]["action_std"],
+            "final_lr": progress[-1]["lr"],
             "validations": vals,
         }
 
     def run(self, variant: Variant, seed: int) -> dict:
         """Train-or-read one run and summarise it, with the load average around it."""
         load = os.getloadavg()
-        print(f"{variant.key} seed {seed}: {variant.description} (load {load[0]:.2f})",
-              flush=True)
+        print(f"{variant.key} seed {seed}: {variant.description} (load {load[0]:.2f})", flush=True)
         wall = self.train(variant, seed)
         row = self.summarize(variant, seed)
-        row.update(wall_time_s=None if wall is None else round(wall, 1),
-                   loadavg_before=load, loadavg_after=os.getloadavg())
-        print(f"  {row['env_steps'] / 1e6:.1f} M steps, best val {row['best_val']:.3f} "
-              f"({row['best_val_failures']} failures) at {row['best_val_at_min']:.1f} min, "
-              f"final {row['final_val']:.3f}", flush=True)
+        row.update(
+            wall_time_s=None if wall is None else round(wall, 1),
+            loadavg_before=load,
+            loadavg_after=os.getloadavg(),
+        )
+        print(
+            f"  {row['env_steps'] / 1e6:.1f} M steps, best val {row['best_val']:.3f} "
+            f"({row['best_val_failures']} failures) at {row['best_val_at_min']:.1f} min, "
+            f"final {row['final_val']:.3f}",
+            flush=True,
+        )
         return row
 
 
-def run_all(sweep: Sweep, table: dict[str, Variant], keys: list[str], seeds: list[int],
-            rows: list[dict], on_rows=None, extra=None) -> list[dict]:
+def run_all(
+    sweep: Sweep,
+    table: dict[str, Variant],
+    keys: list[str],
+    seeds: list[int],
+    rows: list[dict],
+    on_rows=None,
+    extra=None,
+) -> list[dict]:
     """Run every (variant, seed) of KEYS x SEEDS in order and return ROWS (earlier results)
     with theirs replacing the same (variant, seed), in table then seed order; EXTRA(variant,
     seed, row) may add to a new row, ON_ROWS(rows) is called after every run (to write the
@@ -139,8 +177,9 @@ def run_all(sweep: Sweep, table: dict[str, Variant], keys: list[str], seeds: lis
     kept = {(r["variant"], r.get("seed", 0)): r for r in rows}
 
     def ordered() -> list[dict]:
-        return sorted(kept.values(), key=lambda r: (list(table).index(r["variant"]),
-                                                    r.get("seed", 0)))
+        return sorted(
+            kept.values(), key=lambda r: (list(table).index(r["variant"]), r.get("seed", 0))
+        )
 
     for key in keys:
         for seed in seeds:

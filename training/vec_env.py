@@ -175,8 +175,16 @@ class QuadTrackingEnv(_VecEnvBase):
         self.episode_length_buf += 1
         t = self.episode_length_buf.to(self.dtype) * self.control_dt
         # physics, the tracked point and its errors at t: one launch (quad_eval.closed_loop)
-        self.sim, _, errors = step_and_score(self.plant, self.sim, wrench, self.dynamics,
-                                             self.substeps, self.traj, t, self.tracked_offset_b)
+        self.sim, _, errors = step_and_score(
+            self.plant,
+            self.sim,
+            wrench,
+            self.dynamics,
+            self.substeps,
+            self.traj,
+            t,
+            self.tracked_offset_b,
+        )
         sim = self.sim
         rate = reward_rate(errors, ObjectiveConfig(delta_p=delta_p, kernel=self.cfg.kernel))
         failed = diverged(errors) | sim.failed
@@ -223,8 +231,9 @@ class QuadTrackingEnv(_VecEnvBase):
         """The policy input at the current time: window, observed point and observation
         vector in one launch (quad_rl.observation.observation_at)."""
         t = self.episode_length_buf.to(self.dtype) * self.control_dt
-        return observation_at(self.sim, self.traj, t, self.layout, self.ee_offset_b,
-                              self.control_dt).to(torch.float32)
+        return observation_at(
+            self.sim, self.traj, t, self.layout, self.ee_offset_b, self.control_dt
+        ).to(torch.float32)
 
     def _reset_envs(self, ids: torch.Tensor, first: bool = False) -> None:
         """Start new training episodes in environments `ids` (1-D long tensor)."""
@@ -291,9 +300,11 @@ class QuadTrackingEnv(_VecEnvBase):
         if flight is None:
             return
         if flight["episode_length_buf"].shape[0] != self.num_envs:
-            raise ValueError(f"the checkpoint's environments number "
-                             f"{flight['episode_length_buf'].shape[0]}, this run has "
-                             f"{self.num_envs}")
+            raise ValueError(
+                f"the checkpoint's environments number "
+                f"{flight['episode_length_buf'].shape[0]}, this run has "
+                f"{self.num_envs}"
+            )
         flight = _map_tensors(flight, lambda t: t.to(self.device))
         self.sim = dataclasses.replace(self.sim, **flight["sim"])
         self.plant = dataclasses.replace(self.plant, **flight["plant"])

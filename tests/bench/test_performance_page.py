@@ -16,29 +16,61 @@ def _kernel(launches, us):
 
 
 def _loop(n, us, inside, kernels):
-    return {"n": n, "us_per_control_step": us, "launches_per_control_step": 4.0,
-            "us_in_launches_per_control_step": inside,
-            "us_outside_launches_per_control_step": us - inside, "kernels": kernels}
+    return {
+        "n": n,
+        "us_per_control_step": us,
+        "launches_per_control_step": 4.0,
+        "us_in_launches_per_control_step": inside,
+        "us_outside_launches_per_control_step": us - inside,
+        "kernels": kernels,
+    }
 
 
 def test_page_has_every_row_with_its_verdict_reason_and_load(tmp_path):
     rows = {
-        "closed_loop_n1_us": {"label": "closed loop, N = 1 (us per control step)",
-                              "target": 50.0, "target_is": "max", "before": 368.0,
-                              "after": 120.0},
-        "rl_env_n4096_env_steps_per_s": {"label": "RL environment step", "target": 2e6,
-                                         "target_is": "min", "before": 0.69e6, "after": 2.5e6},
+        "closed_loop_n1_us": {
+            "label": "closed loop, N = 1 (us per control step)",
+            "target": 50.0,
+            "target_is": "max",
+            "before": 368.0,
+            "after": 120.0,
+        },
+        "rl_env_n4096_env_steps_per_s": {
+            "label": "RL environment step",
+            "target": 2e6,
+            "target_is": "min",
+            "before": 0.69e6,
+            "after": 2.5e6,
+        },
     }
-    (tmp_path / "kernels.json").write_text(json.dumps({
-        "rows": rows, "load_average_before": [0.25, 0.5, 0.5], "loadavg_at_end": [0.3, 0.5, 0.5],
-        "host": "box", "cpus": 2, "commit": "abc", "created_utc": "2026-12-19T03:00:00+00:00",
-        "baseline": {"path": "/old", "commit": "def"}}))
+    (tmp_path / "kernels.json").write_text(
+        json.dumps(
+            {
+                "rows": rows,
+                "load_average_before": [0.25, 0.5, 0.5],
+                "loadavg_at_end": [0.3, 0.5, 0.5],
+                "host": "box",
+                "cpus": 2,
+                "commit": "abc",
+                "created_utc": "2026-12-19T03:00:00+00:00",
+                "baseline": {"path": "/old", "commit": "def"},
+            }
+        )
+    )
     k = {"control_kernel": _kernel(1, 40.0), "step_score_kernel": _kernel(1, 30.0)}
-    (tmp_path / "profile_step.json").write_text(json.dumps({
-        "offline": {"rollout_N1": _loop(1, 120.0, 70.0, k), "rollout_N4096": _loop(4096, 9e3,
-                                                                                    8e3, k),
-                    "vec_env_N4096": _loop(4096, 5e3, 4e3, k)},
-        "load_average_before": [0.2, 0.2, 0.2], "load_average_after": [0.2, 0.2, 0.2]}))
+    (tmp_path / "profile_step.json").write_text(
+        json.dumps(
+            {
+                "offline": {
+                    "rollout_N1": _loop(1, 120.0, 70.0, k),
+                    "rollout_N4096": _loop(4096, 9e3, 8e3, k),
+                    "vec_env_N4096": _loop(4096, 5e3, 4e3, k),
+                },
+                "load_average_before": [0.2, 0.2, 0.2],
+                "load_average_after": [0.2, 0.2, 0.2],
+            }
+        )
+    )
     out = tmp_path / "performance.md"
     page.main(["--results", str(tmp_path), "--out", str(out)])
     text = out.read_text()
@@ -50,4 +82,4 @@ def test_page_has_every_row_with_its_verdict_reason_and_load(tmp_path):
     assert "| 0.69 M | 2.50 M | ≥ 2.00 M | met |  |" in env
     assert "load average 0.25, 0.50, 0.50 at the start, 0.30, 0.50, 0.50 at the end" in text
     assert "Before = checkout /old at def" in text
-    assert "Not measured yet" in text                    # no ros_loop.json here
+    assert "Not measured yet" in text  # no ros_loop.json here

@@ -27,8 +27,12 @@ def errors(vehicle, task, offset, dtype, device="cpu", steps=500, n=6, **gains):
     eps = make_episodes(task, 0, range(n), purpose="eval", dtype=dtype, device=device)
     zero = torch.zeros_like(eps.position_offset)
     eps = dataclasses.replace(
-        eps, position_offset=zero + torch.tensor(offset, dtype=dtype, device=device),
-        velocity_offset=zero, yaw=eps.trajectory.at(0.0)[:, 3], omega_b=zero)
+        eps,
+        position_offset=zero + torch.tensor(offset, dtype=dtype, device=device),
+        velocity_offset=zero,
+        yaw=eps.trajectory.at(0.0)[:, 3],
+        omega_b=zero,
+    )
     ctl = build_factory_controller(SPEC, v, dtype, device=device, params=gains)
     with torch.inference_mode():
         result = rollout(ctl, eps, RolloutConfig(vehicle=v, steps=steps, keep_history=True))
@@ -51,54 +55,63 @@ def test_converges_from_an_offset_step(vehicle, dtype):
     manipulator's end-effector first swings away as the body tilts: 6 mm)."""
     h = errors(vehicle, "hover", [0.5, -0.3, 0.4], dtype)[..., 0]
     start = math.sqrt(0.5**2 + 0.3**2 + 0.4**2)
-    torch.testing.assert_close(h[:, 0].double(), torch.full((6,), start, dtype=torch.float64),
-                               atol=0.02, rtol=0)     # the first recorded step has moved
+    torch.testing.assert_close(
+        h[:, 0].double(), torch.full((6,), start, dtype=torch.float64), atol=0.02, rtol=0
+    )  # the first recorded step has moved
     assert h.max() <= start + 0.01
     assert h[:, 50].max() < 0.1 and h[:, 150:].max() < 0.03 and h[:, -1].max() < 0.02
 
 
 def test_tracks_a_lissajous_from_a_perfect_start_with_the_horizon_feedforward():
     with_ff = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16)[..., 0]
-    without = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16,
-                     ff=0.0)[..., 0]
-    assert with_ff.mean() < 0.1                    # measured 0.077 m
-    assert without.mean() > 3 * with_ff.mean()     # the horizon is what makes it track
-    none = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16,
-                  mode="none")[..., 0]
-    torch.testing.assert_close(none, without)       # mode 'none': no horizon feedforward
+    without = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16, ff=0.0)[..., 0]
+    assert with_ff.mean() < 0.1  # measured 0.077 m
+    assert without.mean() > 3 * with_ff.mean()  # the horizon is what makes it track
+    none = errors("quadrotor", "lissajous", [0.0, 0.0, 0.0], torch.float64, n=16, mode="none")[
+        ..., 0
+    ]
+    torch.testing.assert_close(none, without)  # mode 'none': no horizon feedforward
 
 
 def test_acceleration_weights_differentiate_a_quadratic_exactly():
     dt, h = 0.02, 10
     t = torch.arange(h + 1, dtype=torch.float64) * dt
     w = acceleration_weights(h, dt)
-    torch.testing.assert_close((w * (1.0 + 2.0 * t + 0.5 * 3.7 * t**2)).sum(),
-                               torch.tensor(3.7, dtype=torch.float64))
-    torch.testing.assert_close(w.sum(), torch.tensor(0.0, dtype=torch.float64), atol=1e-9,
-                               rtol=0)
+    torch.testing.assert_close(
+        (w * (1.0 + 2.0 * t + 0.5 * 3.7 * t**2)).sum(), torch.tensor(3.7, dtype=torch.float64)
+    )
+    torch.testing.assert_close(w.sum(), torch.tensor(0.0, dtype=torch.float64), atol=1e-9, rtol=0)
 
 
 def test_euler_angles_of_a_known_rotation():
     roll, pitch, yaw = 0.3, -0.2, 2.5
 
     def rx(a):
-        return torch.tensor([[1, 0, 0], [0, math.cos(a), -math.sin(a)],
-                             [0, math.sin(a), math.cos(a)]], dtype=torch.float64)
+        return torch.tensor(
+            [[1, 0, 0], [0, math.cos(a), -math.sin(a)], [0, math.sin(a), math.cos(a)]],
+            dtype=torch.float64,
+        )
 
     def ry(a):
-        return torch.tensor([[math.cos(a), 0, math.sin(a)], [0, 1, 0],
-                             [-math.sin(a), 0, math.cos(a)]], dtype=torch.float64)
+        return torch.tensor(
+            [[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]],
+            dtype=torch.float64,
+        )
 
     def rz(a):
-        return torch.tensor([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0],
-                             [0, 0, 1]], dtype=torch.float64)
+        return torch.tensor(
+            [[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]],
+            dtype=torch.float64,
+        )
 
     rot = (rz(yaw) @ ry(pitch) @ rx(roll))[None]
-    torch.testing.assert_close(euler_zyx(rot)[0], torch.tensor([roll, pitch, yaw],
-                                                               dtype=torch.float64))
+    torch.testing.assert_close(
+        euler_zyx(rot)[0], torch.tensor([roll, pitch, yaw], dtype=torch.float64)
+    )
     q = torch.tensor([[0.0, 0.0, math.sin(0.5), math.cos(0.5)]], dtype=torch.float64)
-    torch.testing.assert_close(euler_zyx(quat_to_matrix(q))[0, 2],
-                               torch.tensor(1.0, dtype=torch.float64))
+    torch.testing.assert_close(
+        euler_zyx(quat_to_matrix(q))[0, 2], torch.tensor(1.0, dtype=torch.float64)
+    )
 
 
 def test_reset_forgets_only_the_masked_integrals():
@@ -106,8 +119,9 @@ def test_reset_forgets_only_the_masked_integrals():
     ctl.reset(torch.zeros(3, dtype=torch.bool))
     ctl.integral += 0.25
     ctl.reset(torch.tensor([True, False, True]))
-    torch.testing.assert_close(ctl.integral[:, 0], torch.tensor([0.0, 0.25, 0.0],
-                                                                dtype=torch.float64))
+    torch.testing.assert_close(
+        ctl.integral[:, 0], torch.tensor([0.0, 0.25, 0.0], dtype=torch.float64)
+    )
 
 
 def test_the_factory_declares_every_gain_and_refuses_bad_ones():
@@ -128,12 +142,17 @@ def test_the_declared_search_space_names_factory_parameters_around_the_defaults(
     from quad_sim.controller_factory import check_params, import_factory
     from training.search_space import SearchSpace
 
-    space = SearchSpace.load(Path(__file__).resolve().parents[2] / "examples"
-                             / "cascaded_pid_space.yaml")
+    space = SearchSpace.load(
+        Path(__file__).resolve().parents[2] / "examples" / "cascaded_pid_space.yaml"
+    )
     check_params(import_factory(SPEC), {p.name: p.low for p in space.parameters})
     assert set(space.names) | {"ff", "i_limit"} == set(GAINS)
-    assert "ff" not in space.names and "i_limit" not in space.names   # fixed, not gains
+    assert "ff" not in space.names and "i_limit" not in space.names  # fixed, not gains
     for p in space.parameters:
         assert p.low <= GAINS[p.name] <= p.high, p.name
-    build_factory_controller(SPEC, load_vehicle("quadrotor"), torch.float32,
-                             params={p.name: p.high for p in space.parameters})
+    build_factory_controller(
+        SPEC,
+        load_vehicle("quadrotor"),
+        torch.float32,
+        params={p.name: p.high for p in space.parameters},
+    )

@@ -27,10 +27,23 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("example")
     params = out / "PID-Test.yaml"
     write_params_file(params, SPEC, GAINS, {"purpose": "test"})
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", f"factory:{SPEC}={params},gc:GC-Opt-Liss-FF",
-                   "--episodes", "1", "--steps", str(STEPS), "--runs-dir", str(out),
-                   "--name", "r", "--no-report"], new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            f"factory:{SPEC}={params},gc:GC-Opt-Liss-FF",
+            "--episodes",
+            "1",
+            "--steps",
+            str(STEPS),
+            "--runs-dir",
+            str(out),
+            "--name",
+            "r",
+            "--no-report",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stdout + res.stderr
     return {"bag": out / "r" / "bag", "dir": out, "params": params}
 
@@ -53,7 +66,7 @@ def test_the_node_flies_the_parameter_files_gains(run):
     tuned, default = _rollout(GAINS), _rollout({})
     torch.testing.assert_close(ros.reward, tuned.reward, rtol=1e-6, atol=0)
     torch.testing.assert_close(ros.pos_rmse, tuned.pos_rmse, rtol=1e-6, atol=0)
-    assert (ros.reward - default.reward).abs().item() > 1e-3   # not the factory's defaults
+    assert (ros.reward - default.reward).abs().item() > 1e-3  # not the factory's defaults
 
 
 def test_the_node_announces_the_parameter_file(run):
@@ -61,10 +74,14 @@ def test_the_node_announces_the_parameter_file(run):
 
     bag = read_bag(run["bag"], topics=[f"{NS}/events"])
     ready = [json.loads(m.data) for _, m in bag.get(f"{NS}/events")]
-    ready = [e["controller"] for e in ready if e.get("kind") == "controller_ready"
-             and e["controller"].get("kind") == "factory"]
-    assert ready == [{"kind": "factory", "source": SPEC,
-                      "params_file": str(run["params"].resolve())}]
+    ready = [
+        e["controller"]
+        for e in ready
+        if e.get("kind") == "controller_ready" and e["controller"].get("kind") == "factory"
+    ]
+    assert ready == [
+        {"kind": "factory", "source": SPEC, "params_file": str(run["params"].resolve())}
+    ]
 
 
 def test_analyze_animates_the_recorded_bag(run, tmp_path):
@@ -75,8 +92,11 @@ def test_analyze_animates_the_recorded_bag(run, tmp_path):
     from quad_sim.ros.conversions import odometry_arrays
 
     out = tmp_path / "anim"
-    res = run_cli("quad_eval.analyze_cli", [str(run["bag"]), "--animate", "--out", str(out),
-                                            "--size", f"{SIZE[0]}x{SIZE[1]}"], new_domain())
+    res = run_cli(
+        "quad_eval.analyze_cli",
+        [str(run["bag"]), "--animate", "--out", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stderr
     video = out / "figures" / "flight_lissajous_episode0.mp4"
     reader = imageio_ffmpeg.read_frames(str(video))
@@ -88,18 +108,24 @@ def test_analyze_animates_the_recorded_bag(run, tmp_path):
 
     flights = anim.load_flights(run["bag"])
     assert sorted(f.label for f in flights) == ["GC-Opt-Liss-FF", "PID-Test"]
-    starts = [json.loads(m.data) for _, m in read_bag(run["bag"], topics=[f"{NS}/episode"])
-              .get(f"{NS}/episode")]
+    starts = [
+        json.loads(m.data)
+        for _, m in read_bag(run["bag"], topics=[f"{NS}/episode"]).get(f"{NS}/episode")
+    ]
     odom = read_bag(run["bag"], topics=[f"{NS}/odom"]).get(f"{NS}/odom")
     fig = anim.FlightFigure(flights, size=SIZE)
     try:
         fig.draw(0)
         assert len(fig.panels) == 2
         for flight, panel in zip(flights, fig.panels, strict=True):
-            start = next(s["start_ns"] for s in starts
-                         if s.get("event") == "start" and s["label"] == flight.label)
-            first = next(m for _, m in odom
-                         if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == start)
+            start = next(
+                s["start_ns"]
+                for s in starts
+                if s.get("event") == "start" and s["label"] == flight.label
+            )
+            first = next(
+                m for _, m in odom if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == start
+            )
             p, _, _, _ = odometry_arrays(first)
             assert np.allclose(np.ravel(panel["com"].get_data_3d()), p, atol=1e-12)
     finally:
@@ -114,15 +140,21 @@ def test_the_node_refuses_a_bad_parameter_file_in_its_log(tmp_path):
     write_params_file(other, SPEC, {}, {})
     cases = {
         "unknown": ({"params_file": str(bad)}, "does not accept parameter 'kq'"),
-        "missing": ({"factory": SPEC, "params_file": str(tmp_path / "none.yaml")},
-                    "none.yaml' does not exist"),
-        "mismatch": ({"factory": "pd_controller:make", "params_file": str(other)},
-                     f"is for factory '{SPEC}', not 'pd_controller:make'"),
+        "missing": (
+            {"factory": SPEC, "params_file": str(tmp_path / "none.yaml")},
+            "none.yaml' does not exist",
+        ),
+        "mismatch": (
+            {"factory": "pd_controller:make", "params_file": str(other)},
+            f"is for factory '{SPEC}', not 'pd_controller:make'",
+        ),
         "neither": ({}, "give factory:=module:function or params_file:=PARAMS.yaml"),
     }
     domain, logs = new_domain(), tmp_path / "logs"
-    procs = {k: start_node("quad_sim.ros.controller_node", p, domain, logs, k)
-             for k, (p, _) in cases.items()}
+    procs = {
+        k: start_node("quad_sim.ros.controller_node", p, domain, logs, k)
+        for k, (p, _) in cases.items()
+    }
     for key, proc in procs.items():
         assert proc.wait(120) == 2, key
         text = (logs / f"{key}.log").read_text()

@@ -25,17 +25,26 @@ PROGRAMS = {
 }
 TINY = {
     "quad_eval.evaluate_cli": {"--episodes": "4", "--steps": "50", "--no-progress": None},
-    "training.tune": {"--trials": "3", "--episodes": "8", "--batch": "3", "--steps": "50",
-                      "--val-top-k": "2", "--val-episodes": "8", "--eval-episodes": "8",
-                      "--no-progress": None},
+    "training.tune": {
+        "--trials": "3",
+        "--episodes": "8",
+        "--batch": "3",
+        "--steps": "50",
+        "--val-top-k": "2",
+        "--val-episodes": "8",
+        "--eval-episodes": "8",
+        "--no-progress": None,
+    },
     "quad_eval.benchmark.cli": {"--episodes": "1", "--steps": "50", "--quiet": None},
     "quad_eval.analyze_cli": {"--size": "320x180"},
     "quad_eval.experiments_cli": {"--episodes": "8", "--steps": "50", "--no-progress": None},
 }
 """Per program: the options replaced (or added) to make the run tiny."""
-FULL_BUDGET = {"training.tune": {"--trials": "250", "--episodes": "256"},
-               "quad_eval.experiments_cli": {"--episodes": "1000"},
-               "quad_eval.evaluate_cli": {"--episodes": "1000"}}
+FULL_BUDGET = {
+    "training.tune": {"--trials": "250", "--episodes": "256"},
+    "quad_eval.experiments_cli": {"--episodes": "1000"},
+    "quad_eval.evaluate_cli": {"--episodes": "1000"},
+}
 """What the page itself must say (the study's scale)."""
 
 
@@ -51,8 +60,8 @@ def tutorial_commands(text: str) -> dict:
 def program(argv: list) -> tuple[str, list]:
     """(module, its arguments) of a tutorial command."""
     for prefix, module in PROGRAMS.items():
-        if tuple(argv[:len(prefix)]) == prefix:
-            return module, argv[len(prefix):]
+        if tuple(argv[: len(prefix)]) == prefix:
+            return module, argv[len(prefix) :]
     raise AssertionError(f"the tutorial runs a program this test does not know: {argv}")
 
 
@@ -91,8 +100,9 @@ def test_the_tutorial_runs_with_a_tiny_budget(tmp_path):
     for step, (argv,) in tutorial_commands(DOC.read_text()).items():
         module, args = program(argv)
         cmd = [sys.executable, "-m", module, *tiny(module, args)]
-        res = subprocess.run(cmd, cwd=tmp_path, env=env, capture_output=True, text=True,
-                             timeout=900)
+        res = subprocess.run(
+            cmd, cwd=tmp_path, env=env, capture_output=True, text=True, timeout=900
+        )
         assert res.returncode == 0, f"{step}: {shlex.join(cmd)}\n{res.stdout}\n{res.stderr}"
         done[step] = res
     from quad_sim.controller_factory import load_params_file
@@ -104,8 +114,14 @@ def test_the_tutorial_runs_with_a_tiny_budget(tmp_path):
     with open(tmp_path / "runs" / "pid-vs-gc-rl" / "metrics.csv") as f:
         labels = [row["label"] for row in csv.DictReader(f)]
     assert labels == ["PID-Opt-Liss-FF", "GC-Opt-Liss-FF", "RL-Opt-Liss-FF"]
-    video = tmp_path / "runs" / "pid-vs-gc-rl" / "analysis" / "figures" / \
-        "flight_lissajous_episode0.mp4"
+    video = (
+        tmp_path
+        / "runs"
+        / "pid-vs-gc-rl"
+        / "analysis"
+        / "figures"
+        / "flight_lissajous_episode0.mp4"
+    )
     assert video.is_file() and os.path.getsize(video) > 0
     readme = (tmp_path / "runs" / "your_controller" / "compare" / "README.md").read_text()
     assert "PID-Opt-Liss-FF vs GC-Opt-Liss-FF" in readme

@@ -99,7 +99,7 @@ def _advance(
         wrenches = (w, w, w)
     else:
         target = rotor_speeds_for(plant, clip_wrench(plant, command))
-        tau = plant.motor_time_constant                      # 0: the limit of no lag
+        tau = plant.motor_time_constant  # 0: the limit of no lag
         lags = [math.exp(-s / tau) if tau > 0 else float(s == 0) for s in (0.0, dt / 2, dt)]
     for _ in range(substeps):
         if model != "simple":

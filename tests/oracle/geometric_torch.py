@@ -84,6 +84,7 @@ class GainTensors:
 
 # --- second-order jets: (value, d/dt, d2/dt2) ------------------------------------------------
 
+
 def _jmul(a, b):
     return (a[0] * b[0], a[1] * b[0] + a[0] * b[1], a[2] * b[0] + 2 * a[1] * b[1] + a[0] * b[2])
 
@@ -127,24 +128,26 @@ def desired_attitude(force, yaw):
 
     force: jet (f, f', f'') of the desired force, each (N, 3); yaw: jet (psi, psi', psi''), (N,).
     Returns R_d (N, 3, 3), w_d (N, 3), dw_d (N, 3) (body frame of R_d)."""
-    u = _jmul(force, _jrsqrt(_jdot(force, force), F_EPS))          # unit thrust direction
+    u = _jmul(force, _jrsqrt(_jdot(force, force), F_EPS))  # unit thrust direction
     psi, dpsi, ddpsi = (x[:, None] for x in yaw)
     cs, sn = torch.cos(psi), torch.sin(psi)
     c = (cs, -sn * dpsi, -cs * dpsi * dpsi - sn * ddpsi)
     s = (sn, cs * dpsi, -sn * dpsi * dpsi + cs * ddpsi)
-    ux, uy, uz = (tuple(x[:, i:i + 1] for x in u) for i in range(3))
-    a = _jadd(_jmul(c, ux), _jmul(s, uy))                          # n = Rz(psi)^T u
+    ux, uy, uz = (tuple(x[:, i : i + 1] for x in u) for i in range(3))
+    a = _jadd(_jmul(c, ux), _jmul(s, uy))  # n = Rz(psi)^T u
     b = _jsub(_jmul(c, uy), _jmul(s, ux))
-    w = _jrecip((1 + uz[0], uz[1], uz[2]), TILT_EPS)               # 1 / (1 + n_z)
+    w = _jrecip((1 + uz[0], uz[1], uz[2]), TILT_EPS)  # 1 / (1 + n_z)
     aw, bw = _jmul(a, w), _jmul(b, w)
     abw = _jmul(a, bw)
     one = (torch.ones_like(cs), torch.zeros_like(cs), torch.zeros_like(cs))
-    t0 = tuple(torch.cat(xs, -1) for xs in zip(_jsub(one, _jmul(a, aw)), _jneg(abw), a,
-                                               strict=True))
-    t1 = tuple(torch.cat(xs, -1) for xs in zip(_jneg(abw), _jsub(one, _jmul(b, bw)), b,
-                                               strict=True))
+    t0 = tuple(
+        torch.cat(xs, -1) for xs in zip(_jsub(one, _jmul(a, aw)), _jneg(abw), a, strict=True)
+    )
+    t1 = tuple(
+        torch.cat(xs, -1) for xs in zip(_jneg(abw), _jsub(one, _jmul(b, bw)), b, strict=True)
+    )
     t2 = tuple(torch.cat(xs, -1) for xs in zip(_jneg(a), _jneg(b), uz, strict=True))
-    r0 = _jsub(_jmul(c, t0), _jmul(s, t1))                         # rows of Rz(psi) T
+    r0 = _jsub(_jmul(c, t0), _jmul(s, t1))  # rows of Rz(psi) T
     r1 = _jadd(_jmul(s, t0), _jmul(c, t1))
     rot = [torch.stack((r0[k], r1[k], t2[k]), -2) for k in range(3)]
     rt = rot[0].transpose(-1, -2)
@@ -172,16 +175,28 @@ class GeometricOutput(NamedTuple):
     """(N, 3) int(e_R) dt after this step, rad s."""
 
 
-def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatReference,
-                       integral_active, gains: GainTensors, mass: float, plant: Plant,
-                       ff_derivatives: str):
+def _force_derivatives(
+    rotation_wb,
+    omega_b,
+    force,
+    thrust,
+    e_p,
+    e_v,
+    ref: FlatReference,
+    integral_active,
+    gains: GainTensors,
+    mass: float,
+    plant: Plant,
+    ff_derivatives: str,
+):
     """(df_d, d2f_d) (N, 3) each: the first two time derivatives of the desired force."""
-    if ff_derivatives in ("reference", "zero"):      # 'zero' discards them (geometric_law)
+    if ff_derivatives in ("reference", "zero"):  # 'zero' discards them (geometric_law)
         return mass * ref.jerk, mass * ref.snap
     b3 = rotation_wb[:, :, 2]
     w = omega_b
-    db3 = (rotation_wb @ torch.stack((w[:, 1], -w[:, 0], torch.zeros_like(w[:, 0])),
-                                     -1)[..., None])[..., 0]        # R (w x e3)
+    db3 = (
+        rotation_wb @ torch.stack((w[:, 1], -w[:, 0], torch.zeros_like(w[:, 0])), -1)[..., None]
+    )[..., 0]  # R (w x e3)
     f_t = torch.minimum(thrust.clamp(min=0.0), plant.max_thrust)
     unsaturated = ((thrust >= 0) & (thrust <= plant.max_thrust)).to(thrust.dtype)
     g = torch.zeros_like(b3)
@@ -195,17 +210,28 @@ def _force_derivatives(rotation_wb, omega_b, force, thrust, e_p, e_v, ref: FlatR
     return df, d2f
 
 
-def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
-                  integral: torch.Tensor, gains: GainTensors, mass: float, inertia: torch.Tensor,
-                  plant: Plant, ff_derivatives: str = "full", integral_r=None,
-                  pid_style: str = "project", dt: float = 0.02) -> GeometricOutput:
+def geometric_law(
+    rotation_wb,
+    position_w,
+    velocity_w,
+    omega_b,
+    ref: FlatReference,
+    integral: torch.Tensor,
+    gains: GainTensors,
+    mass: float,
+    inertia: torch.Tensor,
+    plant: Plant,
+    ff_derivatives: str = "full",
+    integral_r=None,
+    pid_style: str = "project",
+    dt: float = 0.02,
+) -> GeometricOutput:
     """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
     int(e_p) dt (zeros if unused); integral_r: (N, 3) int(e_R) dt before this step (None:
     zeros). The wrench is clipped to the nominal platform limits of `plant`
     (quad_sim.dynamics.clip_wrench). ff_derivatives is a Python constant (compiles)."""
     if ff_derivatives not in FF_DERIVATIVES:
-        raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
-                         f"'{ff_derivatives}'")
+        raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got '{ff_derivatives}'")
     if pid_style not in PID_STYLES:
         raise ValueError(f"pid_style must be one of {PID_STYLES}, got '{pid_style}'")
     authors = pid_style == "authors"
@@ -226,20 +252,32 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
     f_d = mass * acc
     thrust = (f_d * rotation_wb[:, :, 2]).sum(-1, keepdim=True)
     integral_active = ((i_raw.abs() < INTEGRAL_ACC_LIMIT) | authors).to(acc.dtype)
-    df, d2f = _force_derivatives(rotation_wb, omega_b, f_d, thrust, e_p, e_v, ref,
-                                 integral_active, gains, mass, plant, ff_derivatives)
-    r_d, omega_d, domega_d = desired_attitude((f_d, df * keep, d2f * keep),
-                                              (ref.yaw, ref.yaw_rate, ref.yaw_acc))
+    df, d2f = _force_derivatives(
+        rotation_wb,
+        omega_b,
+        f_d,
+        thrust,
+        e_p,
+        e_v,
+        ref,
+        integral_active,
+        gains,
+        mass,
+        plant,
+        ff_derivatives,
+    )
+    r_d, omega_d, domega_d = desired_attitude(
+        (f_d, df * keep, d2f * keep), (ref.yaw, ref.yaw_rate, ref.yaw_acc)
+    )
     if ff_derivatives == "zero":
         omega_d, domega_d = torch.zeros_like(omega_d), torch.zeros_like(domega_d)
     rt_rd = rotation_wb.transpose(-1, -2) @ r_d
-    err = rt_rd.transpose(-1, -2) - rt_rd                          # R_d^T R - R^T R_d
+    err = rt_rd.transpose(-1, -2) - rt_rd  # R_d^T R - R^T R_d
     e_r = 0.5 * vee(err)
     omega_ref = (rt_rd @ omega_d[..., None]).squeeze(-1)
     domega_ref = (rt_rd @ domega_d[..., None]).squeeze(-1)
     e_w = omega_b - omega_ref
-    dw = (-gains.kR * e_r - gains.kw * e_w
-          - torch.linalg.cross(omega_b, omega_ref) + domega_ref)
+    dw = -gains.kR * e_r - gains.kw * e_w - torch.linalg.cross(omega_b, omega_ref) + domega_ref
     i_r = torch.zeros_like(e_r) if integral_r is None else integral_r
     if authors:
         i_r = i_r + e_r * dt
@@ -249,8 +287,13 @@ def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReferen
     return GeometricOutput(wrench, r_d, e_r, omega_d, domega_d, i_r)
 
 
-def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,
-                    dt: float, limited: bool = True) -> torch.Tensor:
+def update_integral(
+    integral: torch.Tensor,
+    position_error: torch.Tensor,
+    ki: torch.Tensor,
+    dt: float,
+    limited: bool = True,
+) -> torch.Tensor:
     """int(e_p) += e_p dt, limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup) unless
     `limited` is False (the authors' PID)."""
     new = integral + position_error * dt

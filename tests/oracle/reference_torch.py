@@ -65,14 +65,19 @@ class FlatReference:
 def _fit_weights64(horizon: int, dt: float, degree: int) -> torch.Tensor:
     tau = torch.arange(1, horizon + 1, dtype=torch.float64) * dt
     powers = torch.arange(2, degree + 1, dtype=torch.float64)
-    vander = tau[:, None] ** powers[None, :]                       # (H, degree-1)
-    coeffs = torch.linalg.pinv(vander)                             # (degree-1, H)
+    vander = tau[:, None] ** powers[None, :]  # (H, degree-1)
+    coeffs = torch.linalg.pinv(vander)  # (degree-1, H)
     fact = torch.tensor([math.factorial(n) for n in range(2, 5)], dtype=torch.float64)
-    return coeffs[:3] * fact[:, None]                              # rows: d2, d3, d4 at tau=0
+    return coeffs[:3] * fact[:, None]  # rows: d2, d3, d4 at tau=0
 
 
-def fit_weights(horizon: int = HORIZON, dt: float = CONTROL_DT, degree: int = FIT_DEGREE,
-                device=None, dtype=torch.float32) -> torch.Tensor:
+def fit_weights(
+    horizon: int = HORIZON,
+    dt: float = CONTROL_DT,
+    degree: int = FIT_DEGREE,
+    device=None,
+    dtype=torch.float32,
+) -> torch.Tensor:
     """(3, H) map from residuals y(t + k dt) - y(t) - y'(t) k dt (k = 1..H) to the 2nd, 3rd and
     4th derivative at t of the least-squares polynomial of `degree` (>= 4)."""
     if degree < 4 or degree > horizon + 1:
@@ -96,10 +101,13 @@ def _ee_to_com_samples(goals: torch.Tensor, rate: torch.Tensor, r: torch.Tensor)
     return pos, vel
 
 
-def reference_from_window(window: ReferenceWindow, mode: str,
-                          ee_offset_b: torch.Tensor | None = None,
-                          weights: torch.Tensor | None = None,
-                          dt: float = CONTROL_DT) -> FlatReference:
+def reference_from_window(
+    window: ReferenceWindow,
+    mode: str,
+    ee_offset_b: torch.Tensor | None = None,
+    weights: torch.Tensor | None = None,
+    dt: float = CONTROL_DT,
+) -> FlatReference:
     """COM reference of mode 'ff' (horizon fit) or 'none'/'pid' (g, g' only) from a window.
 
     ee_offset_b: (3,) EE offset of a manipulator whose window is the EE reference (None or zeros:
@@ -113,8 +121,9 @@ def reference_from_window(window: ReferenceWindow, mode: str,
     yaw, yaw_rate = goals[:, 0, 3], rate[:, 3]
     zeros = torch.zeros_like(vel)
     if mode in ("none", "pid"):
-        return FlatReference(pos_samples[:, 0], vel, zeros, zeros, zeros, yaw, yaw_rate,
-                             torch.zeros_like(yaw))
+        return FlatReference(
+            pos_samples[:, 0], vel, zeros, zeros, zeros, yaw, yaw_rate, torch.zeros_like(yaw)
+        )
     if mode != "ff":
         raise ValueError(f"reference mode must be 'ff', 'none' or 'pid', got '{mode}'")
     horizon = goals.shape[1] - 1
@@ -126,15 +135,17 @@ def reference_from_window(window: ReferenceWindow, mode: str,
     dpos = pos_samples[:, 1:] - pos_samples[:, :1] - tau[None, :, None] * vel[:, None]
     dyaw = wrap_angle(goals[:, 1:, 3] - yaw[:, None]) - tau[None] * yaw_rate[:, None]
     resid = torch.cat((dpos, dyaw[..., None]), -1)
-    d = torch.einsum("dk,nkc->ndc", weights, resid)                # (N, 3, 4): d2, d3, d4
-    return FlatReference(pos_samples[:, 0], vel, d[:, 0, :3], d[:, 1, :3], d[:, 2, :3],
-                         yaw, yaw_rate, d[:, 0, 3])
+    d = torch.einsum("dk,nkc->ndc", weights, resid)  # (N, 3, 4): d2, d3, d4
+    return FlatReference(
+        pos_samples[:, 0], vel, d[:, 0, :3], d[:, 1, :3], d[:, 2, :3], yaw, yaw_rate, d[:, 0, 3]
+    )
 
 
-def reference_from_trajectory(trajectory: Trajectory, t: torch.Tensor | float,
-                              ee_offset_b: torch.Tensor | None = None) -> FlatReference:
+def reference_from_trajectory(
+    trajectory: Trajectory, t: torch.Tensor | float, ee_offset_b: torch.Tensor | None = None
+) -> FlatReference:
     """Analytic COM reference (all derivatives in closed form) at times t (tests, checks)."""
-    g = trajectory.derivatives(t, 4)                               # (N, 5, 4)
+    g = trajectory.derivatives(t, 4)  # (N, 5, 4)
     p = [g[:, n, :3] for n in range(5)]
     y0, y1, y2, y3, y4 = (g[:, n, 3] for n in range(5))
     if ee_offset_b is not None:

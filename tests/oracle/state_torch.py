@@ -30,5 +30,4 @@ def point_state(state: State, offset_b: torch.Tensor) -> PointState:
         rot @ torch.linalg.cross(state.omega_b, offset).unsqueeze(-1)
     ).squeeze(-1)
     omega_w = (rot @ state.omega_b.unsqueeze(-1)).squeeze(-1)
-    return PointState(position, velocity, torch.atan2(rot[..., 1, 0], rot[..., 0, 0]), omega_w,
-                      rot)
+    return PointState(position, velocity, torch.atan2(rot[..., 1, 0], rot[..., 0, 0]), omega_w, rot)

@@ -12,8 +12,11 @@ def derivatives(traj: Trajectory, t, order: int = 0) -> torch.Tensor:
     t = traj.times(t).view(-1, 1, 1)
     n = torch.arange(order + 1, dtype=t.dtype, device=t.device).view(1, -1, 1)
     w = traj.frequency[:, None, :]
-    out = traj.amplitude[:, None, :] * w.pow(n) * torch.sin(
-        w * t + traj.phase[:, None, :] + n * (PI / 2))
+    out = (
+        traj.amplitude[:, None, :]
+        * w.pow(n)
+        * torch.sin(w * t + traj.phase[:, None, :] + n * (PI / 2))
+    )
     return torch.cat((out[:, :1] + traj.offset[:, None, :], out[:, 1:]), 1)
 
 
@@ -21,9 +24,11 @@ def window(traj: Trajectory, t, horizon: int = HORIZON, dt: float = CONTROL_DT):
     """g(t + k dt) for k = 0..horizon, and g'(t)."""
     t = traj.times(t)
     times = t[:, None] + torch.arange(horizon + 1, dtype=t.dtype, device=t.device) * dt
-    goals = (traj.amplitude[:, None]
-             * torch.sin(traj.frequency[:, None] * times[..., None] + traj.phase[:, None])
-             + traj.offset[:, None])
+    goals = (
+        traj.amplitude[:, None]
+        * torch.sin(traj.frequency[:, None] * times[..., None] + traj.phase[:, None])
+        + traj.offset[:, None]
+    )
     return ReferenceWindow(goals, derivatives(traj, t, 1)[:, 1])
 
 

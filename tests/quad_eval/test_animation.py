@@ -37,8 +37,7 @@ DT_NS = 20_000_000
 SMALL = "320x180"
 FRAMES = 26
 """Frames of a STEPS-step episode at 25 fps: control steps 0, 2, ..., 50."""
-TASKS = [("lissajous", QUADROTOR), ("hover", AERIAL_MANIPULATOR),
-         ("ball-1.53", AERIAL_MANIPULATOR)]
+TASKS = [("lissajous", QUADROTOR), ("hover", AERIAL_MANIPULATOR), ("ball-1.53", AERIAL_MANIPULATOR)]
 
 
 def _quaternion(yaw, roll):
@@ -47,8 +46,9 @@ def _quaternion(yaw, roll):
     return (cy * sr, sy * sr, sy * cr, cy * cr)
 
 
-def write_task_bag(path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), episodes=2,
-                   reference=True):
+def write_task_bag(
+    path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), episodes=2, reference=True
+):
     """A recorder-like bag of `episodes` episodes per label: the vehicle flies near the
     reference (tracked point = g(t) + a few cm, yawing and rolling), with the reference topic
     (unless `reference` is False) and, for ball catching, the ball odometry."""
@@ -56,9 +56,12 @@ def write_task_bag(path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), ep
     offset = vehicle.ee_offset if track == "ee" else (0.0, 0.0, 0.0)
     w = BagWriter(path, "mcap", {"run": "synthetic"})
     w.write_string(f"{NS}/run_metadata", 1, json.dumps({"task": task, "vehicle": vehicle.name}))
-    for topic, msgtype in (("episode", "std_msgs/msg/String"), ("odom", "nav_msgs/msg/Odometry"),
-                           ("reference", "trajectory_msgs/msg/MultiDOFJointTrajectory"),
-                           ("ball/odom", "nav_msgs/msg/Odometry")):
+    for topic, msgtype in (
+        ("episode", "std_msgs/msg/String"),
+        ("odom", "nav_msgs/msg/Odometry"),
+        ("reference", "trajectory_msgs/msg/MultiDOFJointTrajectory"),
+        ("ball/odom", "nav_msgs/msg/Odometry"),
+    ):
         w.add_topic(f"{NS}/{topic}", msgtype)
     log, eid = 10, 0
 
@@ -73,12 +76,27 @@ def write_task_bag(path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), ep
             traj = task_episodes(task, 0, [e], dtype=torch.float64).trajectory
             config = parse_task(task)
             throws = make_throws(config, 0, [e]) if config else None
-            start = dict(event="start", episode_id=eid, task=task, seed=0, index=e,
-                         purpose="eval", vehicle=vehicle.name,
-                         vehicle_params=vehicle_to_dict(vehicle), dynamics="simple",
-                         dr_level=0.0, track=track, steps=STEPS, start_ns=start_ns,
-                         control_dt=DT, physics_dt=0.01, clock_mode="lockstep",
-                         dtype="float64", label=label, run_id="r")
+            start = dict(
+                event="start",
+                episode_id=eid,
+                task=task,
+                seed=0,
+                index=e,
+                purpose="eval",
+                vehicle=vehicle.name,
+                vehicle_params=vehicle_to_dict(vehicle),
+                dynamics="simple",
+                dr_level=0.0,
+                track=track,
+                steps=STEPS,
+                start_ns=start_ns,
+                control_dt=DT,
+                physics_dt=0.01,
+                clock_mode="lockstep",
+                dtype="float64",
+                label=label,
+                run_id="r",
+            )
             put("episode", String(data=episode_event(**start)))
             for k in range(STEPS + 1):
                 stamp, t = start_ns + k * DT_NS, k * DT
@@ -87,19 +105,45 @@ def write_task_bag(path, task="lissajous", vehicle=QUADROTOR, labels=("pd",), ep
                 q = _quaternion(goal[3] + 0.3 * math.sin(3 * t), 0.2 * math.sin(2 * t))
                 r = quat_rotate(q, offset)
                 p = [goal[i] - r[i] + 0.03 * math.sin(t + i) for i in range(3)]
-                put("odom", fill_odometry(Odometry(), stamp, "base_link", p, q, (0.0,) * 3,
-                                          (0.0,) * 3))
+                put(
+                    "odom",
+                    fill_odometry(Odometry(), stamp, "base_link", p, q, (0.0,) * 3, (0.0,) * 3),
+                )
                 if reference:
-                    put("reference", reference_message(window.goals[0].tolist(),
-                                                       window.rate[0].tolist(), stamp, DT))
+                    put(
+                        "reference",
+                        reference_message(
+                            window.goals[0].tolist(), window.rate[0].tolist(), stamp, DT
+                        ),
+                    )
                 if throws is not None:
                     ball, _, _ = throws.ball_at(t)
-                    put("ball/odom", fill_odometry(Odometry(), stamp, "ball", ball[0].tolist(),
-                                                   (0.0, 0.0, 0.0, 1.0), (0.0,) * 3, (0.0,) * 3))
-            end = dict(event="end", episode_id=eid, status="completed", error=None,
-                       steps_done=STEPS, failed_step=-1, end_ns=start_ns + STEPS * DT_NS,
-                       faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
-                       timing={"wall_s": 1.0}, label=label, index=e, run_id="r")
+                    put(
+                        "ball/odom",
+                        fill_odometry(
+                            Odometry(),
+                            stamp,
+                            "ball",
+                            ball[0].tolist(),
+                            (0.0, 0.0, 0.0, 1.0),
+                            (0.0,) * 3,
+                            (0.0,) * 3,
+                        ),
+                    )
+            end = dict(
+                event="end",
+                episode_id=eid,
+                status="completed",
+                error=None,
+                steps_done=STEPS,
+                failed_step=-1,
+                end_ns=start_ns + STEPS * DT_NS,
+                faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
+                timing={"wall_s": 1.0},
+                label=label,
+                index=e,
+                run_id="r",
+            )
             put("episode", String(data=episode_event(**end)))
             eid += 1
     w.close()
@@ -110,8 +154,11 @@ def first_odometry(bag, label=None, index=0):
     """(position, quaternion) of the first odometry of episode `index` of `label`."""
     b = read_bag(bag, topics=[f"{NS}/odom", f"{NS}/episode"])
     starts = [json.loads(m.data) for _, m in b.get(f"{NS}/episode")]
-    s = next(d for d in starts if d["event"] == "start" and d["index"] == index
-             and (label is None or d["label"] == label))
+    s = next(
+        d
+        for d in starts
+        if d["event"] == "start" and d["index"] == index and (label is None or d["label"] == label)
+    )
     for _, m in b.get(f"{NS}/odom"):
         if m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == s["start_ns"]:
             p, q, _, _ = odometry_arrays(m)
@@ -135,12 +182,14 @@ def test_vehicle_geometry_in_the_world_frame():
     assert np.allclose(level.ee, [1.0, 2.16, 3.0])
     assert np.allclose(level.axes, np.eye(3) * anim.AXIS_LENGTH + [1.0, 2.0, 3.0])
     # yawed by +90 deg: body x -> world y, body y (the arm) -> world -x
-    yawed = anim.vehicle_geometry((0.0, 0.0, 0.0), _quaternion(math.pi / 2, 0.0), 0.12,
-                                  (0.0, 0.16, 0.0))
+    yawed = anim.vehicle_geometry(
+        (0.0, 0.0, 0.0), _quaternion(math.pi / 2, 0.0), 0.12, (0.0, 0.16, 0.0)
+    )
     assert np.allclose(yawed.rotors[0], [0.0, 0.12, 0.0])
     assert np.allclose(yawed.ee, [-0.16, 0.0, 0.0])
-    assert np.allclose(np.linalg.norm(yawed.discs - yawed.rotors[:, None], axis=-1),
-                       anim.ROTOR_RADIUS)
+    assert np.allclose(
+        np.linalg.norm(yawed.discs - yawed.rotors[:, None], axis=-1), anim.ROTOR_RADIUS
+    )
     assert anim.vehicle_geometry((0, 0, 0), (0, 0, 0, 1.0), 0.12).ee is None
 
 
@@ -182,8 +231,9 @@ def test_analyze_animates_every_task(tmp_path, task, vehicle):
         if task.startswith("ball"):
             ball = np.ravel(panel["ball"].get_data_3d())
             assert np.allclose(ball, [0.0, 0.0, 2.0])  # launched 2 m above the start
-            assert np.allclose(flight.goal_w[0], make_throws(parse_task(task), 0, [0])
-                               .crossing_w[0, 0])  # the catch point of throw 0
+            assert np.allclose(
+                flight.goal_w[0], make_throws(parse_task(task), 0, [0]).crossing_w[0, 0]
+            )  # the catch point of throw 0
     finally:
         fig.close()
 
@@ -193,8 +243,24 @@ def test_two_bags_side_by_side_and_controllers_of_one_bag(tmp_path):
     gc = write_task_bag(tmp_path / "GC" / "bag", labels=("GC",))
     both = write_task_bag(tmp_path / "both" / "bag", labels=("GC", "RL"))
     out = tmp_path / "out"
-    assert analyze_main([str(gc), str(both), "--animate", "--episode", "1", "--controllers",
-                         "RL,GC", "--out", str(out), "--size", SMALL]) == 0
+    assert (
+        analyze_main(
+            [
+                str(gc),
+                str(both),
+                "--animate",
+                "--episode",
+                "1",
+                "--controllers",
+                "RL,GC",
+                "--out",
+                str(out),
+                "--size",
+                SMALL,
+            ]
+        )
+        == 0
+    )
     meta, frames = decode_mp4(out / "figures" / "flight_lissajous_episode1.mp4")
     assert meta["size"] == (320, 180) and len(frames) == FRAMES
     flights = anim.load_flights(both, controllers=["RL"], episode=1, bag_label="both")
@@ -271,18 +337,17 @@ def test_benchmark_summary_links_the_first_episode(tmp_path, monkeypatch, no_rep
     assert meta["size"] == (320, 180) and len(frames) == len(ks)
 
 
-
 def test_a_frame_after_the_ball_crossed_draws_without_it(tmp_path, monkeypatch):
     """Past its crossing time the ball is not drawn (NaN): the frame must still draw (the
     benchmark of a ball task crashed there, 'list' object has no attribute 'shape')."""
     import sys
 
-    monkeypatch.setattr(sys.modules[__name__], "STEPS", 100)     # 2 s: throw 0 crosses at 1.53
+    monkeypatch.setattr(sys.modules[__name__], "STEPS", 100)  # 2 s: throw 0 crosses at 1.53
     bag = write_task_bag(tmp_path / "run" / "bag", "ball-1.53", AERIAL_MANIPULATOR)
     flights = anim.load_flights(bag)
     fig = anim.FlightFigure(flights, size=(320, 180))
     try:
-        fig.draw(40)                                  # frame 40 = control step 80, t = 1.6 s
+        fig.draw(40)  # frame 40 = control step 80, t = 1.6 s
         assert np.isnan(np.ravel(fig.panels[0]["ball"].get_data_3d())).all()
         fig.draw(5)
         assert np.isfinite(np.ravel(fig.panels[0]["ball"].get_data_3d())).all()
@@ -310,7 +375,7 @@ def test_three_flights_side_by_side_in_one_row(tmp_path):
     fig = anim.FlightFigure(anim.load_flights(bag), size=(320, 180))
     try:
         boxes = [p["ax"].get_position() for p in fig.panels]
-        assert len({round(b.y0, 6) for b in boxes}) == 1            # one row, no empty cell
+        assert len({round(b.y0, 6) for b in boxes}) == 1  # one row, no empty cell
         assert boxes[0].x1 <= boxes[1].x0 and boxes[1].x1 <= boxes[2].x0
     finally:
         fig.close()
@@ -326,16 +391,35 @@ def test_a_ball_catching_bag_recorded_through_the_nodes(tmp_path):
     from ros_helpers import new_domain, run_cli
 
     steps, size = 60, (320, 180)
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
-                   "gc:GC-Opt-Hover-None", "--episodes", "1", "--steps", str(steps),
-                   "--runs-dir", str(tmp_path), "--name", "b", "--single-process",
-                   "--no-report"], new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--task",
+            "ball-1.53",
+            "--vehicle",
+            "aerial_manipulator",
+            "--controllers",
+            "gc:GC-Opt-Hover-None",
+            "--episodes",
+            "1",
+            "--steps",
+            str(steps),
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "b",
+            "--single-process",
+            "--no-report",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stdout + res.stderr
     bag = tmp_path / "b" / "bag"
     out = tmp_path / "anim"
-    assert analyze_main([str(bag), "--animate", "--out", str(out), "--size",
-                         f"{size[0]}x{size[1]}"]) == 0
+    assert (
+        analyze_main([str(bag), "--animate", "--out", str(out), "--size", f"{size[0]}x{size[1]}"])
+        == 0
+    )
     meta, frames = decode_mp4(out / "figures" / "flight_ball-1.53_episode0.mp4")
     assert meta["size"] == size and len(frames) == steps // 2 + 1
     flights = anim.load_flights(bag)

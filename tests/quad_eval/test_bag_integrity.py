@@ -31,22 +31,58 @@ DT_NS = 20_000_000
 
 
 def _start(eid, index, start_ns, label="pd", clock="lockstep"):
-    return dict(event="start", episode_id=eid, task="lissajous", seed=0, index=index,
-                purpose="eval", vehicle="quadrotor", vehicle_params=vehicle_to_dict(QUADROTOR),
-                dynamics="simple", dr_level=0.0, track="com", steps=STEPS, start_ns=start_ns,
-                control_dt=0.02, physics_dt=0.01, clock_mode=clock, dtype="float64",
-                label=label, run_id="r")
+    return dict(
+        event="start",
+        episode_id=eid,
+        task="lissajous",
+        seed=0,
+        index=index,
+        purpose="eval",
+        vehicle="quadrotor",
+        vehicle_params=vehicle_to_dict(QUADROTOR),
+        dynamics="simple",
+        dr_level=0.0,
+        track="com",
+        steps=STEPS,
+        start_ns=start_ns,
+        control_dt=0.02,
+        physics_dt=0.01,
+        clock_mode=clock,
+        dtype="float64",
+        label=label,
+        run_id="r",
+    )
 
 
 def _end(eid, index, start_ns, label="pd", timing=None):
-    return dict(event="end", episode_id=eid, status="completed", error=None, steps_done=STEPS,
-                failed_step=-1, end_ns=start_ns + STEPS * DT_NS,
-                faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
-                timing=timing or {"wall_s": 1.0}, label=label, index=index, run_id="r")
+    return dict(
+        event="end",
+        episode_id=eid,
+        status="completed",
+        error=None,
+        steps_done=STEPS,
+        failed_step=-1,
+        end_ns=start_ns + STEPS * DT_NS,
+        faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
+        timing=timing or {"wall_s": 1.0},
+        label=label,
+        index=index,
+        run_id="r",
+    )
 
 
-def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timing=None,
-                  velocity_at=None, flush_each=False, run=None, failed_at=None):
+def write_run_bag(
+    path,
+    storage="mcap",
+    episodes=2,
+    close=True,
+    label="pd",
+    timing=None,
+    velocity_at=None,
+    flush_each=False,
+    run=None,
+    failed_at=None,
+):
     """A recorder-like bag: run_metadata (`run`, default only the task), per episode a start
     event, the COM odometry of the episode's initial state held at every control step, an end
     event. `velocity_at` = (episode, step, value) writes an impossible velocity there;
@@ -61,13 +97,17 @@ def write_run_bag(path, storage="mcap", episodes=2, close=True, label="pd", timi
         eps = make_episodes("lissajous", 0, [e], dtype=torch.float64)
         state = eps.initial_state(eps.plant(QUADROTOR))
         t += 1
-        w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(
-            **_start(e, e, start_ns, label)))))
+        w.write_raw(
+            f"{NS}/episode",
+            t,
+            serialize_message(String(data=episode_event(**_start(e, e, start_ns, label)))),
+        )
         for k in range(STEPS + 1):
             s = state
             if velocity_at is not None and velocity_at[:2] == (e, k):
-                s = dataclasses.replace(state, velocity_w=torch.full_like(state.velocity_w,
-                                                                          velocity_at[2]))
+                s = dataclasses.replace(
+                    state, velocity_w=torch.full_like(state.velocity_w, velocity_at[2])
+                )
             com, _ = odometry_pair(s, (0.0, 0.0, 0.0), start_ns + k * DT_NS)
             t += 1
             w.write_raw(f"{NS}/odom", t, serialize_message(com))
@@ -101,7 +141,7 @@ def test_mcap_crcs_are_written_and_valid(tmp_path):
     footer = next(r for r in records if isinstance(r, Footer))
     data = _mcap(tmp_path / "b").read_bytes()
     end = len(data) - 8 - 29
-    assert footer.summary_crc == zlib.crc32(data[footer.summary_start:end + 25])
+    assert footer.summary_crc == zlib.crc32(data[footer.summary_start : end + 25])
     # rosbags' own reader checks the chunk CRCs too, and reads every message
     from rosbags.rosbag2 import Reader
 
@@ -124,7 +164,8 @@ def test_bit_flip_inside_a_closed_bag_is_an_error_and_other_episodes_are_kept(tm
     scored = [r for r in res.rows if r["reward"] != ""]
     assert [r["index"] for r in scored] == [0]
     assert scored[0]["reward"] == pytest.approx(
-        next(r for r in clean.rows if r["index"] == 0)["reward"], rel=0, abs=0)
+        next(r for r in clean.rows if r["index"] == 0)["reward"], rel=0, abs=0
+    )
     assert analyze_main([str(bag), "--out", str(tmp_path / "out")]) == 1
     assert (tmp_path / "out" / "metrics.csv").is_file()
 
@@ -180,15 +221,24 @@ def test_analyze_labels_bags_of_the_same_folder_name_uniquely(tmp_path, capsys):
     assert "| A: gc | 2 |" in out and "| B: gc | 1 |" in out
     rows = (tmp_path / "out" / "metrics.csv").read_text().splitlines()
     assert sum(r.startswith("A,") for r in rows) == 2 and sum(r.startswith("B,") for r in rows) == 1
-    assert analyze_main([str(a), str(b), "--label", "x", "--label", "y", "--out",
-                         str(tmp_path / "o2")]) == 0
+    assert (
+        analyze_main(
+            [str(a), str(b), "--label", "x", "--label", "y", "--out", str(tmp_path / "o2")]
+        )
+        == 0
+    )
     assert "| x: gc |" in capsys.readouterr().out
     assert analyze_main([str(a), str(b), "--label", "x"]) == 2
 
 
 def test_realtime_dropped_commands_latency_and_jitter_are_reported(tmp_path):
-    timing = {"wall_s": 0.2, "dropped_commands": 9, "latency_ms": {"p50": 3.0, "p99": 41.5},
-              "jitter_ms": {"p50": 0.1, "p99": 7.25}, "period_ms": {}}
+    timing = {
+        "wall_s": 0.2,
+        "dropped_commands": 9,
+        "latency_ms": {"p50": 3.0, "p99": 41.5},
+        "jitter_ms": {"p50": 0.1, "p99": 7.25},
+        "period_ms": {},
+    }
     bag = tmp_path / "b"
     write_run_bag(bag, timing=timing)
     res = analyze_bag(bag)
@@ -237,8 +287,11 @@ def _flip_in_odom(file, episode, step, bit=0x10):
         return
     con = sqlite3.connect(file)
     try:
-        rows = [(rid, bytes(data)) for rid, data in con.execute("SELECT id, data FROM messages")
-                if head in bytes(data)]
+        rows = [
+            (rid, bytes(data))
+            for rid, data in con.execute("SELECT id, data FROM messages")
+            if head in bytes(data)
+        ]
         assert len(rows) == 1
         rid, data = rows[0]
         con.execute("UPDATE messages SET data = ? WHERE id = ?", (flipped(data), rid))
@@ -261,8 +314,7 @@ def test_sqlite_bit_flip_is_caught_by_the_recorded_crcs_and_names_the_episode(tm
     assert res.rows[1]["reward"] == "" and len(res.metrics["pd"].reward) == 1
     assert res.rows[0]["reward"] == clean.rows[0]["reward"]
     assert analyze_main([str(bag), "--out", str(tmp_path / "out")]) == 1
-    assert "pd episode 1 (id 1): 1 damaged message" in (tmp_path / "out" / "summary.md"
-                                                        ).read_text()
+    assert "pd episode 1 (id 1): 1 damaged message" in (tmp_path / "out" / "summary.md").read_text()
     # without its CRC file the flip goes through: a wrong number, only a warning
     (bag / "b.db3.crc").unlink()
     blind = analyze_bag(bag)
@@ -293,17 +345,24 @@ def test_killed_recorders_sqlite_bag_with_a_hot_journal_is_read_from_a_copy(tmp_
 
 
 def test_every_expected_episode_gets_a_row_or_a_not_scored_line(tmp_path):
-    run = {"task": "lissajous", "vehicle": "quadrotor", "seed": 0, "controllers": [
-        {"kind": "factory", "source": "x:pd", "label": "pd"}], "episodes": {"first": 0,
-                                                                          "count": 4}}
+    run = {
+        "task": "lissajous",
+        "vehicle": "quadrotor",
+        "seed": 0,
+        "controllers": [{"kind": "factory", "source": "x:pd", "label": "pd"}],
+        "episodes": {"first": 0, "count": 4},
+    }
     bag = tmp_path / "b"
     write_run_bag(bag, episodes=3, flush_each=True, run=run)  # one chunk per episode
     _flip_in_odom(_mcap(bag), 1, 5)  # episode 1's chunk: its start event is lost with it
     res = analyze_bag(bag)
-    assert {r["index"]: r["status"] for r in res.rows} == {0: "completed", 1: "missing",
-                                                           2: "completed", 3: "missing"}
-    assert any("episode 1 of pd: missing from the bag" in e and "damaged" in e
-               for e in res.errors)
+    assert {r["index"]: r["status"] for r in res.rows} == {
+        0: "completed",
+        1: "missing",
+        2: "completed",
+        3: "missing",
+    }
+    assert any("episode 1 of pd: missing from the bag" in e and "damaged" in e for e in res.errors)
     assert any("episode 3 of pd: missing from the bag" in e for e in res.errors)
     assert not any("truncated" in e for e in res.errors)  # every chunk after it was read
     table = write_report([res], tmp_path / "out")

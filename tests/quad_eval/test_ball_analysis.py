@@ -17,11 +17,23 @@ def _record(steps=500, index=2):
     """A vehicle hovering with its end-effector at the start (0, 0, 0.5) m, heading 0."""
     v = load_vehicle("aerial_manipulator")
     com = np.array([0.0, 0.0, 0.5]) - np.array(v.ee_offset)
-    odom = {k: (tuple(com), (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
-            for k in range(steps + 1)}
-    start = {"episode_id": 1, "task": "ball-1.53", "seed": 0, "index": index, "purpose": "eval",
-             "control_dt": DT, "steps": steps, "track": "ee", "start_ns": START_NS,
-             "vehicle_params": vehicle_to_dict(v), "label": "frozen"}
+    odom = {
+        k: (tuple(com), (0.0, 0.0, 0.0, 1.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+        for k in range(steps + 1)
+    }
+    start = {
+        "episode_id": 1,
+        "task": "ball-1.53",
+        "seed": 0,
+        "index": index,
+        "purpose": "eval",
+        "control_dt": DT,
+        "steps": steps,
+        "track": "ee",
+        "start_ns": START_NS,
+        "vehicle_params": vehicle_to_dict(v),
+        "label": "frozen",
+    }
     return EpisodeRecord(start, {"status": "completed"}, odom)
 
 
@@ -29,9 +41,17 @@ def _balls(throws, steps=500, error=0.0):
     msgs = []
     for k in range(steps + 1):
         p, vel, _ = throws.ball_at(k * DT)
-        msgs.append(fill_odometry(Odometry(), START_NS + round(k * DT * 1e9), "ball",
-                                  (p[0] + [error, 0, 0]).tolist(), (0.0, 0.0, 0.0, 1.0),
-                                  vel[0].tolist(), (0.0, 0.0, 0.0)))
+        msgs.append(
+            fill_odometry(
+                Odometry(),
+                START_NS + round(k * DT * 1e9),
+                "ball",
+                (p[0] + [error, 0, 0]).tolist(),
+                (0.0, 0.0, 0.0, 1.0),
+                vel[0].tolist(),
+                (0.0, 0.0, 0.0),
+            )
+        )
     return msgs
 
 
@@ -39,8 +59,9 @@ def test_a_hovering_vehicle_misses_by_the_crossing_distance():
     th = make_throws(BallConfig(time_to_catch=1.53), 0, [2])
     c, warnings = episode_catches(_record(), _balls(th))
     assert warnings == []
-    np.testing.assert_allclose(c["distances"], np.linalg.norm(th.crossing_w[0, :, :2], axis=1),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        c["distances"], np.linalg.norm(th.crossing_w[0, :, :2], axis=1), atol=1e-12
+    )
     assert c["observed"].all()
     np.testing.assert_array_equal(c["caught"], c["distances"] <= 0.04)
     rows = catch_summary({("frozen", "ball-1.53"): [c]})

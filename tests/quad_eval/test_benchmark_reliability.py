@@ -20,8 +20,12 @@ BAG = Path("/runs/r/bag")
 
 
 def _row(eid, status, label="gc", index=None):
-    return {"episode_id": eid, "label": label, "index": eid if index is None else index,
-            "status": status}
+    return {
+        "episode_id": eid,
+        "label": label,
+        "index": eid if index is None else index,
+        "status": status,
+    }
 
 
 def _result(rows, warnings=()):
@@ -29,36 +33,51 @@ def _result(rows, warnings=()):
 
 
 def _end(eid, status="completed", label="gc", end_ns=None):
-    return {"episode_id": eid, "status": status, "label": label, "index": eid,
-            "end_ns": 1000 * (eid + 1) if end_ns is None else end_ns}
+    return {
+        "episode_id": eid,
+        "status": status,
+        "label": label,
+        "index": eid,
+        "end_ns": 1000 * (eid + 1) if end_ns is None else end_ns,
+    }
 
 
 def test_every_episode_that_ran_must_be_whole_in_the_bag():
     # the frozen-recorder case: episode 1 lost odometry, episode 2 is not in the bag at all
-    lacking = (f"bag '{BAG}': episode 1 (gc, index 1) lacks the odometry of 40 control steps "
-               "(first: 3): the recording lost messages — not scored")
+    lacking = (
+        f"bag '{BAG}': episode 1 (gc, index 1) lacks the odometry of 40 control steps "
+        "(first: 3): the recording lost messages — not scored"
+    )
     res = _result([_row(0, "completed"), _row(1, "incomplete_recording")], [lacking, "other"])
     ran = [_end(0), _end(1), _end(2)]
     lost = lost_episodes(res, ran)
     assert len(lost) == 2
     assert lost[0].startswith(f"bag '{BAG}': episode 1 (gc, index 1) ran but the bag lacks")
-    assert lost[1].startswith(f"bag '{BAG}': episode 2 (gc, index 2) ran (completed) but is "
-                              "missing from the bag")
+    assert lost[1].startswith(
+        f"bag '{BAG}': episode 2 (gc, index 2) ran (completed) but is missing from the bag"
+    )
     assert without_lost(res.warnings, lost) == ["other"]  # one line per lost episode
     # an end event the bag lost: the benchmark saw it completed, the bag holds no end
-    assert "holds it as incomplete" in lost_episodes(_result([_row(0, "incomplete")]),
-                                                     [_end(0)])[0]
+    assert "holds it as incomplete" in lost_episodes(_result([_row(0, "incomplete")]), [_end(0)])[0]
     # an expected episode without a start event is already an error of the bag: named once
     missing = {"episode_id": "", "label": "gc", "index": 2, "status": "missing"}
     assert len(lost_episodes(_result(res.rows + [missing]), ran)) == 1
     # a corrupt episode is already an error of the bag (not named twice), a whole one is fine
-    assert lost_episodes(_result([_row(0, "corrupt"), _row(1, "failed")]),
-                         [_end(0), _end(1, "failed")]) == []
+    assert (
+        lost_episodes(
+            _result([_row(0, "corrupt"), _row(1, "failed")]), [_end(0), _end(1, "failed")]
+        )
+        == []
+    )
 
 
 def test_analyze_names_the_episodes_the_bag_shows_were_lost():
-    rows = [_row(0, "completed"), _row(2, "incomplete"), _row(3, "incomplete_recording"),
-            _row(4, "incomplete")]
+    rows = [
+        _row(0, "completed"),
+        _row(2, "incomplete"),
+        _row(3, "incomplete_recording"),
+        _row(4, "incomplete"),
+    ]
     lost = lost_episodes(_result(rows))
     assert len(lost) == 3
     assert "episode 1 is missing" in lost[0]
@@ -72,10 +91,10 @@ def test_analyze_names_the_episodes_the_bag_shows_were_lost():
 def test_the_recorder_has_caught_up_only_with_the_last_message_of_the_last_episode():
     ends = {0: _end(0), 1: _end(1, end_ns=5000)}
     assert recorder_lag({"last_end_id": -1, "odom_ns": -1}, {}) is None
-    assert "end event of episode 1 of gc" in recorder_lag({"last_end_id": 0, "odom_ns": 9000},
-                                                          ends)
+    assert "end event of episode 1 of gc" in recorder_lag({"last_end_id": 0, "odom_ns": 9000}, ends)
     assert "last odometry of episode 1 of gc (stamp 5000 ns)" in recorder_lag(
-        {"last_end_id": 1, "odom_ns": 4980}, ends)
+        {"last_end_id": 1, "odom_ns": 4980}, ends
+    )
     assert recorder_lag({"last_end_id": 1, "odom_ns": 5000}, ends) is None
 
 
@@ -89,7 +108,8 @@ def test_stale_commands_fail_a_lockstep_episode():
 def test_the_silent_node_is_named_not_guessed():
     end = _end(3, "aborted", end_ns=7000) | {
         "error": "no command on /quad/cmd_wrench for control step 3 within 1.0 s (controller "
-                 "silent or dead?)"}
+        "silent or dead?)"
+    }
     frozen_reference = abort_reason(end, 6980, "trajectory_node", "gc_node")
     assert "trajectory_node silent or dead?" in frozen_reference
     assert "controller silent" not in frozen_reference
@@ -97,8 +117,15 @@ def test_the_silent_node_is_named_not_guessed():
 
 
 def test_no_latency_samples_is_said_not_zero():
-    timing = [{"label": "gc", "dropped_commands": 9, "control_steps": 10,
-               "dropped_fraction": 0.9, "latency_p99_ms": None}]
+    timing = [
+        {
+            "label": "gc",
+            "dropped_commands": 9,
+            "control_steps": 10,
+            "dropped_fraction": 0.9,
+            "latency_p99_ms": None,
+        }
+    ]
     (line,) = dropped_failures(timing, 0.01)
     assert "no latency samples" in line and "0.0 ms" not in line
     (line,) = dropped_failures([timing[0] | {"latency_p99_ms": 31.25}], 0.01)
@@ -110,8 +137,7 @@ def test_a_run_folder_without_a_bag_is_not_reused(tmp_path, capsys):
     run = tmp_path / "r"
     run.mkdir()
     (run / "metrics.csv").write_text("keep me\n")
-    code = benchmark_cli.main(["--runs-dir", str(tmp_path), "--name", "r", "--controllers",
-                               "gc"])
+    code = benchmark_cli.main(["--runs-dir", str(tmp_path), "--name", "r", "--controllers", "gc"])
     err = capsys.readouterr().err
     assert code == 1 and "exists already and is not empty" in err and len(err.splitlines()) == 1
     assert (run / "metrics.csv").read_text() == "keep me\n"
@@ -161,7 +187,9 @@ def test_node_environment_keeps_discovery_local_and_dds_on_loopback(tmp_path):
     assert "<address>127.0.0.1</address>" in xml and "<type>SHM</type>" in xml
     assert "<useBuiltinTransports>false</useBuiltinTransports>" in xml
     # what the user chose is kept
-    mine = node_environment({"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET",
-                             "FASTDDS_DEFAULT_PROFILES_FILE": "/my.xml"}, tmp_path / "x")
+    mine = node_environment(
+        {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "FASTDDS_DEFAULT_PROFILES_FILE": "/my.xml"},
+        tmp_path / "x",
+    )
     assert mine["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
     assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in mine and not (tmp_path / "x").exists()

@@ -20,7 +20,7 @@ def test_check_verdicts_follow_the_prediction():
     assert claims.check_verdict("b", "a") == "refuted"
     assert claims.check_verdict("not significant", "a") == "inconclusive"
     assert claims.check_verdict("mixed", "b") == "inconclusive"
-    assert claims.check_verdict("not significant", "not a") == "confirmed"   # level is enough
+    assert claims.check_verdict("not significant", "not a") == "confirmed"  # level is enough
     assert claims.check_verdict("a", "not a") == "refuted"
     assert claims.claim_verdict(["confirmed", "refuted"]) == "refuted"
     assert claims.claim_verdict(["confirmed", "inconclusive"]) == "inconclusive"
@@ -29,17 +29,27 @@ def test_check_verdicts_follow_the_prediction():
 
 
 def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
-    best = _result("best", [
-        ("RL vs GC (Opt, Liss, FF), quadrotor", "reward",
-         _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", 0.457, 0.374, 0.546, 1e-9)),
-        ("RL vs GC (Opt, Liss, FF), aerial_manipulator", "reward",
-         _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", -0.2, -0.4, 0.01, 0.2)),
-    ])
+    best = _result(
+        "best",
+        [
+            (
+                "RL vs GC (Opt, Liss, FF), quadrotor",
+                "reward",
+                _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", 0.457, 0.374, 0.546, 1e-9),
+            ),
+            (
+                "RL vs GC (Opt, Liss, FF), aerial_manipulator",
+                "reward",
+                _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", -0.2, -0.4, 0.01, 0.2),
+            ),
+        ],
+    )
     rows = {r["number"]: r for r in claims.claim_rows([best])}
     assert rows[5]["verdict"] == "confirmed"
-    assert rows[5]["statistic"][0] == ("RL-Opt-Liss-FF − GC-Opt-Liss-FF: +0.457 [+0.374, +0.546],"
-                                       " Holm p < 1e-6 → confirmed")
-    assert rows[1]["verdict"] == "not run"              # the ablation did not run
+    assert rows[5]["statistic"][0] == (
+        "RL-Opt-Liss-FF − GC-Opt-Liss-FF: +0.457 [+0.374, +0.546], Holm p < 1e-6 → confirmed"
+    )
+    assert rows[1]["verdict"] == "not run"  # the ablation did not run
     assert rows[6]["verdict"] == "not tested" and "figure" in rows[6]["tests"][0]
     table = claims.claims_markdown([best])
     assert table.count("\n") == 2 + len(claims.CLAIMS)

@@ -53,16 +53,16 @@ def test_step_and_score_equals_step_point_state_and_errors(model, dtype):
     g = torch.Generator().manual_seed(2)
     command = (torch.rand(state.num, 4, generator=g, dtype=torch.float64) * 2 - 0.5).to(dtype)
     command[:, 0] = command[:, 0].abs() * 30
-    command[5] = float("nan")                         # fails: state frozen, flagged
+    command[5] = float("nan")  # fails: state frozen, flagged
     config = DynamicsConfig(model=model)
     offset = plant.ee_offset_b
-    new, point, errors = step_and_score(plant, state, command, config, 2, eps.trajectory,
-                                        t + 0.02, offset)
+    new, point, errors = step_and_score(
+        plant, state, command, config, 2, eps.trajectory, t + 0.02, offset
+    )
     ref = step(plant, state, command, config, 2)
     ref_point = point_state(ref, offset)
     ref_errors = tracking_errors(ref_point, eps.trajectory.window(t + 0.02, 0, 0.02))
-    for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed",
-                 "failed"):
+    for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed", "failed"):
         assert torch.equal(getattr(new, name), getattr(ref, name)), name
     assert bool(new.failed[5]) and int(new.failed.sum()) == 1
     _equal_points(point, ref_point)
@@ -74,8 +74,9 @@ def test_rollout_scores_as_the_loop_of_separate_kernels():
     """50 control steps of GC on the manipulator (EE tracked, realistic dynamics, DR), float64:
     the fused rollout's per-episode metrics equal those of the separate-kernel loop."""
     vehicle, dtype, n, steps = AERIAL_MANIPULATOR, torch.float64, 24, 50
-    config = RolloutConfig(vehicle, dynamics=DynamicsConfig(model="realistic"), dr_level=0.3,
-                           steps=steps)
+    config = RolloutConfig(
+        vehicle, dynamics=DynamicsConfig(model="realistic"), dr_level=0.3, steps=steps
+    )
     eps = make_episodes("lissajous", 2, range(n), dtype=dtype)
     ctrl = build_controller("gc", "GC-Opt-Liss-FF", vehicle, dtype=dtype)
     fused = rollout(ctrl, eps, config).metrics
@@ -87,8 +88,12 @@ def test_rollout_scores_as_the_loop_of_separate_kernels():
         t = torch.full((n,), k * 0.02, dtype=dtype)
         command = ctrl.act(observe(state, plant.ee_offset_b, eps.trajectory.window(t), t))
         state = step(plant, state, command, config.dynamics, 2)
-        acc.add(tracking_errors(point_state(state, plant.ee_offset_b),
-                                eps.trajectory.window(t + 0.02, 0)), state.failed)
+        acc.add(
+            tracking_errors(
+                point_state(state, plant.ee_offset_b), eps.trajectory.window(t + 0.02, 0)
+            ),
+            state.failed,
+        )
     separate = acc.result()
     for name in ("reward", "pos_rmse", "yaw_rmse", "failed"):
         assert torch.equal(getattr(fused, name), getattr(separate, name)), name
@@ -106,18 +111,20 @@ def test_one_launch_accumulator_equals_the_torch_one(dtype):
     n, steps = 9, 30
     g = torch.Generator().manual_seed(7)
     fast = EpisodeAccumulator(n, ObjectiveConfig(kernel="linear", delta_p=0.3))
-    torch_path = EpisodeAccumulator(n, ObjectiveConfig(kernel="linear", delta_p=0.3),
-                                    keep_history=True)
+    torch_path = EpisodeAccumulator(
+        n, ObjectiveConfig(kernel="linear", delta_p=0.3), keep_history=True
+    )
     for k in range(steps):
         e = (torch.randn(n, 10, generator=g, dtype=torch.float64) * 0.5).to(dtype)
-        e[0, 0] = 4.0 + k                       # crosses 10 m at k = 6
+        e[0, 0] = 4.0 + k  # crosses 10 m at k = 6
         if k == 11:
             e[1, 3] = float("nan")
         failed_state = torch.zeros(n, dtype=torch.bool)
         failed_state[2] = k >= 20
         errors = StepErrors(e[:, 0:3], e[:, 3], e[:, 4:7], e[:, 7:10])
-        torch.testing.assert_close(fast.add(errors, failed_state),
-                                   torch_path.add(errors, failed_state), rtol=1e-12, atol=0)
+        torch.testing.assert_close(
+            fast.add(errors, failed_state), torch_path.add(errors, failed_state), rtol=1e-12, atol=0
+        )
     a, b = fast.result(), torch_path.result()
     assert a.failed[:3].all() and not a.failed[3:].any()
     assert fast.failed_step[:3].tolist() == [6, 11, 20] == torch_path.failed_step[:3].tolist()

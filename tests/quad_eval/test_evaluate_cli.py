@@ -11,23 +11,53 @@ from quad_eval.controllers import build_controller
 from quad_eval.metrics_csv import COLUMNS
 from quad_sim.vehicles import QUADROTOR
 
-SUMMARY_KEYS = {"episodes", "reward_mean", "reward_std", "pos_rmse_mean", "pos_rmse_std",
-                "yaw_rmse_mean", "yaw_rmse_std", "failures"}
+SUMMARY_KEYS = {
+    "episodes",
+    "reward_mean",
+    "reward_std",
+    "pos_rmse_mean",
+    "pos_rmse_std",
+    "yaw_rmse_mean",
+    "yaw_rmse_std",
+    "failures",
+}
 
 
 def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):
     out = tmp_path / "run"
-    rc = evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--task", "hover",
-                            "--vehicle", "aerial_manipulator", "--dynamics", "realistic",
-                            "--dr", "0.2", "--episodes", "3", "--seed", "7", "--out", str(out),
-                            "--steps", "60", "--no-progress"])
+    rc = evaluate_cli.main(
+        [
+            "--controller",
+            "gc",
+            "--gains",
+            "GC-Man",
+            "--task",
+            "hover",
+            "--vehicle",
+            "aerial_manipulator",
+            "--dynamics",
+            "realistic",
+            "--dr",
+            "0.2",
+            "--episodes",
+            "3",
+            "--seed",
+            "7",
+            "--out",
+            str(out),
+            "--steps",
+            "60",
+            "--no-progress",
+        ]
+    )
     assert rc == 0
     rows = list(csv.DictReader(open(out / "metrics.csv")))
     assert [r["index"] for r in rows] == ["0", "1", "2"]
     assert list(rows[0]) == list(COLUMNS)
-    assert {(r["run"], r["label"], r["task"], r["seed"], r["purpose"], r["dynamics"],
-             r["dr_level"]) for r in rows} == {("run", "GC-Man", "hover", "7", "eval",
-                                                "realistic", "0.2")}
+    assert {
+        (r["run"], r["label"], r["task"], r["seed"], r["purpose"], r["dynamics"], r["dr_level"])
+        for r in rows
+    } == {("run", "GC-Man", "hover", "7", "eval", "realistic", "0.2")}
     summary = json.loads((out / "summary.json").read_text())
     assert set(summary) == SUMMARY_KEYS and summary["episodes"] == 3
     run = json.loads((out / "run.json").read_text())
@@ -42,11 +72,25 @@ def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):
 
 def test_gains_file_and_shipped_name_give_the_same_result(tmp_path):
     from quad_gc.gains import find_gains
+
     path = find_gains("GC-Man", "quadrotor")
     res = []
     for i, src in enumerate(("GC-Man", str(path))):
-        evaluate_cli.main(["--controller", "gc", "--gains", src, "--episodes", "2", "--steps", "20",
-                           "--out", str(tmp_path / str(i)), "--no-progress"])
+        evaluate_cli.main(
+            [
+                "--controller",
+                "gc",
+                "--gains",
+                src,
+                "--episodes",
+                "2",
+                "--steps",
+                "20",
+                "--out",
+                str(tmp_path / str(i)),
+                "--no-progress",
+            ]
+        )
         res.append(json.loads((tmp_path / str(i) / "summary.json").read_text())["reward_mean"])
     assert res[0] == res[1]
 
@@ -59,13 +103,30 @@ def test_point_com_scores_the_manipulators_centre_of_mass(tmp_path):
     rewards = {}
     for point in ("com", None):
         out = tmp_path / str(point)
-        evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--vehicle",
-                           "aerial_manipulator", "--episodes", "2", "--steps", "20",
-                           "--dr-level", "0.2", "--out", str(out), "--no-progress"]
-                          + (["--point", point] if point else []))
+        evaluate_cli.main(
+            [
+                "--controller",
+                "gc",
+                "--gains",
+                "GC-Man",
+                "--vehicle",
+                "aerial_manipulator",
+                "--episodes",
+                "2",
+                "--steps",
+                "20",
+                "--dr-level",
+                "0.2",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+            + (["--point", point] if point else [])
+        )
         rewards[point] = json.loads((out / "summary.json").read_text())["reward_mean"]
-    cond = Condition("aerial_manipulator", "lissajous", dr_level=0.2, episodes=2, steps=20,
-                     point="com")
+    cond = Condition(
+        "aerial_manipulator", "lissajous", dr_level=0.2, episodes=2, steps=20, point="com"
+    )
     ref = evaluate(build_controller("gc", "GC-Man", cond.vehicle_params), cond).summary()
     assert rewards["com"] == pytest.approx(ref["reward_mean"], rel=1e-12)
     assert abs(rewards["com"] - rewards[None]) > 1e-3
@@ -73,30 +134,49 @@ def test_point_com_scores_the_manipulators_centre_of_mass(tmp_path):
 
 def test_cli_errors_are_clear(tmp_path, capsys):
     with pytest.raises(SystemExit):
-        evaluate_cli.main(["--controller", "gc", "--out", str(tmp_path)])     # no --gains
-    assert evaluate_cli.main(["--controller", "gc", "--gains",
-                              str(__import__("quad_gc.gains").gains.find_gains("GC-Man",
-                                                                               "quadrotor")),
-                              "--vehicle", "aerial_manipulator", "--episodes", "1", "--steps",
-                              "2", "--out", str(tmp_path), "--no-progress"]) == 2
+        evaluate_cli.main(["--controller", "gc", "--out", str(tmp_path)])  # no --gains
+    assert (
+        evaluate_cli.main(
+            [
+                "--controller",
+                "gc",
+                "--gains",
+                str(__import__("quad_gc.gains").gains.find_gains("GC-Man", "quadrotor")),
+                "--vehicle",
+                "aerial_manipulator",
+                "--episodes",
+                "1",
+                "--steps",
+                "2",
+                "--out",
+                str(tmp_path),
+                "--no-progress",
+            ]
+        )
+        == 2
+    )
     assert "made for vehicle 'quadrotor', not 'aerial_manipulator'" in capsys.readouterr().err
     with pytest.raises(ValueError, match="unknown controller kind"):
         build_controller("lqr", "x", QUADROTOR)
 
 
 # ----------------------------------------------------------------------------- issue 11
-@pytest.mark.parametrize("extra, needle", [
-    (["--seed", str(10**20)], "--seed"),
-    (["--seed", "-1"], "--seed"),
-    (["--episodes", "1000000000000"], "--episodes"),
-    (["--steps", "0"], "--steps"),
-    (["--dr", "5"], "--dr"),
-    (["--device", "banana"], "--device"),
-])
+@pytest.mark.parametrize(
+    "extra, needle",
+    [
+        (["--seed", str(10**20)], "--seed"),
+        (["--seed", "-1"], "--seed"),
+        (["--episodes", "1000000000000"], "--episodes"),
+        (["--steps", "0"], "--steps"),
+        (["--dr", "5"], "--dr"),
+        (["--device", "banana"], "--device"),
+    ],
+)
 def test_out_of_range_options_are_one_line(tmp_path, capsys, extra, needle):
     with pytest.raises(SystemExit) as exc:
-        evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--out", str(tmp_path),
-                           *extra])
+        evaluate_cli.main(
+            ["--controller", "gc", "--gains", "GC-Man", "--out", str(tmp_path), *extra]
+        )
     assert exc.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert needle in err[-1] and "Traceback" not in "".join(err)
@@ -106,8 +186,21 @@ def test_output_path_errors_are_one_line(tmp_path, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     for out, needle in ((blocker, "is not a folder"), (blocker / "sub", "cannot write there")):
-        code = evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--episodes", "1",
-                                  "--steps", "2", "--out", str(out), "--no-progress"])
+        code = evaluate_cli.main(
+            [
+                "--controller",
+                "gc",
+                "--gains",
+                "GC-Man",
+                "--episodes",
+                "1",
+                "--steps",
+                "2",
+                "--out",
+                str(out),
+                "--no-progress",
+            ]
+        )
         err = capsys.readouterr().err.strip()
         assert code == 2 and len(err.splitlines()) == 1 and needle in err, err
 
@@ -133,8 +226,9 @@ def test_bad_policy_files_are_one_line(tmp_path, capsys):
         b["network"]["num_actions"] = 3
         last = max(k for k in b["state_dict"] if k.startswith("mlp.") and k.endswith("weight"))
         b["state_dict"][last] = b["state_dict"][last][:3]
-        b["state_dict"][last.replace("weight", "bias")] = \
-            b["state_dict"][last.replace("weight", "bias")][:3]
+        b["state_dict"][last.replace("weight", "bias")] = b["state_dict"][
+            last.replace("weight", "bias")
+        ][:3]
 
     def wrong_shape(b):
         b["state_dict"]["mlp.0.weight"] = b["state_dict"]["mlp.0.weight"][:, :5]
@@ -150,8 +244,21 @@ def test_bad_policy_files_are_one_line(tmp_path, capsys):
         _policy_variant(tmp_path, "nan", nan_weights): "non-finite values in the weights",
     }
     for path, needle in cases.items():
-        code = evaluate_cli.main(["--controller", "rl", "--policy", str(path), "--episodes", "1",
-                                  "--steps", "2", "--out", str(tmp_path / "o"), "--no-progress"])
+        code = evaluate_cli.main(
+            [
+                "--controller",
+                "rl",
+                "--policy",
+                str(path),
+                "--episodes",
+                "1",
+                "--steps",
+                "2",
+                "--out",
+                str(tmp_path / "o"),
+                "--no-progress",
+            ]
+        )
         err = capsys.readouterr().err.strip()
         assert code == 2 and len(err.splitlines()) == 1 and needle in err, (path, err)
         assert str(path) in err
@@ -160,8 +267,14 @@ def test_bad_policy_files_are_one_line(tmp_path, capsys):
 def test_an_undefined_rmse_is_written_as_null_strict_json():
     """Every episode failed: the RMSE statistics are undefined; summary.json says null, not
     NaN (which is not JSON)."""
-    summary = {"reward_mean": -100.0, "pos_rmse_mean": float("nan"),
-               "pos_rmse_iqr": [float("nan"), float("nan")]}
+    summary = {
+        "reward_mean": -100.0,
+        "pos_rmse_mean": float("nan"),
+        "pos_rmse_iqr": [float("nan"), float("nan")],
+    }
     text = json.dumps(evaluate_cli.strict_json(summary), allow_nan=False)
-    assert json.loads(text) == {"reward_mean": -100.0, "pos_rmse_mean": None,
-                                "pos_rmse_iqr": [None, None]}
+    assert json.loads(text) == {
+        "reward_mean": -100.0,
+        "pos_rmse_mean": None,
+        "pos_rmse_iqr": [None, None],
+    }

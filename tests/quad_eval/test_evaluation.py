@@ -23,21 +23,36 @@ def _fields(m):
     return (m.reward, m.pos_rmse, m.yaw_rmse, m.failed)
 
 
-@pytest.mark.parametrize("vehicle,dtype", [(QUADROTOR, torch.float32),
-                                           (AERIAL_MANIPULATOR, torch.float64)])
+@pytest.mark.parametrize(
+    "vehicle,dtype", [(QUADROTOR, torch.float32), (AERIAL_MANIPULATOR, torch.float64)]
+)
 def test_evaluate_equals_the_hand_built_rollout_to_the_bit(vehicle, dtype):
     """evaluate() is the rollout callers used to assemble by hand (episodes, plant, DR,
     dynamics, objective), bit for bit."""
-    cond = Condition(vehicle.name, "lissajous", dynamics="realistic", dr_level=0.2,
-                     purpose="val", seed=3, episodes=6, steps=STEPS,
-                     objective=ObjectiveConfig(delta_p=0.2), also_delta_p=(0.8,),
-                     dtype=str(dtype).removeprefix("torch."))
-    new = evaluate(build_controller("gc", "GC-Man", vehicle, dtype=dtype), cond,
-                   keep_history=True)
+    cond = Condition(
+        vehicle.name,
+        "lissajous",
+        dynamics="realistic",
+        dr_level=0.2,
+        purpose="val",
+        seed=3,
+        episodes=6,
+        steps=STEPS,
+        objective=ObjectiveConfig(delta_p=0.2),
+        also_delta_p=(0.8,),
+        dtype=str(dtype).removeprefix("torch."),
+    )
+    new = evaluate(build_controller("gc", "GC-Man", vehicle, dtype=dtype), cond, keep_history=True)
     eps = make_episodes("lissajous", 3, range(6), purpose="val", dtype=dtype)
-    cfg = RolloutConfig(vehicle=vehicle, dynamics=DynamicsConfig(model="realistic"),
-                        dr_level=0.2, objective=ObjectiveConfig(delta_p=0.2), steps=STEPS,
-                        keep_history=True, also_delta_p=(0.8,))
+    cfg = RolloutConfig(
+        vehicle=vehicle,
+        dynamics=DynamicsConfig(model="realistic"),
+        dr_level=0.2,
+        objective=ObjectiveConfig(delta_p=0.2),
+        steps=STEPS,
+        keep_history=True,
+        also_delta_p=(0.8,),
+    )
     with torch.inference_mode():
         old = rollout(build_controller("gc", "GC-Man", vehicle, dtype=dtype), eps, cfg)
     for a, b in zip(_fields(new.metrics), _fields(old.metrics), strict=True):
@@ -56,8 +71,9 @@ def test_summary_records_the_condition():
     assert s["episodes"] == 3 and s["steps"] == 20 and s["seed"] == 1
     assert (s["task"], s["purpose"], s["point"], s["dr_level"]) == ("hover", "eval", "com", 0.0)
     assert s["delta_p"] == 0.1 and s["failures"] == 0
-    assert s["reward_mean"] == pytest.approx(float(result.metrics.reward.double().mean()),
-                                             rel=1e-12)
+    assert s["reward_mean"] == pytest.approx(
+        float(result.metrics.reward.double().mean()), rel=1e-12
+    )
 
 
 def test_the_tracked_point_defaults_to_the_end_effector_of_a_manipulator_only():
@@ -67,11 +83,14 @@ def test_the_tracked_point_defaults_to_the_end_effector_of_a_manipulator_only():
     assert Condition("quadrotor").tracked_point == "com"
     # tracking the COM of the manipulator starts and scores the COM, not the end-effector
     ctrl = build_controller("gc", "GC-Man", AERIAL_MANIPULATOR)
-    ee = evaluate(ctrl, Condition("aerial_manipulator", "hover", episodes=2, steps=1),
-                  keep_history=True)
-    com = evaluate(build_controller("gc", "GC-Man", AERIAL_MANIPULATOR),
-                   Condition("aerial_manipulator", "hover", episodes=2, steps=1, point="com"),
-                   keep_history=True)
+    ee = evaluate(
+        ctrl, Condition("aerial_manipulator", "hover", episodes=2, steps=1), keep_history=True
+    )
+    com = evaluate(
+        build_controller("gc", "GC-Man", AERIAL_MANIPULATOR),
+        Condition("aerial_manipulator", "hover", episodes=2, steps=1, point="com"),
+        keep_history=True,
+    )
     start = make_episodes("hover", 0, range(2)).position_offset.norm(dim=1).double()
     # both start with the tracked point at the same offset from g(0): step-1 errors are close
     # to it, and the two starts differ by the arm (0.16 m), so the COM positions differ
@@ -93,33 +112,39 @@ def test_repeats_batch_several_gain_sets_like_separate_evaluations():
 
 
 def test_ball_batches_every_time_to_catch_in_task_order():
-    cond = Condition("aerial_manipulator", "ball", episodes=2, times_to_catch=(0.79, 1.53),
-                     steps=30)
+    cond = Condition(
+        "aerial_manipulator", "ball", episodes=2, times_to_catch=(0.79, 1.53), steps=30
+    )
     eps = cond.make_episodes()
     assert eps.task == "ball" and eps.num == 4
     alone = task_episodes("ball-1.53", 0, range(2))
     assert torch.equal(eps.position_offset[2:], alone.position_offset)
     ctrl = build_controller("gc", "GC-Man", AERIAL_MANIPULATOR)
     both = evaluate(ctrl, cond).metrics.reward[2:]
-    one = evaluate(build_controller("gc", "GC-Man", AERIAL_MANIPULATOR),
-                   dataclasses.replace(cond, task="ball-1.53")).metrics.reward
+    one = evaluate(
+        build_controller("gc", "GC-Man", AERIAL_MANIPULATOR),
+        dataclasses.replace(cond, task="ball-1.53"),
+    ).metrics.reward
     assert torch.equal(both, one)
     assert Condition("aerial_manipulator", "ball").control_steps == 500
 
 
-@pytest.mark.parametrize("changes,message", [
-    (dict(purpose="train"), "Condition.purpose must be one of"),
-    (dict(dr_level=1.0), "Condition.dr_level must be in [0, 1)"),
-    (dict(point="tip"), "Condition.point must be one of"),
-    (dict(episodes=0), "Condition.episodes must be an integer >= 1"),
-    (dict(seed=-1), "Condition.seed must be an integer >= 0"),
-    (dict(steps=2.5), "Condition.steps must be an integer >= 1"),
-    (dict(task="circle"), "Condition.task must be one of"),
-    (dict(dynamics="rigid"), "Condition.dynamics must be one of"),
-    (dict(dtype="float16"), "Condition.dtype must be one of"),
-    (dict(also_delta_p=(0.0,)), "Condition.also_delta_p must hold positive"),
-    (dict(objective=0.1), "Condition.objective must be an ObjectiveConfig"),
-])
+@pytest.mark.parametrize(
+    "changes,message",
+    [
+        (dict(purpose="train"), "Condition.purpose must be one of"),
+        (dict(dr_level=1.0), "Condition.dr_level must be in [0, 1)"),
+        (dict(point="tip"), "Condition.point must be one of"),
+        (dict(episodes=0), "Condition.episodes must be an integer >= 1"),
+        (dict(seed=-1), "Condition.seed must be an integer >= 0"),
+        (dict(steps=2.5), "Condition.steps must be an integer >= 1"),
+        (dict(task="circle"), "Condition.task must be one of"),
+        (dict(dynamics="rigid"), "Condition.dynamics must be one of"),
+        (dict(dtype="float16"), "Condition.dtype must be one of"),
+        (dict(also_delta_p=(0.0,)), "Condition.also_delta_p must hold positive"),
+        (dict(objective=0.1), "Condition.objective must be an ObjectiveConfig"),
+    ],
+)
 def test_a_bad_condition_is_one_clear_error(changes, message):
     with pytest.raises(ValueError) as exc:
         Condition(**changes)
@@ -128,8 +153,9 @@ def test_a_bad_condition_is_one_clear_error(changes, message):
 
 def test_a_controller_of_another_dtype_is_refused():
     ctrl = build_controller("gc", "GC-Man", QUADROTOR, dtype=torch.float64)
-    with pytest.raises(ValueError, match="controller computes in torch.float64 but "
-                                         "Condition.dtype is 'float32'"):
+    with pytest.raises(
+        ValueError, match="controller computes in torch.float64 but Condition.dtype is 'float32'"
+    ):
         evaluate(ctrl, Condition(episodes=1, steps=1))
     with pytest.raises(TypeError, match="condition must be a quad_eval.evaluation.Condition"):
         evaluate(ctrl, {"vehicle": "quadrotor"})

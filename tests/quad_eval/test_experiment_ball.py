@@ -46,8 +46,9 @@ def test_a_vehicle_that_stays_put_under_chained_throws_misses_by_their_crossing_
     """The former geometry: each ball leaves from above the previous crossing point, so a
     vehicle that does not move misses by the running sum of the throws' displacements."""
     v = load_vehicle("aerial_manipulator")
-    d = evaluate_ball(Frozen(v), v, [1.09], 4, dtype=torch.float64, distances=True,
-                      throw_origin="previous")[1.09]
+    d = evaluate_ball(
+        Frozen(v), v, [1.09], 4, dtype=torch.float64, distances=True, throw_origin="previous"
+    )[1.09]
     th = make_throws(BallConfig(time_to_catch=1.09, throw_origin="previous"), 0, range(4))
     np.testing.assert_allclose(d, np.linalg.norm(th.crossing_w[..., :2], axis=2), atol=1e-9)
     summed = np.cumsum(th.velocity_w[..., :2] * 1.09, axis=1)
@@ -74,6 +75,6 @@ def test_the_approach_of_a_known_path_gives_its_crossing_and_overshoot():
     tau, e, dist = along_track(times, ee, th)
     assert e.shape == (100, 101) and np.allclose(e[:, 0], 1.0)
     s = approach_summary(tau, e, dist)
-    assert s["first_zero_crossing_s"] == 0.46          # the first sample past 0.4545 s
+    assert s["first_zero_crossing_s"] == 0.46  # the first sample past 0.4545 s
     assert s["peak_overshoot"] == pytest.approx(0.10, abs=1e-9)
     assert s["never_crossing"] == 0

@@ -40,7 +40,7 @@ def test_wilcoxon_is_exact_on_small_samples():
     assert wilcoxon_signed_rank(darwin) == pytest.approx(_exact_two_sided_p(darwin), rel=1e-12)
     assert wilcoxon_signed_rank(darwin) == pytest.approx(0.041260, abs=5e-6)
     assert wilcoxon_signed_rank(np.zeros(20)) == 1.0
-    assert wilcoxon_signed_rank([np.nan, 0.0, 3.0]) == 1.0      # one non-zero pair: no evidence
+    assert wilcoxon_signed_rank([np.nan, 0.0, 3.0]) == 1.0  # one non-zero pair: no evidence
 
 
 def test_wilcoxon_large_samples_use_the_normal_approximation_with_corrections():
@@ -69,8 +69,7 @@ def test_scipy_results_for_a_fixed_sample_are_pinned():
     assert (lo, hi) == pytest.approx(PINNED_CI, rel=1e-9)
     # the percentile bootstrap: the 2.5 and 97.5 % quantiles of 2000 resampled means
     idx = np.random.default_rng(7).integers(0, d.size, size=(2000, d.size))
-    assert (lo, hi) == pytest.approx(tuple(np.quantile(d[idx].mean(1), [0.025, 0.975])),
-                                     rel=1e-12)
+    assert (lo, hi) == pytest.approx(tuple(np.quantile(d[idx].mean(1), [0.025, 0.975])), rel=1e-12)
 
 
 def test_wilcoxon_size_under_h0_and_power_under_a_shift():
@@ -99,11 +98,11 @@ def test_holm_adjustment():
 def test_verdicts_orient_rmse_and_reward():
     rng = np.random.default_rng(2)
     base = rng.uniform(0.1, 0.5, 500)
-    better = base - 0.05 + 0.01 * rng.standard_normal(500)       # a: lower RMSE
+    better = base - 0.05 + 0.01 * rng.standard_normal(500)  # a: lower RMSE
     t = holm([paired_test("A", "B", "pos_rmse", better, base, rng)])[0]
     assert t.winner == "A" and t.mean_diff == pytest.approx(0.05, abs=0.005)
     t = holm([paired_test("A", "B", "reward", better, base, rng)])[0]
-    assert t.winner == "B"                                       # lower reward loses
+    assert t.winner == "B"  # lower reward loses
     same = base + 0.01 * rng.standard_normal(500)
     t = holm([paired_test("A", "B", "reward", same, base, rng)])[0]
     assert t.winner is None

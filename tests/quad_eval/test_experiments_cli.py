@@ -22,12 +22,13 @@ def no_policies(monkeypatch, tmp_path):
     monkeypatch.setattr(quad_rl.policy, "policy_search_dirs", lambda: [empty])
 
 
-def test_missing_policy_is_an_error_naming_it_and_its_training_command(no_policies, tmp_path,
-                                                                       capsys):
+def test_missing_policy_is_an_error_naming_it_and_its_training_command(
+    no_policies, tmp_path, capsys
+):
     rc = main(["--experiment", "best", "--out", str(tmp_path / "out"), *TINY])
     err = capsys.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 2           # one line per missing model: the two RL-Opt-Liss-FF
+    assert len(err) == 2  # one line per missing model: the two RL-Opt-Liss-FF
     assert "missing model RL-Opt-Liss-FF" in err[0] and "quadrotor" in err[0]
     assert "python training/train_rl.py --config RL-Opt-Liss-FF_quadrotor" in err[0]
     assert "--config RL-Opt-Liss-FF_aerial_manipulator" in err[1]
@@ -63,11 +64,18 @@ def test_skip_missing_runs_the_rest_and_lists_the_missing(no_policies, tmp_path)
 def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     out = tmp_path / "results"
     assert main(["--experiment", "all", "--out", str(out), "--skip-missing", *TINY]) == 0
-    figures = {"ablation": ["gap.png"], "ball": ["success_rate.png", "approach.png"],
-               "best": ["errors_quadrotor-lissajous-simple-dr0.png",
-                        "errors_aerial_manipulator-lissajous-simple-dr0.png"],
-               "transient": ["errors_aerial_manipulator-hover-simple-dr0.png"],
-               "dr": ["change.png"], "dynamics": ["change.png"], "lag": ["lag_tolerance.png"]}
+    figures = {
+        "ablation": ["gap.png"],
+        "ball": ["success_rate.png", "approach.png"],
+        "best": [
+            "errors_quadrotor-lissajous-simple-dr0.png",
+            "errors_aerial_manipulator-lissajous-simple-dr0.png",
+        ],
+        "transient": ["errors_aerial_manipulator-hover-simple-dr0.png"],
+        "dr": ["change.png"],
+        "dynamics": ["change.png"],
+        "lag": ["lag_tolerance.png"],
+    }
     report = (out / "README.md").read_text()
     for name, figs in figures.items():
         d = out / name
@@ -90,8 +98,10 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
         pair = [r for r in ok if r["model"] in (base, f"{base}-w0")]
         assert len(pair) == 4 and {r["file"] for r in pair} == {base}
         for cond in {r["condition"] for r in pair}:
-            derived, zero = (next(r for r in pair if r["condition"] == cond and r["model"] == m)
-                             for m in (base, f"{base}-w0"))
+            derived, zero = (
+                next(r for r in pair if r["condition"] == cond and r["model"] == m)
+                for m in (base, f"{base}-w0")
+            )
             assert derived["reward_mean"] != zero["reward_mean"]
     ball = [r for r in csv.DictReader(open(out / "ball" / "table.csv")) if r["status"] == "ok"]
     assert {float(r["time_to_catch_s"]) for r in ball} == {0.79, 1.09, 1.53, 1.99}
@@ -103,9 +113,13 @@ def test_all_experiments_write_tables_figures_and_the_report(tmp_path):
     assert len(claims) == 9 and all("**" in line for line in claims)
     # the best-of-the-best section breaks the reward into its terms at both tolerances
     best = (out / "best" / "README.md").read_text()
-    terms = [line for line in best.splitlines()
-             if line.startswith(("| GC-Opt-Liss-FF | quadrotor |",
-                                 "| GC-Opt-Liss-FF | aerial_manipulator |"))]
+    terms = [
+        line
+        for line in best.splitlines()
+        if line.startswith(
+            ("| GC-Opt-Liss-FF | quadrotor |", "| GC-Opt-Liss-FF | aerial_manipulator |")
+        )
+    ]
     assert {line.split(" | ")[2] for line in terms} == {"0.1", "0.8"} and len(terms) == 4
     # the lag sweep: every model at every tau_m, and a verdict per model
     lag = list(csv.DictReader(open(out / "lag" / "lag.csv")))

@@ -25,10 +25,17 @@ def params_file(tmp_path) -> Path:
 
 
 def test_the_three_factory_forms(params_file):
-    specs = parse_controllers(f"factory:{SPEC},factory:{SPEC}={params_file},"
-                              f"factory:{params_file},gc", "GC-Opt-Liss-FF", "RL-Opt-Liss-FF")
-    assert [s.label for s in specs] == ["make_controller", "PID-Opt-Liss-FF",
-                                        "PID-Opt-Liss-FF#2", "GC-Opt-Liss-FF"]
+    specs = parse_controllers(
+        f"factory:{SPEC},factory:{SPEC}={params_file},factory:{params_file},gc",
+        "GC-Opt-Liss-FF",
+        "RL-Opt-Liss-FF",
+    )
+    assert [s.label for s in specs] == [
+        "make_controller",
+        "PID-Opt-Liss-FF",
+        "PID-Opt-Liss-FF#2",
+        "GC-Opt-Liss-FF",
+    ]
     assert [s.node for s in specs[:3]] == ["controller_node"] * 3
     assert specs[0].params() == {"factory": SPEC, "params_file": ""}
     assert specs[1].params() == {"factory": SPEC, "params_file": str(params_file.resolve())}
@@ -39,7 +46,7 @@ def test_the_three_factory_forms(params_file):
 def test_the_file_params_reach_the_offline_controller(params_file):
     ctl = build_controller("factory", f"{SPEC}={params_file}", QUADROTOR, dtype=torch.float64)
     assert ctl.gains["kp_xy"] == 3.0 and ctl.gains["kd_xy"] == 2.5
-    assert ctl.gains["kp_z"] == 8.0               # the factory's default
+    assert ctl.gains["kp_z"] == 8.0  # the factory's default
     assert ctl.kp.dtype == torch.float64
     ctl = build_controller("factory", str(params_file), QUADROTOR, kp_xy=1.0)
     assert ctl.gains["kp_xy"] == 1.0 and ctl.gains["kd_xy"] == 2.5  # options override the file
@@ -57,19 +64,29 @@ def _write(tmp_path, text) -> Path:
     return path
 
 
-@pytest.mark.parametrize("make, needle", [
-    (lambda d: f"factory:{SPEC}={d / 'missing.yaml'}", "missing.yaml' does not exist"),
-    (lambda d: f"factory:{_write(d, f'factory: {SPEC}' + chr(10) + 'params: {kq: 1}')}",
-     "does not accept parameter 'kq'"),
-    (lambda d: f"factory:{_write(d, f'factory: {SPEC}' + chr(10) + 'params: {kp_xy: -1}')}",
-     "gain 'kp_xy' must be a finite number >= 0"),
-    (lambda d: f"factory:pd_controller:make={_write(d, f'factory: {SPEC}')}",
-     f"is for factory '{SPEC}', not 'pd_controller:make'"),
-    (lambda d: "factory:no_such_module_q:make", "no module named 'no_such_module_q'"),
-])
+@pytest.mark.parametrize(
+    "make, needle",
+    [
+        (lambda d: f"factory:{SPEC}={d / 'missing.yaml'}", "missing.yaml' does not exist"),
+        (
+            lambda d: f"factory:{_write(d, f'factory: {SPEC}' + chr(10) + 'params: {kq: 1}')}",
+            "does not accept parameter 'kq'",
+        ),
+        (
+            lambda d: f"factory:{_write(d, f'factory: {SPEC}' + chr(10) + 'params: {kp_xy: -1}')}",
+            "gain 'kp_xy' must be a finite number >= 0",
+        ),
+        (
+            lambda d: f"factory:pd_controller:make={_write(d, f'factory: {SPEC}')}",
+            f"is for factory '{SPEC}', not 'pd_controller:make'",
+        ),
+        (lambda d: "factory:no_such_module_q:make", "no module named 'no_such_module_q'"),
+    ],
+)
 def test_benchmark_refuses_a_bad_factory_in_one_line(tmp_path, capsys, make, needle):
-    code = benchmark_cli.main(["--controllers", make(tmp_path), "--runs-dir",
-                               str(tmp_path / "runs"), "--name", "r"])
+    code = benchmark_cli.main(
+        ["--controllers", make(tmp_path), "--runs-dir", str(tmp_path / "runs"), "--name", "r"]
+    )
     err = capsys.readouterr().err.strip()
     assert code == 1
     assert len(err.splitlines()) == 1 and needle in err and err.startswith("benchmark: ERROR")
@@ -81,14 +98,34 @@ def test_evaluate_runs_a_factory_with_its_parameter_file(tmp_path, params_file, 
 
     from quad_eval import evaluate_cli
 
-    code = evaluate_cli.main(["--controller", f"factory:{params_file}", "--episodes", "4",
-                              "--steps", "50", "--out", str(tmp_path / "eval"),
-                              "--no-progress"])
+    code = evaluate_cli.main(
+        [
+            "--controller",
+            f"factory:{params_file}",
+            "--episodes",
+            "4",
+            "--steps",
+            "50",
+            "--out",
+            str(tmp_path / "eval"),
+            "--no-progress",
+        ]
+    )
     assert code == 0
     summary = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
     assert summary["episodes"] == 4 and summary["failures"] == 0
     assert 0 < summary["reward_mean"] <= 15
-    bad = evaluate_cli.main(["--controller", f"factory:{SPEC}=nope.yaml", "--out",
-                             str(tmp_path / "e2"), "--episodes", "1", "--steps", "1",
-                             "--no-progress"])
+    bad = evaluate_cli.main(
+        [
+            "--controller",
+            f"factory:{SPEC}=nope.yaml",
+            "--out",
+            str(tmp_path / "e2"),
+            "--episodes",
+            "1",
+            "--steps",
+            "1",
+            "--no-progress",
+        ]
+    )
     assert bad == 2 and "nope.yaml' does not exist" in capsys.readouterr().err

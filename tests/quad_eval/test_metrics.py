@@ -16,8 +16,12 @@ def step_errors(position_x, yaw):
     n = len(position_x)
     position = torch.zeros(n, 3, dtype=F64)
     position[:, 0] = torch.tensor(position_x, dtype=F64)
-    return StepErrors(position, torch.tensor(yaw, dtype=F64), torch.zeros(n, 3, dtype=F64),
-                      torch.zeros(n, 3, dtype=F64))
+    return StepErrors(
+        position,
+        torch.tensor(yaw, dtype=F64),
+        torch.zeros(n, 3, dtype=F64),
+        torch.zeros(n, 3, dtype=F64),
+    )
 
 
 # Three episodes, four control steps:
@@ -43,7 +47,8 @@ def test_average_reward_rmse_and_failure_by_hand():
     assert rewards[0].tolist() == pytest.approx([r0] * 4)
     assert rewards[1].tolist() == pytest.approx([14.6, 14.2, 13.8, 15.0])
     assert rewards[2].tolist() == pytest.approx(
-        [15 * math.exp(-0.1), 15 * math.exp(-0.4), FAILURE_STEP_REWARD, FAILURE_STEP_REWARD])
+        [15 * math.exp(-0.1), 15 * math.exp(-0.4), FAILURE_STEP_REWARD, FAILURE_STEP_REWARD]
+    )
     expected_reward = [r0, 14.4, (15 * math.exp(-0.1) + 15 * math.exp(-0.4) - 200) / 4]
     assert metrics.reward.tolist() == pytest.approx(expected_reward)  # ep 2: -44.0932
     assert metrics.pos_rmse.tolist() == pytest.approx([0.3, 0.0, math.sqrt((0.01 + 0.04) / 2)])
@@ -53,8 +58,15 @@ def test_average_reward_rmse_and_failure_by_hand():
 
 
 def test_simulator_failure_flag_fails_the_episode_from_that_step():
-    flags = [torch.tensor(f) for f in ([False, False, False], [True, False, False],
-                                       [False, False, False], [False, False, False])]
+    flags = [
+        torch.tensor(f)
+        for f in (
+            [False, False, False],
+            [True, False, False],
+            [False, False, False],
+            [False, False, False],
+        )
+    ]
     metrics, rewards = accumulate(failed_state=flags)
     r0 = 15 * math.exp(-0.9)
     assert rewards[0].tolist() == pytest.approx([r0] + [FAILURE_STEP_REWARD] * 3)
@@ -126,23 +138,36 @@ def test_an_episode_failing_at_step_0_has_no_rmse_in_any_table(tmp_path):
     assert s["failures"] == 1 and s["pos_rmse_mean"] == pytest.approx(0.3)  # not 0.15
     assert s["yaw_rmse_mean"] == 0.0 and s["pos_rmse_iqr"] == pytest.approx([0.3, 0.3])
     assert s["reward_mean"] == pytest.approx((FAILURE_STEP_REWARD + 15 * math.exp(-0.9)) / 2)
-    rows = offline_rows(m, run="r", label="gc", vehicle="quadrotor", task="hover", seed=0,
-                        indices=[0, 1], purpose="eval", dynamics="simple", dr_level=0.0)
+    rows = offline_rows(
+        m,
+        run="r",
+        label="gc",
+        vehicle="quadrotor",
+        task="hover",
+        seed=0,
+        indices=[0, 1],
+        purpose="eval",
+        dynamics="simple",
+        dr_level=0.0,
+    )
     assert (rows[0]["pos_rmse"], rows[0]["yaw_rmse"]) == ("", "")
     assert rows[1]["pos_rmse"] == 0.3 and rows[0]["reward"] == FAILURE_STEP_REWARD
 
     only_failed = EpisodeMetrics(*(x[:1] for x in (m.reward, m.pos_rmse, m.yaw_rmse, m.failed)))
     table = format_table([{"label": "gc", **summarize(only_failed)}])
-    assert "| gc | 1 | 1 | -100.000 ± 0.000 | -100.000 [-100.000, -100.000] | - | - | - | - |" \
-        in table and "nan" not in table
+    assert (
+        "| gc | 1 | 1 | -100.000 ± 0.000 | -100.000 [-100.000, -100.000] | - | - | - | - |" in table
+        and "nan" not in table
+    )
 
     # the experiments' change table (trained vs evaluation conditions)
     Cond = namedtuple("Cond", "name")
     ev, tr = Cond("eval"), Cond("train")
     model = SimpleNamespace(label="GC", key="gc")
     exp = SimpleNamespace(cells=[(model, ev), (model, tr)], models=[model])
-    result = SimpleNamespace(experiment=exp, has=lambda _: True,
-                             metrics={("gc", ev): m, ("gc", tr): only_failed})
+    result = SimpleNamespace(
+        experiment=exp, has=lambda _: True, metrics={("gc", ev): m, ("gc", tr): only_failed}
+    )
     (row,) = change_rows(result)
     assert row["pos_rmse_evaluation"] == pytest.approx(0.3)
     assert math.isnan(row["pos_rmse_training"]) and math.isnan(row["pos_rmse_change"])

@@ -24,16 +24,35 @@ def rows(path) -> list[dict]:
 
 
 def test_the_writer_writes_the_columns_in_order_and_refuses_others(tmp_path):
-    m = EpisodeMetrics(reward=torch.tensor([12.5, -100.0]), pos_rmse=torch.tensor([0.1, 2.0]),
-                       yaw_rmse=torch.tensor([0.01, 0.5]), failed=torch.tensor([False, True]))
-    path = write_metrics_csv(offline_rows(m, run="r", label="gc", vehicle="quadrotor",
-                                          task="hover", seed=3, indices=[7, 8], purpose="eval",
-                                          dynamics="simple", dr_level=0.2),
-                             tmp_path / "metrics.csv")
+    m = EpisodeMetrics(
+        reward=torch.tensor([12.5, -100.0]),
+        pos_rmse=torch.tensor([0.1, 2.0]),
+        yaw_rmse=torch.tensor([0.01, 0.5]),
+        failed=torch.tensor([False, True]),
+    )
+    path = write_metrics_csv(
+        offline_rows(
+            m,
+            run="r",
+            label="gc",
+            vehicle="quadrotor",
+            task="hover",
+            seed=3,
+            indices=[7, 8],
+            purpose="eval",
+            dynamics="simple",
+            dr_level=0.2,
+        ),
+        tmp_path / "metrics.csv",
+    )
     assert header(path) == list(COLUMNS)
     a, b = rows(path)
-    assert (a["index"], a["status"], a["failed"], float(a["reward"])) == ("7", "completed",
-                                                                          "False", 12.5)
+    assert (a["index"], a["status"], a["failed"], float(a["reward"])) == (
+        "7",
+        "completed",
+        "False",
+        12.5,
+    )
     assert (b["status"], b["failed"], b["dr_level"]) == ("failed", "True", "0.2")
     assert a["episode_id"] == a["latency_p99_ms"] == a["throws"] == ""  # not applicable
     assert header(write_metrics_csv([], tmp_path / "empty.csv")) == list(COLUMNS)
@@ -48,9 +67,26 @@ def test_every_command_writes_exactly_the_header(tmp_path, capsys):
     from quad_eval.experiments_cli import main as experiments_main
 
     written = {}
-    assert evaluate_cli.main(["--controller", "gc", "--gains", "GC-Man", "--task", "hover",
-                              "--episodes", "2", "--steps", "10", "--no-progress",
-                              "--out", str(tmp_path / "eval")]) == 0
+    assert (
+        evaluate_cli.main(
+            [
+                "--controller",
+                "gc",
+                "--gains",
+                "GC-Man",
+                "--task",
+                "hover",
+                "--episodes",
+                "2",
+                "--steps",
+                "10",
+                "--no-progress",
+                "--out",
+                str(tmp_path / "eval"),
+            ]
+        )
+        == 0
+    )
     written["evaluate"] = tmp_path / "eval" / "metrics.csv"
 
     bags = [tmp_path / "runs" / name / "bag" for name in ("A", "B")]
@@ -69,9 +105,25 @@ def test_every_command_writes_exactly_the_header(tmp_path, capsys):
         assert header(bags[0].parent / "metrics.csv") == list(COLUMNS)
 
     for exp in ("best", "ball"):
-        assert experiments_main(["--experiment", exp, "--out", str(tmp_path / "exp"),
-                                 "--skip-missing", "--episodes", "2", "--steps", "10",
-                                 "--ball-evaluations", "1", "--no-progress"]) == 0
+        assert (
+            experiments_main(
+                [
+                    "--experiment",
+                    exp,
+                    "--out",
+                    str(tmp_path / "exp"),
+                    "--skip-missing",
+                    "--episodes",
+                    "2",
+                    "--steps",
+                    "10",
+                    "--ball-evaluations",
+                    "1",
+                    "--no-progress",
+                ]
+            )
+            == 0
+        )
         written[f"experiments {exp}"] = tmp_path / "exp" / exp / "metrics.csv"
     capsys.readouterr()
 
@@ -89,10 +141,22 @@ def test_a_full_disk_leaves_the_previous_file_whole(tmp_path, monkeypatch):
 
     from tests.quad_eval.test_bag_integrity import _fail_writes_of
 
-    m = EpisodeMetrics(reward=torch.tensor([12.5]), pos_rmse=torch.tensor([0.1]),
-                       yaw_rmse=torch.tensor([0.01]), failed=torch.tensor([False]))
-    kw = dict(run="r", label="gc", vehicle="quadrotor", task="hover", seed=3, purpose="eval",
-              dynamics="simple", dr_level=0.0)
+    m = EpisodeMetrics(
+        reward=torch.tensor([12.5]),
+        pos_rmse=torch.tensor([0.1]),
+        yaw_rmse=torch.tensor([0.01]),
+        failed=torch.tensor([False]),
+    )
+    kw = dict(
+        run="r",
+        label="gc",
+        vehicle="quadrotor",
+        task="hover",
+        seed=3,
+        purpose="eval",
+        dynamics="simple",
+        dr_level=0.0,
+    )
     path = write_metrics_csv(offline_rows(m, indices=[7], **kw), tmp_path / "metrics.csv")
     before = path.read_bytes()
     _fail_writes_of(monkeypatch, "metrics.csv")

@@ -50,13 +50,19 @@ def test_errors_reward_and_divergence_match_the_oracle(dtype, tol):
 
 def test_wrap_is_that_of_torch_remainder_at_the_branch_cut():
     yaw = torch.tensor([math.pi, -math.pi, 3 * math.pi, 0.0, 1e-12, -7.0], dtype=torch.float64)
-    point = PointState(torch.zeros(6, 3, dtype=torch.float64), torch.zeros(6, 3,
-                       dtype=torch.float64), yaw, torch.zeros(6, 3, dtype=torch.float64),
-                       rot_z(yaw))
-    window = ReferenceWindow(torch.zeros(6, 1, 4, dtype=torch.float64),
-                             torch.zeros(6, 4, dtype=torch.float64))
-    assert torch.equal(objective.tracking_errors(point, window).yaw,
-                       oracle.tracking_errors(point, window).yaw)
+    point = PointState(
+        torch.zeros(6, 3, dtype=torch.float64),
+        torch.zeros(6, 3, dtype=torch.float64),
+        yaw,
+        torch.zeros(6, 3, dtype=torch.float64),
+        rot_z(yaw),
+    )
+    window = ReferenceWindow(
+        torch.zeros(6, 1, 4, dtype=torch.float64), torch.zeros(6, 4, dtype=torch.float64)
+    )
+    assert torch.equal(
+        objective.tracking_errors(point, window).yaw, oracle.tracking_errors(point, window).yaw
+    )
 
 
 def test_the_reward_terms_are_the_formula_and_sum_to_the_reward_exactly():
@@ -65,10 +71,16 @@ def test_the_reward_terms_are_the_formula_and_sum_to_the_reward_exactly():
     for delta_p in (0.1, 0.8):
         cfg = objective.ObjectiveConfig(delta_p=delta_p)
         terms = objective.reward_terms(errors, cfg)
-        e2 = (errors.position ** 2).sum(1)
-        expected = torch.stack((15 * torch.exp(-e2 / delta_p), -4 * errors.yaw.abs(),
-                                -0.05 * errors.velocity.norm(dim=1),
-                                -0.01 * errors.omega.norm(dim=1)), 1)
+        e2 = (errors.position**2).sum(1)
+        expected = torch.stack(
+            (
+                15 * torch.exp(-e2 / delta_p),
+                -4 * errors.yaw.abs(),
+                -0.05 * errors.velocity.norm(dim=1),
+                -0.01 * errors.omega.norm(dim=1),
+            ),
+            1,
+        )
         assert relative_error(terms, expected) <= 1e-14
         total = ((terms[:, 0] + terms[:, 1]) + terms[:, 2]) + terms[:, 3]
         assert torch.equal(total, objective.reward_rate(errors, cfg))

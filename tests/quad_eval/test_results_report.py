@@ -13,8 +13,14 @@ RESULTS = Path(__file__).resolve().parents[2] / "docs" / "results"
 def test_committed_report_is_complete():
     text = (RESULTS / "README.md").read_text()
     assert "`ros2 run quad_eval experiments --experiment all" in text
-    for title in ("Ablation", "Best of the best", "Transient", "Ball catching",
-                  "Domain randomisation", "Realistic dynamics"):
+    for title in (
+        "Ablation",
+        "Best of the best",
+        "Transient",
+        "Ball catching",
+        "Domain randomisation",
+        "Realistic dynamics",
+    ):
         assert re.search(rf"^## \d\. {title}", text, re.M), title
     images = re.findall(r"!\[[^]]*\]\(([^)]+\.png)\)", text)
     assert len(images) >= 7

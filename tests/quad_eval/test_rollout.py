@@ -10,16 +10,19 @@ from quad_gc.gains import GainSet
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
 
-MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
-           kw_z=6.0)
+MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0, kw_z=6.0)
 
 
 def test_gc_rollout_keeps_history_and_reports_progress():
     eps = make_episodes("hover", 0, range(5), purpose="eval")
     calls = []
     ctrl = build_controller("gc", "GC-Man", AERIAL_MANIPULATOR)
-    res = rollout(ctrl, eps, RolloutConfig(vehicle=AERIAL_MANIPULATOR, steps=40, keep_history=True),
-                  progress=lambda k, n: calls.append((k, n)))
+    res = rollout(
+        ctrl,
+        eps,
+        RolloutConfig(vehicle=AERIAL_MANIPULATOR, steps=40, keep_history=True),
+        progress=lambda k, n: calls.append((k, n)),
+    )
     assert res.metrics.error_history.shape == (5, 40, 2)
     assert calls[0] == (1, 40) and calls[-1] == (40, 40) and len(calls) == 40
     # position error shrinks from the initial hover offset
@@ -50,8 +53,13 @@ def test_evaluation_and_tuning_episodes_never_coincide():
             for purpose in ("eval", "tune", "train"):
                 e = make_episodes(task, seed, range(2000), purpose=purpose, dtype=torch.float64)
                 sets[purpose] = np.concatenate(
-                    (e.trajectory.offset.numpy(), e.position_offset.numpy(),
-                     e.yaw[:, None].numpy()), 1)
+                    (
+                        e.trajectory.offset.numpy(),
+                        e.position_offset.numpy(),
+                        e.yaw[:, None].numpy(),
+                    ),
+                    1,
+                )
             for a, b in (("eval", "tune"), ("eval", "train"), ("tune", "train")):
                 rows_a = {r.tobytes() for r in sets[a]}
                 assert not rows_a & {r.tobytes() for r in sets[b]}, (task, seed, a, b)
@@ -65,8 +73,9 @@ def test_a_second_delta_p_scores_the_same_flights_as_a_rollout_at_that_delta_p()
     eps = make_episodes("lissajous", 0, range(6), purpose="eval", dtype=torch.float64)
     ctrl = build_controller("gc", "GC-Opt-Liss-FF", QUADROTOR, dtype=torch.float64)
     both = rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=60, also_delta_p=(0.8,))).metrics
-    at_08 = rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=60,
-                                             objective=ObjectiveConfig(delta_p=0.8))).metrics
+    at_08 = rollout(
+        ctrl, eps, RolloutConfig(QUADROTOR, steps=60, objective=ObjectiveConfig(delta_p=0.8))
+    ).metrics
     torch.testing.assert_close(both.reward_at[0.8], at_08.reward, rtol=1e-12, atol=1e-12)
     torch.testing.assert_close(both.pos_rmse, at_08.pos_rmse, rtol=0, atol=0)
-    assert (both.reward_at[0.8] > both.reward).all()      # the wide kernel forgives more
+    assert (both.reward_at[0.8] > both.reward).all()  # the wide kernel forgives more

@@ -11,8 +11,12 @@ def _git(repo, *args):
 
 
 def _repo(tmp_path):
-    for rel in ("pkg/config/policies/p.pt", "pkg/config/gains/g.yaml", "pkg/code.py",
-                "campaign/run-s0/model_1.pt"):
+    for rel in (
+        "pkg/config/policies/p.pt",
+        "pkg/config/gains/g.yaml",
+        "pkg/code.py",
+        "campaign/run-s0/model_1.pt",
+    ):
         f = tmp_path / rel
         f.parent.mkdir(parents=True, exist_ok=True)
         f.write_text("0\n")
@@ -28,10 +32,10 @@ def test_clean_tree_then_outputs_changed_stays_clean(tmp_path):
     assert info["dirty"] is False and len(info["commit"]) == 40
     (repo / "pkg/config/policies/p.pt").write_text("1\n")
     (repo / "pkg/config/gains/g.yaml").write_text("1\n")
-    (repo / "campaign/run-s0/model_1.pt").write_text("1\n")   # a campaign checkpoint
+    (repo / "campaign/run-s0/model_1.pt").write_text("1\n")  # a campaign checkpoint
     (repo / "untracked.txt").write_text("new\n")
     assert git_commit(repo)["dirty"] is False
-    assert git_commit(repo / "pkg")["dirty"] is False       # the default start is a package dir
+    assert git_commit(repo / "pkg")["dirty"] is False  # the default start is a package dir
     assert commit_label(repo) == info["commit"]
 
 

@@ -26,7 +26,19 @@ class AnalyticReferenceController(GeometricController):
         state = observation.state
         ref = reference_from_trajectory(self.trajectory, observation.time, self.ee_offset_b)
         zeros = torch.zeros(state.num, 3, dtype=self.dtype, device=state.position_w.device)
-        return geometric_law(state.rotation_wb, state.position_w, state.velocity_w,
-                             state.omega_b, ref, zeros, self.gains, self.mass, self.inertia,
-                             self.plant, self.ff_derivatives, zeros, self.pid_style,
-                             self.control_dt)
+        return geometric_law(
+            state.rotation_wb,
+            state.position_w,
+            state.velocity_w,
+            state.omega_b,
+            ref,
+            zeros,
+            self.gains,
+            self.mass,
+            self.inertia,
+            self.plant,
+            self.ff_derivatives,
+            zeros,
+            self.pid_style,
+            self.control_dt,
+        )

@@ -9,8 +9,7 @@ from quad_sim.control_interface import observe
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR
 
-MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
-           kw_z=6.0)
+MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0, kw_z=6.0)
 
 
 def _obs(n=6, vehicle=QUADROTOR, t=0.0):
@@ -46,25 +45,40 @@ def test_reset_mask_clears_only_the_masked_integrators():
 
 
 def test_per_vehicle_gain_batches_equal_individual_controllers():
-    sets = [GainSet(**MAN, vehicle="quadrotor"),
-            GainSet(**{**MAN, "kp_xy": 30.0, "kw_z": 2.0}, vehicle="quadrotor")]
+    sets = [
+        GainSet(**MAN, vehicle="quadrotor"),
+        GainSet(**{**MAN, "kp_xy": 30.0, "kw_z": 2.0}, vehicle="quadrotor"),
+    ]
     obs = _obs(3)
     batched = GeometricController(gain_tensors(sets, repeat=3), QUADROTOR, mode="ff")
     obs2 = observe(*(_stack(obs)))
     w = batched.act(obs2)
     for i, s in enumerate(sets):
         single = GeometricController(s, QUADROTOR).act(obs)
-        assert torch.allclose(w[3 * i:3 * i + 3], single, atol=1e-6)
+        assert torch.allclose(w[3 * i : 3 * i + 3], single, atol=1e-6)
 
 
 def _stack(obs):
     from quad_sim.state import State
     from quad_sim.tasks import ReferenceWindow
+
     s = obs.state
-    state = State(*(torch.cat((x, x)) for x in (s.position_w, s.velocity_w, s.quaternion_wb,
-                                                 s.omega_b, s.rotor_speed, s.failed)))
-    ref = ReferenceWindow(torch.cat((obs.reference.goals,) * 2),
-                          torch.cat((obs.reference.rate,) * 2))
+    state = State(
+        *(
+            torch.cat((x, x))
+            for x in (
+                s.position_w,
+                s.velocity_w,
+                s.quaternion_wb,
+                s.omega_b,
+                s.rotor_speed,
+                s.failed,
+            )
+        )
+    )
+    ref = ReferenceWindow(
+        torch.cat((obs.reference.goals,) * 2), torch.cat((obs.reference.rate,) * 2)
+    )
     return state, torch.zeros(3), ref, torch.cat((obs.time, obs.time))
 
 

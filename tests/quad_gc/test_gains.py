@@ -15,8 +15,9 @@ from quad_gc.gains import (
     source_gains_dir,
 )
 
-VALUES = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
-              kw_z=6.0)
+VALUES = dict(
+    kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0, kw_z=6.0
+)
 
 
 def _write(tmp_path, data, name="g.yaml"):
@@ -26,15 +27,27 @@ def _write(tmp_path, data, name="g.yaml"):
 
 
 def _good(**over):
-    data = {"name": "X", "vehicle": "quadrotor", "mode": "ff", "gains": dict(VALUES),
-            "metadata": {"task": "lissajous"}}
+    data = {
+        "name": "X",
+        "vehicle": "quadrotor",
+        "mode": "ff",
+        "gains": dict(VALUES),
+        "metadata": {"task": "lissajous"},
+    }
     data.update(over)
     return data
 
 
 def test_round_trip_keeps_gains_mode_and_metadata(tmp_path):
-    g = GainSet(**VALUES, ki_xy=1.0, ki_z=2.0, mode="pid", vehicle="quadrotor", name="T",
-                metadata={"study": "s", "trial": 3, "objective": 12.5, "command": "x"})
+    g = GainSet(
+        **VALUES,
+        ki_xy=1.0,
+        ki_z=2.0,
+        mode="pid",
+        vehicle="quadrotor",
+        name="T",
+        metadata={"study": "s", "trial": 3, "objective": 12.5, "command": "x"},
+    )
     back = load_gains(save_gains(g, tmp_path / "t.yaml", header="hello"), "quadrotor")
     assert back == g and back.metadata == g.metadata
     assert (tmp_path / "t.yaml").read_text().startswith("# hello")
@@ -99,8 +112,11 @@ def test_non_numeric_gain_fails(tmp_path, value):
 
 def test_wrong_vehicle_fails(tmp_path):
     path = _write(tmp_path, _good(vehicle="aerial_manipulator"))
-    with pytest.raises(ValueError, match=rf"'{path}'.*key 'vehicle'.*for vehicle "
-                                         r"'aerial_manipulator', not 'quadrotor'"):
+    with pytest.raises(
+        ValueError,
+        match=rf"'{path}'.*key 'vehicle'.*for vehicle "
+        r"'aerial_manipulator', not 'quadrotor'",
+    ):
         load_gains(path, "quadrotor")
 
 
@@ -160,13 +176,24 @@ def test_a_gains_file_with_a_syntax_error_names_file_and_line(tmp_path):
 
 
 def test_pid_style_and_attitude_integral_gains_round_trip_default_to_project_and_are_checked(
-        tmp_path):
+    tmp_path,
+):
     """Issue 22.2: pid_style (project | authors) and ki_R_xy, ki_R_z survive a save and load;
     a file without pid_style is the project's PID; bad values fail naming file and key."""
     old = _good(mode="pid", gains={**VALUES, "ki_xy": 1.0, "ki_z": 2.0})
     assert load_gains(_write(tmp_path, old), "quadrotor").pid_style == "project"
-    g = GainSet(**VALUES, ki_xy=1.0, ki_z=2.0, ki_R_xy=300.0, ki_R_z=4.0, mode="pid",
-                pid_style="authors", vehicle="quadrotor", name="A", metadata={"trial": 1})
+    g = GainSet(
+        **VALUES,
+        ki_xy=1.0,
+        ki_z=2.0,
+        ki_R_xy=300.0,
+        ki_R_z=4.0,
+        mode="pid",
+        pid_style="authors",
+        vehicle="quadrotor",
+        name="A",
+        metadata={"trial": 1},
+    )
     path = save_gains(g, tmp_path / "a.yaml")
     saved = yaml.safe_load(path.read_text())
     assert saved["pid_style"] == "authors"

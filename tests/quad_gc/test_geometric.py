@@ -19,8 +19,7 @@ from quad_sim.tasks import CONTROL_DT, Trajectory
 from quad_sim.vehicles import AERIAL_MANIPULATOR, GRAVITY, QUADROTOR
 from tests.quad_gc.analytic_gc import AnalyticReferenceController
 
-MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0,
-           kw_z=6.0)
+MAN = dict(kp_xy=16.0, kp_z=25.0, kv_xy=8.0, kv_z=10.0, kR_xy=400.0, kR_z=9.0, kw_xy=40.0, kw_z=6.0)
 
 
 def smooth_lissajous(n=4, dtype=torch.float64, scale=1.0):
@@ -38,18 +37,27 @@ def episodes_for(traj, position_offset=None, yaw=None, task="lissajous"):
     n = traj.amplitude.shape[0]
     z = torch.zeros(n, 3, dtype=traj.amplitude.dtype)
     return EpisodeBatch(
-        task=task, seed=0, purpose="eval", indices=torch.arange(n), trajectory=traj,
+        task=task,
+        seed=0,
+        purpose="eval",
+        indices=torch.arange(n),
+        trajectory=traj,
         position_offset=z if position_offset is None else position_offset,
         velocity_offset=z.clone(),
-        yaw=traj.at(0.0)[:, 3].clone() if yaw is None else yaw, omega_b=z.clone(),
-        dr_unit=torch.zeros(n, 5, dtype=z.dtype))
+        yaw=traj.at(0.0)[:, 3].clone() if yaw is None else yaw,
+        omega_b=z.clone(),
+        dr_unit=torch.zeros(n, 5, dtype=z.dtype),
+    )
 
 
 def rd_of(traj, t, ee=None):
     ref = reference_from_trajectory(traj, t, ee)
     e3 = torch.tensor([0.0, 0.0, GRAVITY], dtype=ref.position.dtype)
-    force = (QUADROTOR.mass * (ref.acceleration + e3), QUADROTOR.mass * ref.jerk,
-             QUADROTOR.mass * ref.snap)
+    force = (
+        QUADROTOR.mass * (ref.acceleration + e3),
+        QUADROTOR.mass * ref.jerk,
+        QUADROTOR.mass * ref.snap,
+    )
     return desired_attitude(force, (ref.yaw, ref.yaw_rate, ref.yaw_acc))
 
 
@@ -86,10 +94,13 @@ def closed_loop_attitude_derivatives(ff_derivatives, h, duration=1.0):
     traj = smooth_lissajous(n)
     plant = make_plant(QUADROTOR, n, dtype=dtype)
     g = traj.derivatives(0.0, 1)
-    state = make_state(g[:, 0, :3] + torch.tensor([0.3, -0.2, 0.25], dtype=dtype),
-                       g[:, 1, :3] + torch.tensor([-0.3, 0.2, 0.1], dtype=dtype),
-                       yaw_to_quat(g[:, 0, 3] + 0.2), torch.zeros(n, 3, dtype=dtype),
-                       plant.hover_rotor_speed())
+    state = make_state(
+        g[:, 0, :3] + torch.tensor([0.3, -0.2, 0.25], dtype=dtype),
+        g[:, 1, :3] + torch.tensor([-0.3, 0.2, 0.1], dtype=dtype),
+        yaw_to_quat(g[:, 0, 3] + 0.2),
+        torch.zeros(n, 3, dtype=dtype),
+        plant.hover_rotor_speed(),
+    )
     gains = GainSet(**MAN, mode="ff", vehicle="quadrotor", ff_derivatives=ff_derivatives)
     ctrl = AnalyticReferenceController(gains, QUADROTOR, traj, dtype=dtype, control_dt=h)
     ctrl.reset(torch.ones(n, dtype=torch.bool))
@@ -133,9 +144,12 @@ def test_r_d_is_yaw_then_tilt():
     f = ref.acceleration + torch.tensor([0.0, 0.0, GRAVITY], dtype=torch.float64)
     assert torch.allclose(rot[:, :, 2], f / f.norm(dim=1, keepdim=True), atol=1e-12)
     z = torch.zeros(3, 4, dtype=torch.float64)
-    hover = Trajectory(z, torch.ones_like(z), z,
-                       torch.tensor([[0, 0, 1, 0.3], [1, 2, 3, -2.0], [0, 0, 0, 3.1]],
-                                    dtype=torch.float64))
+    hover = Trajectory(
+        z,
+        torch.ones_like(z),
+        z,
+        torch.tensor([[0, 0, 1, 0.3], [1, 2, 3, -2.0], [0, 0, 0, 3.1]], dtype=torch.float64),
+    )
     rot, omega, domega = rd_of(hover, 0.0)
     assert torch.allclose(yaw_of(rot), hover.offset[:, 3], atol=1e-12)
     assert omega.abs().max() < 1e-12 and domega.abs().max() < 1e-12
@@ -150,11 +164,15 @@ def closed_loop_from_perfect_state(vehicle, traj, mode="ff", analytic=True, step
     ee_arg = ee if vehicle.is_manipulator else None
     ref = reference_from_trajectory(traj, 0.0, ee_arg)
     rot, omega, _ = rd_of(traj, 0.0, ee_arg)
-    state = make_state(ref.position, ref.velocity, matrix_to_quat(rot), omega,
-                       plant.hover_rotor_speed())
+    state = make_state(
+        ref.position, ref.velocity, matrix_to_quat(rot), omega, plant.hover_rotor_speed()
+    )
     gains = GainSet(**MAN, mode=mode, vehicle=vehicle.name)
-    ctrl = (AnalyticReferenceController(gains, vehicle, traj, dtype=dtype) if analytic
-            else GeometricController(gains, vehicle, dtype=dtype))
+    ctrl = (
+        AnalyticReferenceController(gains, vehicle, traj, dtype=dtype)
+        if analytic
+        else GeometricController(gains, vehicle, dtype=dtype)
+    )
     ctrl.reset(torch.ones(plant.num, dtype=torch.bool))
     cfg = DynamicsConfig()
     worst_p, worst_y = 0.0, 0.0
@@ -170,8 +188,9 @@ def closed_loop_from_perfect_state(vehicle, traj, mode="ff", analytic=True, step
         # Attitude error against R_d(t): the yaw-then-tilt heading of R_d itself differs from
         # psi_d by O(tilt^2) (yaw is applied before the tilt), which is not a tracking error.
         r_d, _, _ = rd_of(traj, t + CONTROL_DT, ee_arg)
-        e_r = 0.5 * vee(r_d.transpose(1, 2) @ state.rotation_wb
-                        - state.rotation_wb.transpose(1, 2) @ r_d)
+        e_r = 0.5 * vee(
+            r_d.transpose(1, 2) @ state.rotation_wb - state.rotation_wb.transpose(1, 2) @ r_d
+        )
         worst_y = max(worst_y, float(e_r.norm(dim=1).max()))
     return worst_p, worst_y
 
@@ -198,8 +217,9 @@ def test_ff_tracks_feasible_lissajous_and_beats_none():
 def test_manipulator_ee_tracks_via_com_reference():
     """The EE reference converted to a COM reference (yaw-only rotation): from perfect initial
     conditions the EE error is set by the ignored tilt (|r| (1 - cos), |r| sin) only."""
-    worst_p, _ = closed_loop_from_perfect_state(AERIAL_MANIPULATOR, smooth_lissajous(4, scale=0.3),
-                                                steps=250)
+    worst_p, _ = closed_loop_from_perfect_state(
+        AERIAL_MANIPULATOR, smooth_lissajous(4, scale=0.3), steps=250
+    )
     assert worst_p < 0.03, worst_p
 
 
@@ -208,11 +228,15 @@ def test_hover_from_2m_offset_converges_below_1mm_and_1mrad(dtype):
     goal = torch.tensor([[0.5, -1.0, 1.0, 0.4], [0.0, 0.0, 0.0, -2.5]], dtype=dtype)
     traj = Trajectory(torch.zeros_like(goal), torch.ones_like(goal), torch.zeros_like(goal), goal)
     offset = torch.tensor([[2.0, 0.0, 0.0], [-1.2, 1.2, -1.2]], dtype=dtype)
-    eps = episodes_for(traj, position_offset=offset, yaw=torch.tensor([-2.0, 0.6], dtype=dtype),
-                       task="hover")
+    eps = episodes_for(
+        traj, position_offset=offset, yaw=torch.tensor([-2.0, 0.6], dtype=dtype), task="hover"
+    )
     gains = GainSet(**MAN, mode="ff", vehicle="quadrotor")
-    res = rollout(GeometricController(gains, QUADROTOR, dtype=dtype), eps,
-                  RolloutConfig(vehicle=QUADROTOR, keep_history=True))
+    res = rollout(
+        GeometricController(gains, QUADROTOR, dtype=dtype),
+        eps,
+        RolloutConfig(vehicle=QUADROTOR, keep_history=True),
+    )
     final = res.metrics.error_history[:, -1]
     assert not res.metrics.failed.any()
     assert final[:, 0].max() < 1e-3, final
@@ -225,12 +249,12 @@ def test_pid_removes_the_steady_state_error_of_a_mass_mismatch_that_none_leaves(
     eps = episodes_for(traj, position_offset=torch.zeros(2, 3), yaw=torch.zeros(2), task="hover")
     mass_only = torch.tensor([[1.0, 0, 0, 0, 0], [-1.0, 0, 0, 0, 0]])
     eps = EpisodeBatch(**{**eps.__dict__, "dr_unit": mass_only})
-    cfg = RolloutConfig(vehicle=QUADROTOR, dr_level=0.2, keep_history=True)   # mass x1.2, x0.8
+    cfg = RolloutConfig(vehicle=QUADROTOR, dr_level=0.2, keep_history=True)  # mass x1.2, x0.8
     none = GainSet(**MAN, mode="none", vehicle="quadrotor")
     pid = GainSet(**MAN, ki_xy=10.0, ki_z=20.0, mode="pid", vehicle="quadrotor")
     e_none = rollout(GeometricController(none, QUADROTOR), eps, cfg).metrics.error_history[:, -1, 0]
     e_pid = rollout(GeometricController(pid, QUADROTOR), eps, cfg).metrics.error_history[:, -1, 0]
-    expected = 0.2 * GRAVITY / MAN["kp_z"]          # (m / m_nom - 1) g / kp_z, about 78 mm
+    expected = 0.2 * GRAVITY / MAN["kp_z"]  # (m / m_nom - 1) g / kp_z, about 78 mm
     assert torch.allclose(e_none, torch.full_like(e_none, expected), rtol=0.3), e_none
     assert e_pid.max() < 1e-3, e_pid
 
@@ -247,8 +271,12 @@ def _hover_under_torque(gains, torque, steps):
     plant = make_plant(QUADROTOR, 1, dtype=dtype)
     z = torch.zeros(1, 4, dtype=dtype)
     traj = Trajectory(z, torch.ones_like(z), z, z)
-    state = make_state(torch.zeros(1, 3, dtype=dtype), torch.zeros(1, 3, dtype=dtype),
-                       yaw_to_quat(torch.zeros(1, dtype=dtype)), torch.zeros(1, 3, dtype=dtype))
+    state = make_state(
+        torch.zeros(1, 3, dtype=dtype),
+        torch.zeros(1, 3, dtype=dtype),
+        yaw_to_quat(torch.zeros(1, dtype=dtype)),
+        torch.zeros(1, 3, dtype=dtype),
+    )
     ctrl = GeometricController(GainSet(**gains), QUADROTOR, dtype=dtype)
     ctrl.reset(torch.ones(1, dtype=torch.bool))
     disturbance = torch.tensor([[0.0, *torque]], dtype=dtype)
@@ -264,14 +292,14 @@ def test_authors_pid_removes_the_steady_attitude_offset_of_a_torque_that_the_pro
     (position integral only) settles with e_R = d / (J K_R) per axis, its position integral
     tilting R_d so that the vehicle hovers level; the authors' attitude integral drives e_R to 0.
     Both hold the position (the project's integral, the authors' too)."""
-    torque = (0.02, 0.0, 0.002)                 # N m: roll and yaw, ~4 % and 8 % of the limits
+    torque = (0.02, 0.0, 0.002)  # N m: roll and yaw, ~4 % and 8 % of the limits
     j, kr = QUADROTOR.inertia, (MAN["kR_xy"], MAN["kR_xy"], MAN["kR_z"])
     expected = torch.tensor([torque[k] / (j[k] * kr[k]) for k in range(3)], dtype=torch.float64)
     s_p, o_p = _hover_under_torque(PID, torque, 1000)
     s_a, o_a = _hover_under_torque(AUTHORS, torque, 1000)
     assert torch.allclose(o_p.e_r[0], expected, rtol=0.02, atol=1e-5), (o_p.e_r, expected)
-    assert expected[0] > 0.016 and expected[2] > 0.048          # 0.93 and 2.8 degrees
-    assert o_a.e_r.abs().max() < 0.01 * expected.max(), o_a.e_r              # < 0.03 deg
+    assert expected[0] > 0.016 and expected[2] > 0.048  # 0.93 and 2.8 degrees
+    assert o_a.e_r.abs().max() < 0.01 * expected.max(), o_a.e_r  # < 0.03 deg
     assert s_p.position_w.abs().max() < 1e-3 and s_a.position_w.abs().max() < 1e-3
     assert abs(yaw_of(s_p.rotation_wb).item()) > 0.04 > 1e-3 > abs(yaw_of(s_a.rotation_wb))
     # the authors' attitude integral holds the torque: J K_iR int(e_R) = d (to 1 % of d)
@@ -290,8 +318,12 @@ def test_without_anti_windup_the_authors_integrals_keep_growing_under_saturation
     z = torch.zeros_like(goal)
     traj = Trajectory(z, torch.ones_like(goal), z, goal)
     roll = torch.tensor([[math.sin(0.25), 0.0, 0.0, math.cos(0.25)]], dtype=dtype)
-    state = make_state(torch.zeros(1, 3, dtype=dtype), torch.zeros(1, 3, dtype=dtype), roll,
-                       torch.zeros(1, 3, dtype=dtype))
+    state = make_state(
+        torch.zeros(1, 3, dtype=dtype),
+        torch.zeros(1, 3, dtype=dtype),
+        roll,
+        torch.zeros(1, 3, dtype=dtype),
+    )
     t = torch.zeros(1, dtype=dtype)
     obs = observe(state, plant.ee_offset_b, traj.window(t), t)
     norms = {}
@@ -303,27 +335,31 @@ def test_without_anti_windup_the_authors_integrals_keep_growing_under_saturation
             wrench = ctrl.act(obs)
             history.append(ctrl.integral[0].clone())
         norms[name] = torch.stack(history)
-        assert wrench[0, 1].abs() == QUADROTOR.moment_limits[0]       # saturated roll moment
+        assert wrench[0, 1].abs() == QUADROTOR.moment_limits[0]  # saturated roll moment
     project, authors = norms["project"], norms["authors"]
     limit = 0.5 * GRAVITY / PID["ki_xy"]
     assert torch.allclose(project[-1, 0], torch.tensor(-limit, dtype=dtype))
     assert torch.allclose(authors[:, 0], -CONTROL_DT * torch.arange(1, 201, dtype=dtype))
-    assert authors[-1, 0] < -8 * limit                              # |K_i int| = 4 g
-    assert not project[:, 3:].any()                                 # no attitude integral
+    assert authors[-1, 0] < -8 * limit  # |K_i int| = 4 g
+    assert not project[:, 3:].any()  # no attitude integral
     grow = authors[:, 3].abs()
     assert (grow[1:] > grow[:-1]).all() and grow[-1] > 1.0, grow[-1]
 
 
 def test_float32_and_float64_agree():
     traj64 = smooth_lissajous(16)
-    traj32 = Trajectory(*(x.float() for x in (traj64.amplitude, traj64.frequency, traj64.phase,
-                                              traj64.offset)))
+    traj32 = Trajectory(
+        *(x.float() for x in (traj64.amplitude, traj64.frequency, traj64.phase, traj64.offset))
+    )
     gains = load_gains("GC-Man", "quadrotor")
     out = []
     for traj, dtype in ((traj32, torch.float32), (traj64, torch.float64)):
         eps = episodes_for(traj, position_offset=torch.full((16, 3), 0.3, dtype=dtype))
-        res = rollout(GeometricController(gains, QUADROTOR, dtype=dtype), eps,
-                      RolloutConfig(vehicle=QUADROTOR, steps=50))
+        res = rollout(
+            GeometricController(gains, QUADROTOR, dtype=dtype),
+            eps,
+            RolloutConfig(vehicle=QUADROTOR, steps=50),
+        )
         out.append(res.metrics.reward.double())
     assert torch.allclose(out[0], out[1], atol=1e-2)
 
@@ -334,14 +370,23 @@ def test_cuda_matches_cpu():
     gains = load_gains("GC-Man", "quadrotor")
     rewards = []
     for device in ("cpu", "cuda"):
-        t = Trajectory(*(x.to(device) for x in (traj.amplitude, traj.frequency, traj.phase,
-                                                traj.offset)))
-        eps = episodes_for(t, position_offset=torch.full((8, 3), 0.3, dtype=torch.float64,
-                                                         device=device))
-        eps = EpisodeBatch(**{**eps.__dict__, **{k: getattr(eps, k).to(device) for k in
-                                                 ("indices", "velocity_offset", "yaw", "omega_b",
-                                                  "dr_unit")}})
+        t = Trajectory(
+            *(x.to(device) for x in (traj.amplitude, traj.frequency, traj.phase, traj.offset))
+        )
+        eps = episodes_for(
+            t, position_offset=torch.full((8, 3), 0.3, dtype=torch.float64, device=device)
+        )
+        eps = EpisodeBatch(
+            **{
+                **eps.__dict__,
+                **{
+                    k: getattr(eps, k).to(device)
+                    for k in ("indices", "velocity_offset", "yaw", "omega_b", "dr_unit")
+                },
+            }
+        )
         ctrl = GeometricController(gains, QUADROTOR, device=device, dtype=torch.float64)
-        rewards.append(rollout(ctrl, eps, RolloutConfig(vehicle=QUADROTOR, steps=100))
-                       .metrics.reward.cpu())
+        rewards.append(
+            rollout(ctrl, eps, RolloutConfig(vehicle=QUADROTOR, steps=100)).metrics.reward.cpu()
+        )
     assert torch.allclose(rewards[0], rewards[1], atol=1e-6)

@@ -46,8 +46,16 @@ def test_reference_from_window_matches_the_oracle(mode, ee):
     offset = torch.tensor(AERIAL_MANIPULATOR.ee_offset, dtype=F64) if ee else None
     a = reference_from_window(window, mode, offset)
     b = oracle_ref.reference_from_window(window, mode, offset)
-    for name in ("position", "velocity", "acceleration", "jerk", "snap", "yaw", "yaw_rate",
-                 "yaw_acc"):
+    for name in (
+        "position",
+        "velocity",
+        "acceleration",
+        "jerk",
+        "snap",
+        "yaw",
+        "yaw_rate",
+        "yaw_acc",
+    ):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
 
 
@@ -60,20 +68,35 @@ def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
     sets = [gains] * n if per_vehicle else gains
     gt = gain_tensors(sets, dtype=F64)
     if per_vehicle:  # a different set for every vehicle, as in batched tuning
-        gt = geometric.GainTensors(*(t * (0.5 + torch.rand(n, 1, dtype=F64,
-                                     generator=torch.Generator().manual_seed(k)))
-                                     for k, t in enumerate((gt.kp, gt.kv, gt.kR, gt.kw, gt.ki))))
+        gt = geometric.GainTensors(
+            *(
+                t * (0.5 + torch.rand(n, 1, dtype=F64, generator=torch.Generator().manual_seed(k)))
+                for k, t in enumerate((gt.kp, gt.kv, gt.kR, gt.kw, gt.ki))
+            )
+        )
     ref = oracle_ref.reference_from_window(window, "ff")
     plant = make_plant(QUADROTOR, 1, dtype=F64)
     inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
-    args = (state.rotation_wb, state.position_w, state.velocity_w, state.omega_b, ref,
-            integral, gt, QUADROTOR.mass, inertia, plant, ff_derivatives)
+    args = (
+        state.rotation_wb,
+        state.position_w,
+        state.velocity_w,
+        state.omega_b,
+        ref,
+        integral,
+        gt,
+        QUADROTOR.mass,
+        inertia,
+        plant,
+        ff_derivatives,
+    )
     a = geometric.geometric_law(*args)
-    b = oracle_law.geometric_law(*args[:6], oracle_law.GainTensors(*gt.__dict__.values()),
-                                 *args[7:])
+    b = oracle_law.geometric_law(
+        *args[:6], oracle_law.GainTensors(*gt.__dict__.values()), *args[7:]
+    )
     for name in ("wrench", "r_d", "e_r", "omega_d", "domega_d"):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
-    if ff_derivatives == "zero":   # the authors' None: no rate feedforward, R_d unchanged
+    if ff_derivatives == "zero":  # the authors' None: no rate feedforward, R_d unchanged
         assert torch.count_nonzero(a.omega_d) == 0 and torch.count_nonzero(a.domega_d) == 0
         full = geometric.geometric_law(*args[:-1], "full")
         assert relative_error(a.r_d, full.r_d) <= 1e-15 and full.omega_d.abs().max() > 0.1
@@ -86,29 +109,54 @@ def test_one_law_evaluation_of_the_authors_pid_matches_the_oracle(ff_derivatives
     e_R dt inside the law) against the oracle, with integrals far beyond the project's limit."""
     n = 64
     state, window, integral = _random_case(n, F64, seed=4)
-    integral = 30.0 * integral                  # |K_i int| up to ~20 g: beyond any limit
+    integral = 30.0 * integral  # |K_i int| up to ~20 g: beyond any limit
     integral_r = 0.1 * torch.randn(n, 3, generator=torch.Generator().manual_seed(5), dtype=F64)
-    gains = GainSet(**load_gains("GC-Opt-Liss-PID", "aerial_manipulator").values(),
-                    ki_R_xy=400.0, ki_R_z=8.0, mode="pid", pid_style="authors",
-                    vehicle="aerial_manipulator")
+    gains = GainSet(
+        **load_gains("GC-Opt-Liss-PID", "aerial_manipulator").values(),
+        ki_R_xy=400.0,
+        ki_R_z=8.0,
+        mode="pid",
+        pid_style="authors",
+        vehicle="aerial_manipulator",
+    )
     gt = gain_tensors([gains] * n if per_vehicle else gains, dtype=F64)
     if per_vehicle:
-        gt = geometric.GainTensors(*(t * (0.5 + torch.rand(n, 1, dtype=F64,
-                                     generator=torch.Generator().manual_seed(k)))
-                                     for k, t in enumerate(gt.__dict__.values())))
+        gt = geometric.GainTensors(
+            *(
+                t * (0.5 + torch.rand(n, 1, dtype=F64, generator=torch.Generator().manual_seed(k)))
+                for k, t in enumerate(gt.__dict__.values())
+            )
+        )
     ref = oracle_ref.reference_from_window(window, "ff")
     plant = make_plant(QUADROTOR, 1, dtype=F64)
     inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
-    args = (state.rotation_wb, state.position_w, state.velocity_w, state.omega_b, ref,
-            integral, gt, QUADROTOR.mass, inertia, plant, ff_derivatives)
+    args = (
+        state.rotation_wb,
+        state.position_w,
+        state.velocity_w,
+        state.omega_b,
+        ref,
+        integral,
+        gt,
+        QUADROTOR.mass,
+        inertia,
+        plant,
+        ff_derivatives,
+    )
     a = geometric.geometric_law(*args, integral_r, "authors", 0.02)
-    b = oracle_law.geometric_law(*args[:6], oracle_law.GainTensors(*gt.__dict__.values()),
-                                 *args[7:], integral_r, "authors", 0.02)
+    b = oracle_law.geometric_law(
+        *args[:6],
+        oracle_law.GainTensors(*gt.__dict__.values()),
+        *args[7:],
+        integral_r,
+        "authors",
+        0.02,
+    )
     for name in ("wrench", "r_d", "e_r", "omega_d", "domega_d", "integral_r"):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
     assert torch.allclose(a.integral_r, integral_r + 0.02 * a.e_r, rtol=0, atol=1e-15)
     project = geometric.geometric_law(*args, integral_r, "project", 0.02)
-    assert (project.wrench - a.wrench).abs().max() > 1e-2      # the styles differ here
+    assert (project.wrench - a.wrench).abs().max() > 1e-2  # the styles differ here
     assert torch.equal(project.integral_r, integral_r)
 
 
@@ -117,8 +165,9 @@ def test_desired_attitude_matches_the_oracle():
     g = torch.Generator().manual_seed(3)
     force = tuple(torch.randn(32, 3, generator=g, dtype=F64) * s for s in (8.0, 3.0, 10.0))
     yaw = tuple(torch.randn(32, generator=g, dtype=F64) for _ in range(3))
-    for x, y in zip(geometric.desired_attitude(force, yaw),
-                    oracle_law.desired_attitude(force, yaw), strict=True):
+    for x, y in zip(
+        geometric.desired_attitude(force, yaw), oracle_law.desired_attitude(force, yaw), strict=True
+    ):
         assert relative_error(x, y) <= 1e-12
 
 
@@ -128,10 +177,10 @@ CASES = [
     ("GC-Man", "quadrotor", "full"),
     ("GC-Opt-Liss-FF", "aerial_manipulator", "full"),
     ("GC-Opt-Liss-None", "aerial_manipulator", "full"),
-    ("GC-Opt-Liss-None", "aerial_manipulator", "zero"),     # the authors' None rates
+    ("GC-Opt-Liss-None", "aerial_manipulator", "zero"),  # the authors' None rates
     ("GC-Opt-Liss-PID", "aerial_manipulator", "full"),
     ("GC-Opt-Hover-PID", "aerial_manipulator", "full"),
-    ("authors:GC-Opt-Liss-PID", "aerial_manipulator", "full"),   # the authors' PID (22.2)
+    ("authors:GC-Opt-Liss-PID", "aerial_manipulator", "full"),  # the authors' PID (22.2)
     ("authors:GC-Opt-Hover-PID", "aerial_manipulator", "full"),
     ("GC-Opt-Liss-PID-Authors", "aerial_manipulator", "full"),
     ("GC-Opt-Hover-PID-Authors", "aerial_manipulator", "full"),
@@ -144,8 +193,13 @@ def _case_gains(name, vehicle_name):
     if not name.startswith("authors:"):
         return load_gains(name, vehicle_name)
     g = load_gains(name.removeprefix("authors:"), vehicle_name)
-    return dataclasses.replace(g, pid_style="authors", ki_R_xy=0.02 * g.kw_xy * g.kR_xy,
-                               ki_R_z=0.02 * g.kw_z * g.kR_z, name=name)
+    return dataclasses.replace(
+        g,
+        pid_style="authors",
+        ki_R_xy=0.02 * g.kw_xy * g.kR_xy,
+        ki_R_z=0.02 * g.kw_z * g.kR_z,
+        name=name,
+    )
 
 
 @pytest.mark.parametrize("name,vehicle_name,ffd", CASES)
@@ -178,8 +232,11 @@ def test_closed_loop_500_steps_matches_the_oracle_in_float64(name, vehicle_name,
         worst = max(worst, relative_error(a, b))
         state = step(plant, state, a, dyn, 2)
         ref_state = oracle_dyn.step(plant, ref_state, b, dyn, 2)
-        worst = max(worst, relative_error(state.position_w, ref_state.position_w),
-                    relative_error(state.quaternion_wb, ref_state.quaternion_wb))
+        worst = max(
+            worst,
+            relative_error(state.position_w, ref_state.position_w),
+            relative_error(state.quaternion_wb, ref_state.quaternion_wb),
+        )
     assert not state.failed.any()
     assert worst <= 1e-9
 

@@ -42,7 +42,8 @@ def test_horizon_fit_matches_analytic_derivatives(dtype):
         assert err < bound, (name, float(err))
     assert (est.yaw_acc - truth.yaw_acc).abs().max() < tol[3]
     assert torch.equal(est.position, truth.position.to(dtype)) or torch.allclose(
-        est.position, truth.position, atol=1e-5)
+        est.position, truth.position, atol=1e-5
+    )
     assert torch.allclose(est.velocity, truth.velocity, atol=1e-5)
 
 
@@ -64,7 +65,7 @@ def test_manipulator_com_reference_from_horizon_matches_the_analytic_chain_rule(
 def test_wrapped_horizon_yaw_gives_the_same_derivatives():
     window, _ = _window_and_truth(torch.float64, n=200)
     goals = window.goals.clone()
-    goals[..., 3] = wrap_angle(goals[..., 3] + 3.0)      # wrapped (as from a ROS quaternion)
+    goals[..., 3] = wrap_angle(goals[..., 3] + 3.0)  # wrapped (as from a ROS quaternion)
     a = reference_from_window(window, "ff")
     b = reference_from_window(ReferenceWindow(goals, window.rate), "ff")
     assert torch.allclose(a.yaw_acc, b.yaw_acc, atol=1e-6)
@@ -89,7 +90,7 @@ def test_none_and_pid_see_only_g_and_its_rate(mode):
 def test_fit_weights_are_exact_for_polynomials_up_to_the_degree():
     w = fit_weights(dtype=torch.float64)
     tau = torch.arange(1, 11, dtype=torch.float64) * 0.02
-    y = 0.5 * 3.0 * tau**2 + 2.0 * tau**3 - 1.5 * tau**4 + 0.7 * tau**5   # y(0) = y'(0) = 0
+    y = 0.5 * 3.0 * tau**2 + 2.0 * tau**3 - 1.5 * tau**4 + 0.7 * tau**5  # y(0) = y'(0) = 0
     d = w @ y
     assert torch.allclose(d, torch.tensor([3.0, 12.0, -36.0], dtype=torch.float64), atol=1e-8)
     with pytest.raises(ValueError, match="fit degree"):

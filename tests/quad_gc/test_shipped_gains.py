@@ -42,13 +42,20 @@ def test_a_gc_not_tuned_on_simple_dynamics_loses_little_under_realistic_dynamics
     episodes diverge. (The Simple-tuned GC-Opt-Liss-FF is another matter: its attitude gains have
     no phase margin left for a 17 ms motor lag: docs/results/, experiment dynamics.)"""
     vehicle = load_vehicle("quadrotor")
-    former = dataclasses.replace(vehicle, arm_length=0.5 / 5.886, drag_ratio=0.025 / (2 * 5.886),
-                                 motor_time_constant=0.03, max_rotor_speed=1000.0)
+    former = dataclasses.replace(
+        vehicle,
+        arm_length=0.5 / 5.886,
+        drag_ratio=0.025 / (2 * 5.886),
+        motor_time_constant=0.03,
+        max_rotor_speed=1000.0,
+    )
     gains = load_gains("GC-Man", "quadrotor")
     metrics = {}
-    for label, plant_vehicle, model in (("simple", vehicle, "simple"),
-                                        ("realistic", vehicle, "realistic"),
-                                        ("former", former, "realistic")):
+    for label, plant_vehicle, model in (
+        ("simple", vehicle, "simple"),
+        ("realistic", vehicle, "realistic"),
+        ("former", former, "realistic"),
+    ):
         cond = Condition(plant_vehicle, "lissajous", model, purpose="eval", episodes=32)
         metrics[label] = evaluate(GeometricController(gains, vehicle), cond).metrics
     assert not metrics["simple"].failed.any() and not metrics["realistic"].failed.any()

@@ -61,9 +61,9 @@ def test_fused_env_observation_equals_build_observation(vehicle, mode, point, dt
     t = torch.linspace(0.0, 9.0, 29, dtype=dtype)
     layout = obs.ObservationLayout(mode, point)
     h = layout.horizon if mode == "ff" else 0
-    expected = obs.build_observation(observe(state, plant.ee_offset_b,
-                                             eps.trajectory.window(t, h), t),
-                                     layout, plant.ee_offset_b)
+    expected = obs.build_observation(
+        observe(state, plant.ee_offset_b, eps.trajectory.window(t, h), t), layout, plant.ee_offset_b
+    )
     fused = obs.observation_at(state, eps.trajectory, t, layout, plant.ee_offset_b)
     assert fused.shape == (29, layout.size)
     assert torch.equal(fused, expected)

@@ -31,8 +31,9 @@ def test_shipped_policy(entry):
     policy = load_policy(name, vehicle_name=vehicle_name)
     meta = policy.metadata
     assert meta["vehicle"]["name"] == vehicle_name
-    assert meta["command"].startswith(("python training/train_rl.py --config RL-Opt-",
-                                       "python -m training.campaign"))
+    assert meta["command"].startswith(
+        ("python training/train_rl.py --config RL-Opt-", "python -m training.campaign")
+    )
     assert meta["eval"]["episodes"] == 1000 and meta["eval"]["purpose"] == "eval"
     assert meta["commit"] and meta["training"]["env_steps"] > 0
     mode = "none" if "-None" in name else "ff"

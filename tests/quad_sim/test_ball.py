@@ -47,14 +47,15 @@ def test_throws_cross_the_catch_height_at_the_crossing_point():
         pos, vel, k = th.ball_at(t_c)
         assert k == j
         np.testing.assert_allclose(pos, th.crossing_w[:, j], atol=1e-12)
-        assert np.all(vel[:, 2] < 0)   # caught on the way down
+        assert np.all(vel[:, 2] < 0)  # caught on the way down
         np.testing.assert_allclose(th.crossing_w[:, j, 2], 0.5)
     # by default (the authors' geometry) every throw leaves from 2 m above the start point
     np.testing.assert_allclose(th.launch_w[..., :2], 0.0)
     np.testing.assert_allclose(th.launch_w[..., 2], 2.0)
     # horizontal displacement of a throw = v_h T
-    np.testing.assert_allclose(th.crossing_w[:, :, :2] - th.launch_w[:, :, :2],
-                               th.velocity_w[:, :, :2] * 1.09, atol=1e-12)
+    np.testing.assert_allclose(
+        th.crossing_w[:, :, :2] - th.launch_w[:, :, :2], th.velocity_w[:, :, :2] * 1.09, atol=1e-12
+    )
 
 
 def test_chained_throws_leave_from_the_previous_crossing_point():
@@ -64,8 +65,11 @@ def test_chained_throws_leave_from_the_previous_crossing_point():
     default = make_throws(BallConfig(time_to_catch=1.09), 0, range(6))
     np.testing.assert_allclose(chained.launch_w[:, 0, :2], 0.0)
     np.testing.assert_allclose(chained.launch_w[:, 1:, :2], chained.crossing_w[:, :-1, :2])
-    np.testing.assert_allclose(chained.crossing_w[:, :, :2] - chained.launch_w[:, :, :2],
-                               chained.velocity_w[:, :, :2] * 1.09, atol=1e-12)
+    np.testing.assert_allclose(
+        chained.crossing_w[:, :, :2] - chained.launch_w[:, :, :2],
+        chained.velocity_w[:, :, :2] * 1.09,
+        atol=1e-12,
+    )
     np.testing.assert_array_equal(chained.velocity_w, default.velocity_w)
     assert not np.allclose(chained.crossing_w[:, 1:], default.crossing_w[:, 1:])
     with pytest.raises(ValueError, match="throw_origin"):
@@ -102,7 +106,7 @@ def test_goal_sequence_switches_at_the_throws_and_hides_the_next_goal():
     torch.testing.assert_close(goals.at(9.99)[:, :3], crossing[:, 4])
     w = goals.window(torch.full((3,), 1.9, dtype=torch.float64), 10, 0.02)
     assert w.goals.shape == (3, 11, 4)
-    torch.testing.assert_close(w.goals[:, -1], goals.at(1.9))    # not the goal of t = 2.1
+    torch.testing.assert_close(w.goals[:, -1], goals.at(1.9))  # not the goal of t = 2.1
     assert torch.all(w.rate == 0) and torch.all(goals.derivatives(1.0, 2)[:, 1:] == 0)
 
 
@@ -118,11 +122,11 @@ def _line_through(th, j, miss_m, times):
 
 @pytest.mark.parametrize("miss, caught", [(0.0, True), (0.039, True), (0.041, False)])
 def test_catch_is_within_4_cm_horizontally_at_the_crossing(miss, caught):
-    th = make_throws(BallConfig(time_to_catch=0.79), 0, [0])   # crossing at 0.79 s: between
-    times = np.arange(0, 501) * 0.02                          # the samples 0.78 and 0.80
+    th = make_throws(BallConfig(time_to_catch=0.79), 0, [0])  # crossing at 0.79 s: between
+    times = np.arange(0, 501) * 0.02  # the samples 0.78 and 0.80
     got = catch_test(times, _line_through(th, 0, miss, times), th)
     assert got[0, 0] == caught
-    assert not got[0, 1:].any()     # the other balls cross elsewhere
+    assert not got[0, 1:].any()  # the other balls cross elsewhere
 
 
 def test_catch_interpolates_between_samples_and_a_nan_misses():
@@ -155,7 +159,9 @@ def test_ball_task_names_round_trip_and_bad_ones_are_refused():
     ep = task_episodes("ball-0.79", 0, [3, 4], dtype=torch.float64)
     th = make_throws(BallConfig(time_to_catch=0.79), 0, [3, 4])
     # the end-effector starts at rest at the start point, heading 0, goal = first crossing
-    torch.testing.assert_close(ep.trajectory.at(0.0)[:, :3] + ep.position_offset,
-                               torch.tensor([[0.0, 0.0, 0.5]] * 2, dtype=torch.float64))
+    torch.testing.assert_close(
+        ep.trajectory.at(0.0)[:, :3] + ep.position_offset,
+        torch.tensor([[0.0, 0.0, 0.5]] * 2, dtype=torch.float64),
+    )
     torch.testing.assert_close(ep.trajectory.at(0.0)[:, :3], torch.as_tensor(th.crossing_w[:, 0]))
     assert torch.all(ep.velocity_offset == 0) and torch.all(ep.dr_unit == 0)

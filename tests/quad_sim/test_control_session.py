@@ -4,8 +4,9 @@ from quad_sim.control_session import BUFFER, Act, ControlSession, Rejected, Rese
 
 START = 1_000_000_000
 DT = 20_000_000  # control period, ns
-EPISODE = dict(event="start", episode_id=0, start_ns=START, control_dt=0.02, steps=3,
-               vehicle="quadrotor")
+EPISODE = dict(
+    event="start", episode_id=0, start_ns=START, control_dt=0.02, steps=3, vehicle="quadrotor"
+)
 
 
 def lockstep(**kw):

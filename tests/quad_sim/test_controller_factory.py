@@ -84,8 +84,9 @@ def test_old_two_argument_factory_builds_the_test_pd_controller():
     ctl = build_factory_controller("pd_controller:make", QUADROTOR, torch.float64)
     wrench = ctl.act(hover_observation())
     assert wrench.shape == (3, 4)
-    torch.testing.assert_close(wrench[:, 0], torch.full((3,), QUADROTOR.mass * GRAVITY,
-                                                        dtype=torch.float64))
+    torch.testing.assert_close(
+        wrench[:, 0], torch.full((3,), QUADROTOR.mass * GRAVITY, dtype=torch.float64)
+    )
     torch.testing.assert_close(wrench[:, 1:], torch.zeros(3, 3, dtype=torch.float64))
 
 
@@ -93,30 +94,37 @@ def test_old_factory_refuses_another_device_and_any_parameter():
     with pytest.raises(FactoryError, match="takes no 'device' argument.*cuda"):
         build_factory_controller("pd_controller:make", QUADROTOR, torch.float64, device="cuda")
     with pytest.raises(FactoryError, match="does not accept parameter 'scale'"):
-        build_factory_controller("pd_controller:make", QUADROTOR, torch.float64,
-                                 params={"scale": 2.0})
+        build_factory_controller(
+            "pd_controller:make", QUADROTOR, torch.float64, params={"scale": 2.0}
+        )
 
 
 def test_params_reach_the_factory(factories):
-    ctl = build_factory_controller(f"{factories}:make_scaled", QUADROTOR, torch.float64,
-                                   params={"scale": 2.0})
+    ctl = build_factory_controller(
+        f"{factories}:make_scaled", QUADROTOR, torch.float64, params={"scale": 2.0}
+    )
     assert ctl.scale == 2.0 and ctl.device == "cpu"
     wrench = ctl.act(hover_observation())
-    torch.testing.assert_close(wrench[:, 0], torch.full((3,), 2 * QUADROTOR.mass * GRAVITY,
-                                                        dtype=torch.float64))
-    ctl = build_factory_controller(f"{factories}:make_any", QUADROTOR, torch.float32,
-                                   params={"scale": 0.5, "anything": 1})
+    torch.testing.assert_close(
+        wrench[:, 0], torch.full((3,), 2 * QUADROTOR.mass * GRAVITY, dtype=torch.float64)
+    )
+    ctl = build_factory_controller(
+        f"{factories}:make_any", QUADROTOR, torch.float32, params={"scale": 0.5, "anything": 1}
+    )
     assert ctl.scale == 0.5
 
 
-@pytest.mark.parametrize("spec, message", [
-    ("no_colon", "expected 'MODULE:FUNCTION'"),
-    ("a:b:c", "expected 'MODULE:FUNCTION'"),
-    (":make", "expected 'MODULE:FUNCTION'"),
-    ("no_such_module_xyz:make", "no module named 'no_such_module_xyz'"),
-    ("pd_controller:no_such_function", "module 'pd_controller' has no 'no_such_function'"),
-    ("pd_controller:GRAVITY", "'GRAVITY' is not callable"),
-])
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("no_colon", "expected 'MODULE:FUNCTION'"),
+        ("a:b:c", "expected 'MODULE:FUNCTION'"),
+        (":make", "expected 'MODULE:FUNCTION'"),
+        ("no_such_module_xyz:make", "no module named 'no_such_module_xyz'"),
+        ("pd_controller:no_such_function", "module 'pd_controller' has no 'no_such_function'"),
+        ("pd_controller:GRAVITY", "'GRAVITY' is not callable"),
+    ],
+)
 def test_bad_specs_get_one_clear_error(spec, message):
     with pytest.raises(FactoryError, match=message):
         import_factory(spec)
@@ -136,21 +144,30 @@ def test_check_params_names_the_parameter(factories):
 
 def test_a_factory_that_returns_no_controller_is_refused(factories):
     with pytest.raises(FactoryError, match="returned a dict, not a Controller"):
-        build_factory_controller(f"{factories}:make_not_a_controller", QUADROTOR,
-                                 torch.float64)
-    with pytest.raises(RuntimeError, match="no"):   # the factory's own error is not masked
+        build_factory_controller(f"{factories}:make_not_a_controller", QUADROTOR, torch.float64)
+    with pytest.raises(RuntimeError, match="no"):  # the factory's own error is not masked
         build_factory_controller(f"{factories}:make_broken", QUADROTOR, torch.float64)
 
 
 def test_params_file_round_trip(tmp_path, factories):
     path = tmp_path / "tuned.yaml"
-    write_params_file(path, f"{factories}:make_scaled", {"scale": torch.tensor(1.25)},
-                      {"trials": 3, "val_reward": 9.5})
+    write_params_file(
+        path,
+        f"{factories}:make_scaled",
+        {"scale": torch.tensor(1.25)},
+        {"trials": 3, "val_reward": 9.5},
+    )
     data = yaml.safe_load(path.read_text())
-    assert data == {"factory": f"{factories}:make_scaled", "params": {"scale": 1.25},
-                    "metadata": {"trials": 3, "val_reward": 9.5}}
-    assert load_params_file(path) == (f"{factories}:make_scaled", {"scale": 1.25},
-                                      {"trials": 3, "val_reward": 9.5})
+    assert data == {
+        "factory": f"{factories}:make_scaled",
+        "params": {"scale": 1.25},
+        "metadata": {"trials": 3, "val_reward": 9.5},
+    }
+    assert load_params_file(path) == (
+        f"{factories}:make_scaled",
+        {"scale": 1.25},
+        {"trials": 3, "val_reward": 9.5},
+    )
     # no temporary file left beside it
     assert sorted(p.name for p in tmp_path.glob("*.yaml*")) == ["tuned.yaml"]
     spec, params, file = resolve_source(f"{path}")
@@ -166,14 +183,17 @@ def test_writing_refuses_a_parameter_the_factory_does_not_take(tmp_path, factori
     assert not list(tmp_path.glob("*.yaml*"))
 
 
-@pytest.mark.parametrize("text, message", [
-    ("- 1\n- 2\n", "expected a mapping"),
-    ("factory: a:b\nparams: {}\ngains: {}\n", "unknown key 'gains'"),
-    ("params: {x: 1}\n", "'factory' must be 'MODULE:FUNCTION'"),
-    ("factory: a:b\nparams: [1, 2]\n", "'params' must be a mapping"),
-    ("factory: a:b\nmetadata: 3\n", "'metadata' must be a mapping"),
-    ("factory: a:b\nparams: {x: [1\n", "not valid YAML"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("- 1\n- 2\n", "expected a mapping"),
+        ("factory: a:b\nparams: {}\ngains: {}\n", "unknown key 'gains'"),
+        ("params: {x: 1}\n", "'factory' must be 'MODULE:FUNCTION'"),
+        ("factory: a:b\nparams: [1, 2]\n", "'params' must be a mapping"),
+        ("factory: a:b\nmetadata: 3\n", "'metadata' must be a mapping"),
+        ("factory: a:b\nparams: {x: [1\n", "not valid YAML"),
+    ],
+)
 def test_bad_params_files_name_the_file_and_the_key(tmp_path, text, message):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -184,10 +204,12 @@ def test_bad_params_files_name_the_file_and_the_key(tmp_path, text, message):
 
 def test_a_file_param_the_factory_does_not_take_names_the_file(tmp_path, factories):
     path = tmp_path / "wrong.yaml"
-    path.write_text(textwrap.dedent(f"""\
+    path.write_text(
+        textwrap.dedent(f"""\
         factory: {factories}:make_scaled
         params: {{scale: 1.0, kd: 2.0}}
-    """))
+    """)
+    )
     with pytest.raises(FactoryError, match=f"'{path}'.*does not accept parameter 'kd'"):
         resolve_source(str(path))
     with pytest.raises(FileNotFoundError, match="missing.yaml' does not exist"):

@@ -12,10 +12,13 @@ def test_cpu_is_accepted():
     assert check_device("cpu") == "cpu"
 
 
-@pytest.mark.parametrize("text,message", [
-    ("banana", "is not a torch device"),
-    ("mps", "only cpu and cuda"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("banana", "is not a torch device"),
+        ("mps", "only cpu and cuda"),
+    ],
+)
 def test_bad_devices_are_refused_in_one_line(text, message):
     with pytest.raises(ValueError, match=message) as err:
         check_device(text)

@@ -210,7 +210,7 @@ def test_hover_thrust_at_the_yaw_limit_saturates_no_rotor_and_keeps_the_thrust(y
     target = rotor_speeds_for(plant, clip_wrench(plant, command))
     assert (target > 0).all() and (target < QUADROTOR.max_rotor_speed * 0.99).all()
     state = rest_state(1, rotor=plant.hover_rotor_speed())
-    after = run(plant, state, command, REALISTIC, 100)                   # 1 s >> tau_m
+    after = run(plant, state, command, REALISTIC, 100)  # 1 s >> tau_m
     acting = wrench_from_rotors(plant, after.rotor_speed)[0]
     clipped_yaw = max(-0.025, min(0.025, yaw_moment))
     assert acting[0].item() == pytest.approx(hover, rel=1e-9)
@@ -250,8 +250,11 @@ def test_realistic_vertical_climb_follows_the_motor_lag_analytically():
     od = float(rotor_speeds_for(plant, command)[0, 0])
     tau, k, m, t = QUADROTOR.motor_time_constant, float(plant.thrust_coefficient[0]), 0.8, 1.0
     d = o0 - od
-    integral = (od**2 * t + 2 * od * d * tau * (1 - math.exp(-t / tau))
-                + d**2 * tau / 2 * (1 - math.exp(-2 * t / tau)))
+    integral = (
+        od**2 * t
+        + 2 * od * d * tau * (1 - math.exp(-t / tau))
+        + d**2 * tau / 2 * (1 - math.exp(-2 * t / tau))
+    )
     vz = 4 * k * integral / m - GRAVITY * t
     state = rest_state(1, rotor=plant.hover_rotor_speed())
     final = run(plant, state, command, REALISTIC, 100)
@@ -263,18 +266,22 @@ def test_realistic_vertical_climb_follows_the_motor_lag_analytically():
 
 def test_simple_dynamics_saturates_the_commanded_wrench():
     plant = make_plant(QUADROTOR, 3, dtype=F64)
-    command = torch.tensor([[100.0, 10.0, -10.0, 1.0], [-5.0, -0.1, 0.2, -1.0],
-                            [5.0, 0.1, -0.2, 0.01]], dtype=F64)
+    command = torch.tensor(
+        [[100.0, 10.0, -10.0, 1.0], [-5.0, -0.1, 0.2, -1.0], [5.0, 0.1, -0.2, 0.01]], dtype=F64
+    )
     clipped = clip_wrench(plant, command)
-    expected = torch.tensor([[3 * 0.8 * GRAVITY, 0.5, -0.5, 0.025], [0.0, -0.1, 0.2, -0.025],
-                             [5.0, 0.1, -0.2, 0.01]], dtype=F64)
+    expected = torch.tensor(
+        [[3 * 0.8 * GRAVITY, 0.5, -0.5, 0.025], [0.0, -0.1, 0.2, -0.025], [5.0, 0.1, -0.2, 0.01]],
+        dtype=F64,
+    )
     assert torch.allclose(clipped, expected, atol=1e-12)
     # The clipped thrust is what acts: one step level with no moments climbs at 2 g.
     thrust_only = command.clone()
     thrust_only[:, 1:] = 0
     after = step(plant, rest_state(3), thrust_only, SIMPLE)
     assert after.velocity_w[:, 2].tolist() == pytest.approx(
-        [2 * GRAVITY * 0.01, -GRAVITY * 0.01, (5.0 / 0.8 - GRAVITY) * 0.01], abs=1e-12)
+        [2 * GRAVITY * 0.01, -GRAVITY * 0.01, (5.0 / 0.8 - GRAVITY) * 0.01], abs=1e-12
+    )
 
 
 def test_realistic_dynamics_saturates_rotor_speeds():
@@ -289,14 +296,16 @@ def test_realistic_dynamics_saturates_rotor_speeds():
     w_max = QUADROTOR.max_rotor_speed
     for _ in range(50):
         command = (torch.rand(n, 4, generator=gen, dtype=F64) - 0.5) * torch.tensor(
-            [200.0, 10.0, 10.0, 1.0], dtype=F64)
+            [200.0, 10.0, 10.0, 1.0], dtype=F64
+        )
         state = step(plant, state, command, REALISTIC)
         assert state.rotor_speed.min() >= 0 and state.rotor_speed.max() <= w_max * (1 + 1e-12)
         wrench = wrench_from_rotors(plant, state.rotor_speed)
         assert (wrench[:, 0] <= plant.max_thrust * (1 + 1e-12)).all()
         f_max = QUADROTOR.rotor_max_thrust
-        rotor_limits = torch.tensor([QUADROTOR.arm_length * f_max] * 2
-                                    + [2 * QUADROTOR.drag_ratio * f_max], dtype=F64)
+        rotor_limits = torch.tensor(
+            [QUADROTOR.arm_length * f_max] * 2 + [2 * QUADROTOR.drag_ratio * f_max], dtype=F64
+        )
         assert (wrench[:, 1:].abs() <= rotor_limits * (1 + 1e-12)).all()
     assert not state.failed.any()
     full_thrust = torch.tensor([[1000.0, 0, 0, 0]], dtype=F64).expand(n, 4)
@@ -312,8 +321,9 @@ def test_realistic_dynamics_saturates_rotor_speeds():
 def test_non_finite_command_or_state_is_flagged_per_vehicle_and_not_propagated(config):
     n = 5
     plant = make_plant(QUADROTOR, n, dtype=F64)
-    state = rest_state(n, velocity=torch.tensor([[0.1, 0.0, 0.0]] * n),
-                       rotor=plant.hover_rotor_speed())
+    state = rest_state(
+        n, velocity=torch.tensor([[0.1, 0.0, 0.0]] * n), rotor=plant.hover_rotor_speed()
+    )
     position = state.position_w.clone()
     position[2, 0] = float("inf")  # vehicle 2: non-finite state
     position[3] = 1e308  # vehicle 3: finite state that overflows when integrated
@@ -347,8 +357,13 @@ def test_float32_and_float64_agree():
     out = {}
     for dtype in (F32, F64):
         plant = make_plant(QUADROTOR, n, dtype=dtype)
-        out[dtype] = run(plant, rest_state(n, dtype, omega=omega, rotor=plant.hover_rotor_speed()),
-                         command.to(dtype), REALISTIC, 100)
+        out[dtype] = run(
+            plant,
+            rest_state(n, dtype, omega=omega, rotor=plant.hover_rotor_speed()),
+            command.to(dtype),
+            REALISTIC,
+            100,
+        )
     assert out[F32].position_w.dtype == F32
     assert torch.allclose(out[F32].position_w.double(), out[F64].position_w, atol=1e-4)
     assert torch.allclose(out[F32].quaternion_wb.double(), out[F64].quaternion_wb, atol=1e-5)
@@ -411,8 +426,15 @@ def rigid_body_rhs(x: torch.Tensor, wrench: torch.Tensor) -> torch.Tensor:
     acc = body_z * wrench[:, :1] / mass - torch.tensor([0.0, 0.0, GRAVITY], dtype=x.dtype)
     qx, qy, qz, qw = q.unbind(1)
     wx, wy, wz = w.unbind(1)
-    q_dot = 0.5 * torch.stack((qw * wx + qy * wz - qz * wy, qw * wy + qz * wx - qx * wz,
-                               qw * wz + qx * wy - qy * wx, -qx * wx - qy * wy - qz * wz), 1)
+    q_dot = 0.5 * torch.stack(
+        (
+            qw * wx + qy * wz - qz * wy,
+            qw * wy + qz * wx - qx * wz,
+            qw * wz + qx * wy - qy * wx,
+            -qx * wx - qy * wy - qz * wz,
+        ),
+        1,
+    )
     w_dot = (wrench[:, 1:] - torch.linalg.cross(w, inertia * w)) / inertia
     return torch.cat((v, acc, q_dot, w_dot), 1)
 
@@ -449,7 +471,8 @@ def test_agile_manoeuvre_really_is_agile(agile_reference):
 
 
 def test_rk4_at_100_hz_stays_within_5_mm_of_the_reference_and_euler_does_not(
-        agile_reference, agile_100hz):
+    agile_reference, agile_100hz
+):
     reference = agile_reference[0]
     rk4 = agile_100hz[0]
     error = (rk4 - reference).norm(dim=2).max()
@@ -534,12 +557,17 @@ def test_substeps_equal_repeated_single_steps(config):
     n = 3
     plant = make_plant(QUADROTOR, n, dtype=F64)
     velocity = torch.tensor([[0.5, 0.0, 0.0], [0.0, 0.0, 0.0], [1e308, 0.0, 0.0]])
-    state = rest_state(n, velocity=velocity, omega=torch.tensor([[0.1, -0.2, 0.3]] * n),
-                       rotor=plant.hover_rotor_speed())
+    state = rest_state(
+        n,
+        velocity=velocity,
+        omega=torch.tensor([[0.1, -0.2, 0.3]] * n),
+        rotor=plant.hover_rotor_speed(),
+    )
     command = torch.tensor([[9.0, 0.01, -0.02, 0.003]], dtype=F64).expand(n, 4)
     once = step(plant, state, command, config, substeps=2)
     twice = step(plant, step(plant, state, command, config), command, config)
     for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed", "failed"):
-        assert torch.allclose(getattr(once, name).double(), getattr(twice, name).double(),
-                              atol=1e-13, rtol=1e-13), name
+        assert torch.allclose(
+            getattr(once, name).double(), getattr(twice, name).double(), atol=1e-13, rtol=1e-13
+        ), name
     assert once.failed.tolist() == [False, False, True]

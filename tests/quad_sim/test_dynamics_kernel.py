@@ -42,8 +42,9 @@ def _command(plant, state, g, k):
     return cmd
 
 
-@pytest.mark.parametrize("model,tau_m", [("simple", 0.017), ("realistic", 0.017),
-                                         ("realistic", 0.0)])    # 0: the limit of no motor lag
+@pytest.mark.parametrize(
+    "model,tau_m", [("simple", 0.017), ("realistic", 0.017), ("realistic", 0.0)]
+)  # 0: the limit of no motor lag
 def test_float64_kernel_matches_the_oracle_over_500_steps(model, tau_m):
     config = dynamics.DynamicsConfig(model=model)
     vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau_m)
@@ -80,7 +81,8 @@ def test_float32_kernel_stays_close_to_the_float64_oracle(model):
 def test_helpers_match_the_oracle():
     plant, state, g = _setup(16, torch.float64)
     wrench = torch.randn(16, 4, generator=g, dtype=torch.float64) * torch.tensor(
-        [10.0, 0.8, 0.8, 0.05], dtype=torch.float64)
+        [10.0, 0.8, 0.8, 0.05], dtype=torch.float64
+    )
     for name in ("clip_wrench", "rotor_speeds_for"):
         got = getattr(dynamics, name)(plant, wrench)
         assert relative_error(got, getattr(oracle, name)(plant, wrench)) <= 1e-14, name
@@ -92,16 +94,25 @@ def test_helpers_match_the_oracle():
 def test_kernel_accepts_strided_views_and_an_empty_batch():
     plant, state, g = _setup(8, torch.float64)
     cmd = _command(plant, state, g, 0)
-    packed = torch.cat([state.position_w, state.velocity_w, state.quaternion_wb, state.omega_b,
-                        state.rotor_speed], 1)
-    strided = dynamics.State(packed[:, 0:3], packed[:, 3:6], packed[:, 6:10], packed[:, 10:13],
-                             packed[:, 13:17], state.failed)
+    packed = torch.cat(
+        [state.position_w, state.velocity_w, state.quaternion_wb, state.omega_b, state.rotor_speed],
+        1,
+    )
+    strided = dynamics.State(
+        packed[:, 0:3],
+        packed[:, 3:6],
+        packed[:, 6:10],
+        packed[:, 10:13],
+        packed[:, 13:17],
+        state.failed,
+    )
     a = dynamics.step(plant, strided, cmd, dynamics.DynamicsConfig())
     b = oracle.step(plant, state, cmd, dynamics.DynamicsConfig())
     assert relative_error(a.position_w, b.position_w) <= 1e-14
     empty = state.index(torch.zeros(8, dtype=torch.bool))
-    out = dynamics.step(plant.__class__(**{**plant.__dict__}), empty, cmd[:0],
-                        dynamics.DynamicsConfig())
+    out = dynamics.step(
+        plant.__class__(**{**plant.__dict__}), empty, cmd[:0], dynamics.DynamicsConfig()
+    )
     assert out.position_w.shape == (0, 3)
 
 
@@ -112,8 +123,9 @@ def test_cuda_kernel_matches_cpu():
     cmd = _command(plant, state, g, 0)
     cpu = dynamics.step(plant, state, cmd, config, substeps=2)
     to = dict(device="cuda")
-    plant_c = plant.__class__(**{k: (v.to(**to) if isinstance(v, torch.Tensor) else v)
-                                 for k, v in plant.__dict__.items()})
+    plant_c = plant.__class__(
+        **{k: (v.to(**to) if isinstance(v, torch.Tensor) else v) for k, v in plant.__dict__.items()}
+    )
     gpu = dynamics.step(plant_c, state.to(device="cuda"), cmd.cuda(), config, substeps=2)
     for f in FIELDS:
         assert relative_error(getattr(gpu, f).cpu(), getattr(cpu, f)) <= 1e-12
@@ -126,10 +138,11 @@ def test_without_motor_lag_the_rotors_reach_the_commanded_speed_within_a_step():
     for tau in (0.0, 0.017):
         vehicle = dataclasses.replace(QUADROTOR, motor_time_constant=tau)
         plant, state, _ = _setup(4, torch.float64, vehicle=vehicle)
-        cmd = torch.tensor([[1.3 * QUADROTOR.mass * GRAVITY, 0.0, 0.0, 0.0]] * 4,
-                           dtype=torch.float64)
+        cmd = torch.tensor(
+            [[1.3 * QUADROTOR.mass * GRAVITY, 0.0, 0.0, 0.0]] * 4, dtype=torch.float64
+        )
         after = dynamics.step(plant, state, cmd, dynamics.DynamicsConfig(model="realistic"))
         target = oracle.rotor_speeds_for(plant, oracle.clip_wrench(plant, cmd))
         out[tau] = ((after.rotor_speed - target) / (state.rotor_speed - target)).abs().max()
     assert out[0.0] == 0.0
-    assert float(out[0.017]) == pytest.approx(0.555, abs=0.01)     # exp(-0.01 / 0.017)
+    assert float(out[0.017]) == pytest.approx(0.555, abs=0.01)  # exp(-0.01 / 0.017)

@@ -135,7 +135,7 @@ def test_purposes_seeds_and_tasks_give_different_episodes(liss):
     others = [amp(purpose="tune"), amp(purpose="train"), amp(purpose="val"), amp(seed=4)]
     for other in others:
         assert not torch.isclose(other, base).any()
-    for i in range(3):                      # the four streams are pairwise disjoint
+    for i in range(3):  # the four streams are pairwise disjoint
         for j in range(i + 1, 3):
             assert not torch.isclose(others[i], others[j]).any()
     u_hover = episode_uniforms("hover", 3, np.arange(64))
@@ -173,8 +173,8 @@ def test_domain_randomisation_samples_stay_in_range(liss, level):
     assert ((mass_scale >= lo) & (mass_scale <= hi)).all()
     inertia_scale = plant.inertia / torch.tensor(QUADROTOR.inertia, dtype=torch.float64)
     assert ((inertia_scale >= lo) & (inertia_scale <= hi)).all()
-    assert torch.allclose(inertia_scale, scale[:, 1:4])                 # one factor per axis
-    if level > 0:   # the axes really differ (the old model scaled J by one factor)
+    assert torch.allclose(inertia_scale, scale[:, 1:4])  # one factor per axis
+    if level > 0:  # the axes really differ (the old model scaled J by one factor)
         assert (inertia_scale[:, 0] - inertia_scale[:, 1]).abs().max() > level
     thrust_to_weight = plant.max_thrust / (plant.mass * GRAVITY) / QUADROTOR.thrust_to_weight
     assert ((thrust_to_weight >= lo) & (thrust_to_weight <= hi)).all()
@@ -202,7 +202,7 @@ def test_initial_state_of_a_quadrotor_puts_the_com_at_the_offset_reference(liss)
     v_d0 = batch.trajectory.derivatives(0.0, 1)[:, 1, :3]
     assert torch.allclose(state.velocity_w, v_d0 + batch.velocity_offset, atol=1e-12)
     assert (state.velocity_w - v_d0).abs().max() <= 0.1
-    assert state.velocity_w.norm(dim=1).mean() > 1.0        # the reference moves at ~2 m/s
+    assert state.velocity_w.norm(dim=1).mean() > 1.0  # the reference moves at ~2 m/s
     assert torch.equal(state.omega_b, batch.omega_b)
     rot = state.rotation_wb
     assert torch.allclose(rot[:, 2, 2], torch.ones(256, dtype=torch.float64))  # level
@@ -218,10 +218,11 @@ def test_initial_state_of_a_manipulator_puts_the_end_effector_at_the_offset_refe
     state = batch.initial_state(plant)
     ee = point_state(state, plant.ee_offset_b)
     assert torch.allclose(ee.position_w, target, atol=1e-12)
-    assert torch.allclose((state.position_w - target).norm(dim=1),
-                          torch.full((256,), 0.16, dtype=torch.float64))
+    assert torch.allclose(
+        (state.position_w - target).norm(dim=1), torch.full((256,), 0.16, dtype=torch.float64)
+    )
     v_target = batch.trajectory.derivatives(0.0, 1)[:, 1, :3] + batch.velocity_offset
-    assert torch.allclose(ee.velocity_w, v_target, atol=1e-12)       # EE starts at v_d(0) + U
+    assert torch.allclose(ee.velocity_w, v_target, atol=1e-12)  # EE starts at v_d(0) + U
     assert not torch.allclose(state.velocity_w, v_target, atol=1e-3)  # COM differs by w x r
     com_tracked = batch.initial_state(plant, track_ee=False)
     assert torch.allclose(com_tracked.position_w, target, atol=1e-12)

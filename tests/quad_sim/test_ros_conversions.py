@@ -26,10 +26,12 @@ TOL = 1e-12
 def random_state(seed):
     g = torch.Generator().manual_seed(seed)
     q = torch.randn(1, 4, generator=g, dtype=torch.float64)
-    return make_state(torch.randn(1, 3, generator=g, dtype=torch.float64),
-                      torch.randn(1, 3, generator=g, dtype=torch.float64),
-                      q / q.norm(dim=1, keepdim=True),
-                      2 * torch.randn(1, 3, generator=g, dtype=torch.float64))
+    return make_state(
+        torch.randn(1, 3, generator=g, dtype=torch.float64),
+        torch.randn(1, 3, generator=g, dtype=torch.float64),
+        q / q.norm(dim=1, keepdim=True),
+        2 * torch.randn(1, 3, generator=g, dtype=torch.float64),
+    )
 
 
 def xyz(v):
@@ -41,21 +43,21 @@ def test_odometry_pair_equals_point_state_of_com_and_end_effector(seed):
     state = random_state(seed)
     r = torch.tensor(AERIAL_MANIPULATOR.ee_offset, dtype=torch.float64)
     com_msg, ee_msg = odometry_pair(state, AERIAL_MANIPULATOR.ee_offset, 123_456_789)
-    for msg, offset, frame in ((com_msg, torch.zeros(3, dtype=torch.float64), BASE_FRAME),
-                               (ee_msg, r, EE_FRAME)):
+    for msg, offset, frame in (
+        (com_msg, torch.zeros(3, dtype=torch.float64), BASE_FRAME),
+        (ee_msg, r, EE_FRAME),
+    ):
         point = point_state(state, offset)
         rot = point.rotation_wb[0]
         assert msg.header.frame_id == WORLD_FRAME and msg.child_frame_id == frame
         assert msg.header.stamp.sec == 0 and msg.header.stamp.nanosec == 123_456_789
-        assert xyz(msg.pose.pose.position) == pytest.approx(point.position_w[0].tolist(),
-                                                            abs=TOL)
+        assert xyz(msg.pose.pose.position) == pytest.approx(point.position_w[0].tolist(), abs=TOL)
         # REP-105: the twist is in the child (body-fixed) frame
         v_b = (rot.T @ point.velocity_w[0]).tolist()
         assert xyz(msg.twist.twist.linear) == pytest.approx(v_b, abs=TOL)
         assert xyz(msg.twist.twist.angular) == pytest.approx(state.omega_b[0].tolist(), abs=TOL)
         o = msg.pose.pose.orientation
-        assert quaternion_yaw((o.x, o.y, o.z, o.w)) == pytest.approx(float(point.yaw[0]),
-                                                                     abs=TOL)
+        assert quaternion_yaw((o.x, o.y, o.z, o.w)) == pytest.approx(float(point.yaw[0]), abs=TOL)
         q = torch.tensor([[o.x, o.y, o.z, o.w]], dtype=torch.float64)
         assert torch.allclose(quat_to_matrix(q)[0], rot, atol=TOL)
 
@@ -72,13 +74,21 @@ def test_the_com_state_is_recovered_from_com_or_end_effector_odometry(seed, ee_i
     # reading the EE odometry as if it were the COM's is off by the arm: the offset matters
     p, *_ = com_arrays_from_odometry(ee_msg)
     assert math.dist(p, state.position_w[0].tolist()) == pytest.approx(
-        math.hypot(*offset), rel=1e-9)
+        math.hypot(*offset), rel=1e-9
+    )
 
 
 def test_reference_message_round_trip_unwraps_the_horizon_yaw():
     yaw = torch.linspace(3.0, 3.6, 11, dtype=torch.float64)  # crosses +pi
-    goals = torch.stack([torch.arange(11.0, dtype=torch.float64), torch.zeros(11),
-                         torch.ones(11, dtype=torch.float64), yaw], dim=1)
+    goals = torch.stack(
+        [
+            torch.arange(11.0, dtype=torch.float64),
+            torch.zeros(11),
+            torch.ones(11, dtype=torch.float64),
+            yaw,
+        ],
+        dim=1,
+    )
     rate = [0.5, -0.25, 0.0, 0.3]
     msg = reference_message(goals.tolist(), rate, 5_000_000_000, 0.02)
     assert msg.points[3].time_from_start.nanosec == 60_000_000
@@ -87,9 +97,9 @@ def test_reference_message_round_trip_unwraps_the_horizon_yaw():
     assert window.rate[0].tolist() == pytest.approx(rate)
     with pytest.raises(ValueError, match="12 needed"):
         window_from_reference(msg, horizon=12)
-    assert float(yaw_of(quat_to_matrix(torch.tensor([[0.0, 0.0, math.sin(1.5),
-                                                      math.cos(1.5)]]))[0:1])[0]) == \
-        pytest.approx(3.0)
+    assert float(
+        yaw_of(quat_to_matrix(torch.tensor([[0.0, 0.0, math.sin(1.5), math.cos(1.5)]]))[0:1])[0]
+    ) == pytest.approx(3.0)
 
 
 @pytest.mark.parametrize("dtype", [torch.float64, torch.float32])
@@ -120,8 +130,14 @@ def test_reused_messages_and_staging_equal_fresh_ones(dtype):
         assert wrench_message(stamp, command, wrench_msg) == wrench_message(stamp, command)
         got = inputs.state(fresh[1], offset)
         want = state_from_odometry(fresh[1], offset, dtype)
-        for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed",
-                     "failed"):
+        for name in (
+            "position_w",
+            "velocity_w",
+            "quaternion_wb",
+            "omega_b",
+            "rotor_speed",
+            "failed",
+        ):
             assert torch.equal(getattr(got, name), getattr(want, name)), name
         window, expected = inputs.window(out), window_from_reference(out, 10, dtype)
         assert torch.equal(window.goals, expected.goals)
@@ -129,4 +145,4 @@ def test_reused_messages_and_staging_equal_fresh_ones(dtype):
         assert float(inputs.time(0.5 * seed)) == 0.5 * seed
         kept = got.position_w.clone()
         inputs.state(odometry_pair(random_state(9), offset, stamp)[0])
-        assert torch.equal(got.position_w, kept)          # a kept input is not overwritten
+        assert torch.equal(got.position_w, kept)  # a kept input is not overwritten

@@ -26,8 +26,9 @@ def random_quats(n, seed=0):
 def test_quaternion_matrix_round_trip_and_orthonormality():
     q = random_quats(2000)
     r = quat_to_matrix(q)
-    assert torch.allclose(r.transpose(1, 2) @ r, torch.eye(3, dtype=F64).expand(2000, 3, 3),
-                          atol=1e-14)
+    assert torch.allclose(
+        r.transpose(1, 2) @ r, torch.eye(3, dtype=F64).expand(2000, 3, 3), atol=1e-14
+    )
     assert torch.allclose(torch.linalg.det(r), torch.ones(2000, dtype=F64), atol=1e-14)
     back = matrix_to_quat(r)
     assert (back[:, 3] >= 0).all()
@@ -44,8 +45,9 @@ def test_conventions_body_to_world_and_xyzw():
     """A +90 deg yaw maps body x to world y; (x, y, z, w) order; ENU heading."""
     q = torch.tensor([[0.0, 0.0, math.sin(math.pi / 4), math.cos(math.pi / 4)]], dtype=F64)
     r = quat_to_matrix(q)[0]
-    assert torch.allclose(r @ torch.tensor([1.0, 0, 0], dtype=F64),
-                          torch.tensor([0.0, 1, 0], dtype=F64), atol=1e-15)
+    assert torch.allclose(
+        r @ torch.tensor([1.0, 0, 0], dtype=F64), torch.tensor([0.0, 1, 0], dtype=F64), atol=1e-15
+    )
     assert torch.allclose(yaw_to_quat(torch.tensor([math.pi / 2], dtype=F64)), q)
     assert torch.allclose(rot_z(torch.tensor(math.pi / 2, dtype=F64)), r, atol=1e-15)
     yaws = torch.linspace(-3.1, 3.1, 50, dtype=F64)
@@ -61,8 +63,9 @@ def test_hat_vee():
 
 
 def test_wrap_angle():
-    a = torch.tensor([0.0, math.pi, -math.pi, 3 * math.pi / 2, -3 * math.pi / 2, 7.0, -100.0],
-                     dtype=F64)
+    a = torch.tensor(
+        [0.0, math.pi, -math.pi, 3 * math.pi / 2, -3 * math.pi / 2, 7.0, -100.0], dtype=F64
+    )
     w = wrap_angle(a)
     assert ((w >= -math.pi) & (w < math.pi)).all()
     assert torch.allclose(torch.cos(w), torch.cos(a)) and torch.allclose(torch.sin(w), torch.sin(a))

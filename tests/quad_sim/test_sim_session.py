@@ -16,8 +16,18 @@ from quad_sim.sim_session import (
     SimSession,
 )
 
-PARAMS = dict(vehicle="quadrotor", dynamics="simple", dr_level=0.0, task="hover", seed=0,
-              episode_index=0, purpose="eval", track="auto", steps=3, label="test")
+PARAMS = dict(
+    vehicle="quadrotor",
+    dynamics="simple",
+    dr_level=0.0,
+    task="hover",
+    seed=0,
+    episode_index=0,
+    purpose="eval",
+    track="auto",
+    steps=3,
+    label="test",
+)
 HOVER = (0.8 * 9.81, 0.0, 0.0, 0.0)  # close to hover: stays finite
 
 
@@ -34,8 +44,16 @@ class Clock:
 
 def session(mode="lockstep", **kw):
     clock = Clock()
-    s = SimSession(mode, 0.01, 0.02, torch.float64, command_topic="/quad/cmd_wrench",
-                   wall_ns=clock.wall_ns, monotonic_s=clock.monotonic, **kw)
+    s = SimSession(
+        mode,
+        0.01,
+        0.02,
+        torch.float64,
+        command_topic="/quad/cmd_wrench",
+        wall_ns=clock.wall_ns,
+        monotonic_s=clock.monotonic,
+        **kw,
+    )
     return s, clock
 
 
@@ -62,8 +80,10 @@ def test_the_awaited_command_runs_one_control_step_of_two_physics_ticks():
     s, _ = session()
     s.start(PARAMS)
     out = s.on_command(FIRST_EPISODE_START_NS, hover_command(s))
-    assert [o.stamp_ns for o in out] == [FIRST_EPISODE_START_NS + 10_000_000,
-                                         FIRST_EPISODE_START_NS + 20_000_000]
+    assert [o.stamp_ns for o in out] == [
+        FIRST_EPISODE_START_NS + 10_000_000,
+        FIRST_EPISODE_START_NS + 20_000_000,
+    ]
     assert [o.control_step for o in out] == [False, True]
     assert s.awaiting_ns == FIRST_EPISODE_START_NS + 20_000_000
     # zero-order hold: both physics ticks used the command, as two dynamics steps do
@@ -204,7 +224,12 @@ def test_start_event_carries_what_names_the_episode():
     e = json.loads(text)
     assert isinstance(out[0], EpisodeStart)
     assert (e["task"], e["vehicle"], e["track"], e["run_id"], e["label"]) == (
-        "hover", "quadrotor", "com", "run-7", "test")
+        "hover",
+        "quadrotor",
+        "com",
+        "run-7",
+        "test",
+    )
     assert e["control_dt"] == 0.02 and e["physics_dt"] == 0.01
 
 

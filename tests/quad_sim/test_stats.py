@@ -38,4 +38,5 @@ def test_equals_the_sim_node_definition():
     for n in (1, 2, 7, 99, 100, 101, 1000):
         values = [(i * 7919) % 1009 / 10 for i in range(n)]
         assert percentiles(values, (50, 90, 99, 99.9)) == sim_node_percentiles(
-            values, (50, 90, 99, 99.9))
+            values, (50, 90, 99, 99.9)
+        )

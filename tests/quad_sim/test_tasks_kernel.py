@@ -14,8 +14,7 @@ def test_derivatives_and_window_match_the_oracle(task, dtype, tol):
     traj = make_episodes(task, 0, range(200), purpose="val", dtype=dtype).trajectory
     t = torch.linspace(0.0, 10.0, 200, dtype=dtype)
     for order in (0, 1, 4):
-        assert relative_error(traj.derivatives(t, order), oracle.derivatives(traj, t, order)) \
-            <= tol
+        assert relative_error(traj.derivatives(t, order), oracle.derivatives(traj, t, order)) <= tol
     for horizon in (0, 10):
         a, b = traj.window(t, horizon), oracle.window(traj, t, horizon)
         assert a.goals.shape == b.goals.shape == (200, horizon + 1, 4)

@@ -45,8 +45,10 @@ def test_builtin_names_load():
 
 def test_yaml_overrides_a_base_vehicle(tmp_path):
     path = tmp_path / "heavy_arm.yaml"
-    path.write_text("base: aerial_manipulator\nmass: 1.2\ninertia: [0.004, 0.003, 0.006]\n"
-                    "ee_offset: [0.0, 0.2, -0.05]\nmotor_time_constant: 0.05\n")
+    path.write_text(
+        "base: aerial_manipulator\nmass: 1.2\ninertia: [0.004, 0.003, 0.006]\n"
+        "ee_offset: [0.0, 0.2, -0.05]\nmotor_time_constant: 0.05\n"
+    )
     v = load_vehicle(path)
     assert v.name == "heavy_arm"
     assert v.mass == 1.2
@@ -69,12 +71,15 @@ def test_yaml_default_base_is_the_quadrotor(tmp_path):
     assert v.name == "light" and v.mass == 0.5 and v.ee_offset == (0.0, 0.0, 0.0)
 
 
-@pytest.mark.parametrize("text,message", [
-    ("mass: 1.0\nwings: 2\n", "unknown field(s) ['wings']"),
-    ("base: helicopter\n", "'base' must be one of"),
-    ("- 1\n- 2\n", "expected a mapping"),
-    ("mass: -1.0\n", "field 'mass'"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("mass: 1.0\nwings: 2\n", "unknown field(s) ['wings']"),
+        ("base: helicopter\n", "'base' must be one of"),
+        ("- 1\n- 2\n", "expected a mapping"),
+        ("mass: -1.0\n", "field 'mass'"),
+    ],
+)
 def test_bad_yaml_files_raise_naming_the_problem(tmp_path, text, message):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -90,25 +95,28 @@ def test_unknown_name_and_missing_file():
         load_vehicle("/nonexistent/vehicle.yaml")
 
 
-@pytest.mark.parametrize("field,value", [
-    ("mass", 0.0),
-    ("mass", -0.8),
-    ("mass", float("nan")),
-    ("inertia", (0.003, 0.0, 0.004)),
-    ("inertia", (0.003, -0.001, 0.004)),
-    ("inertia", (0.001, 0.001, 0.004)),  # violates J_xx + J_yy >= J_zz
-    ("inertia", (0.003, 0.002)),
-    ("thrust_to_weight", 0.9),
-    ("thrust_to_weight", -3.0),
-    ("moment_limits", (0.5, -0.5, 0.025)),
-    ("moment_limits", (0.5, 0.5, 0.0)),
-    ("max_rotor_speed", -1000.0),
-    ("arm_length", 0.0),
-    ("drag_ratio", -0.01),
-    ("mass", True),
-    ("motor_time_constant", -0.001),
-    ("ee_offset", (0.0, float("inf"), 0.0)),
-])
+@pytest.mark.parametrize(
+    "field,value",
+    [
+        ("mass", 0.0),
+        ("mass", -0.8),
+        ("mass", float("nan")),
+        ("inertia", (0.003, 0.0, 0.004)),
+        ("inertia", (0.003, -0.001, 0.004)),
+        ("inertia", (0.001, 0.001, 0.004)),  # violates J_xx + J_yy >= J_zz
+        ("inertia", (0.003, 0.002)),
+        ("thrust_to_weight", 0.9),
+        ("thrust_to_weight", -3.0),
+        ("moment_limits", (0.5, -0.5, 0.025)),
+        ("moment_limits", (0.5, 0.5, 0.0)),
+        ("max_rotor_speed", -1000.0),
+        ("arm_length", 0.0),
+        ("drag_ratio", -0.01),
+        ("mass", True),
+        ("motor_time_constant", -0.001),
+        ("ee_offset", (0.0, float("inf"), 0.0)),
+    ],
+)
 def test_invalid_parameters_raise_naming_the_field(field, value):
     with pytest.raises(ValueError) as err:
         dataclasses.replace(QUADROTOR, **{field: value})
@@ -122,13 +130,16 @@ def test_vehicle_params_are_frozen():
     assert isinstance(QUADROTOR, VehicleParams)
 
 
-@pytest.mark.parametrize("text,field", [
-    ("inertia: [a, 0.002, 0.004]\n", "inertia"),
-    ("inertia: 5\n", "inertia"),
-    ("ee_offset: [0, 0.16]\n", "ee_offset"),
-    ("moment_limits: null\n", "moment_limits"),
-    ("mass: '0.8'\n", "mass"),
-])
+@pytest.mark.parametrize(
+    "text,field",
+    [
+        ("inertia: [a, 0.002, 0.004]\n", "inertia"),
+        ("inertia: 5\n", "inertia"),
+        ("ee_offset: [0, 0.16]\n", "ee_offset"),
+        ("moment_limits: null\n", "moment_limits"),
+        ("mass: '0.8'\n", "mass"),
+    ],
+)
 def test_malformed_yaml_values_name_the_field(tmp_path, text, field):
     path = tmp_path / "bad.yaml"
     path.write_text(text)
@@ -171,7 +182,8 @@ def test_a_name_only_record_compares_names():
     assert vehicle_mismatch("quadrotor", QUADROTOR) is None
     assert vehicle_mismatch("quadrotor", "quadrotor") is None
     assert vehicle_mismatch("aerial_manipulator", "quadrotor") == (
-        "made for vehicle 'aerial_manipulator', not 'quadrotor'")
+        "made for vehicle 'aerial_manipulator', not 'quadrotor'"
+    )
     assert vehicle_mismatch(vehicle_to_dict(QUADROTOR), "quadrotor") is None
 
 

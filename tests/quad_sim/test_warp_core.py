@@ -16,8 +16,9 @@ def _run(n):
     eps = make_episodes("lissajous", 3, range(n), purpose="val")
     plant = eps.plant(AERIAL_MANIPULATOR, 0.2)
     state = eps.initial_state(plant, track_ee=True)
-    ctrl = GeometricController(load_gains("GC-Opt-Liss-PID", "aerial_manipulator"),
-                               AERIAL_MANIPULATOR)
+    ctrl = GeometricController(
+        load_gains("GC-Opt-Liss-PID", "aerial_manipulator"), AERIAL_MANIPULATOR
+    )
     ctrl.reset(torch.ones(n, dtype=torch.bool))
     for k in range(5):
         t = torch.full((n,), 0.02 * k)
@@ -27,7 +28,7 @@ def _run(n):
 
 
 def test_chunked_cpu_launches_equal_one_launch(monkeypatch):
-    n = 2 * warp_core.PARALLEL_MIN + 3   # uneven chunks
+    n = 2 * warp_core.PARALLEL_MIN + 3  # uneven chunks
     monkeypatch.setenv("QUAD_KERNEL_THREADS", "1")
     one_cmd, one = _run(n)
     monkeypatch.setenv("QUAD_KERNEL_THREADS", "3")

@@ -12,8 +12,9 @@ class PDController:
     """Position PD + attitude PD (geometric attitude error); no memory. A `bad` mode emits NaN
     commands from control step `bad_from` on (fault tests)."""
 
-    def __init__(self, vehicle: VehicleParams, dtype=torch.float64, bad: str = "",
-                 bad_from: int = 0):
+    def __init__(
+        self, vehicle: VehicleParams, dtype=torch.float64, bad: str = "", bad_from: int = 0
+    ):
         self.mass = vehicle.mass
         self.inertia = torch.tensor(vehicle.inertia, dtype=dtype)
         self.dtype = dtype

@@ -16,8 +16,9 @@ ROOT = Path(__file__).resolve().parents[2]
 # tests/conftest.py); only the test controllers of tests/ros (pd_controller, for `factory:`
 # specs and controller_node) are put on their PYTHONPATH.
 PYTHONPATH = os.pathsep.join(
-    [str(ROOT / "tests" / "ros")] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep)
-                                     if p])
+    [str(ROOT / "tests" / "ros")]
+    + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]
+)
 _domains = itertools.count()
 
 
@@ -29,8 +30,7 @@ def new_domain() -> int:
 
 def child_env(domain: int) -> dict:
     # LD_LIBRARY_PATH and _ROS_WHEELS_BOOTSTRAP_COMPLETE are inherited together, unchanged.
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONPATH=PYTHONPATH,
-               PYTHONUNBUFFERED="1")
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), PYTHONPATH=PYTHONPATH, PYTHONUNBUFFERED="1")
     return env
 
 
@@ -38,16 +38,31 @@ def _default_sigint():
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
-def start_node(module: str, params: dict, domain: int, log_dir: Path, name: str,
-               namespace: str = "/quad") -> subprocess.Popen:
+def start_node(
+    module: str, params: dict, domain: int, log_dir: Path, name: str, namespace: str = "/quad"
+) -> subprocess.Popen:
     log_dir.mkdir(parents=True, exist_ok=True)
     pfile = log_dir / f"{name}.params.yaml"
     pfile.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
     log = open(log_dir / f"{name}.log", "w")
-    cmd = [sys.executable, "-m", module, "--ros-args", "-r", f"__ns:={namespace}",
-           "--params-file", str(pfile)]
-    return subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, env=child_env(domain),
-                            cwd=ROOT, preexec_fn=_default_sigint)
+    cmd = [
+        sys.executable,
+        "-m",
+        module,
+        "--ros-args",
+        "-r",
+        f"__ns:={namespace}",
+        "--params-file",
+        str(pfile),
+    ]
+    return subprocess.Popen(
+        cmd,
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=child_env(domain),
+        cwd=ROOT,
+        preexec_fn=_default_sigint,
+    )
 
 
 def stop(proc: subprocess.Popen, sig=signal.SIGINT, timeout: float = 15.0) -> int:
@@ -62,9 +77,15 @@ def stop(proc: subprocess.Popen, sig=signal.SIGINT, timeout: float = 15.0) -> in
 
 
 def run_cli(module: str, args: list, domain: int, timeout: float = 240.0):
-    return subprocess.run([sys.executable, "-m", module, *args], env=child_env(domain), cwd=ROOT,
-                          capture_output=True, text=True, timeout=timeout,
-                          preexec_fn=_default_sigint)
+    return subprocess.run(
+        [sys.executable, "-m", module, *args],
+        env=child_env(domain),
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        preexec_fn=_default_sigint,
+    )
 
 
 class Client:
@@ -86,11 +107,12 @@ class Client:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.episodes, self.events = [], []
-        self.node.create_subscription(String, "episode",
-                                      lambda m: self.episodes.append(json.loads(m.data)),
-                                      EVENT_QOS)
-        self.node.create_subscription(String, "events",
-                                      lambda m: self.events.append(json.loads(m.data)), EVENT_QOS)
+        self.node.create_subscription(
+            String, "episode", lambda m: self.episodes.append(json.loads(m.data)), EVENT_QOS
+        )
+        self.node.create_subscription(
+            String, "events", lambda m: self.events.append(json.loads(m.data)), EVENT_QOS
+        )
 
     def spin_until(self, predicate, timeout: float, procs=()):
         deadline = time.monotonic() + timeout

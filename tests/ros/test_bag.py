@@ -54,9 +54,13 @@ def test_unclosed_mcap_is_recovered_and_garbage_fails(tmp_path):
 def test_recorder_closes_the_bag_on_sigterm(tmp_path, storage):
     from ros_helpers import new_domain, start_node, stop
 
-    proc = start_node("quad_eval.ros.recorder_node", {"bag": str(tmp_path / "bag"),
-                                                      "storage": storage}, new_domain(),
-                      tmp_path / "logs", "recorder")
+    proc = start_node(
+        "quad_eval.ros.recorder_node",
+        {"bag": str(tmp_path / "bag"), "storage": storage},
+        new_domain(),
+        tmp_path / "logs",
+        "recorder",
+    )
     log = tmp_path / "logs" / "recorder.log"
     deadline = time.monotonic() + 60
     while "recording" not in log.read_text() and time.monotonic() < deadline:

@@ -1,7 +1,8 @@
 """Ball catching through the nodes: a brief lockstep benchmark of the task ball-1.53 (ball_node
 instead of trajectory_node; the nodes in one process, since what is checked is the graph and
-its messages, not the processes: tests/ros/test_stack.py runs them apart), its bag (ball odometry, markers), the catches counted by `analyze`
-and their parity with the batched offline ball-catching evaluation."""
+its messages, not the processes: tests/ros/test_stack.py runs them apart), its bag (ball
+odometry, markers), the catches counted by `analyze` and their parity with the batched
+offline ball-catching evaluation."""
 
 import numpy as np
 import pytest
@@ -18,10 +19,25 @@ GC = "GC-Opt-Hover-None"
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("ball")
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--task", "ball-1.53", "--vehicle", "aerial_manipulator", "--controllers",
-                   f"gc:{GC}", "--episodes", str(EVALUATIONS), "--runs-dir", str(out),
-                   "--name", "b", "--single-process"], new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--task",
+            "ball-1.53",
+            "--vehicle",
+            "aerial_manipulator",
+            "--controllers",
+            f"gc:{GC}",
+            "--episodes",
+            str(EVALUATIONS),
+            "--runs-dir",
+            str(out),
+            "--name",
+            "b",
+            "--single-process",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stdout + res.stderr
     return {"bag": out / "b" / "bag", "dir": out / "b", "stdout": res.stdout}
 
@@ -52,8 +68,9 @@ def test_catches_from_the_bag_equal_the_offline_evaluation(run):
     ros = np.stack([c["distances"] for c in result.catches[(GC, "ball-1.53")]])
     vehicle = load_vehicle("aerial_manipulator")
     controller = build_controller("gc", GC, vehicle, dtype=torch.float64)
-    offline = evaluate_ball(controller, vehicle, [1.53], EVALUATIONS, dtype=torch.float64,
-                            distances=True)[1.53]
+    offline = evaluate_ball(
+        controller, vehicle, [1.53], EVALUATIONS, dtype=torch.float64, distances=True
+    )[1.53]
     np.testing.assert_allclose(ros, offline, rtol=1e-6, atol=1e-9)
     assert "Ball catching (catches counted from the bag)" in run["stdout"]
     caught = int((offline <= 0.04).sum())

@@ -26,39 +26,60 @@ def faulty_stack(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("faults")
     domain, logs, bag = new_domain(), tmp / "logs", tmp / "bag"
     common = {"clock_mode": "lockstep"}
-    rec = start_node("quad_eval.ros.recorder_node", {"bag": str(bag), "metadata": '{"test": 1}',
-                                                 "flush_period": 0.2}, domain, logs, "recorder")
-    sim = start_node("quad_sim.ros.sim_node", common | {"steps": 20, "lockstep_timeout": 1.5,
-                                                    "min_subscribers": 2},
-                     domain, logs, "sim")
+    rec = start_node(
+        "quad_eval.ros.recorder_node",
+        {"bag": str(bag), "metadata": '{"test": 1}', "flush_period": 0.2},
+        domain,
+        logs,
+        "recorder",
+    )
+    sim = start_node(
+        "quad_sim.ros.sim_node",
+        common | {"steps": 20, "lockstep_timeout": 1.5, "min_subscribers": 2},
+        domain,
+        logs,
+        "sim",
+    )
     traj = start_node("quad_sim.ros.trajectory_node", common, domain, logs, "traj")
-    ctl = start_node("quad_sim.ros.controller_node", common | {"factory": "pd_controller:make_nan",
-                                                          "min_command_subscribers": 2},
-                     domain, logs, "ctl")
+    ctl = start_node(
+        "quad_sim.ros.controller_node",
+        common | {"factory": "pd_controller:make_nan", "min_command_subscribers": 2},
+        domain,
+        logs,
+        "ctl",
+    )
     procs = [rec, sim, traj, ctl]
     client = Client(domain)
     seen = {}
     try:
         for topic in ("odom", "cmd_wrench", "reference"):
             assert client.wait_subscribers(f"{NS}/{topic}", 2, procs=procs), topic
-        assert client.spin_until(lambda: any(e.get("kind") == "controller_ready"
-                                             for e in client.events), 60, procs)
+        assert client.spin_until(
+            lambda: any(e.get("kind") == "controller_ready" for e in client.events), 60, procs
+        )
         seen["dr_level"] = client.set_params("sim_node", dr_level=2.0)[0]
         seen["vehicle"] = client.set_params("sim_node", vehicle="no_such_vehicle")[0]
         assert client.spin_until(lambda: client.reset().success, 30, procs)
-        assert client.spin_until(lambda: any(e["event"] == "end" for e in client.episodes), 60,
-                                 procs)
+        assert client.spin_until(
+            lambda: any(e["event"] == "end" for e in client.episodes), 60, procs
+        )
         # the fault event comes on its own topic: no order with the episode's end is promised
-        assert client.spin_until(lambda: any(e.get("kind") == "non_finite_command"
-                                             for e in client.events), 10, procs)
+        assert client.spin_until(
+            lambda: any(e.get("kind") == "non_finite_command" for e in client.events), 10, procs
+        )
         stop(ctl, signal.SIGKILL)
         assert client.reset().success
-        assert client.spin_until(lambda: sum(e["event"] == "end" for e in client.episodes) == 2,
-                                 30, [rec, sim, traj])
-        assert client.spin_until(lambda: any(e.get("kind") == "timeout" for e in client.events),
-                                 5)
-        assert client.spin_until(lambda: _mcap_holds(bag, b'"kind": "timeout"')
-                                 and _mcap_holds(bag, b'"status": "aborted"'), 30, [rec])
+        assert client.spin_until(
+            lambda: sum(e["event"] == "end" for e in client.episodes) == 2, 30, [rec, sim, traj]
+        )
+        assert client.spin_until(lambda: any(e.get("kind") == "timeout" for e in client.events), 5)
+        assert client.spin_until(
+            lambda: (
+                _mcap_holds(bag, b'"kind": "timeout"') and _mcap_holds(bag, b'"status": "aborted"')
+            ),
+            30,
+            [rec],
+        )
         seen["ends"] = [e for e in client.episodes if e["event"] == "end"]
     finally:
         client.close()
@@ -116,10 +137,24 @@ def test_an_independent_mcap_reader_reads_the_unclosed_file_record_by_record(fau
 
 
 def test_node_dying_mid_run_is_reported_and_the_bag_keeps_everything(tmp_path):
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
-                   "--steps", "50", "--timeout", "3", "--runs-dir", str(tmp_path), "--name", "r"],
-                  new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            "factory:pd_controller:make_crash",
+            "--episodes",
+            "1",
+            "--steps",
+            "50",
+            "--timeout",
+            "3",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "r",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 1
     assert "node 'controller_node'" in res.stderr and "exited with code" in res.stderr
     from quad_eval.bag import read_bag

@@ -20,8 +20,16 @@ from ros_helpers import ROOT, child_env, new_domain, run_cli
 
 pytestmark = pytest.mark.ros
 NS = "/quad"
-ARGS = ["--controllers", "factory:pd_controller:make", "--episodes", "2", "--steps", "40",
-        "--no-report", "--quiet"]
+ARGS = [
+    "--controllers",
+    "factory:pd_controller:make",
+    "--episodes",
+    "2",
+    "--steps",
+    "40",
+    "--no-report",
+    "--quiet",
+]
 
 
 def _default_sigint():
@@ -29,9 +37,16 @@ def _default_sigint():
 
 
 def _popen(args, domain, **kw):
-    return subprocess.Popen([sys.executable, "-m", "quad_eval.benchmark.cli", *args],
-                            env=child_env(domain), cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint, **kw)
+    return subprocess.Popen(
+        [sys.executable, "-m", "quad_eval.benchmark.cli", *args],
+        env=child_env(domain),
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+        **kw,
+    )
 
 
 def _rewards(run_dir):
@@ -51,16 +66,19 @@ def test_parallel_benchmarks_are_isolated_and_match_a_solo_run(tmp_path):
     pairs = {
         "default": [ARGS + ["--name", "a"], ARGS + ["--name", "b"]],
         # one explicit domain, two namespaces: /clock must not be shared either
-        "namespaces": [ARGS + ["--name", "c", "--domain-id", str(domain), "--namespace", "/q1"],
-                       ARGS + ["--name", "d", "--domain-id", str(domain), "--namespace", "/q2"]],
+        "namespaces": [
+            ARGS + ["--name", "c", "--domain-id", str(domain), "--namespace", "/q1"],
+            ARGS + ["--name", "d", "--domain-id", str(domain), "--namespace", "/q2"],
+        ],
     }
     for argvs in pairs.values():
         procs = [_popen(a + ["--runs-dir", str(runs)], domain) for a in argvs]
         outs = [p.communicate(timeout=400) for p in procs]
         for p, (out, err) in zip(procs, outs, strict=True):
             assert p.returncode == 0, out + err
-    solo = run_cli("quad_eval.benchmark.cli", ARGS + ["--name", "solo", "--runs-dir", str(runs)],
-                   domain)
+    solo = run_cli(
+        "quad_eval.benchmark.cli", ARGS + ["--name", "solo", "--runs-dir", str(runs)], domain
+    )
     assert solo.returncode == 0, solo.stdout + solo.stderr
     expected = _rewards(runs / "solo")
     assert [i for i, _ in expected] == [0, 1]
@@ -75,8 +93,20 @@ def test_parallel_benchmarks_are_isolated_and_match_a_solo_run(tmp_path):
 
 def test_second_simulator_on_the_same_domain_and_namespace_is_an_error(tmp_path):
     domain = new_domain()
-    args = ["--controllers", "factory:pd_controller:make", "--episodes", "3", "--steps", "100",
-            "--no-report", "--quiet", "--domain-id", str(domain), "--runs-dir", str(tmp_path)]
+    args = [
+        "--controllers",
+        "factory:pd_controller:make",
+        "--episodes",
+        "3",
+        "--steps",
+        "100",
+        "--no-report",
+        "--quiet",
+        "--domain-id",
+        str(domain),
+        "--runs-dir",
+        str(tmp_path),
+    ]
     procs = [_popen(args + ["--name", n], domain) for n in ("x", "y")]
     outs = [p.communicate(timeout=400) for p in procs]
     codes = [p.returncode for p in procs]
@@ -86,10 +116,14 @@ def test_second_simulator_on_the_same_domain_and_namespace_is_an_error(tmp_path)
 
 
 def _children_of(run_dir) -> list[int]:
-    out = subprocess.run(["ps", "-eww", "-o", "pid=,args="], capture_output=True,
-                         text=True).stdout  # -ww: full command lines, not cut at 80 columns
-    return [int(line.split()[0]) for line in out.splitlines() if str(run_dir) in line
-            and "--params-file" in line]
+    out = subprocess.run(
+        ["ps", "-eww", "-o", "pid=,args="], capture_output=True, text=True
+    ).stdout  # -ww: full command lines, not cut at 80 columns
+    return [
+        int(line.split()[0])
+        for line in out.splitlines()
+        if str(run_dir) in line and "--params-file" in line
+    ]
 
 
 def _wait_for(predicate, timeout):
@@ -106,13 +140,32 @@ def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
     from quad_eval.bag_metrics import analyze_bag
 
     run_dir = tmp_path / "k"
-    proc = _popen(["--controllers", "factory:pd_controller:make", "--episodes", "50",
-                   "--steps", "100", "--runs-dir", str(tmp_path), "--name", "k"], new_domain())
+    proc = _popen(
+        [
+            "--controllers",
+            "factory:pd_controller:make",
+            "--episodes",
+            "50",
+            "--steps",
+            "100",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "k",
+        ],
+        new_domain(),
+    )
     try:
         # wait until the first episode has ended (its end event is flushed to the bag)
-        assert _wait_for(lambda: b'"event": "end"' in b"".join(
-            f.read_bytes() for f in (run_dir / "bag").glob("*.mcap")) if (
-                run_dir / "bag").is_dir() else False, 180), proc.stderr.read()
+        assert _wait_for(
+            lambda: (
+                b'"event": "end"'
+                in b"".join(f.read_bytes() for f in (run_dir / "bag").glob("*.mcap"))
+                if (run_dir / "bag").is_dir()
+                else False
+            ),
+            180,
+        ), proc.stderr.read()
         assert _children_of(run_dir)
         proc.send_signal(signal.SIGKILL)
         proc.wait(30)
@@ -128,8 +181,21 @@ def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
 
 def test_sigint_keeps_and_reports_what_was_recorded(tmp_path):
     run_dir = tmp_path / "s"
-    proc = _popen(["--controllers", "factory:pd_controller:make", "--episodes", "50",
-                   "--steps", "60", "--runs-dir", str(tmp_path), "--name", "s"], new_domain())
+    proc = _popen(
+        [
+            "--controllers",
+            "factory:pd_controller:make",
+            "--episodes",
+            "50",
+            "--steps",
+            "60",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "s",
+        ],
+        new_domain(),
+    )
     lines = []
     for line in proc.stderr:
         lines.append(line)
@@ -151,11 +217,27 @@ def test_realtime_measures_jitter_and_latency_and_fails_a_slow_controller(tmp_pa
     commands, which fails the run (more than --max-dropped)."""
     from quad_eval.bag import read_bag
 
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make,factory:pd_controller:make_slow",
-                   "--episodes", "1", "--steps", "150", "--clock", "realtime", "--runs-dir",
-                   str(tmp_path), "--name", "rt", "--no-report", "--max-dropped", "0.2"],
-                  new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            "factory:pd_controller:make,factory:pd_controller:make_slow",
+            "--episodes",
+            "1",
+            "--steps",
+            "150",
+            "--clock",
+            "realtime",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "rt",
+            "--no-report",
+            "--max-dropped",
+            "0.2",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 1, res.stdout + res.stderr
     assert "commands dropped in real time" in res.stderr and "--max-dropped" in res.stderr
     assert "dropped commands" in res.stdout and "latency p99" in res.stdout
@@ -163,8 +245,11 @@ def test_realtime_measures_jitter_and_latency_and_fails_a_slow_controller(tmp_pa
     (slow,) = [r for r in rows if "slow" in r["label"]]
     assert int(slow["dropped_commands"]) > 30 and float(slow["latency_p99_ms"]) > 20
     contents = read_bag(tmp_path / "rt" / "bag", topics=[f"{NS}/episode", "/clock"])
-    ends = [json.loads(m.data) for _, m in contents.get(f"{NS}/episode")
-            if json.loads(m.data)["event"] == "end"]
+    ends = [
+        json.loads(m.data)
+        for _, m in contents.get(f"{NS}/episode")
+        if json.loads(m.data)["event"] == "end"
+    ]
     # 3 s of wall time: once (1 in ~8 full-suite runs) no command reached the simulator during
     # a 1 s episode, so the episode is long enough that late discovery cannot hide the loop.
     pd = ends[0]
@@ -181,25 +266,54 @@ def test_nan_command_is_scored_as_offline(tmp_path):
     from quad_eval.evaluation import Condition, evaluate
     from quad_sim.vehicles import QUADROTOR
 
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make_nan", "--episodes", "1",
-                   "--steps", "30", "--runs-dir", str(tmp_path), "--name", "n", "--no-report",
-                   "--single-process"],  # the scoring is checked, not the processes
-                  new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            "factory:pd_controller:make_nan",
+            "--episodes",
+            "1",
+            "--steps",
+            "30",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "n",
+            "--no-report",
+            "--single-process",
+        ],  # the scoring is checked, not the processes
+        new_domain(),
+    )
     assert "non-finite command" in res.stderr, res.stderr
     (row,) = list(csv.DictReader(open(tmp_path / "n" / "metrics.csv")))
-    offline = evaluate(make_nan(QUADROTOR, torch.float64),
-                       Condition(QUADROTOR, episodes=1, steps=30, dtype="float64")).metrics
+    offline = evaluate(
+        make_nan(QUADROTOR, torch.float64),
+        Condition(QUADROTOR, episodes=1, steps=30, dtype="float64"),
+    ).metrics
     assert row["status"] == "failed" and row["failed"] == "True"
     assert float(row["reward"]) == pytest.approx(float(offline.reward[0]), rel=1e-9)
     assert float(row["reward"]) < 0  # not scored like hovering
 
 
 def test_single_process_controller_exception_is_one_line(tmp_path):
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", "factory:pd_controller:make_crash", "--episodes", "1",
-                   "--steps", "30", "--single-process", "--runs-dir", str(tmp_path),
-                   "--name", "c", "--no-report"], new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            "factory:pd_controller:make_crash",
+            "--episodes",
+            "1",
+            "--steps",
+            "30",
+            "--single-process",
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "c",
+            "--no-report",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 1, res.stderr
     assert "Traceback" not in res.stderr
     assert "raised RuntimeError: controller crashed on purpose" in res.stderr

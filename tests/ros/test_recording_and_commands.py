@@ -19,17 +19,24 @@ ARGS = ["--controllers", "factory:pd_controller:make", "--steps", "100", "--no-r
 
 
 def _popen(args, domain):
-    return subprocess.Popen([sys.executable, "-m", "quad_eval.benchmark.cli", *args],
-                            env=child_env(domain), cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True,
-                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    return subprocess.Popen(
+        [sys.executable, "-m", "quad_eval.benchmark.cli", *args],
+        env=child_env(domain),
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
 
 
 def _node_pid(run_dir, module: str) -> int:
-    out = subprocess.run(["ps", "-eww", "-o", "pid=,args="], capture_output=True,
-                         text=True).stdout
-    (pid,) = [int(line.split()[0]) for line in out.splitlines()
-              if str(run_dir) in line and f"-m {module} " in line]
+    out = subprocess.run(["ps", "-eww", "-o", "pid=,args="], capture_output=True, text=True).stdout
+    (pid,) = [
+        int(line.split()[0])
+        for line in out.splitlines()
+        if str(run_dir) in line and f"-m {module} " in line
+    ]
     return pid
 
 
@@ -71,8 +78,9 @@ def _errors_once(err: str):
 
 def test_a_frozen_recorder_is_drained_before_it_is_stopped(tmp_path):
     run_dir = tmp_path / "d"
-    proc = _popen(ARGS + ["--episodes", "3", "--runs-dir", str(tmp_path), "--name", "d"],
-                  new_domain())
+    proc = _popen(
+        ARGS + ["--episodes", "3", "--runs-dir", str(tmp_path), "--name", "d"], new_domain()
+    )
     lines, pid, timer = [], None, None
     try:
         for line in proc.stderr:
@@ -91,8 +99,11 @@ def test_a_frozen_recorder_is_drained_before_it_is_stopped(tmp_path):
     err = "".join(lines) + err
     assert proc.returncode == 0, err
     rows = list(csv.DictReader(open(run_dir / "metrics.csv")))
-    assert [(r["index"], r["status"]) for r in rows] == [("0", "completed"), ("1", "completed"),
-                                                         ("2", "completed")], err
+    assert [(r["index"], r["status"]) for r in rows] == [
+        ("0", "completed"),
+        ("1", "completed"),
+        ("2", "completed"),
+    ], err
     from quad_eval.bag import read_bag
 
     assert read_bag(run_dir / "bag").clean
@@ -101,15 +112,21 @@ def test_a_frozen_recorder_is_drained_before_it_is_stopped(tmp_path):
 def test_a_recorder_frozen_past_the_drain_timeout_fails_naming_the_lost_episodes(tmp_path):
     run_dir = tmp_path / "f"
     code, err, _ = _run_and_signal(
-        ARGS + ["--episodes", "3", "--drain-timeout", "2", "--runs-dir", str(tmp_path),
-                "--name", "f"], new_domain(), run_dir, "quad_eval.ros.recorder_node", "[1/3]",
-        signal.SIGSTOP)
+        ARGS
+        + ["--episodes", "3", "--drain-timeout", "2", "--runs-dir", str(tmp_path), "--name", "f"],
+        new_domain(),
+        run_dir,
+        "quad_eval.ros.recorder_node",
+        "[1/3]",
+        signal.SIGSTOP,
+    )
     assert code == 1, err
     errors = _errors_once(err)
     assert any("--drain-timeout" in e for e in errors), err
     for index in (1, 2):  # lost whole (bag_metrics: no start event) or in part (lost_episodes)
-        assert any(f"index {index}) ran" in e or f"episode {index} of make: missing" in e
-                   for e in errors), err
+        assert any(
+            f"index {index}) ran" in e or f"episode {index} of make: missing" in e for e in errors
+        ), err
 
 
 def test_a_foreign_command_publisher_is_refused_and_named(tmp_path):
@@ -128,8 +145,20 @@ def test_a_foreign_command_publisher_is_refused_and_named(tmp_path):
         intruder.publish(cmd)
 
     client.node.create_subscription(Odometry, "odom", answer, STATE_QOS)
-    proc = _popen(ARGS + ["--episodes", "2", "--domain-id", str(domain), "--runs-dir",
-                          str(tmp_path), "--name", "x"], domain)
+    proc = _popen(
+        ARGS
+        + [
+            "--episodes",
+            "2",
+            "--domain-id",
+            str(domain),
+            "--runs-dir",
+            str(tmp_path),
+            "--name",
+            "x",
+        ],
+        domain,
+    )
     try:
         client.spin_until(lambda: proc.poll() is not None, 300)
         out, err = proc.communicate(timeout=60)
@@ -139,16 +168,24 @@ def test_a_foreign_command_publisher_is_refused_and_named(tmp_path):
         client.close()
     assert proc.returncode == 1, err
     errors = _errors_once(err)
-    assert any("foreign publisher on /quad/cmd_wrench: /quad/test_client" in e
-               or ("stale commands" in e and "/quad/test_client" in e) for e in errors), err
+    assert any(
+        "foreign publisher on /quad/cmd_wrench: /quad/test_client" in e
+        or ("stale commands" in e and "/quad/test_client" in e)
+        for e in errors
+    ), err
 
 
 def test_a_frozen_trajectory_node_is_named_as_the_silent_one(tmp_path):
     run_dir = tmp_path / "t"
     code, err, _ = _run_and_signal(
         ARGS + ["--episodes", "2", "--timeout", "1", "--runs-dir", str(tmp_path), "--name", "t"],
-        new_domain(), run_dir, "quad_sim.ros.trajectory_node", "[1/2]", signal.SIGSTOP,
-        cont_on="aborted")
+        new_domain(),
+        run_dir,
+        "quad_sim.ros.trajectory_node",
+        "[1/2]",
+        signal.SIGSTOP,
+        cont_on="aborted",
+    )
     assert code == 1, err
     (abort,) = [e for e in _errors_once(err) if "aborted" in e]
     assert "trajectory_node silent or dead?" in abort and "controller silent" not in abort, err

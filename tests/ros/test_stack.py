@@ -21,6 +21,7 @@ NS = "/quad"
 def _policy_available():
     try:
         from quad_rl.policy import resolve_policy_path
+
         resolve_policy_path("RL-Opt-Liss-FF", "quadrotor")
         return True
     except Exception:
@@ -38,12 +39,30 @@ def _controllers():
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("bench")
     specs = _controllers()
-    res = run_cli("quad_eval.benchmark.cli",
-                  ["--controllers", ",".join(specs), "--episodes", str(EPISODES),
-                   "--steps", str(STEPS), "--runs-dir", str(out), "--name", "r"], new_domain())
+    res = run_cli(
+        "quad_eval.benchmark.cli",
+        [
+            "--controllers",
+            ",".join(specs),
+            "--episodes",
+            str(EPISODES),
+            "--steps",
+            str(STEPS),
+            "--runs-dir",
+            str(out),
+            "--name",
+            "r",
+        ],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stdout + res.stderr
-    return {"dir": out / "r", "bag": out / "r" / "bag", "specs": specs, "stdout": res.stdout,
-            "stderr": res.stderr}
+    return {
+        "dir": out / "r",
+        "bag": out / "r" / "bag",
+        "specs": specs,
+        "stdout": res.stdout,
+        "stderr": res.stderr,
+    }
 
 
 def _mcap_messages(bag):
@@ -66,8 +85,13 @@ def _stamp(h):
 
 def test_outputs_written(run):
     d = run["dir"]
-    for name in ("metrics.csv", "summary.md", "figures/error_over_time.png", "figures/path_3d.png",
-                 "bag/metadata.yaml"):
+    for name in (
+        "metrics.csv",
+        "summary.md",
+        "figures/error_over_time.png",
+        "figures/path_3d.png",
+        "bag/metadata.yaml",
+    ):
         assert (d / name).is_file(), name
     assert "GC-Opt-Liss-FF" in run["stdout"] and "reward mean" in run["stdout"]
     assert "[1/" in run["stderr"]  # progress
@@ -145,7 +169,8 @@ def _rollout_metrics(spec, position_jitter_m: float = 0.0):
     episodes = make_episodes("lissajous", 0, range(EPISODES), dtype=torch.float64)
     if position_jitter_m:
         episodes = dataclasses.replace(
-            episodes, position_offset=episodes.position_offset + position_jitter_m)
+            episodes, position_offset=episodes.position_offset + position_jitter_m
+        )
     return rollout(controller, episodes, RolloutConfig(QUADROTOR, steps=STEPS)).metrics
 
 
@@ -182,15 +207,19 @@ def test_parity_with_batched_rollout(run):
             rel = (a - b).abs() / b.abs().clamp(min=1e-12)
             assert (rel <= tolerance).all(), (
                 f"{label} {name}: bag {a.tolist()} vs rollout {b.tolist()} (relative "
-                f"{rel.tolist()}, allowed {tolerance.tolist()})")
+                f"{rel.tolist()}, allowed {tolerance.tolist()})"
+            )
         assert torch.equal(ros.failed, ref.failed)
 
 
 def test_analyze_cli_side_by_side_and_corrupt_bag(run, tmp_path):
     bag2 = tmp_path / "copy"
     shutil.copytree(run["bag"], bag2)
-    res = run_cli("quad_eval.analyze_cli", [str(run["bag"]), str(bag2), "--out",
-                                            str(tmp_path / "out")], new_domain())
+    res = run_cli(
+        "quad_eval.analyze_cli",
+        [str(run["bag"]), str(bag2), "--out", str(tmp_path / "out")],
+        new_domain(),
+    )
     assert res.returncode == 0, res.stderr
     assert "r: GC-Opt-Liss-FF" in res.stdout and "copy: GC-Opt-Liss-FF" in res.stdout
     assert (tmp_path / "out" / "metrics.csv").is_file()

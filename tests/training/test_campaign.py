@@ -20,7 +20,10 @@ def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
     assert sched.time_budget_s is None and sched.val_every_s is None
     assert (sched.val_every_steps, sched.val_episodes) == (5_000_000, 1000)
     assert (sched.plateau_min_env_steps, sched.max_env_steps, sched.plateau_gain) == (
-        100_000_000, 200_000_000, 0.05)
+        100_000_000,
+        200_000_000,
+        0.05,
+    )
     names = [r.name for r in campaign.RUNS]
     assert len(names) == len(set(names)) == 11
     assert sum(r.ship for r in campaign.RUNS if r.model == "RL-Opt-Liss-FF_quadrotor") == 1
@@ -39,10 +42,21 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     monkeypatch.setattr(results_tables, "RL_TABLE", repo / "rl.md")
     run = campaign.Run("RL-Opt-Hover-None_quadrotor")
     cfg = campaign.campaign_config(run.model)
-    cfg = dataclasses.replace(cfg, ppo=dataclasses.replace(cfg.ppo, hidden_dims=(16,)),
-                              schedule=dataclasses.replace(
-        cfg.schedule, num_envs=8, num_steps_per_env=4, val_every_steps=32, val_episodes=2,
-        max_env_steps=96, plateau_min_env_steps=96, save_every=1, save_every_s=None))
+    cfg = dataclasses.replace(
+        cfg,
+        ppo=dataclasses.replace(cfg.ppo, hidden_dims=(16,)),
+        schedule=dataclasses.replace(
+            cfg.schedule,
+            num_envs=8,
+            num_steps_per_env=4,
+            val_every_steps=32,
+            val_episodes=2,
+            max_env_steps=96,
+            plateau_min_env_steps=96,
+            save_every=1,
+            save_every_s=None,
+        ),
+    )
     result = campaign.train_run(run, campaign.Committer(0.0, repo), "abc123", "test", cfg=cfg)
 
     assert result["verdict"]["state"] == "cap" and result["env_steps"] == 96
@@ -52,11 +66,13 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     assert result["shipped"] and shipped.metadata["plateau"]["env_steps"] == 96
     assert shipped.metadata["val_failures"]["episodes"] == 2
     assert shipped.metadata["commit"] == "abc123"
-    log = subprocess.run(["git", "-C", str(repo), "log", "--format=%s"], capture_output=True,
-                         text=True, check=True).stdout
+    log = subprocess.run(
+        ["git", "-C", str(repo), "log", "--format=%s"], capture_output=True, text=True, check=True
+    ).stdout
     assert "finished" in log.splitlines()[0] and "checkpoint model_1.pt" in log
-    tracked = subprocess.run(["git", "-C", str(repo), "ls-files"], capture_output=True,
-                             text=True, check=True).stdout.split()
+    tracked = subprocess.run(
+        ["git", "-C", str(repo), "ls-files"], capture_output=True, text=True, check=True
+    ).stdout.split()
     assert "campaign/RL-Opt-Hover-None_quadrotor-s0/model_3.pt" in tracked
     assert "policies/quadrotor/RL-Opt-Hover-None.pt" in tracked
     assert "rl.md" in tracked and "## The campaign" in (repo / "rl.md").read_text()
@@ -65,16 +81,25 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
 
 def test_the_rl_table_shows_finished_runs_and_the_rule():
     run = campaign.RUNS[0]
-    result = {"env_steps": 150_000_000, "train_time_s": 5400.0, "shipped": True,
-              "verdict": {"summary": "plateau at 150.0 M env-steps: best 'val' 13.000, gain over "
-                                     "the last third +0.010"},
-              "best_val": {"val_reward_mean": 13.0}, "val_failures": {"failures": 3},
-              "eval": {"reward_mean": 12.9, "failures": 1}}
+    result = {
+        "env_steps": 150_000_000,
+        "train_time_s": 5400.0,
+        "shipped": True,
+        "verdict": {
+            "summary": "plateau at 150.0 M env-steps: best 'val' 13.000, gain over "
+            "the last third +0.010"
+        },
+        "best_val": {"val_reward_mean": 13.0},
+        "val_failures": {"failures": 3},
+        "eval": {"reward_mean": 12.9, "failures": 1},
+    }
     lines = results_tables.render_campaign_section({run.name: result})
     text = "\n".join(lines)
     assert "best(S) - best(2S/3)" in text and "5000 `val`" in text
     row = next(line for line in lines if line.startswith(f"| {run.name} "))
-    assert row == (f"| {run.name} | 150.0 M | 1.50 h | plateau at 150.0 M env-steps: best 'val' "
-                   "13.000, gain over the last third +0.010 | 13.000 | 3 | 12.900 (1 failures) "
-                   "| yes |")
+    assert row == (
+        f"| {run.name} | 150.0 M | 1.50 h | plateau at 150.0 M env-steps: best 'val' "
+        "13.000, gain over the last third +0.010 | 13.000 | 3 | 12.900 (1 failures) "
+        "| yes |"
+    )
     assert f"| {campaign.RUNS[1].name} | not finished |" in text

@@ -16,8 +16,11 @@ NAME = ["--config", "RL-Opt-Liss-FF_quadrotor"]
 
 def test_every_config_field_has_an_option_with_help():
     by_field = {(o.section, o.field): o for o in train_rl.ALL_CONFIG_OPTIONS}
-    for cls, section in ((PPOConfig, "ppo"), (ScheduleConfig, "schedule"),
-                         (CurriculumConfig, "curriculum")):
+    for cls, section in (
+        (PPOConfig, "ppo"),
+        (ScheduleConfig, "schedule"),
+        (CurriculumConfig, "curriculum"),
+    ):
         for f in dataclasses.fields(cls):
             if f.metadata.get("cli", "") is None:
                 assert (section, f.name) not in by_field
@@ -28,19 +31,39 @@ def test_every_config_field_has_an_option_with_help():
 
 def test_the_option_names_in_use_exist():
     flags = {o.flag for o in train_rl.ALL_CONFIG_OPTIONS}
-    used = ("--entropy-coef --init-std --min-std --max-std --std-type --num-mini-batches "
-            "--desired-kl --lr-schedule --learning-rate --num-learning-epochs --hidden-dims "
-            "--num-envs --num-steps-per-env --delta-p-halve-every --val-every-min "
-            "--val-episodes --hover-init --clipped-value-loss --time-budget-min").split()
+    used = (
+        "--entropy-coef --init-std --min-std --max-std --std-type --num-mini-batches "
+        "--desired-kl --lr-schedule --learning-rate --num-learning-epochs --hidden-dims "
+        "--num-envs --num-steps-per-env --delta-p-halve-every --val-every-min "
+        "--val-episodes --hover-init --clipped-value-loss --time-budget-min"
+    ).split()
     assert set(used) <= flags
 
 
 def test_values_reach_the_config():
-    args = train_rl.parse_args([*NAME, "--hidden-dims", "128,64", "--val-every-min", "1.5",
-                                "--time-budget-min", "30", "--hover-init", "0",
-                                "--clipped-value-loss", "1", "--lr-schedule", "fixed",
-                                "--delta-p-halve-every", "5e6", "--gamma", "0.98",
-                                "--num-envs", "64"])
+    args = train_rl.parse_args(
+        [
+            *NAME,
+            "--hidden-dims",
+            "128,64",
+            "--val-every-min",
+            "1.5",
+            "--time-budget-min",
+            "30",
+            "--hover-init",
+            "0",
+            "--clipped-value-loss",
+            "1",
+            "--lr-schedule",
+            "fixed",
+            "--delta-p-halve-every",
+            "5e6",
+            "--gamma",
+            "0.98",
+            "--num-envs",
+            "64",
+        ]
+    )
     cfg = train_rl.config_from_args(args)
     assert cfg.ppo.hidden_dims == (128, 64)
     assert cfg.schedule.val_every_s == 90.0 and cfg.schedule.time_budget_s == 1800.0
@@ -62,12 +85,15 @@ def test_help_comes_from_the_attribute_docstrings():
     assert opt.help.endswith("Given in minutes.") and opt.scale == 60.0
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--hidden-dims", "128,x"], "argument --hidden-dims: expected comma-separated integers"),
-    (["--val-every-min", "0"], "--val-every-min must be positive"),
-    (["--activation", "sigmoid"], "argument --activation: invalid choice"),
-    (["--hover-init", "2"], "argument --hover-init: invalid choice"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--hidden-dims", "128,x"], "argument --hidden-dims: expected comma-separated integers"),
+        (["--val-every-min", "0"], "--val-every-min must be positive"),
+        (["--activation", "sigmoid"], "argument --activation: invalid choice"),
+        (["--hover-init", "2"], "argument --hover-init: invalid choice"),
+    ],
+)
 def test_bad_values_are_usage_errors_naming_the_option(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         train_rl.parse_args([*NAME, *argv])
@@ -77,6 +103,9 @@ def test_bad_values_are_usage_errors_naming_the_option(argv, message, capsys):
 
 def test_a_config_error_names_the_options_given():
     args = train_rl.parse_args([*NAME, "--init-std", "0.2", "--min-std", "0.3"])
-    with pytest.raises(ValueError, match=r"min_std < init_std .*\(from --init-std 0.2, "
-                                         r"--min-std 0.3\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"min_std < init_std .*\(from --init-std 0.2, "
+        r"--min-std 0.3\)",
+    ):
         train_rl.config_from_args(args)

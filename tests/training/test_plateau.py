@@ -29,7 +29,7 @@ def test_a_flat_curve_before_the_minimum_keeps_training():
 
 def test_a_rising_curve_trains_until_the_cap_and_says_it_was_rising():
     rows = _rows([(s, 0.01 * s) for s in range(10, 190, 10)])
-    assert judge(rows, RULE).state == "training"          # 1.8 - 1.2 = 0.6 >= 0.05
+    assert judge(rows, RULE).state == "training"  # 1.8 - 1.2 = 0.6 >= 0.05
     capped = judge(rows + _rows([(200, 2.0)]), RULE)
     assert capped.state == "cap" and capped.rising
     assert capped.describe().startswith("cap reached while rising at 0.0 M")
@@ -39,7 +39,7 @@ def test_the_best_so_far_counts_not_the_last_value():
     """A dip at the end does not make a plateau: the rule looks at the best reward, which a
     late dip cannot lower, and a late peak counts as a gain."""
     rows = _rows([(60, 5.0), (80, 9.0), (100, 9.01), (120, 3.0)])
-    assert judge(rows, RULE).state == "plateau"          # best 9.01 vs best(80) 9.0
+    assert judge(rows, RULE).state == "plateau"  # best 9.01 vs best(80) 9.0
     rows = _rows([(60, 5.0), (80, 9.0), (100, 9.01), (120, 9.2)])
     assert judge(rows, RULE).state == "training"
 

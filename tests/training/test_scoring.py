@@ -15,7 +15,7 @@ from training.scoring import gains_records, recorded_condition
 
 def test_the_recorded_condition_of_a_gain_file_is_its_held_out_episodes():
     md = load_gains("GC-Opt-Liss-FF-DR20", "quadrotor").metadata
-    (key, record), = gains_records(md).items()
+    ((key, record),) = gains_records(md).items()
     assert key == ("lissajous", "float32")
     cond = recorded_condition(record, "quadrotor", dtype="float64")
     assert (cond.task, cond.purpose, cond.seed, cond.episodes) == ("lissajous", "eval", 0, 1000)
@@ -24,17 +24,29 @@ def test_the_recorded_condition_of_a_gain_file_is_its_held_out_episodes():
 
 
 def test_one_record_per_task_and_precision():
-    md = load_gains("GC-Man", "aerial_manipulator").metadata   # eval repeats eval_lissajous
+    md = load_gains("GC-Man", "aerial_manipulator").metadata  # eval repeats eval_lissajous
     assert sorted(gains_records(md)) == [("hover", "float32"), ("lissajous", "float32")]
-    md = {"eval": {"task": "hover"}, "eval_float64_hover": {"task": "hover", "dtype": "float64"},
-          "eval_commit": "abc"}
+    md = {
+        "eval": {"task": "hover"},
+        "eval_float64_hover": {"task": "hover", "dtype": "float64"},
+        "eval_commit": "abc",
+    }
     assert sorted(gains_records(md)) == [("hover", "float32"), ("hover", "float64")]
 
 
 def test_a_record_missing_a_field_is_one_clear_error():
     with pytest.raises(ValueError, match="held-out record lacks 'seed'"):
-        recorded_condition({"task": "hover", "dynamics": "simple", "dr": 0.0,
-                            "purpose": "eval", "episodes": 3, "delta_p": 0.1}, "quadrotor")
+        recorded_condition(
+            {
+                "task": "hover",
+                "dynamics": "simple",
+                "dr": 0.0,
+                "purpose": "eval",
+                "episodes": 3,
+                "delta_p": 0.1,
+            },
+            "quadrotor",
+        )
 
 
 def test_evaluate_gains_writes_what_evaluate_gives(tmp_path):
@@ -46,13 +58,14 @@ def test_evaluate_gains_writes_what_evaluate_gives(tmp_path):
     for dtype in ("float32", "float64"):
         got = evaluate_gains.evaluate_file(path, ["hover"], episodes=3, dtype=dtype)["hover"]
         cond = Condition("quadrotor", "hover", episodes=3, dtype=dtype)
-        ref = evaluate(build_controller("gc", str(path), cond.vehicle_params,
-                                        dtype=getattr(torch, dtype)), cond).summary()
+        ref = evaluate(
+            build_controller("gc", str(path), cond.vehicle_params, dtype=getattr(torch, dtype)),
+            cond,
+        ).summary()
         assert got["reward_mean"] == ref["reward_mean"] and got["dtype"] == dtype
     after = load_gains(str(path), "quadrotor")
     assert after.metadata["eval_hover"]["dtype"] == "float32"
     assert after.metadata["eval_float64_hover"]["dtype"] == "float64"
     assert after.metadata["eval_float64_hover"]["episodes"] == 3
     assert after.with_values(metadata={}) == before.with_values(metadata={})
-    assert sorted(gains_records(after.metadata))[:2] == [("hover", "float32"),
-                                                         ("hover", "float64")]
+    assert sorted(gains_records(after.metadata))[:2] == [("hover", "float32"), ("hover", "float64")]

@@ -30,15 +30,18 @@ def test_yaml_round_trip_and_sampling_within_the_ranges(tmp_path):
     assert space.scaled(2.0).parameters[0].high == 60.0
 
 
-@pytest.mark.parametrize("text,message", [
-    ("parameters:\n  kp: {low: 3, high: 1}\n", "low 3 > high 1"),
-    ("parameters:\n  kp: {low: 0, high: 1, log: true}\n", "log range needs low > 0"),
-    ("parameters:\n  kp: {low: 0.5, high: 3, integer: true}\n", "integer range needs whole"),
-    ("parameters:\n  kp: {low: 0, hi: 3}\n", "unknown key(s) ['hi']"),
-    ("parameters:\n  kp: {low: fast, high: 3}\n", "'low' must be a finite number"),
-    ("kp: [0, 1]\n", "expected a mapping 'parameters:"),
-    ("parameters: {kp: {low: 0, high: 1}\n", "not valid YAML"),
-])
+@pytest.mark.parametrize(
+    "text,message",
+    [
+        ("parameters:\n  kp: {low: 3, high: 1}\n", "low 3 > high 1"),
+        ("parameters:\n  kp: {low: 0, high: 1, log: true}\n", "log range needs low > 0"),
+        ("parameters:\n  kp: {low: 0.5, high: 3, integer: true}\n", "integer range needs whole"),
+        ("parameters:\n  kp: {low: 0, hi: 3}\n", "unknown key(s) ['hi']"),
+        ("parameters:\n  kp: {low: fast, high: 3}\n", "'low' must be a finite number"),
+        ("kp: [0, 1]\n", "expected a mapping 'parameters:"),
+        ("parameters: {kp: {low: 0, high: 1}\n", "not valid YAML"),
+    ],
+)
 def test_bad_spaces_are_one_line_errors_naming_the_file(tmp_path, text, message):
     path = tmp_path / "bad.yaml"
     path.write_text(text)

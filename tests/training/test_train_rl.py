@@ -150,8 +150,15 @@ def test_every_named_config_parses():
 def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
     """With val_every_s, every validation appends a row to val.jsonl (purpose 'val'), the best
     is kept as best_val.pt, and export ships it (not the last iteration) with its val score."""
-    cfg = get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
-                     hidden_dims=(16,), val_every_s=1e-9, val_episodes=3)
+    cfg = get_config(
+        "RL-Opt-Hover-None_quadrotor",
+        "cpu",
+        num_envs=8,
+        num_steps_per_env=4,
+        hidden_dims=(16,),
+        val_every_s=1e-9,
+        val_episodes=3,
+    )
     trainer = train_rl.Trainer(cfg, tmp_path / "run", seed=2, tensorboard=False, quiet=True)
     trainer.train(3)
     rows = [json.loads(line) for line in (tmp_path / "run" / "val.jsonl").read_text().splitlines()]
@@ -176,26 +183,40 @@ def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
     assert last.metadata["selection"] == {"rule": "last iteration"}
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--num-envs", "0"], "num_envs' must be an integer >= 1"),
-    (["--init-std", "0.2", "--min-std", "0.3"], "min_std < init_std"),
-    (["--entropy-coef", "-1"], "entropy_coef"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--num-envs", "0"], "num_envs' must be an integer >= 1"),
+        (["--init-std", "0.2", "--min-std", "0.3"], "min_std < init_std"),
+        (["--entropy-coef", "-1"], "entropy_coef"),
+    ],
+)
 def test_bad_configs_fail_in_one_line_before_training(argv, message, capsys, tmp_path):
-    rc = train_rl.main(["--config", "RL-Opt-Liss-FF_quadrotor", *argv, "--run-dir",
-                        str(tmp_path / "r"), "--no-tensorboard"])
+    rc = train_rl.main(
+        [
+            "--config",
+            "RL-Opt-Liss-FF_quadrotor",
+            *argv,
+            "--run-dir",
+            str(tmp_path / "r"),
+            "--no-tensorboard",
+        ]
+    )
     err = capsys.readouterr().err.strip()
     assert rc == 2 and message in err and len(err.splitlines()) == 1
     assert not (tmp_path / "r").exists()
 
 
-@pytest.mark.parametrize("argv,message", [
-    (["--iterations", "-1"], "--iterations must be >= 1"),
-    (["--iterations", "0"], "--iterations must be >= 1"),
-    (["--time-budget-min", "0"], "--time-budget-min must be positive"),
-    (["--resume", "/nonexistent/model_3.pt"], "does not exist"),
-    (["--device", "banana"], "'banana' is not a torch device"),
-])
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["--iterations", "-1"], "--iterations must be >= 1"),
+        (["--iterations", "0"], "--iterations must be >= 1"),
+        (["--time-budget-min", "0"], "--time-budget-min must be positive"),
+        (["--resume", "/nonexistent/model_3.pt"], "does not exist"),
+        (["--device", "banana"], "'banana' is not a torch device"),
+    ],
+)
 def test_bad_arguments_are_usage_errors(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         train_rl.main(["--config", "RL-Opt-Liss-FF_quadrotor", *argv])
@@ -240,13 +261,20 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
     a checkpoint written before the field existed still resumes."""
     from training.rl_configs import apply_overrides
 
-    def action_std(tr):                                     # what the actor samples with
+    def action_std(tr):  # what the actor samples with
         dist = tr.alg.get_policy().distribution
         return dist.std_param.detach().clamp(*dist.std_range)
 
     def trainer(final_max_std, initial, name):
-        cfg = get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
-                         hidden_dims=(16,), init_std=0.5, final_max_std=final_max_std)
+        cfg = get_config(
+            "RL-Opt-Hover-None_quadrotor",
+            "cpu",
+            num_envs=8,
+            num_steps_per_env=4,
+            hidden_dims=(16,),
+            init_std=0.5,
+            final_max_std=final_max_std,
+        )
         cfg = apply_overrides(cfg, curriculum={"initial": initial})
         return train_rl.Trainer(cfg, tmp_path / name, seed=3, tensorboard=False, quiet=True)
 
@@ -254,17 +282,17 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
     capped.train(2)
     std = action_std(capped)
     assert std.max().item() <= 0.2 + 1e-7 and std.min().item() > 0.1
-    early = trainer(0.2, 0.8, "early")                      # δ_p still 0.8: no cap yet
+    early = trainer(0.2, 0.8, "early")  # δ_p still 0.8: no cap yet
     early.train(2)
     assert action_std(early).min().item() > 0.4
     resumed = trainer(0.2, 0.1, "resumed")
     resumed.load_checkpoint(tmp_path / "capped" / "model_2.pt")
-    assert resumed.alg.get_policy().distribution.std_range[1] == 1.0   # as built ...
+    assert resumed.alg.get_policy().distribution.std_range[1] == 1.0  # as built ...
     resumed.train(1)
-    assert resumed.alg.get_policy().distribution.std_range[1] == 0.2   # ... capped again
+    assert resumed.alg.get_policy().distribution.std_range[1] == 0.2  # ... capped again
     assert action_std(resumed).max().item() <= 0.2 + 1e-7
     blob = torch.load(tmp_path / "early" / "model_2.pt", weights_only=False)
-    del blob["infos"]["config"]["ppo"]["final_max_std"]       # as written before the field
+    del blob["infos"]["config"]["ppo"]["final_max_std"]  # as written before the field
     torch.save(blob, tmp_path / "old.pt")
     old = trainer(None, 0.8, "old")
     old.load_checkpoint(tmp_path / "old.pt")
@@ -276,8 +304,9 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
 def _campaign_like(cfg, **schedule):
     """CFG on an env-step validation clock only (no wall-clock dependence)."""
     base = {"val_every_s": None, "save_every_s": None, "time_budget_s": None}
-    return dataclasses.replace(cfg, schedule=dataclasses.replace(cfg.schedule,
-                                                                 **{**base, **schedule}))
+    return dataclasses.replace(
+        cfg, schedule=dataclasses.replace(cfg.schedule, **{**base, **schedule})
+    )
 
 
 def test_a_resumed_run_continues_exactly_where_it_stopped(tmp_path):
@@ -285,14 +314,22 @@ def test_a_resumed_run_continues_exactly_where_it_stopped(tmp_path):
     run reaches the same weights, learning rate, env-step count, δ_p position, validation clock,
     best policy and logs (no row twice) as the run that was never interrupted."""
     cfg = _campaign_like(
-        get_config("RL-Opt-Liss-FF_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
-                   hidden_dims=(16,), val_episodes=2),
-        val_every_steps=64, save_every=2)
+        get_config(
+            "RL-Opt-Liss-FF_quadrotor",
+            "cpu",
+            num_envs=8,
+            num_steps_per_env=4,
+            hidden_dims=(16,),
+            val_episodes=2,
+        ),
+        val_every_steps=64,
+        save_every=2,
+    )
     straight = train_rl.Trainer(cfg, tmp_path / "a", seed=3, tensorboard=False, quiet=True)
     straight.train(5)
     stopped = train_rl.Trainer(cfg, tmp_path / "b", seed=3, tensorboard=False, quiet=True)
     stopped.train(4)
-    (tmp_path / "b" / "model_4.pt").unlink()          # killed before its last checkpoint
+    (tmp_path / "b" / "model_4.pt").unlink()  # killed before its last checkpoint
     resumed = train_rl.Trainer(cfg, tmp_path / "b", seed=3, tensorboard=False, quiet=True)
     resumed.load_checkpoint(tmp_path / "b" / "model_2.pt")
     assert resumed.iteration == 2 and resumed.env.total_env_steps == 2 * 32
@@ -327,17 +364,30 @@ def test_the_plateau_rule_and_the_step_cap_stop_a_run(tmp_path):
     """max_env_steps stops at the first iteration past it and validates there; with a plateau
     gain the run stops at the first validation where the rule holds, which judge() agrees with."""
     cfg = _campaign_like(
-        get_config("RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4,
-                   hidden_dims=(16,), val_episodes=2),
-        val_every_steps=32, max_env_steps=4 * 32, keep_checkpoints=1)
+        get_config(
+            "RL-Opt-Hover-None_quadrotor",
+            "cpu",
+            num_envs=8,
+            num_steps_per_env=4,
+            hidden_dims=(16,),
+            val_episodes=2,
+        ),
+        val_every_steps=32,
+        max_env_steps=4 * 32,
+        keep_checkpoints=1,
+    )
     capped = train_rl.Trainer(cfg, tmp_path / "cap", tensorboard=False, quiet=True)
     capped.train(100)
     assert capped.iteration == 4 and capped.env.total_env_steps == 128
     assert [r["iteration"] for r in runs.read_jsonl(capped.val_path)] == [1, 2, 3, 4]
     assert runs.checkpoints(tmp_path / "cap") == [tmp_path / "cap" / "model_4.pt"]
     # a huge gain threshold: the plateau holds at the first validation past the minimum
-    plateau = dataclasses.replace(cfg, schedule=dataclasses.replace(
-        cfg.schedule, max_env_steps=None, plateau_gain=1e9, plateau_min_env_steps=3 * 32))
+    plateau = dataclasses.replace(
+        cfg,
+        schedule=dataclasses.replace(
+            cfg.schedule, max_env_steps=None, plateau_gain=1e9, plateau_min_env_steps=3 * 32
+        ),
+    )
     run = train_rl.Trainer(plateau, tmp_path / "plateau", tensorboard=False, quiet=True)
     run.train(100)
     assert run.iteration == 3 and run.verdict.state == "plateau"
@@ -369,8 +419,15 @@ class _Payload:
 def test_resume_from_a_file_that_is_not_a_checkpoint_is_one_line(tmp_path, capsys):
     bad = tmp_path / "model_7.pt"
     bad.write_bytes(b"not a checkpoint")
-    argv = ["--config", "RL-Opt-Liss-FF_quadrotor", *TINY, "--run-dir", str(tmp_path / "r"),
-            "--resume", str(bad)]
+    argv = [
+        "--config",
+        "RL-Opt-Liss-FF_quadrotor",
+        *TINY,
+        "--run-dir",
+        str(tmp_path / "r"),
+        "--resume",
+        str(bad),
+    ]
     assert train_rl.main(argv) == 2
     err = capsys.readouterr().err
     assert f"--resume '{bad}'" in err and "not a loadable training checkpoint" in err

@@ -12,15 +12,32 @@ from quad_sim.controller_factory import build_factory_controller, load_params_fi
 from quad_sim.vehicles import QUADROTOR
 from training import tune, tune_gc, tuning
 
-SMALL = ["--episodes", "3", "--steps", "30", "--batch", "2", "--seed", "2", "--val-top-k", "2",
-         "--val-episodes", "3", "--no-progress"]
+SMALL = [
+    "--episodes",
+    "3",
+    "--steps",
+    "30",
+    "--batch",
+    "2",
+    "--seed",
+    "2",
+    "--val-top-k",
+    "2",
+    "--val-episodes",
+    "3",
+    "--no-progress",
+]
 GC = "factory:tests.training.tune_factories:make_gc"
 
 
 def _space(tmp_path, ranges: dict, name="space.yaml"):
     path = tmp_path / name
-    path.write_text(yaml.safe_dump({"parameters": {
-        k: {"low": lo, "high": hi} for k, (lo, hi) in ranges.items()}}, sort_keys=False))
+    path.write_text(
+        yaml.safe_dump(
+            {"parameters": {k: {"low": lo, "high": hi} for k, (lo, hi) in ranges.items()}},
+            sort_keys=False,
+        )
+    )
     return path
 
 
@@ -31,11 +48,35 @@ def _trials(cfg):
 def test_a_gc_factory_tuned_on_the_gc_space_gets_tune_gcs_trials(tmp_path):
     space = _space(tmp_path, tune_gc.search_ranges("ff"))
     out = tmp_path / "gc.yaml"
-    argv = ["--controller", GC, "--space", str(space), "--mode", "ff", "--trials", "4", *SMALL,
-            "--eval-episodes", "4", "--storage", f"sqlite:///{tmp_path}/f.db", "--out", str(out)]
+    argv = [
+        "--controller",
+        GC,
+        "--space",
+        str(space),
+        "--mode",
+        "ff",
+        "--trials",
+        "4",
+        *SMALL,
+        "--eval-episodes",
+        "4",
+        "--storage",
+        f"sqlite:///{tmp_path}/f.db",
+        "--out",
+        str(out),
+    ]
     assert tune.main(argv) == 0
-    gc_argv = ["--trials", "4", *SMALL, "--eval-episodes", "4",
-               "--storage", f"sqlite:///{tmp_path}/g.db", "--out", str(tmp_path / "g.yaml")]
+    gc_argv = [
+        "--trials",
+        "4",
+        *SMALL,
+        "--eval-episodes",
+        "4",
+        "--storage",
+        f"sqlite:///{tmp_path}/g.db",
+        "--out",
+        str(tmp_path / "g.yaml"),
+    ]
     assert tune_gc.main(gc_argv) == 0
     ours, theirs = _trials(tune.parse_args(argv)[0]), _trials(tune_gc.parse_args(gc_argv)[0])
     assert [t.params for t in ours] == [t.params for t in theirs]
@@ -45,23 +86,46 @@ def test_a_gc_factory_tuned_on_the_gc_space_gets_tune_gcs_trials(tmp_path):
     gains = yaml.safe_load((tmp_path / "g.yaml").read_text())
     assert spec == "tests.training.tune_factories:make_gc" and params.pop("mode") == "ff"
     assert params == pytest.approx(gains["gains"]) and md["trial"] == gains["metadata"]["trial"]
-    for key in ("study", "storage", "objective", "val_rewards", "trials_completed", "command",
-                "commit", "date", "wall_time_s", "sampler"):
+    for key in (
+        "study",
+        "storage",
+        "objective",
+        "val_rewards",
+        "trials_completed",
+        "command",
+        "commit",
+        "date",
+        "wall_time_s",
+        "sampler",
+    ):
         assert key in md, key
     assert md["controller"] == GC and md["trials_completed"] == 4 and md["episode_seed"] == 2
     assert md["command"].startswith("python -m training.tune --controller " + GC)
     assert md["eval"]["episodes"] == 4 and md["eval"]["purpose"] == "eval"
-    assert md["eval"]["reward_mean"] == pytest.approx(gains["metadata"]["eval"]["reward_mean"],
-                                                      rel=1e-6)
-    controller = build_factory_controller(spec, QUADROTOR, torch.float32,
-                                          params={**params, "mode": "ff"})
+    assert md["eval"]["reward_mean"] == pytest.approx(
+        gains["metadata"]["eval"]["reward_mean"], rel=1e-6
+    )
+    controller = build_factory_controller(
+        spec, QUADROTOR, torch.float32, params={**params, "mode": "ff"}
+    )
     assert controller.gain_set.kp_xy == params["kp_xy"]
 
 
 def test_a_study_resumes_and_two_workers_share_it(tmp_path):
     space = _space(tmp_path, {"kp_xy": (1.0, 30.0), "kR_xy": (50.0, 900.0)})
-    base = ["--controller", GC, "--space", str(space), *SMALL, "--eval-episodes", "0",
-            "--storage", f"sqlite:///{tmp_path}/r.db", "--out", str(tmp_path / "p.yaml")]
+    base = [
+        "--controller",
+        GC,
+        "--space",
+        str(space),
+        *SMALL,
+        "--eval-episodes",
+        "0",
+        "--storage",
+        f"sqlite:///{tmp_path}/r.db",
+        "--out",
+        str(tmp_path / "p.yaml"),
+    ]
     assert tune.main([*base, "--trials", "3"]) == 0
     assert tune.main([*base, "--trials", "8", "--workers", "2"]) == 0
     trials = _trials(tune.parse_args([*base, "--trials", "8"])[0])
@@ -72,21 +136,35 @@ def test_a_study_resumes_and_two_workers_share_it(tmp_path):
     assert len(md["command_history"]) == 2 and "eval" not in md
 
 
-@pytest.mark.parametrize("controller,ranges,needle", [
-    (GC, {"kq_xy": (0.0, 1.0)}, "does not accept parameter 'kq_xy'"),
-    (GC, {"kp_xy": (3.0, 1.0)}, "low 3.0 > high 1.0"),
-    ("factory:tests.training.tune_factories:not_a_controller", {"gain": (0.0, 1.0)},
-     "returned a dict, not a Controller"),
-    ("factory:no_such_module_xyz:make", {"k": (0.0, 1.0)}, "no module named 'no_such_module_xyz'"),
-    ("factory:tests.training.tune_factories:nope", {"k": (0.0, 1.0)},
-     "module 'tests.training.tune_factories' has no 'nope'"),
-])
+@pytest.mark.parametrize(
+    "controller,ranges,needle",
+    [
+        (GC, {"kq_xy": (0.0, 1.0)}, "does not accept parameter 'kq_xy'"),
+        (GC, {"kp_xy": (3.0, 1.0)}, "low 3.0 > high 1.0"),
+        (
+            "factory:tests.training.tune_factories:not_a_controller",
+            {"gain": (0.0, 1.0)},
+            "returned a dict, not a Controller",
+        ),
+        (
+            "factory:no_such_module_xyz:make",
+            {"k": (0.0, 1.0)},
+            "no module named 'no_such_module_xyz'",
+        ),
+        (
+            "factory:tests.training.tune_factories:nope",
+            {"k": (0.0, 1.0)},
+            "module 'tests.training.tune_factories' has no 'nope'",
+        ),
+    ],
+)
 def test_bad_input_is_one_line_before_any_trial(controller, ranges, needle, tmp_path, capsys):
     space = _space(tmp_path, ranges)
     db = tmp_path / "never.db"
     with pytest.raises(SystemExit) as exc:
-        tune.parse_args(["--controller", controller, "--space", str(space),
-                         "--storage", f"sqlite:///{db}"])
+        tune.parse_args(
+            ["--controller", controller, "--space", str(space), "--storage", f"sqlite:///{db}"]
+        )
     err = capsys.readouterr().err
     assert exc.value.code == 2 and needle in err and "Traceback" not in err
     assert len(err.strip().splitlines()[-1]) > 0 and not db.exists()
@@ -95,12 +173,24 @@ def test_bad_input_is_one_line_before_any_trial(controller, ranges, needle, tmp_
 def test_missing_controller_space_or_mode_the_factory_lacks_are_usage_errors(tmp_path, capsys):
     space = _space(tmp_path, {"gain": (0.0, 1.0)})
     for argv, needle in (
-            (["--space", str(space)], "--controller is required"),
-            (["--controller", GC], "--space is required"),
-            (["--controller", GC, "--space", str(tmp_path / "none.yaml")],
-             "--space: search space file"),
-            (["--controller", "factory:tests.training.tune_factories:not_a_controller",
-              "--space", str(space), "--mode", "ff"], "does not accept parameter 'mode'")):
+        (["--space", str(space)], "--controller is required"),
+        (["--controller", GC], "--space is required"),
+        (
+            ["--controller", GC, "--space", str(tmp_path / "none.yaml")],
+            "--space: search space file",
+        ),
+        (
+            [
+                "--controller",
+                "factory:tests.training.tune_factories:not_a_controller",
+                "--space",
+                str(space),
+                "--mode",
+                "ff",
+            ],
+            "does not accept parameter 'mode'",
+        ),
+    ):
         with pytest.raises(SystemExit) as exc:
             tune.parse_args(argv)
         assert exc.value.code == 2 and needle in capsys.readouterr().err, argv

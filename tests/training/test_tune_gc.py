@@ -44,8 +44,7 @@ def test_study_resumes_to_the_requested_total(tmp_path):
 
 
 def test_two_workers_share_one_sqlite_study(tmp_path):
-    cfg = TuneConfig(trials=16, storage=f"sqlite:///{tmp_path}/w.db", episodes=2, steps=40,
-                     batch=2)
+    cfg = TuneConfig(trials=16, storage=f"sqlite:///{tmp_path}/w.db", episodes=2, steps=40, batch=2)
     study = tune(cfg, workers=2, progress=False)
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     assert 16 <= len(done) <= 18  # workers may overshoot by one batch at the end
@@ -140,20 +139,29 @@ def test_out_of_range_seed_and_worker_options_are_one_line(capsys):
     # issue 11: a huge --seed overflowed the episode hash with a traceback
     from training.tune_gc import parse_args
 
-    for argv, needle in ((["--seed", str(10**20)], "--seed"), (["--seed", "-1"], "--seed"),
-                         (["--worker-index", "-1"], "--worker-index"),
-                         (["--heartbeat", "0"], "--heartbeat")):
+    for argv, needle in (
+        (["--seed", str(10**20)], "--seed"),
+        (["--seed", "-1"], "--seed"),
+        (["--worker-index", "-1"], "--worker-index"),
+        (["--heartbeat", "0"], "--heartbeat"),
+    ):
         with pytest.raises(SystemExit) as exc:
             parse_args(argv)
         assert exc.value.code == 2 and needle in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("argv,needle", [
-    (["--vehicle", "nosuch"], "--vehicle: unknown vehicle 'nosuch'"),
-    (["--storage", "bogus://x"], "--storage 'bogus://x' is not a usable database URL"),
-    (["--device", "banana"], "'banana' is not a torch device"),
-    (["--out", "/proc/no/such/dir/g.yaml"], "--out '/proc/no/such/dir/g.yaml' cannot be written"),
-])
+@pytest.mark.parametrize(
+    "argv,needle",
+    [
+        (["--vehicle", "nosuch"], "--vehicle: unknown vehicle 'nosuch'"),
+        (["--storage", "bogus://x"], "--storage 'bogus://x' is not a usable database URL"),
+        (["--device", "banana"], "'banana' is not a torch device"),
+        (
+            ["--out", "/proc/no/such/dir/g.yaml"],
+            "--out '/proc/no/such/dir/g.yaml' cannot be written",
+        ),
+    ],
+)
 def test_bad_values_are_usage_errors_before_any_trial(argv, needle, capsys):
     """Issue 26: these were tracebacks, --out only after every trial had run."""
     with pytest.raises(SystemExit) as exc:
@@ -183,8 +191,14 @@ def test_a_storage_schema_race_is_retried(monkeypatch, tmp_path):
 def test_authors_pid_style_searches_the_attitude_integral_gains(tmp_path, capsys):
     """Issue 22.2: --pid-style authors names the set GC-Opt-*-PID-Authors, searches ki_R_xy in
     [0, 1000] and ki_R_z in [0, 20] besides the 10 PID gains, and needs --mode pid."""
-    cfg = TuneConfig(mode="pid", pid_style="authors", task="hover", trials=2,
-                     storage=f"sqlite:///{tmp_path}/a.db", **SMALL)
+    cfg = TuneConfig(
+        mode="pid",
+        pid_style="authors",
+        task="hover",
+        trials=2,
+        storage=f"sqlite:///{tmp_path}/a.db",
+        **SMALL,
+    )
     assert tune_gc.default_name(cfg) == "GC-Opt-Hover-PID-Authors"
     assert tune_gc.default_name(TuneConfig(mode="pid")) == "GC-Opt-Liss-PID"
     assert "PID-Authors" in cfg.study_name()
@@ -224,11 +238,13 @@ def test_the_generic_tuning_loop_reproduces_the_one_file_tuner(study, tmp_path):
     md = gains.metadata
     assert gains.name == base["name"] and gains.values() == base["gains"]
     assert md["trial"] == base["trial"]
-    assert {str(k): v for k, v in md["val_rewards"].items()} == pytest.approx(base["val_rewards"],
-                                                                             abs=1e-5)
+    assert {str(k): v for k, v in md["val_rewards"].items()} == pytest.approx(
+        base["val_rewards"], abs=1e-5
+    )
     for key, value in base["eval"].items():
-        numeric = isinstance(value, float) or (isinstance(value, list) and value
-                                               and isinstance(value[0], float))
+        numeric = isinstance(value, float) or (
+            isinstance(value, list) and value and isinstance(value[0], float)
+        )
         assert md["eval"][key] == (pytest.approx(value, rel=1e-6) if numeric else value), key
 
 
@@ -238,9 +254,16 @@ def test_a_shipped_gain_files_held_out_metrics_are_what_the_generic_path_measure
     recorded metrics to the float32 rounding of the original run."""
     gains = load_gains("GC-Opt-Hover-PID", "aerial_manipulator")
     md = gains.metadata
-    cfg = TuneConfig(task=md["task"], vehicle="aerial_manipulator", dynamics=md["dynamics"],
-                     dr=md["dr"], mode=gains.mode, ff_derivatives=gains.ff_derivatives,
-                     pid_style=gains.pid_style, dtype="float64")
+    cfg = TuneConfig(
+        task=md["task"],
+        vehicle="aerial_manipulator",
+        dynamics=md["dynamics"],
+        dr=md["dr"],
+        mode=gains.mode,
+        ff_derivatives=gains.ff_derivatives,
+        pid_style=gains.pid_style,
+        dtype="float64",
+    )
     ev = tune_gc.held_out_metrics(cfg, gains, md["eval"]["episodes"], md["eval"]["seed"])
     assert ev["episodes"] == 1000 and ev["failures"] == md["eval"]["failures"] == 0
     for key in ("reward_mean", "reward_std", "reward_median", "pos_rmse_mean", "yaw_rmse_mean"):

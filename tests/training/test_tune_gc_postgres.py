@@ -44,10 +44,13 @@ def _free_port() -> int:
 def postgres_url():
     initdb, pg_ctl = _pg_binary("initdb"), _pg_binary("pg_ctl")
     if not initdb or not pg_ctl:
-        pytest.skip("PostgreSQL server binaries (initdb, pg_ctl) not found: "
-                    "apt-get install postgresql (.ci/run does)")
-    psycopg2 = pytest.importorskip("psycopg2", reason="psycopg2-binary (requirements.lock) is "
-                                                     "not installed")
+        pytest.skip(
+            "PostgreSQL server binaries (initdb, pg_ctl) not found: "
+            "apt-get install postgresql (.ci/run does)"
+        )
+    psycopg2 = pytest.importorskip(
+        "psycopg2", reason="psycopg2-binary (requirements.lock) is not installed"
+    )
     base = Path(tempfile.mkdtemp(prefix="quad-pg-"))
     as_user = []
     if os.geteuid() == 0:  # initdb and postgres refuse to run as root
@@ -58,11 +61,30 @@ def postgres_url():
         os.chown(base, pw.pw_uid, pw.pw_gid)
         as_user = ["runuser", "-u", "postgres", "--"]
     data, log, port = base / "data", base / "server.log", _free_port()
-    subprocess.run(as_user + [initdb, "-D", str(data), "-U", "postgres", "--auth=trust",
-                              "-E", "UTF8", "--no-sync"], check=True, capture_output=True)
-    subprocess.run(as_user + [pg_ctl, "-D", str(data), "-l", str(log), "-w", "-t", "60", "-o",
-                              f"-p {port} -c listen_addresses=127.0.0.1 -k {base}", "start"],
-                   check=True, capture_output=True)
+    subprocess.run(
+        as_user
+        + [initdb, "-D", str(data), "-U", "postgres", "--auth=trust", "-E", "UTF8", "--no-sync"],
+        check=True,
+        capture_output=True,
+    )
+    subprocess.run(
+        as_user
+        + [
+            pg_ctl,
+            "-D",
+            str(data),
+            "-l",
+            str(log),
+            "-w",
+            "-t",
+            "60",
+            "-o",
+            f"-p {port} -c listen_addresses=127.0.0.1 -k {base}",
+            "start",
+        ],
+        check=True,
+        capture_output=True,
+    )
     try:
         con = psycopg2.connect(host="127.0.0.1", port=port, user="postgres", dbname="postgres")
         con.autocommit = True
@@ -70,20 +92,48 @@ def postgres_url():
         con.close()
         yield f"postgresql+psycopg2://postgres@127.0.0.1:{port}/optuna"
     finally:
-        subprocess.run(as_user + [pg_ctl, "-D", str(data), "-m", "immediate", "-w", "stop"],
-                       capture_output=True)
+        subprocess.run(
+            as_user + [pg_ctl, "-D", str(data), "-m", "immediate", "-w", "stop"],
+            capture_output=True,
+        )
         shutil.rmtree(base, ignore_errors=True)
 
 
 def _worker(url: str, index: int, trials: int) -> subprocess.Popen:
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    cmd = [sys.executable, "-m", "training.tune_gc", "--storage", url, "--study", "shared",
-           "--trials", str(trials), "--episodes", "32", "--steps", "60", "--batch", "3",
-           "--worker-index", str(index), "--heartbeat", "1", "--eval-episodes", "0",
-           "--val-episodes", "4", "--val-top-k", "2", "--no-progress",
-           "--out", str(Path(tempfile.gettempdir()) / f"quad-pg-gains-{os.getpid()}-{index}.yaml")]
-    return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    cmd = [
+        sys.executable,
+        "-m",
+        "training.tune_gc",
+        "--storage",
+        url,
+        "--study",
+        "shared",
+        "--trials",
+        str(trials),
+        "--episodes",
+        "32",
+        "--steps",
+        "60",
+        "--batch",
+        "3",
+        "--worker-index",
+        str(index),
+        "--heartbeat",
+        "1",
+        "--eval-episodes",
+        "0",
+        "--val-episodes",
+        "4",
+        "--val-top-k",
+        "2",
+        "--no-progress",
+        "--out",
+        str(Path(tempfile.gettempdir()) / f"quad-pg-gains-{os.getpid()}-{index}.yaml"),
+    ]
+    return subprocess.Popen(
+        cmd, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
 
 
 def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(postgres_url):
@@ -101,16 +151,16 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
                 study = optuna.load_study(study_name="shared", storage=postgres_url)
             except KeyError:  # the study does not exist yet
                 return []
-            return [t for t in study.get_trials(deepcopy=False)
-                    if t.user_attrs.get("worker") == 0]
+            return [t for t in study.get_trials(deepcopy=False) if t.user_attrs.get("worker") == 0]
 
         deadline = time.monotonic() + 300
         while True:
             assert a.poll() is None, a.stdout.read()
             assert time.monotonic() < deadline, "worker 0 never had a trial running"
             mine = worker0()
-            if (any(t.state == TrialState.COMPLETE for t in mine)
-                    and any(t.state == TrialState.RUNNING for t in mine)):
+            if any(t.state == TrialState.COMPLETE for t in mine) and any(
+                t.state == TrialState.RUNNING for t in mine
+            ):
                 a.send_signal(signal.SIGSTOP)
                 if any(t.state == TrialState.RUNNING for t in worker0()):
                     break

@@ -12,8 +12,14 @@ TINY = ["--num-envs", "16", "--num-steps-per-env", "8", "--hidden-dims", "16"]
 
 def test_a_row_trains_once_and_is_summarised_within_its_budget(tmp_path, monkeypatch):
     table = variants({"T": ("tiny recipe", TINY), "U": ("not run", ["--gamma", "0.995"])})
-    sweep = Sweep("RL-Opt-Hover-None_quadrotor", tmp_path, budget_min=0.02, val_episodes=2,
-                  val_every_min=0.01, threads=1)
+    sweep = Sweep(
+        "RL-Opt-Hover-None_quadrotor",
+        tmp_path,
+        budget_min=0.02,
+        val_episodes=2,
+        val_every_min=0.01,
+        threads=1,
+    )
     earlier = [{"variant": "U", "seed": 0, "best_val": 1.0}]
     reports = []
     rows = run_all(sweep, table, ["T"], [3], earlier, on_rows=reports.append)
@@ -27,11 +33,13 @@ def test_a_row_trains_once_and_is_summarised_within_its_budget(tmp_path, monkeyp
     assert row["best_val"] == max(v["val_reward_mean"] for v in row["validations"])
     assert row["env_steps"] == progress[-1]["env_steps"] == 128 * len(progress)
     assert row["val_episodes"] == 2 and row["wall_time_s"] > 0
-    assert "--seed 3 --num-envs 16" in row["commands"][0] and "--eval-episodes 0" in \
-        row["commands"][0]
+    assert (
+        "--seed 3 --num-envs 16" in row["commands"][0] and "--eval-episodes 0" in row["commands"][0]
+    )
     # trained: read back, not retrained
-    monkeypatch.setattr(subprocess, "run", lambda *a, **k: (_ for _ in ()).throw(
-        AssertionError("retrained")))
+    monkeypatch.setattr(
+        subprocess, "run", lambda *a, **k: (_ for _ in ()).throw(AssertionError("retrained"))
+    )
     again = run_all(sweep, table, ["T"], [3], rows)
     assert again[0]["wall_time_s"] is None and again[0]["best_val"] == row["best_val"]
 
@@ -48,7 +56,15 @@ def test_an_interrupted_run_resumes_from_its_newest_checkpoint(tmp_path, monkeyp
     assert sweep.train(variant, 1) is not None
     argv = calls[0][2:]
     assert calls[0][1].endswith("training/train_rl.py")
-    assert argv[:8] == ["--config", "RL-Opt-Liss-FF_quadrotor", "--schedule", "cpu", "--seed",
-                        "1", "--final-max-std", "0.2"]
+    assert argv[:8] == [
+        "--config",
+        "RL-Opt-Liss-FF_quadrotor",
+        "--schedule",
+        "cpu",
+        "--seed",
+        "1",
+        "--final-max-std",
+        "0.2",
+    ]
     assert argv[argv.index("--time-budget-min") + 1] == "30"
     assert argv[-2:] == ["--resume", str(run_dir / "model_40.pt")]

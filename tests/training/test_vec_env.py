@@ -106,7 +106,7 @@ def test_curriculum_halves_and_floors():
 )
 def test_episode_scores_match_the_batched_rollout(vehicle, task):
     """Same policy, same episodes: the env's per-episode score (δ_p = 0.1) equals quad_eval's."""
-    steps, n = 40, 5   # 0.8 s: the near-hover policy stays within 10 m of every reference
+    steps, n = 40, 5  # 0.8 s: the near-hover policy stays within 10 m of every reference
     cfg = EnvConfig(
         vehicle=vehicle,
         task=task,

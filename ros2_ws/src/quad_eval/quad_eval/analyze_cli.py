@@ -29,29 +29,57 @@ from quad_eval.objective import ObjectiveConfig
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="ros2 run quad_eval analyze", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = argparse.ArgumentParser(
+        prog="ros2 run quad_eval analyze",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("bags", nargs="+", help="rosbag2 bag directories")
     p.add_argument("--out", default=None, help="output folder")
     p.add_argument("--namespace", default=DEFAULT_NAMESPACE)
     p.add_argument("--kernel", default="squared", choices=("squared", "linear"))
     p.add_argument("--delta-p", type=float, default=0.1)
-    p.add_argument("--label", action="append", default=None,
-                   help="name of a bag in the tables (once per bag, in order; default: the run "
-                        "name, runs/<name>/bag -> <name>, lengthened until unique)")
+    p.add_argument(
+        "--label",
+        action="append",
+        default=None,
+        help="name of a bag in the tables (once per bag, in order; default: the run "
+        "name, runs/<name>/bag -> <name>, lengthened until unique)",
+    )
     a = p.add_argument_group("flight animation")
-    a.add_argument("--animate", action="store_true",
-                   help="also write an animation of one episode (figures/, linked in summary.md)")
-    a.add_argument("--episode", type=int, default=None,
-                   help="episode index to animate (default: the first of the first bag)")
-    a.add_argument("--controllers", default=None,
-                   help="comma list of the controller labels to animate (default: all)")
-    a.add_argument("--fps", type=float, default=anim.FPS,
-                   help="frames per second, played in real time (default %(default)g)")
-    a.add_argument("--size", default="x".join(map(str, anim.SIZE)),
-                   help="frame size WIDTHxHEIGHT in pixels (default %(default)s)")
-    a.add_argument("--animation-format", default="auto", choices=anim.FORMATS,
-                   help="auto: MP4 with imageio-ffmpeg's ffmpeg, else GIF")
+    a.add_argument(
+        "--animate",
+        action="store_true",
+        help="also write an animation of one episode (figures/, linked in summary.md)",
+    )
+    a.add_argument(
+        "--episode",
+        type=int,
+        default=None,
+        help="episode index to animate (default: the first of the first bag)",
+    )
+    a.add_argument(
+        "--controllers",
+        default=None,
+        help="comma list of the controller labels to animate (default: all)",
+    )
+    a.add_argument(
+        "--fps",
+        type=float,
+        default=anim.FPS,
+        help="frames per second, played in real time (default %(default)g)",
+    )
+    a.add_argument(
+        "--size",
+        default="x".join(map(str, anim.SIZE)),
+        help="frame size WIDTHxHEIGHT in pixels (default %(default)s)",
+    )
+    a.add_argument(
+        "--animation-format",
+        default="auto",
+        choices=anim.FORMATS,
+        help="auto: MP4 with imageio-ffmpeg's ffmpeg, else GIF",
+    )
     return p
 
 
@@ -68,13 +96,20 @@ def parse_size(text: str) -> tuple[int, int]:
 def animation_request(args, labels) -> anim.AnimationRequest:
     """The flights of --episode of --controllers of every bag (ValueError, BagError: one
     line naming what the bags hold)."""
-    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()] \
-        if args.controllers else None
+    controllers = (
+        [c.strip() for c in args.controllers.split(",") if c.strip()] if args.controllers else None
+    )
     several = len(args.bags) > 1
     flights, episode = [], args.episode
     for bag, label in zip(args.bags, labels, strict=True):
-        got = anim.load_flights(bag, args.namespace, episode, controllers,
-                                label if several else None, require_all=not several)
+        got = anim.load_flights(
+            bag,
+            args.namespace,
+            episode,
+            controllers,
+            label if several else None,
+            require_all=not several,
+        )
         episode = got[0].index
         flights += got
     if controllers:
@@ -82,8 +117,9 @@ def animation_request(args, labels) -> anim.AnimationRequest:
         missing = [c for c in controllers if c not in drawn]
         if missing:
             raise ValueError(f"--controllers: no bag holds {', '.join(missing)}")
-    return anim.AnimationRequest(flights, args.fps, parse_size(args.size),
-                                 anim.output_format(args.animation_format))
+    return anim.AnimationRequest(
+        flights, args.fps, parse_size(args.size), anim.output_format(args.animation_format)
+    )
 
 
 def main(argv=None) -> int:
@@ -95,8 +131,11 @@ def main(argv=None) -> int:
         print(f"analyze: ERROR: {exc}", file=sys.stderr)
         return 2
     if not args.animate and (args.episode is not None or args.controllers):
-        print("analyze: ERROR: --episode and --controllers choose what --animate draws: add "
-              "--animate", file=sys.stderr)
+        print(
+            "analyze: ERROR: --episode and --controllers choose what --animate draws: add "
+            "--animate",
+            file=sys.stderr,
+        )
         return 2
     request = None
     if args.animate:
@@ -126,11 +165,14 @@ def main(argv=None) -> int:
         for w in without_lost(res.warnings, lost[id(res)]):
             print(f"analyze: warning: {w}", file=sys.stderr)
     try:
-        table = write_report(results, out, title="Analysis of " + ", ".join(args.bags),
-                             animation=request)
+        table = write_report(
+            results, out, title="Analysis of " + ", ".join(args.bags), animation=request
+        )
     except OSError as exc:
-        print(f"analyze: ERROR: cannot write the report to '{out}': {exc.strerror or exc}",
-              file=sys.stderr)
+        print(
+            f"analyze: ERROR: cannot write the report to '{out}': {exc.strerror or exc}",
+            file=sys.stderr,
+        )
         return 2
     print(table)
     print(f"\nwritten: {out}/metrics.csv, {out}/summary.md, {out}/figures/")

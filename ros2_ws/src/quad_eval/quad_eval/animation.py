@@ -95,11 +95,14 @@ def rotation_matrix(q) -> np.ndarray:
     """(..., 3, 3) body -> world rotation of unit quaternions (..., 4) (x, y, z, w)."""
     q = np.asarray(q, dtype=np.float64)
     x, y, z, w = np.moveaxis(q, -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], -2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        -2,
+    )
 
 
 @dataclass
@@ -118,8 +121,9 @@ class VehicleGeometry:
     """(3,) end-effector (None: the vehicle has none)."""
 
 
-def vehicle_geometry(position_w, quaternion_wb, arm_length: float, ee_offset_b=(0.0, 0.0, 0.0),
-                     disc_points: int = 17) -> VehicleGeometry:
+def vehicle_geometry(
+    position_w, quaternion_wb, arm_length: float, ee_offset_b=(0.0, 0.0, 0.0), disc_points: int = 17
+) -> VehicleGeometry:
     """The vehicle at `position_w` (3,) m with attitude `quaternion_wb` (x, y, z, w)."""
     p = np.asarray(position_w, dtype=np.float64)
     r = rotation_matrix(quaternion_wb)
@@ -183,15 +187,17 @@ def flight_of(rec, reference_msgs=(), ball_msgs=(), label: str | None = None) ->
         h = max(len(r) for r in rows.values()) - 1
         goals = np.full((n, h + 1, 3), np.nan)
         for k, r in rows.items():
-            goals[k, :len(r)] = r
+            goals[k, : len(r)] = r
         goals = _hold(goals, np.array([k in rows for k in range(n)]))
         source = "recorded"
     else:  # no reference topic in the bag: the trajectory node's window of the same episode
-        traj = task_episodes(s["task"], s["seed"], [s["index"]], s.get("purpose", "eval"),
-                             dtype=torch.float64).trajectory
+        traj = task_episodes(
+            s["task"], s["seed"], [s["index"]], s.get("purpose", "eval"), dtype=torch.float64
+        ).trajectory
         t = torch.arange(n, dtype=torch.float64) * dt
-        goals = np.stack([traj.window(t[k:k + 1], HORIZON, dt).goals[0, :, :3].numpy()
-                          for k in range(n)])
+        goals = np.stack(
+            [traj.window(t[k : k + 1], HORIZON, dt).goals[0, :, :3].numpy() for k in range(n)]
+        )
         source = "regenerated"
     if rec.status in ("completed", "failed", "incomplete") and rec.odom:
         history = score([rec]).error_history[0].numpy()  # control step k scored at t_{k+1}
@@ -199,9 +205,23 @@ def flight_of(rec, reference_msgs=(), ball_msgs=(), label: str | None = None) ->
     else:
         errors = np.full((n, 2), np.nan)
     params = s["vehicle_params"]
-    flight = Flight(label or rec.label, s["task"], s["vehicle"], int(s["index"]), dt, pos, quat,
-                    float(params["arm_length"]), tuple(params.get("ee_offset", (0, 0, 0))),
-                    goals[:, 0], goals[:, 1:], source, errors[:, 0], errors[:, 1], rec.status)
+    flight = Flight(
+        label or rec.label,
+        s["task"],
+        s["vehicle"],
+        int(s["index"]),
+        dt,
+        pos,
+        quat,
+        float(params["arm_length"]),
+        tuple(params.get("ee_offset", (0, 0, 0))),
+        goals[:, 0],
+        goals[:, 1:],
+        source,
+        errors[:, 0],
+        errors[:, 1],
+        rec.status,
+    )
     config = parse_task(s["task"])
     if config is not None:
         throws = make_throws(config, s["seed"], [s["index"]], s.get("purpose", "eval"))
@@ -235,8 +255,9 @@ def _ranges(ix: list[int]) -> str:
     return ", ".join(parts)
 
 
-def select_records(records, episode: int | None = None, controllers=None, bag="",
-                   require_all: bool = True) -> list:
+def select_records(
+    records, episode: int | None = None, controllers=None, bag="", require_all: bool = True
+) -> list:
     """The records of episode index `episode` (None: the first the bag holds) of each
     controller label in `controllers` (None: every one, in the bag's order; require_all=False:
     those of them the bag holds, at least one). ValueError (one line naming what the bag
@@ -247,8 +268,10 @@ def select_records(records, episode: int | None = None, controllers=None, bag=""
     if controllers:
         unknown = [c for c in controllers if c not in labels]
         if unknown and (require_all or len(unknown) == len(controllers)):
-            raise ValueError(f"--controllers: bag '{bag}' has no controller "
-                             f"{', '.join(unknown)} (it holds {', '.join(labels)})")
+            raise ValueError(
+                f"--controllers: bag '{bag}' has no controller "
+                f"{', '.join(unknown)} (it holds {', '.join(labels)})"
+            )
         labels = [c for c in controllers if c in labels]
     chosen = [r for r in records if r.label in labels]
     if episode is None:
@@ -257,8 +280,10 @@ def select_records(records, episode: int | None = None, controllers=None, bag=""
     for label in labels:
         mine = [r for r in chosen if r.label == label and int(r.start["index"]) == episode]
         if not mine:
-            raise ValueError(f"--episode {episode}: bag '{bag}' has no episode {episode} of "
-                             f"{label} (it holds episodes {_episodes_text(chosen)})")
+            raise ValueError(
+                f"--episode {episode}: bag '{bag}' has no episode {episode} of "
+                f"{label} (it holds episodes {_episodes_text(chosen)})"
+            )
         picked.append(mine[0])
     return picked
 
@@ -278,8 +303,9 @@ def _messages_near(path: Path, topics: list[str], records) -> dict:
             conns = [c for c in reader.connections if c.topic in out]
             for rec in records:
                 stop = min(rec.last_log, 2**62) + 1
-                for conn, log_ns, raw in reader.messages(connections=conns,
-                                                         start=rec.start_log, stop=stop):
+                for conn, log_ns, raw in reader.messages(
+                    connections=conns, start=rec.start_log, stop=stop
+                ):
                     out[conn.topic].append((log_ns, store.deserialize_cdr(raw, conn.msgtype)))
     except Exception:  # noqa: BLE001 - rosbags raises several types; read_bag names the damage
         bag = read_bag(path, topics=topics)
@@ -287,21 +313,31 @@ def _messages_near(path: Path, topics: list[str], records) -> dict:
     return out
 
 
-def load_flights(bag_path, namespace: str = DEFAULT_NAMESPACE, episode: int | None = None,
-                 controllers=None, bag_label: str | None = None,
-                 require_all: bool = True) -> list[Flight]:
+def load_flights(
+    bag_path,
+    namespace: str = DEFAULT_NAMESPACE,
+    episode: int | None = None,
+    controllers=None,
+    bag_label: str | None = None,
+    require_all: bool = True,
+) -> list[Flight]:
     """The flights of episode index `episode` (None: the bag's first) of each controller in
     `controllers` (None: all; select_records) of one bag; labels prefixed 'BAG_LABEL: ' when
     given. The odometry and episode events are read with every check of quad_eval.bag;
     the reference and ball only around the chosen episodes. Raises quad_eval.bag.BagError (an
     unreadable bag) or ValueError (no such episode or controller)."""
     bag = read_bag(bag_path, topics=[resolve(namespace, t) for t in ("odom", "episode")])
-    records = select_records(episodes_of(bag, namespace), episode, controllers, bag.path,
-                             require_all)
+    records = select_records(
+        episodes_of(bag, namespace), episode, controllers, bag.path, require_all
+    )
     ref_topic, ball_topic = resolve(namespace, "reference"), resolve(namespace, "ball/odom")
     near = _messages_near(bag.path, [ref_topic, ball_topic], records)
-    return [flight_of(r, near[ref_topic], near[ball_topic],
-                      f"{bag_label}: {r.label}" if bag_label else None) for r in records]
+    return [
+        flight_of(
+            r, near[ref_topic], near[ball_topic], f"{bag_label}: {r.label}" if bag_label else None
+        )
+        for r in records
+    ]
 
 
 # ----------------------------------------------------------------------------- drawing
@@ -337,8 +373,9 @@ def check_flights(flights: list[Flight]):
         raise ValueError("no flight to animate")
     dts = {f.control_dt for f in flights}
     if len(dts) > 1:
-        raise ValueError(f"flights of different control periods {sorted(dts)} s cannot be "
-                         "animated together")
+        raise ValueError(
+            f"flights of different control periods {sorted(dts)} s cannot be animated together"
+        )
 
 
 class FlightFigure:
@@ -363,16 +400,28 @@ class FlightFigure:
         fig = plt.figure(figsize=(w / dpi, h / dpi), dpi=dpi)
         self.fig = fig
         n = len(flights)
-        cols = n if n <= 3 else (2 if n == 4 else 3)   # 3 flights: one row, no empty cell
+        cols = n if n <= 3 else (2 if n == 4 else 3)  # 3 flights: one row, no empty cell
         rows = math.ceil(n / cols)
-        outer = fig.add_gridspec(1, 2, width_ratios=(1.7 if n == 1 else 2.8, 1.0),
-                                 left=0.0, right=0.98, bottom=0.11, top=0.92, wspace=0.2)
+        outer = fig.add_gridspec(
+            1,
+            2,
+            width_ratios=(1.7 if n == 1 else 2.8, 1.0),
+            left=0.0,
+            right=0.98,
+            bottom=0.11,
+            top=0.92,
+            wspace=0.2,
+        )
         left = outer[0].subgridspec(rows, cols, wspace=0.15, hspace=0.05)  # z ticks clear
         right = outer[1].subgridspec(2, 1, hspace=0.12)
         lims = scene_limits(flights)
         self.dynamic = []
-        self.panels = [self._panel(fig.add_subplot(left[i // cols, i % cols], projection="3d"),
-                                   f, lims, f"C{i}") for i, f in enumerate(flights)]
+        self.panels = [
+            self._panel(
+                fig.add_subplot(left[i // cols, i % cols], projection="3d"), f, lims, f"C{i}"
+            )
+            for i, f in enumerate(flights)
+        ]
         ax_p, ax_y = fig.add_subplot(right[0]), fig.add_subplot(right[1])
         ax_p.sharex(ax_y)
         t_end = max(f.steps for f in flights) * self.dt
@@ -394,12 +443,18 @@ class FlightFigure:
         f0 = flights[0]
         heading = title or f"{f0.task}, {f0.vehicle}, episode {f0.index}"
         fig.text(0.01, 0.97, heading, ha="left", va="top", fontsize="large")
-        self.clock = fig.text(0.99, 0.97, "", ha="right", va="top", fontsize="large",
-                              animated=True)
+        self.clock = fig.text(0.99, 0.97, "", ha="right", va="top", fontsize="large", animated=True)
         self.dynamic.append(self.clock)
         handles = self.panels[0]["legend"]
-        fig.legend(handles, [a.get_label() for a in handles], loc="lower left", ncols=len(handles),
-                   fontsize="small", frameon=False, bbox_to_anchor=(0.0, 0.0))
+        fig.legend(
+            handles,
+            [a.get_label() for a in handles],
+            loc="lower left",
+            ncols=len(handles),
+            fontsize="small",
+            frameon=False,
+            bbox_to_anchor=(0.0, 0.0),
+        )
         fig.canvas.draw()
         self.background = fig.canvas.copy_from_bbox(fig.bbox)
         self.drawn = []
@@ -417,14 +472,25 @@ class FlightFigure:
             axis.set_label_text(f"{name} (m)")
             axis.labelpad = -2
         ax.tick_params(pad=-1, labelsize="small")
-        ax.set_title(f.label + ("" if f.status == "completed" else f" ({f.status})"),
-                     color=color, y=1.0, pad=10)
+        ax.set_title(
+            f.label + ("" if f.status == "completed" else f" ({f.status})"),
+            color=color,
+            y=1.0,
+            pad=10,
+        )
         g = f.goal_w
-        ref, = ax.plot(g[:, 0], g[:, 1], g[:, 2], "--", color="0.55", lw=0.8,
-                       label="reference g(t)" if f.ball_w is None else "goal (catch points)")
+        (ref,) = ax.plot(
+            g[:, 0],
+            g[:, 1],
+            g[:, 2],
+            "--",
+            color="0.55",
+            lw=0.8,
+            label="reference g(t)" if f.ball_w is None else "goal (catch points)",
+        )
 
         def line(*style, **kw):
-            art, = ax.plot([], [], [], *style, animated=True, **kw)
+            (art,) = ax.plot([], [], [], *style, animated=True, **kw)
             self.dynamic.append(art)
             return art
 
@@ -456,7 +522,7 @@ class FlightFigure:
         have = np.isfinite(f.position_w[: k + 1]).all(1)
         last = int(np.flatnonzero(have)[-1]) if have.any() else None
         lo = max(0, k - int(round(TRAIL_S / f.control_dt)))
-        trail = f.position_w[lo:k + 1]
+        trail = f.position_w[lo : k + 1]
         _set_3d(p["trail"], trail[:, 0], trail[:, 1], trail[:, 2])
         hz = f.horizon_w[k]
         _set_3d(p["horizon"], hz[:, 0], hz[:, 1], hz[:, 2])
@@ -470,8 +536,7 @@ class FlightFigure:
             _set_3d(p["ball_trail"], bt[:, 0], bt[:, 1], bt[:, 2])
         if last is None:
             return None
-        v = vehicle_geometry(f.position_w[last], f.quaternion_wb[last], f.arm_length,
-                             f.ee_offset_b)
+        v = vehicle_geometry(f.position_w[last], f.quaternion_wb[last], f.arm_length, f.ee_offset_b)
         for art, (a, b) in zip(p["arms"], ((0, 2), (1, 3)), strict=True):
             seg = v.rotors[[a, b]]
             _set_3d(art, seg[:, 0], seg[:, 1], seg[:, 2])
@@ -481,8 +546,7 @@ class FlightFigure:
             _set_3d(art, [v.com[0], tip[0]], [v.com[1], tip[1]], [v.com[2], tip[2]])
         _set_3d(p["com"], [v.com[0]], [v.com[1]], [v.com[2]])
         if v.ee is not None:
-            _set_3d(p["arm"], [v.com[0], v.ee[0]], [v.com[1], v.ee[1]],
-                                 [v.com[2], v.ee[2]])
+            _set_3d(p["arm"], [v.com[0], v.ee[0]], [v.com[1], v.ee[1]], [v.com[2], v.ee[2]])
             _set_3d(p["ee"], [v.ee[0]], [v.ee[1]], [v.ee[2]])
         return v.com
 
@@ -526,8 +590,10 @@ def output_format(fmt: str = "auto") -> str:
         return "gif"
     if ffmpeg_exe() is None:
         if fmt == "mp4":
-            raise ValueError("MP4 needs the ffmpeg of the PyPI package imageio-ffmpeg "
-                             "(pip install imageio-ffmpeg); use --animation-format gif")
+            raise ValueError(
+                "MP4 needs the ffmpeg of the PyPI package imageio-ffmpeg "
+                "(pip install imageio-ffmpeg); use --animation-format gif"
+            )
         return "gif"
     return "mp4"
 
@@ -543,8 +609,14 @@ class AnimationResult:
     """Wall time of rendering and encoding, s."""
 
 
-def render(flights: list[Flight], path, fps: float = FPS, size=SIZE, title: str = "",
-           figure: FlightFigure | None = None) -> AnimationResult:
+def render(
+    flights: list[Flight],
+    path,
+    fps: float = FPS,
+    size=SIZE,
+    title: str = "",
+    figure: FlightFigure | None = None,
+) -> AnimationResult:
     """Write the animation of `flights` (side by side) to PATH: MP4 (H.264, yuv420p) through
     imageio-ffmpeg for a '.mp4' path, GIF (Pillow) for '.gif'."""
     t0 = time.perf_counter()
@@ -556,8 +628,14 @@ def render(flights: list[Flight], path, fps: float = FPS, size=SIZE, title: str 
             import imageio_ffmpeg
 
             writer = imageio_ffmpeg.write_frames(
-                str(path), fig.size, fps=fig.fps, codec="libx264", macro_block_size=2,
-                quality=6, output_params=["-movflags", "+faststart"])
+                str(path),
+                fig.size,
+                fps=fig.fps,
+                codec="libx264",
+                macro_block_size=2,
+                quality=6,
+                output_params=["-movflags", "+faststart"],
+            )
             writer.send(None)
             try:
                 for i in range(n):
@@ -567,10 +645,18 @@ def render(flights: list[Flight], path, fps: float = FPS, size=SIZE, title: str 
         elif path.suffix == ".gif":
             from PIL import Image
 
-            frames = [Image.fromarray(fig.draw(i)).quantize(64, method=Image.Quantize.FASTOCTREE)
-                      for i in range(n)]
-            frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
-                           duration=round(1000 / fig.fps), optimize=False)
+            frames = [
+                Image.fromarray(fig.draw(i)).quantize(64, method=Image.Quantize.FASTOCTREE)
+                for i in range(n)
+            ]
+            frames[0].save(
+                path,
+                save_all=True,
+                append_images=frames[1:],
+                loop=0,
+                duration=round(1000 / fig.fps),
+                optimize=False,
+            )
         else:
             raise ValueError(f"animation '{path}': the file name must end in .mp4 or .gif")
     finally:

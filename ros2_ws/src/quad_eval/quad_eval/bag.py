@@ -111,15 +111,25 @@ class BagWriter:
 
     def _write_provisional_metadata(self):
         ext = ".mcap" if self.storage == "mcap" else ".db3"
-        info = {"rosbag2_bagfile_information": {
-            "version": 9, "storage_identifier": self.storage,
-            "relative_file_paths": [self.path.name + ext], "duration": {"nanoseconds": 0},
-            "starting_time": {"nanoseconds_since_epoch": 0}, "message_count": 0,
-            "topics_with_message_count": [], "compression_format": "", "compression_mode": "",
-            "files": [], "ros_distro": "rosbags",
-            "custom_data": {"quad_bench_state": "recording",
-                            "quad_bench_run": json.dumps(self.run_metadata, default=str)},
-        }}
+        info = {
+            "rosbag2_bagfile_information": {
+                "version": 9,
+                "storage_identifier": self.storage,
+                "relative_file_paths": [self.path.name + ext],
+                "duration": {"nanoseconds": 0},
+                "starting_time": {"nanoseconds_since_epoch": 0},
+                "message_count": 0,
+                "topics_with_message_count": [],
+                "compression_format": "",
+                "compression_mode": "",
+                "files": [],
+                "ros_distro": "rosbags",
+                "custom_data": {
+                    "quad_bench_state": "recording",
+                    "quad_bench_run": json.dumps(self.run_metadata, default=str),
+                },
+            }
+        }
         (self.path / "metadata.yaml").write_text(yaml.safe_dump(info, sort_keys=False))
 
     def _install_chunk_crc(self):
@@ -138,12 +148,14 @@ class BagWriter:
             storage.bio.seek(start + 33)
             storage.bio.write(struct.pack("<I", zlib.crc32(data)))
             storage.bio.seek(end)
+
         storage.close_chunk = close_chunk_with_crc
 
     def add_topic(self, topic: str, msgtype: str):
         if topic not in self.connections:
-            self.connections[topic] = self.writer.add_connection(topic, msgtype,
-                                                                 typestore=self.typestore)
+            self.connections[topic] = self.writer.add_connection(
+                topic, msgtype, typestore=self.typestore
+            )
         return self.connections[topic]
 
     def write_raw(self, topic: str, stamp_ns: int, data: bytes):
@@ -194,17 +206,17 @@ def write_mcap_section_crcs(file: Path):
     file written by rosbags, which leaves both 0."""
     with open(file, "r+b") as f:
         data = f.read()
-        footer = len(data) - 8 - 29          # Footer record (29 bytes) + closing magic (8)
+        footer = len(data) - 8 - 29  # Footer record (29 bytes) + closing magic (8)
         if footer < 0 or data[footer] != 0x02:
             return
         summary_start = struct.unpack_from("<Q", data, footer + 9)[0]
-        data_end = summary_start - 13        # DataEnd record: opcode, length 4, crc (4)
+        data_end = summary_start - 13  # DataEnd record: opcode, length 4, crc (4)
         if summary_start == 0 or data_end < 8 or data[data_end] != 0x0F:
             return
         f.seek(data_end + 9)
         f.write(struct.pack("<I", zlib.crc32(data[:data_end])))
         f.seek(footer + 25)
-        f.write(struct.pack("<I", zlib.crc32(data[summary_start:footer + 25])))
+        f.write(struct.pack("<I", zlib.crc32(data[summary_start : footer + 25])))
         f.flush()
         os.fsync(f.fileno())
 
@@ -272,8 +284,9 @@ def read_bag(path: str | Path, topics=None) -> BagMessages:
                 msg = store.deserialize_cdr(raw, conn.msgtype)
                 out.topics.setdefault(conn.topic, []).append((log_ns, msg))
     except Exception as exc:  # rosbags raises several types for damaged storage
-        raise BagError(f"bag '{path}' is truncated or corrupt: {type(exc).__name__}: {exc}") \
-            from None
+        raise BagError(
+            f"bag '{path}' is truncated or corrupt: {type(exc).__name__}: {exc}"
+        ) from None
     return out
 
 
@@ -288,8 +301,9 @@ def _storage_files(path: Path, info: dict) -> list[Path]:
     return out
 
 
-def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
-               recording: bool) -> BagMessages:
+def _read_mcap(
+    path: Path, info: dict, out: BagMessages, store, wanted, recording: bool
+) -> BagMessages:
     """Every message of an MCAP bag, record by record, checking the CRCs: a chunk whose CRC
     does not match is skipped; the file's end is either its footer, or (unclosed or truncated)
     the first incomplete record."""
@@ -327,10 +341,11 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
                         try:
                             inner = breakup_chunk(record, validate_crc=True)
                         except CRCValidationError as exc:
-                            damaged.append(f"chunk of messages logged {record.message_start_time}"
-                                           f"..{record.message_end_time} ns of {file.name} ({exc})")
-                            out.damaged.append((record.message_start_time,
-                                                record.message_end_time))
+                            damaged.append(
+                                f"chunk of messages logged {record.message_start_time}"
+                                f"..{record.message_end_time} ns of {file.name} ({exc})"
+                            )
+                            out.damaged.append((record.message_start_time, record.message_end_time))
                             continue
                         for r in inner:
                             take(r)
@@ -351,18 +366,25 @@ def _read_mcap(path: Path, info: dict, out: BagMessages, store, wanted,
     footer = complete
     if count == 0:
         state = "was not closed and holds" if recording else "is truncated or corrupt:"
-        raise BagError(f"bag '{path}' {state} no readable message"
-                       + (f" ({tail_error})" if tail_error else ""))
+        raise BagError(
+            f"bag '{path}' {state} no readable message" + (f" ({tail_error})" if tail_error else "")
+        )
     for d in damaged:
-        out.errors.append(f"bag '{path}' is corrupt: CRC mismatch in a {d}: its messages are "
-                          "not used (the episodes they belong to are not scored)")
+        out.errors.append(
+            f"bag '{path}' is corrupt: CRC mismatch in a {d}: its messages are "
+            "not used (the episodes they belong to are not scored)"
+        )
     if recording:
-        out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
-                            f"{count} messages written before it stopped"
-                            + (f"; incomplete tail ignored ({tail_error})" if tail_error else ""))
+        out.warnings.append(
+            f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
+            f"{count} messages written before it stopped"
+            + (f"; incomplete tail ignored ({tail_error})" if tail_error else "")
+        )
     elif not footer:
-        out.errors.append(f"bag '{path}' is truncated or corrupt ({tail_error or 'no footer'}): "
-                          f"kept the {count} messages before the damage")
+        out.errors.append(
+            f"bag '{path}' is truncated or corrupt ({tail_error or 'no footer'}): "
+            f"kept the {count} messages before the damage"
+        )
     for topic in out.topics:
         out.topics[topic].sort(key=lambda x: x[0])
     return out
@@ -377,8 +399,7 @@ def _read_crcs(file: Path) -> list | None:
     if not data.startswith(CRC_MAGIC):
         raise BagError(f"bag '{file.parent}': '{crc_file.name}' is not a CRC file")
     n = (len(data) - len(CRC_MAGIC)) // CRC_RECORD.size  # a killed writer's partial record
-    return list(CRC_RECORD.iter_unpack(data[len(CRC_MAGIC):len(CRC_MAGIC)
-                                            + n * CRC_RECORD.size]))
+    return list(CRC_RECORD.iter_unpack(data[len(CRC_MAGIC) : len(CRC_MAGIC) + n * CRC_RECORD.size]))
 
 
 @contextmanager
@@ -405,13 +426,16 @@ def _sqlite_connection(file: Path, out: BagMessages):
             yield con
         finally:
             con.close()
-    out.warnings.append(f"bag '{out.path}': its SQLite storage has a journal "
-                        f"('{journals[0].name}': the recorder was killed inside a transaction): "
-                        "read from a copy rolled back to the last commit; the bag is unchanged")
+    out.warnings.append(
+        f"bag '{out.path}': its SQLite storage has a journal "
+        f"('{journals[0].name}': the recorder was killed inside a transaction): "
+        "read from a copy rolled back to the last commit; the bag is unchanged"
+    )
 
 
-def _read_sqlite(path: Path, info: dict, out: BagMessages, store, wanted,
-                 recording: bool) -> BagMessages:
+def _read_sqlite(
+    path: Path, info: dict, out: BagMessages, store, wanted, recording: bool
+) -> BagMessages:
     """The committed messages of an SQLite bag, each checked against its recorded CRC."""
     import sqlite3
 
@@ -420,29 +444,40 @@ def _read_sqlite(path: Path, info: dict, out: BagMessages, store, wanted,
     count, bad, seen = 0, [], set()
     try:
         with _sqlite_connection(file, out) as con:
-            topics = {tid: (name, typ) for tid, name, typ in
-                      con.execute("SELECT id, name, type FROM topics")}
+            topics = {
+                tid: (name, typ)
+                for tid, name, typ in con.execute("SELECT id, name, type FROM topics")
+            }
             for rid, tid, stamp, data in con.execute(
-                    "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id"):
+                "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id"
+            ):
                 count += 1
                 seen.add(rid)
                 topic, msgtype = topics.get(tid, ("", None))
                 if crcs is not None:
                     want = crcs[rid - 1] if 0 < rid <= len(crcs) else None
-                    if want is None or msgtype is None or \
-                            message_crc(topic, stamp, data) != want[1]:
+                    if (
+                        want is None
+                        or msgtype is None
+                        or message_crc(topic, stamp, data) != want[1]
+                    ):
                         bad.append(want[0] if want is not None else stamp)
                         continue
                 if msgtype is None:
                     raise KeyError(f"topic id {tid}")
                 if wanted is None or topic in wanted:
                     out.topics.setdefault(topic, []).append(
-                        (stamp, store.deserialize_cdr(bytes(data), msgtype)))
+                        (stamp, store.deserialize_cdr(bytes(data), msgtype))
+                    )
     except (sqlite3.Error, KeyError, ValueError, AssertionError, struct.error) as exc:
-        state = "was not closed and its SQLite storage" if recording else "is corrupt: its " \
-            "SQLite storage"
-        raise BagError(f"bag '{path}' {state} cannot be read: {type(exc).__name__}: {exc}") \
-            from None
+        state = (
+            "was not closed and its SQLite storage"
+            if recording
+            else "is corrupt: its SQLite storage"
+        )
+        raise BagError(
+            f"bag '{path}' {state} cannot be read: {type(exc).__name__}: {exc}"
+        ) from None
     if crcs is not None:
         last = max(seen, default=0) if recording else len(crcs)  # uncommitted: not lost
         bad += [crcs[i - 1][0] for i in range(1, last + 1) if i not in seen]
@@ -452,15 +487,21 @@ def _read_sqlite(path: Path, info: dict, out: BagMessages, store, wanted,
     for topic in out.topics:
         out.topics[topic].sort(key=lambda x: x[0])
     if crcs is None:
-        out.warnings.append(f"bag '{path}': its SQLite storage has no CRC file "
-                            f"('{file.name}{CRC_SUFFIX}'): values cannot be checked")
+        out.warnings.append(
+            f"bag '{path}': its SQLite storage has no CRC file "
+            f"('{file.name}{CRC_SUFFIX}'): values cannot be checked"
+        )
     if bad:
         bad.sort()
         out.damaged += [(t, t) for t in bad]
-        out.errors.append(f"bag '{path}' is corrupt: {len(bad)} of the messages of its SQLite "
-                          f"storage do not match their CRC (first logged at {bad[0]} ns): they "
-                          "are not used (the episodes they belong to are not scored)")
+        out.errors.append(
+            f"bag '{path}' is corrupt: {len(bad)} of the messages of its SQLite "
+            f"storage do not match their CRC (first logged at {bad[0]} ns): they "
+            "are not used (the episodes they belong to are not scored)"
+        )
     if recording:
-        out.warnings.append(f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
-                            f"{count} committed messages from its SQLite storage")
+        out.warnings.append(
+            f"bag '{path}' was not closed cleanly (recorder killed?): recovered "
+            f"{count} committed messages from its SQLite storage"
+        )
     return out

@@ -86,8 +86,9 @@ def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[Ep
     spans = sorted((s["start_ns"], eid) for eid, s in starts.items())
     by_episode = {eid: {} for eid in starts}
     j = 0
-    for stamp, msg in sorted(((stamp_to_ns(m.header.stamp), m) for _, m in odoms),
-                             key=lambda x: x[0]):
+    for stamp, msg in sorted(
+        ((stamp_to_ns(m.header.stamp), m) for _, m in odoms), key=lambda x: x[0]
+    ):
         while j + 1 < len(spans) and stamp >= spans[j + 1][0]:
             j += 1
         if not spans or stamp < spans[j][0]:
@@ -103,8 +104,9 @@ def episodes_of(bag: BagMessages, namespace: str = DEFAULT_NAMESPACE) -> list[Ep
         start_log = logged[("start", eid)]
         later = [t for t in by_log if t > start_log]
         last_log = logged.get(("end", eid), later[0] - 1 if later else 2**63 - 1)
-        records.append(EpisodeRecord(starts[eid], ends.get(eid), by_episode[eid], start_log,
-                                     last_log))
+        records.append(
+            EpisodeRecord(starts[eid], ends.get(eid), by_episode[eid], start_log, last_log)
+        )
     return records
 
 
@@ -132,16 +134,20 @@ def _vehicle(params: dict) -> VehicleParams:
     return VehicleParams(**{k: tuple(v) if isinstance(v, list) else v for k, v in params.items()})
 
 
-def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None,
-          keep_history: bool = True) -> EpisodeMetrics:
+def score(
+    records: list[EpisodeRecord],
+    objective: ObjectiveConfig | None = None,
+    keep_history: bool = True,
+) -> EpisodeMetrics:
     """Metrics of episodes of equal length and vehicle/track (batched like a rollout)."""
     objective = objective or ObjectiveConfig()
     first = records[0].start
     steps, dt = first["steps"], float(first["control_dt"])
     vehicle = _vehicle(first["vehicle_params"])
     n = len(records)
-    offset = torch.tensor(vehicle.ee_offset if first["track"] == "ee" else (0.0, 0.0, 0.0),
-                          dtype=torch.float64)
+    offset = torch.tensor(
+        vehicle.ee_offset if first["track"] == "ee" else (0.0, 0.0, 0.0), dtype=torch.float64
+    )
     nan_row = ((math.nan,) * 3, (0.0, 0.0, 0.0, 1.0), (math.nan,) * 3, (math.nan,) * 3)
     rows, failed_from = [], []
     for rec in records:
@@ -150,20 +156,33 @@ def score(records: list[EpisodeRecord], objective: ObjectiveConfig | None = None
         failed_from.append(rec.end["failed_step"] if rec.status == "failed" else steps + 1)
     state = state_from_arrays(rows)
     points = point_state(state, offset)
-    parts = [task_episodes(r.start["task"], r.start["seed"], [r.start["index"]],
-                           r.start["purpose"], dtype=torch.float64).trajectory for r in records]
+    parts = [
+        task_episodes(
+            r.start["task"],
+            r.start["seed"],
+            [r.start["index"]],
+            r.start["purpose"],
+            dtype=torch.float64,
+        ).trajectory
+        for r in records
+    ]
     if isinstance(parts[0], GoalSequence):
         traj = GoalSequence.cat(parts)
     else:
-        traj = Trajectory(*(torch.cat([getattr(p, f.name) for p in parts])
-                            for f in dataclasses.fields(Trajectory)))
+        traj = Trajectory(
+            *(
+                torch.cat([getattr(p, f.name) for p in parts])
+                for f in dataclasses.fields(Trajectory)
+            )
+        )
     acc = EpisodeAccumulator(n, objective, keep_history, dtype=torch.float64)
     failed_from = torch.tensor(failed_from)
     for k in range(steps):
         t = torch.full((n,), k * dt, dtype=torch.float64) + dt
         idx = torch.arange(n) * steps + k
         point = dataclasses.replace(
-            points, **{f.name: getattr(points, f.name)[idx] for f in dataclasses.fields(points)})
+            points, **{f.name: getattr(points, f.name)[idx] for f in dataclasses.fields(points)}
+        )
         acc.add(tracking_errors(point, traj.window(t, 0, dt)), failed_from <= k)
     return acc.result()
 
@@ -191,8 +210,10 @@ def check_episode_ranges(rec: EpisodeRecord) -> str | None:
         for name, vec in (("position", p), ("velocity", v), ("angular velocity", w)):
             norm = math.sqrt(sum(x * x for x in vec))
             if norm > PHYSICAL_LIMITS[name]:
-                return (f"odometry {name} of magnitude {norm:.3g} at control step {k} (physical "
-                        f"limit {PHYSICAL_LIMITS[name]:g})")
+                return (
+                    f"odometry {name} of magnitude {norm:.3g} at control step {k} (physical "
+                    f"limit {PHYSICAL_LIMITS[name]:g})"
+                )
         qn = math.sqrt(sum(x * x for x in q))
         if abs(qn - 1.0) > QUATERNION_TOLERANCE:
             return f"odometry quaternion of norm {qn:.6g} at control step {k} (must be 1)"
@@ -200,22 +221,32 @@ def check_episode_ranges(rec: EpisodeRecord) -> str | None:
 
 
 def _episode_name(bag_path, rec: EpisodeRecord) -> str:
-    return (f"bag '{bag_path}': episode {rec.start['episode_id']} ({rec.label}, index "
-            f"{rec.start['index']})")
+    return (
+        f"bag '{bag_path}': episode {rec.start['episode_id']} ({rec.label}, index "
+        f"{rec.start['index']})"
+    )
 
 
-def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
-                objective: ObjectiveConfig | None = None) -> BagResult:
+def analyze_bag(
+    path, namespace: str = DEFAULT_NAMESPACE, objective: ObjectiveConfig | None = None
+) -> BagResult:
     """Per-episode metrics of every completed (or failed) episode of a bag, by label."""
-    bag = read_bag(path, topics=[resolve(namespace, t) for t in ("odom", "episode", "ball/odom")]
-                   + [resolve(namespace, "run_metadata")])
+    bag = read_bag(
+        path,
+        topics=[resolve(namespace, t) for t in ("odom", "episode", "ball/odom")]
+        + [resolve(namespace, "run_metadata")],
+    )
     run_msgs = bag.get(resolve(namespace, "run_metadata"))
-    run = json.loads(run_msgs[0][1].data) if run_msgs else json.loads(
-        bag.custom_data.get("quad_bench_run", "{}"))
+    run = (
+        json.loads(run_msgs[0][1].data)
+        if run_msgs
+        else json.loads(bag.custom_data.get("quad_bench_run", "{}"))
+    )
     records = episodes_of(bag, namespace)
     if not records:
-        raise BagError(f"bag '{bag.path}' holds no episode (no '{resolve(namespace, 'episode')}' "
-                       "start event)")
+        raise BagError(
+            f"bag '{bag.path}' holds no episode (no '{resolve(namespace, 'episode')}' start event)"
+        )
     warnings = list(bag.warnings)
     errors = list(bag.errors)
     rows, metrics, not_scored = [], {}, []
@@ -223,52 +254,76 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
 
     def unscored(rec, why, status=None, error=True):
         """Leave REC out of the scores, saying why (an error, or a warning)."""
-        (errors if error else warnings).append(f"{_episode_name(bag.path, rec)}: {why} — not "
-                                               "scored")
-        not_scored.append(f"{rec.label} episode {rec.start['index']} (id "
-                          f"{rec.start['episode_id']}): {why}")
+        (errors if error else warnings).append(
+            f"{_episode_name(bag.path, rec)}: {why} — not scored"
+        )
+        not_scored.append(
+            f"{rec.label} episode {rec.start['index']} (id {rec.start['episode_id']}): {why}"
+        )
         rows.append(_row(rec, None, None) | ({"status": status} if status else {}))
 
     for rec in records:
         hits = damaged_messages(rec, bag.damaged)
         if hits:
-            unscored(rec, f"{hits} damaged message(s) (CRC mismatch) were logged during it: the "
-                     "recording is corrupt", "corrupt")
+            unscored(
+                rec,
+                f"{hits} damaged message(s) (CRC mismatch) were logged during it: the "
+                "recording is corrupt",
+                "corrupt",
+            )
             continue
         why = check_episode_ranges(rec)
         if why is not None:
             unscored(rec, f"{why}: the recording is corrupt", "corrupt")
             continue
-        last = rec.start["steps"] if rec.status == "completed" else (rec.end or {}).get(
-            "failed_step", -1)
+        last = (
+            rec.start["steps"]
+            if rec.status == "completed"
+            else (rec.end or {}).get("failed_step", -1)
+        )
         missing = [k for k in range(1, last + 1) if k not in rec.odom]
         if rec.status in ("completed", "failed") and missing:
-            lost = (f"lacks the odometry of {len(missing)} control steps (first: "
-                    f"{missing[0]}): the recording lost messages")
+            lost = (
+                f"lacks the odometry of {len(missing)} control steps (first: "
+                f"{missing[0]}): the recording lost messages"
+            )
             if bag.damaged:
                 unscored(rec, lost + " (the bag is damaged)", "corrupt")
             else:
                 unscored(rec, lost, "incomplete_recording", error=False)
             continue
         if rec.status in ("completed", "failed"):
-            key = (rec.label, rec.start["steps"], rec.start["vehicle"], rec.start["track"],
-                   is_ball(rec))
+            key = (
+                rec.label,
+                rec.start["steps"],
+                rec.start["vehicle"],
+                rec.start["track"],
+                is_ball(rec),
+            )
             groups.setdefault(key, []).append(rec)
         else:
-            unscored(rec, rec.status + (f": {rec.end.get('error')}" if rec.end else ""),
-                     error=False)
+            unscored(
+                rec, rec.status + (f": {rec.end.get('error')}" if rec.end else ""), error=False
+            )
     for (label, *_), recs in groups.items():
         m = score(recs, objective)
         lo, hi = REWARD_RANGE
-        bad = [i for i in range(len(recs))
-               if not lo - 1e-6 <= float(m.reward[i]) <= hi + 1e-6]
+        bad = [i for i in range(len(recs)) if not lo - 1e-6 <= float(m.reward[i]) <= hi + 1e-6]
         for i in bad:
-            unscored(recs[i], f"average reward {float(m.reward[i]):.6g} outside [{lo:g}, "
-                     f"{hi:g}]: the recording is corrupt", "corrupt")
+            unscored(
+                recs[i],
+                f"average reward {float(m.reward[i]):.6g} outside [{lo:g}, "
+                f"{hi:g}]: the recording is corrupt",
+                "corrupt",
+            )
         if bad:
             keep = torch.tensor([i for i in range(len(recs)) if i not in bad], dtype=torch.long)
-            m = EpisodeMetrics(*(None if getattr(m, f.name) is None else getattr(m, f.name)[keep]
-                                 for f in dataclasses.fields(EpisodeMetrics)))
+            m = EpisodeMetrics(
+                *(
+                    None if getattr(m, f.name) is None else getattr(m, f.name)[keep]
+                    for f in dataclasses.fields(EpisodeMetrics)
+                )
+            )
             recs = [r for i, r in enumerate(recs) if i not in bad]
             if not recs:
                 continue
@@ -279,14 +334,24 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
     for label, index in expected_episodes(run):
         if (label, index) in present:
             continue
-        why = ("missing from the bag (no start event" + ("; the bag is damaged)" if
-               bag.errors else ")"))
+        why = "missing from the bag (no start event" + (
+            "; the bag is damaged)" if bag.errors else ")"
+        )
         errors.append(f"bag '{bag.path}': episode {index} of {label}: {why} — not scored")
         not_scored.append(f"{label} episode {index}: {why}")
-        rows.append({"label": label, "vehicle": run.get("vehicle", ""),
-                     "task": run.get("task", ""), "seed": run.get("seed", ""), "index": index,
-                     "dynamics": run.get("dynamics", ""), "dr_level": run.get("dr_level", ""),
-                     "episode_id": "", "status": "missing"})
+        rows.append(
+            {
+                "label": label,
+                "vehicle": run.get("vehicle", ""),
+                "task": run.get("task", ""),
+                "seed": run.get("seed", ""),
+                "index": index,
+                "dynamics": run.get("dynamics", ""),
+                "dr_level": run.get("dr_level", ""),
+                "episode_id": "",
+                "status": "missing",
+            }
+        )
     balls = [m for _, m in bag.get(resolve(namespace, "ball/odom"))]
     catches, by_id = {}, {r.start["episode_id"]: r for r in records}
     for row in rows:
@@ -295,41 +360,67 @@ def analyze_bag(path, namespace: str = DEFAULT_NAMESPACE,
             warnings += w
             catches.setdefault((rec.label, rec.start["task"]), []).append(c)
             row |= {"throws": int(c["observed"].sum()), "catches": int(c["caught"].sum())}
-    rows.sort(key=lambda r: (r["episode_id"] == "", r["episode_id"] or 0, r["label"],
-                             r["index"]))
-    return BagResult(bag.path, run, records, rows, metrics, warnings, catches, errors,
-                     label=run_label(bag.path), not_scored=not_scored)
+    rows.sort(key=lambda r: (r["episode_id"] == "", r["episode_id"] or 0, r["label"], r["index"]))
+    return BagResult(
+        bag.path,
+        run,
+        records,
+        rows,
+        metrics,
+        warnings,
+        catches,
+        errors,
+        label=run_label(bag.path),
+        not_scored=not_scored,
+    )
 
 
 def _concat(a: EpisodeMetrics, b: EpisodeMetrics) -> EpisodeMetrics:
     cat = lambda x, y: None if x is None or y is None else torch.cat((x, y))  # noqa: E731
-    return EpisodeMetrics(*(cat(getattr(a, f.name), getattr(b, f.name))
-                            for f in dataclasses.fields(EpisodeMetrics)))
+    return EpisodeMetrics(
+        *(cat(getattr(a, f.name), getattr(b, f.name)) for f in dataclasses.fields(EpisodeMetrics))
+    )
 
 
 def _row(rec: EpisodeRecord, m: EpisodeMetrics | None, i: int | None) -> dict:
     """The episode's metrics.csv row (quad_eval.metrics_csv.COLUMNS, less `run`, which the
     report fills in with the bag's label)."""
     s = rec.start
-    row = {"label": rec.label, "vehicle": s["vehicle"], "task": s["task"], "seed": s["seed"],
-           "index": s["index"], "purpose": s.get("purpose", ""),
-           "dynamics": s.get("dynamics", ""), "dr_level": s.get("dr_level", ""),
-           "episode_id": s["episode_id"], "status": rec.status,
-           "reward": "", "pos_rmse": "", "yaw_rmse": "", "failed": ""}
+    row = {
+        "label": rec.label,
+        "vehicle": s["vehicle"],
+        "task": s["task"],
+        "seed": s["seed"],
+        "index": s["index"],
+        "purpose": s.get("purpose", ""),
+        "dynamics": s.get("dynamics", ""),
+        "dr_level": s.get("dr_level", ""),
+        "episode_id": s["episode_id"],
+        "status": rec.status,
+        "reward": "",
+        "pos_rmse": "",
+        "yaw_rmse": "",
+        "failed": "",
+    }
     if m is not None:
         failed = bool(m.failed[i])  # a failed episode's RMSEs are undefined (quad_eval.metrics)
-        row |= {"reward": float(m.reward[i]), "failed": failed,
-                "pos_rmse": "" if failed else float(m.pos_rmse[i]),
-                "yaw_rmse": "" if failed else float(m.yaw_rmse[i])}
+        row |= {
+            "reward": float(m.reward[i]),
+            "failed": failed,
+            "pos_rmse": "" if failed else float(m.pos_rmse[i]),
+            "yaw_rmse": "" if failed else float(m.yaw_rmse[i]),
+        }
     faults = (rec.end or {}).get("faults", {})
     row |= {f"faults_{k}": faults[k] for k in FAULT_KINDS if k in faults}
     timing = (rec.end or {}).get("timing") or {}
     if "dropped_commands" in timing:  # real time: what the deployment loop lost
-        row |= {"control_steps": rec.end.get("steps_done", 0),
-                "dropped_commands": timing["dropped_commands"],
-                "latency_p50_ms": (timing.get("latency_ms") or {}).get("p50"),
-                "latency_p99_ms": (timing.get("latency_ms") or {}).get("p99"),
-                "jitter_p99_ms": (timing.get("jitter_ms") or {}).get("p99")}
+        row |= {
+            "control_steps": rec.end.get("steps_done", 0),
+            "dropped_commands": timing["dropped_commands"],
+            "latency_p50_ms": (timing.get("latency_ms") or {}).get("p50"),
+            "latency_p99_ms": (timing.get("latency_ms") or {}).get("p99"),
+            "jitter_p99_ms": (timing.get("jitter_ms") or {}).get("p99"),
+        }
     return row
 
 
@@ -375,9 +466,17 @@ def timing_summary(rows: list[dict]) -> list[dict]:
     for r in rows:
         if "dropped_commands" not in r:
             continue
-        s = out.setdefault(r["label"], {"label": r["label"], "episodes": 0, "control_steps": 0,
-                                         "dropped_commands": 0, "latency_p99_ms": None,
-                                         "jitter_p99_ms": None})
+        s = out.setdefault(
+            r["label"],
+            {
+                "label": r["label"],
+                "episodes": 0,
+                "control_steps": 0,
+                "dropped_commands": 0,
+                "latency_p99_ms": None,
+                "jitter_p99_ms": None,
+            },
+        )
         s["episodes"] += 1
         s["control_steps"] += int(r.get("control_steps") or 0)
         s["dropped_commands"] += int(r["dropped_commands"] or 0)

@@ -48,14 +48,20 @@ def lost_episodes(result: BagResult, ran: list[dict] | None = None) -> list[str]
             if row is None and (end.get("label"), end.get("index")) in named:
                 continue
             if row is None:
-                lines.append(f"{name} ran ({end['status']}) but is missing from the bag: the "
-                             "recording lost it — not scored")
+                lines.append(
+                    f"{name} ran ({end['status']}) but is missing from the bag: the "
+                    "recording lost it — not scored"
+                )
             elif row["status"] in LOST_STATUSES:
-                lines.append(f"{name} ran but the bag lacks part of its odometry: the recording "
-                             "lost messages — not scored")
+                lines.append(
+                    f"{name} ran but the bag lacks part of its odometry: the recording "
+                    "lost messages — not scored"
+                )
             elif row["status"] not in (end["status"], "corrupt"):
-                lines.append(f"{name} ran ({end['status']}) but the bag holds it as "
-                             f"{row['status']}: the recording lost its end — not scored")
+                lines.append(
+                    f"{name} ran ({end['status']}) but the bag holds it as "
+                    f"{row['status']}: the recording lost its end — not scored"
+                )
         return lines
     ids = sorted(rows)
     for eid in range(ids[0], ids[-1] + 1) if ids else ():
@@ -63,34 +69,43 @@ def lost_episodes(result: BagResult, ran: list[dict] | None = None) -> list[str]
         if row is None and named:
             continue  # named by the expected episodes of the run metadata (bag_metrics)
         if row is None:
-            lines.append(f"bag '{result.path}': episode {eid} is missing (the bag holds episodes "
-                         f"{ids[0]}..{ids[-1]} without it): the recording lost it")
+            lines.append(
+                f"bag '{result.path}': episode {eid} is missing (the bag holds episodes "
+                f"{ids[0]}..{ids[-1]} without it): the recording lost it"
+            )
             continue
         name = _episode_prefix(result.path, eid, row["label"], row["index"])
         if row["status"] in LOST_STATUSES:
-            lines.append(f"{name} lacks part of its odometry: the recording lost messages — not "
-                         "scored")
+            lines.append(
+                f"{name} lacks part of its odometry: the recording lost messages — not scored"
+            )
         elif row["status"] == "incomplete" and eid < ids[-1]:
-            lines.append(f"{name} has no end event although a later episode started: the "
-                         "recording lost it — not scored")
+            lines.append(
+                f"{name} has no end event although a later episode started: the "
+                "recording lost it — not scored"
+            )
     return lines
 
 
 def without_lost(warnings: list[str], lost: list[str]) -> list[str]:
     """`warnings` less those about an episode a line of `lost` names (one line per episode)."""
-    prefixes = [line[:line.index(")") + 1] for line in lost if ")" in line]
+    prefixes = [line[: line.index(")") + 1] for line in lost if ")" in line]
     return [w for w in warnings if not any(w.startswith(p) for p in prefixes)]
 
 
 def format_timing_table(summaries: list[dict]) -> str:
     fmt = lambda v: "n/a" if v is None else f"{v:.2f}"  # noqa: E731
-    lines = ["| controller | episodes | control steps | dropped commands | dropped (%) | "
-             "latency p99 (ms, worst episode) | jitter p99 (ms, worst episode) |",
-             "|" + "---|" * 7]
+    lines = [
+        "| controller | episodes | control steps | dropped commands | dropped (%) | "
+        "latency p99 (ms, worst episode) | jitter p99 (ms, worst episode) |",
+        "|" + "---|" * 7,
+    ]
     for s in summaries:
-        lines.append(f"| {s['label']} | {s['episodes']} | {s['control_steps']} | "
-                     f"{s['dropped_commands']} | {100 * s['dropped_fraction']:.1f} | "
-                     f"{fmt(s['latency_p99_ms'])} | {fmt(s['jitter_p99_ms'])} |")
+        lines.append(
+            f"| {s['label']} | {s['episodes']} | {s['control_steps']} | "
+            f"{s['dropped_commands']} | {100 * s['dropped_fraction']:.1f} | "
+            f"{fmt(s['latency_p99_ms'])} | {fmt(s['jitter_p99_ms'])} |"
+        )
     return "\n".join(lines)
 
 
@@ -105,9 +120,11 @@ def _num(fmt: str, v: float) -> str:
 def format_table(summaries: list[dict]) -> str:
     """Markdown table: mean ± std, median [IQR] of reward, position and yaw RMSE (the RMSEs
     over the episodes that did not fail: '-' when every one failed; quad_eval.metrics)."""
-    head = ("| controller | episodes | failures | reward mean ± std | reward median [IQR] | "
-            "pos RMSE (m) mean ± std | pos RMSE median [IQR] | yaw RMSE (rad) mean ± std | "
-            "yaw RMSE median [IQR] |")
+    head = (
+        "| controller | episodes | failures | reward mean ± std | reward median [IQR] | "
+        "pos RMSE (m) mean ± std | pos RMSE median [IQR] | yaw RMSE (rad) mean ± std | "
+        "yaw RMSE median [IQR] |"
+    )
     lines = [head, "|" + "---|" * 9]
     for s in summaries:
         cells = [s["label"], str(s["episodes"]), str(s["failures"])]
@@ -117,8 +134,7 @@ def format_table(summaries: list[dict]) -> str:
                 cells += ["-", "-"]
                 continue
             cells.append(f"{_num(fmt, s[name + '_mean'])} ± {_num(fmt, s[name + '_std'])}")
-            cells.append(f"{_num(fmt, s[name + '_median'])} [{_num(fmt, lo)}, "
-                         f"{_num(fmt, hi)}]")
+            cells.append(f"{_num(fmt, s[name + '_median'])} [{_num(fmt, lo)}, {_num(fmt, hi)}]")
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -126,8 +142,11 @@ def format_table(summaries: list[dict]) -> str:
 def format_not_scored(results: list[BagResult]) -> str:
     """One 'not scored: <why>' line per expected episode without a score ('' when none)."""
     several = len(results) > 1
-    lines = [f"- not scored: {(res.label or run_label(res.path)) + ': ' if several else ''}"
-             f"{line}" for res in results for line in res.not_scored]
+    lines = [
+        f"- not scored: {(res.label or run_label(res.path)) + ': ' if several else ''}{line}"
+        for res in results
+        for line in res.not_scored
+    ]
     return "\n".join(lines)
 
 
@@ -144,8 +163,9 @@ def plot_path_3d(rec: EpisodeRecord, path: Path):
 
     s = rec.start
     steps, dt = s["steps"], float(s["control_dt"])
-    traj = task_episodes(s["task"], s["seed"], [s["index"]], s["purpose"],
-                         dtype=torch.float64).trajectory
+    traj = task_episodes(
+        s["task"], s["seed"], [s["index"]], s["purpose"], dtype=torch.float64
+    ).trajectory
     goal = torch.cat([traj.at(k * dt) for k in range(steps + 1)])
     ks = sorted(rec.odom)
     com = torch.tensor([rec.odom[k][0] for k in ks])
@@ -173,8 +193,9 @@ def _atomic_figure(path: Path, save):
         tmp.unlink(missing_ok=True)
 
 
-def write_report(results: list[BagResult], out: Path, title: str = "Run summary",
-                 animation=None) -> str:
+def write_report(
+    results: list[BagResult], out: Path, title: str = "Run summary", animation=None
+) -> str:
     """metrics.csv, summary.md and figures/ for one or several bags, in this order; returns
     the table. `animation` (quad_eval.animation.AnimationRequest, optional): also the flight
     animation figures/<its file_name()>, linked in summary.md. A full disk stops the writing
@@ -188,24 +209,30 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
             metrics[prefix + label] = m
     rows = metrics_rows(results)
     table = format_table(summary_rows(metrics))
-    timing = timing_summary([r | {"label": (f"{r['run']}: " if several else "") + r["label"]}
-                             for r in rows])
+    timing = timing_summary(
+        [r | {"label": (f"{r['run']}: " if several else "") + r["label"]} for r in rows]
+    )
     if timing:
-        table += ("\n\nReal-time loop (dropped commands, odometry -> command latency, physics "
-                  "period jitter):\n\n" + format_timing_table(timing))
+        table += (
+            "\n\nReal-time loop (dropped commands, odometry -> command latency, physics "
+            "period jitter):\n\n" + format_timing_table(timing)
+        )
     catch_rows = catch_summary({k: v for res in results for k, v in res.catches.items()})
     if catch_rows:
         table += "\n\nBall catching (catches counted from the bag):\n\n" + format_catch_table(
-            catch_rows)
+            catch_rows
+        )
     unscored = format_not_scored(results)
     if unscored:
         table += "\n\nEpisodes without a score:\n\n" + unscored
     lines = [f"# {title}", "", table, ""]
     for res in results:
         run = res.run
-        lines += [f"- bag `{res.path}`: task {run.get('task', '?')}, vehicle "
-                  f"{run.get('vehicle', '?')}, dynamics {run.get('dynamics', '?')}, clock "
-                  f"{run.get('clock_mode', '?')}, commit {run.get('commit', '?')}"]
+        lines += [
+            f"- bag `{res.path}`: task {run.get('task', '?')}, vehicle "
+            f"{run.get('vehicle', '?')}, dynamics {run.get('dynamics', '?')}, clock "
+            f"{run.get('clock_mode', '?')}, commit {run.get('commit', '?')}"
+        ]
         lines += [f"  - ERROR: {e}" for e in res.errors]
         lines += [f"  - warning: {w}" for w in res.warnings]
     figures = []  # (file name, draw(path))
@@ -214,14 +241,21 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
 
         dt = float(results[0].episodes[0].start["control_dt"])
         history = {label: m.error_history for label, m in metrics.items()}
-        figures.append(("error_over_time.png", lambda path: _atomic_figure(
-            path, lambda tmp: plot_error_over_time(history, dt, tmp))))
+        figures.append(
+            (
+                "error_over_time.png",
+                lambda path: _atomic_figure(
+                    path, lambda tmp: plot_error_over_time(history, dt, tmp)
+                ),
+            )
+        )
         lines += ["", "![error over time](figures/error_over_time.png)"]
     for res in results:
         scored = [e for e in res.episodes if e.status in ("completed", "failed")]
         if scored:
-            safe = "".join(c if c.isalnum() or c in "-_." else "_"
-                           for c in (res.label or run_label(res.path)))
+            safe = "".join(
+                c if c.isalnum() or c in "-_." else "_" for c in (res.label or run_label(res.path))
+            )
             name = f"path_3d_{safe}.png" if several else "path_3d.png"
             figures.append((name, lambda path, rec=scored[0]: plot_path_3d(rec, path)))
             lines += [f"![3-D path](figures/{name})"]
@@ -229,13 +263,24 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
         from quad_eval.animation import render
 
         name = animation.file_name()
-        figures.append((name, lambda path: _atomic_figure(path, lambda tmp: render(
-            animation.flights, tmp, animation.fps, animation.size))))
+        figures.append(
+            (
+                name,
+                lambda path: _atomic_figure(
+                    path, lambda tmp: render(animation.flights, tmp, animation.fps, animation.size)
+                ),
+            )
+        )
         f = animation.flights[0]
-        text = (f"flight animation: {f.task}, episode {f.index}, "
-                + ", ".join(fl.label for fl in animation.flights))
-        lines += ["", f"![{text}](figures/{name})" if name.endswith(".gif")
-                  else f"[{text} (MP4)](figures/{name})"]
+        text = f"flight animation: {f.task}, episode {f.index}, " + ", ".join(
+            fl.label for fl in animation.flights
+        )
+        lines += [
+            "",
+            f"![{text}](figures/{name})"
+            if name.endswith(".gif")
+            else f"[{text} (MP4)](figures/{name})",
+        ]
     written = []
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -252,6 +297,6 @@ def write_report(results: list[BagResult], out: Path, title: str = "Run summary"
             raise
         results[0].errors.append(
             f"disk full: cannot write the report to '{out}' ({exc.strerror or exc}): "
-            + (f"kept {', '.join(written)}, the rest not written" if written else
-               "nothing written"))
+            + (f"kept {', '.join(written)}, the rest not written" if written else "nothing written")
+        )
     return table

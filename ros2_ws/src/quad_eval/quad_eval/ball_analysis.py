@@ -32,8 +32,14 @@ def episode_catches(record, ball_msgs=()) -> tuple[dict, list]:
     if record.status == "failed":
         ks = [k for k in ks if k <= record.end["failed_step"]]
     offset = s["vehicle_params"]["ee_offset"] if s["track"] == "ee" else (0.0, 0.0, 0.0)
-    ee = point_state(state_from_arrays([record.odom[k] for k in ks]),
-                     torch.tensor(offset, dtype=torch.float64)).position_w[:, :2].numpy()
+    ee = (
+        point_state(
+            state_from_arrays([record.odom[k] for k in ks]),
+            torch.tensor(offset, dtype=torch.float64),
+        )
+        .position_w[:, :2]
+        .numpy()
+    )
     times = np.array(ks, dtype=np.float64) * dt
     dist = miss_distances(times, ee[None], throws)[0]
     observed = throws.crossing_time <= s["steps"] * dt + 1e-9
@@ -50,11 +56,15 @@ def episode_catches(record, ball_msgs=()) -> tuple[dict, list]:
         want, _, _ = throws.ball_at((stamp - start) * 1e-9)
         worst, n = max(worst, float(np.linalg.norm(pos - want[0]))), n + 1
     if n == 0:
-        warnings.append(f"episode {s['episode_id']} ({record.label}, {s['task']}): no ball "
-                        "odometry recorded (was ball_node running?)")
+        warnings.append(
+            f"episode {s['episode_id']} ({record.label}, {s['task']}): no ball "
+            "odometry recorded (was ball_node running?)"
+        )
     elif not worst <= BALL_TOLERANCE:
-        warnings.append(f"episode {s['episode_id']} ({record.label}): the recorded ball is "
-                        f"{worst:.3g} m off its closed-form flight")
+        warnings.append(
+            f"episode {s['episode_id']} ({record.label}): the recorded ball is "
+            f"{worst:.3g} m off its closed-form flight"
+        )
     return {"distances": dist, "caught": caught, "observed": observed}, warnings
 
 
@@ -65,16 +75,27 @@ def catch_summary(per_episode: dict) -> list:
     for (label, task), eps in per_episode.items():
         throws = int(sum(e["observed"].sum() for e in eps))
         catches = int(sum(e["caught"].sum() for e in eps))
-        rows.append({"label": label, "task": task, "evaluations": len(eps), "throws": throws,
-                     "catches": catches,
-                     "success_rate": catches / throws if throws else math.nan})
+        rows.append(
+            {
+                "label": label,
+                "task": task,
+                "evaluations": len(eps),
+                "throws": throws,
+                "catches": catches,
+                "success_rate": catches / throws if throws else math.nan,
+            }
+        )
     return rows
 
 
 def format_catch_table(rows: list) -> str:
-    lines = ["| controller | task | evaluations | throws | catches | success rate |",
-             "|---|---|---|---|---|---|"]
+    lines = [
+        "| controller | task | evaluations | throws | catches | success rate |",
+        "|---|---|---|---|---|---|",
+    ]
     for r in rows:
-        lines.append(f"| {r['label']} | {r['task']} | {r['evaluations']} | {r['throws']} | "
-                     f"{r['catches']} | {r['success_rate']:.1%} |")
+        lines.append(
+            f"| {r['label']} | {r['task']} | {r['evaluations']} | {r['throws']} | "
+            f"{r['catches']} | {r['success_rate']:.1%} |"
+        )
     return "\n".join(lines)

@@ -32,13 +32,20 @@ _STEP_SCORE = Kernel(lambda: _kernels().step_score_kernel)
 
 def point_views(out: torch.Tensor) -> PointState:
     """PointState views of a packed (N, 19) point (state_kernels.write_point)."""
-    return PointState(out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10],
-                      out[:, 10:19].unflatten(1, (3, 3)))
+    return PointState(
+        out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10], out[:, 10:19].unflatten(1, (3, 3))
+    )
 
 
-def observe_window(state: State, ee_offset_b: torch.Tensor, trajectory: Trajectory,
-                   t: torch.Tensor, horizon: int, dt: float,
-                   with_ee: bool | None = None) -> Observation:
+def observe_window(
+    state: State,
+    ee_offset_b: torch.Tensor,
+    trajectory: Trajectory,
+    t: torch.Tensor,
+    horizon: int,
+    dt: float,
+    with_ee: bool | None = None,
+) -> Observation:
     """The Observation at times t (N,) s: window of `horizon` goals spaced dt (s), COM and
     end-effector (body offset ee_offset_b, m) kinematics. with_ee: whether the end-effector
     differs from the COM (default: ee_offset_b is non-zero; pass it to skip that check)."""
@@ -49,19 +56,41 @@ def observe_window(state: State, ee_offset_b: torch.Tensor, trajectory: Trajecto
     goals = torch.empty(n, horizon + 1, 4, dtype=dtype, device=device)
     rate = torch.empty(n, 4, dtype=dtype, device=device)
     points = torch.empty(2 if with_ee else 1, n, 19, dtype=dtype, device=device)
-    _OBSERVE.launch(n, dtype, device, **_trajectory_args(trajectory), t=t,
-                    horizon=int(horizon), dt=float(dt), position=x, velocity=state.velocity_w,
-                    quaternion=state.quaternion_wb, omega=state.omega_b,
-                    ee_offset_b=as_dtype(ee_offset_b, dtype), with_ee=int(with_ee),
-                    goals=goals, rate=rate, com=points[0], ee=points[-1])
+    _OBSERVE.launch(
+        n,
+        dtype,
+        device,
+        **_trajectory_args(trajectory),
+        t=t,
+        horizon=int(horizon),
+        dt=float(dt),
+        position=x,
+        velocity=state.velocity_w,
+        quaternion=state.quaternion_wb,
+        omega=state.omega_b,
+        ee_offset_b=as_dtype(ee_offset_b, dtype),
+        with_ee=int(with_ee),
+        goals=goals,
+        rate=rate,
+        com=points[0],
+        ee=points[-1],
+    )
     com = point_views(points[0])
-    return Observation(state, com, point_views(points[1]) if with_ee else com,
-                       ReferenceWindow(goals, rate), t)
+    return Observation(
+        state, com, point_views(points[1]) if with_ee else com, ReferenceWindow(goals, rate), t
+    )
 
 
-def step_and_score(plant: Plant, state: State, command: torch.Tensor, config: DynamicsConfig,
-                   substeps: int, trajectory: Trajectory, t_next: torch.Tensor,
-                   tracked_offset_b: torch.Tensor) -> tuple[State, PointState, StepErrors]:
+def step_and_score(
+    plant: Plant,
+    state: State,
+    command: torch.Tensor,
+    config: DynamicsConfig,
+    substeps: int,
+    trajectory: Trajectory,
+    t_next: torch.Tensor,
+    tracked_offset_b: torch.Tensor,
+) -> tuple[State, PointState, StepErrors]:
     """`substeps` physics steps under the held command (N, 4), then the tracked point (body
     offset tracked_offset_b, m) and its errors against the reference at t_next (N,) s:
     (state, point, errors) as dynamics.step, state.point_state and objective.tracking_errors
@@ -71,18 +100,36 @@ def step_and_score(plant: Plant, state: State, command: torch.Tensor, config: Dy
     out = torch.empty(n, 17 + 19 + 10, dtype=dtype, device=device)
     failed = torch.empty(n, dtype=torch.bool, device=device)
     _STEP_SCORE.launch(
-        n, dtype, device, **plant_args(plant, config.dt), **_trajectory_args(trajectory),
-        position=x, velocity=state.velocity_w, quaternion=state.quaternion_wb,
-        omega=state.omega_b, rotor=state.rotor_speed, failed=state.failed,
-        command=as_dtype(command, dtype), realistic=int(config.model == "realistic"),
-        substeps=int(substeps), t_next=t_next, tracked_b=as_dtype(tracked_offset_b, dtype),
-        out=out[:, :17], failed_out=failed, point=out[:, 17:36], errors=out[:, 36:46])
+        n,
+        dtype,
+        device,
+        **plant_args(plant, config.dt),
+        **_trajectory_args(trajectory),
+        position=x,
+        velocity=state.velocity_w,
+        quaternion=state.quaternion_wb,
+        omega=state.omega_b,
+        rotor=state.rotor_speed,
+        failed=state.failed,
+        command=as_dtype(command, dtype),
+        realistic=int(config.model == "realistic"),
+        substeps=int(substeps),
+        t_next=t_next,
+        tracked_b=as_dtype(tracked_offset_b, dtype),
+        out=out[:, :17],
+        failed_out=failed,
+        point=out[:, 17:36],
+        errors=out[:, 36:46],
+    )
     new = State(out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13], out[:, 13:17], failed)
     e = out[:, 36:46]
-    return new, point_views(out[:, 17:36]), StepErrors(e[:, 0:3], e[:, 3], e[:, 4:7],
-                                                       e[:, 7:10])
+    return new, point_views(out[:, 17:36]), StepErrors(e[:, 0:3], e[:, 3], e[:, 4:7], e[:, 7:10])
 
 
 def _trajectory_args(trajectory: Trajectory) -> dict:
-    return dict(amplitude=trajectory.amplitude, frequency=trajectory.frequency,
-                phase=trajectory.phase, offset=trajectory.offset)
+    return dict(
+        amplitude=trajectory.amplitude,
+        frequency=trajectory.frequency,
+        phase=trajectory.phase,
+        offset=trajectory.offset,
+    )

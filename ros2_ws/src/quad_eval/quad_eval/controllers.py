@@ -20,8 +20,9 @@ from quad_sim.vehicles import VehicleParams
 KINDS = ("gc", "rl", "factory")
 
 
-def build_controller(kind: str, source: str, vehicle: VehicleParams, *, device="cpu",
-                     dtype=torch.float32, **options) -> Controller:
+def build_controller(
+    kind: str, source: str, vehicle: VehicleParams, *, device="cpu", dtype=torch.float32, **options
+) -> Controller:
     """A batched Controller of `kind` from `source` (gain-set / policy NAME or file, factory
     source).
 
@@ -42,6 +43,7 @@ def build_controller(kind: str, source: str, vehicle: VehicleParams, *, device="
         from quad_sim.controller_factory import build_factory_controller, resolve_source
 
         spec, params, _ = resolve_source(source)
-        return build_factory_controller(spec, vehicle, dtype, device=device,
-                                        params=params | options)
+        return build_factory_controller(
+            spec, vehicle, dtype, device=device, params=params | options
+        )
     raise ValueError(f"unknown controller kind '{kind}': use one of {KINDS}")

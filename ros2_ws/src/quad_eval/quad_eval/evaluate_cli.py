@@ -35,50 +35,75 @@ from quad_sim.vehicles import TRACKED_POINTS, load_vehicle
 
 MAX_EPISODES = 100_000
 """Episodes of one evaluate run (one batch: 1e5 x 500 steps of error history is ~0.4 GB)."""
-SUMMARY_KEYS = ("episodes", "reward_mean", "reward_std", "pos_rmse_mean", "pos_rmse_std",
-                "yaw_rmse_mean", "yaw_rmse_std", "failures")
+SUMMARY_KEYS = (
+    "episodes",
+    "reward_mean",
+    "reward_std",
+    "pos_rmse_mean",
+    "pos_rmse_std",
+    "yaw_rmse_mean",
+    "yaw_rmse_std",
+    "failures",
+)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(prog="evaluate", description=__doc__.split("\n\n")[0])
-    p.add_argument("--controller", required=True,
-                   help="gc | rl | factory:MODULE:FUNCTION[=PARAMS.yaml] | factory:PARAMS.yaml "
-                        "(any Controller, quad_sim.controller_factory)")
+    p.add_argument(
+        "--controller",
+        required=True,
+        help="gc | rl | factory:MODULE:FUNCTION[=PARAMS.yaml] | factory:PARAMS.yaml "
+        "(any Controller, quad_sim.controller_factory)",
+    )
     p.add_argument("--gains", help="GC gain-set NAME or YAML file (--controller gc)")
     p.add_argument("--policy", help="RL policy NAME or file (--controller rl)")
     p.add_argument("--task", choices=("lissajous", "hover"), default="lissajous")
     p.add_argument("--vehicle", default="quadrotor", help="quadrotor | aerial_manipulator | YAML")
     p.add_argument("--dynamics", choices=("simple", "realistic"), default="simple")
-    p.add_argument("--dr-level", type=float, default=0.0,
-                   help="domain randomisation level (0, 0.2, 0.4)")
-    p.add_argument("--dr", type=float, dest="dr_level", default=argparse.SUPPRESS,
-                   help=argparse.SUPPRESS)  # the old spelling, still accepted
-    p.add_argument("--point", choices=TRACKED_POINTS, default=None,
-                   help="tracked point (default: 'ee' for a manipulator, else 'com')")
+    p.add_argument(
+        "--dr-level", type=float, default=0.0, help="domain randomisation level (0, 0.2, 0.4)"
+    )
+    p.add_argument(
+        "--dr", type=float, dest="dr_level", default=argparse.SUPPRESS, help=argparse.SUPPRESS
+    )  # the old spelling, still accepted
+    p.add_argument(
+        "--point",
+        choices=TRACKED_POINTS,
+        default=None,
+        help="tracked point (default: 'ee' for a manipulator, else 'com')",
+    )
     p.add_argument("--episodes", type=int, default=1000)
     p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
     p.add_argument("--out", required=True, help="output directory")
     p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--dtype", choices=("float32", "float64"), default="float32")
     p.add_argument("--steps", type=int, default=EPISODE_STEPS, help="control steps per episode")
-    p.add_argument("--delta-p", type=float, default=0.1,
-                   help="position tolerance of the reward (SPEC.md: 0.1; the authors' "
-                        "evaluation scores at 0.8)")
+    p.add_argument(
+        "--delta-p",
+        type=float,
+        default=0.1,
+        help="position tolerance of the reward (SPEC.md: 0.1; the authors' "
+        "evaluation scores at 0.8)",
+    )
     p.add_argument("--no-progress", action="store_true")
     args = p.parse_args(argv)
     if args.controller.startswith("factory:"):
         args.controller, source = "factory", args.controller.removeprefix("factory:")
     elif args.controller not in ("gc", "rl"):
-        p.error("--controller must be gc, rl or factory:MODULE:FUNCTION[=PARAMS.yaml], got "
-                f"'{args.controller}'")
+        p.error(
+            "--controller must be gc, rl or factory:MODULE:FUNCTION[=PARAMS.yaml], got "
+            f"'{args.controller}'"
+        )
     else:
         source = args.gains if args.controller == "gc" else args.policy
     if source is None:
         need = "gains" if args.controller == "gc" else "policy"
         p.error(f"--controller {args.controller} needs --{need}")
     if not 1 <= args.episodes <= MAX_EPISODES:
-        p.error(f"--episodes must be in 1..{MAX_EPISODES:,} (all episodes run as one batch), "
-                f"got {args.episodes}")
+        p.error(
+            f"--episodes must be in 1..{MAX_EPISODES:,} (all episodes run as one batch), "
+            f"got {args.episodes}"
+        )
     if not 0 <= args.seed <= 2**63 - 1:
         p.error(f"--seed must be in 0..2^63-1, got {args.seed}")
     if not 1 <= args.steps <= 100_000:
@@ -110,8 +135,7 @@ def prepare_output(out: Path) -> Path:
         probe.write_text("")
         probe.unlink()
     except OSError as exc:
-        raise EvaluateError(f"--out '{out}': cannot write there ({exc.strerror or exc})") \
-            from None
+        raise EvaluateError(f"--out '{out}': cannot write there ({exc.strerror or exc})") from None
     return out
 
 
@@ -128,38 +152,71 @@ def evaluate(args: argparse.Namespace) -> dict:
     out = prepare_output(Path(args.out))
     dtype = getattr(torch, args.dtype)
     vehicle = load_vehicle(args.vehicle)
-    controller = build_controller(args.controller, args.source, vehicle, device=args.device,
-                                  dtype=dtype)
-    condition = Condition(vehicle, args.task, args.dynamics, args.dr_level, "eval", args.seed,
-                          args.episodes, args.steps, args.point,
-                          ObjectiveConfig(delta_p=args.delta_p), dtype=args.dtype,
-                          device=args.device)
+    controller = build_controller(
+        args.controller, args.source, vehicle, device=args.device, dtype=dtype
+    )
+    condition = Condition(
+        vehicle,
+        args.task,
+        args.dynamics,
+        args.dr_level,
+        "eval",
+        args.seed,
+        args.episodes,
+        args.steps,
+        args.point,
+        ObjectiveConfig(delta_p=args.delta_p),
+        dtype=args.dtype,
+        device=args.device,
+    )
     bar = None
     if not args.no_progress:
         from tqdm import tqdm
+
         bar = tqdm(total=args.steps, unit="step", desc=f"evaluate {args.source}")
-    result = evaluate_condition(controller, condition, keep_history=True,
-                                progress=(lambda k, n: bar.update(1)) if bar else None)
+    result = evaluate_condition(
+        controller,
+        condition,
+        keep_history=True,
+        progress=(lambda k, n: bar.update(1)) if bar else None,
+    )
     if bar is not None:
         bar.close()
     m, episodes = result.metrics, result.episodes
-    write_metrics_csv(offline_rows(m, run=out.resolve().name, label=args.source,
-                                   vehicle=vehicle.name, task=args.task, seed=args.seed,
-                                   indices=episodes.indices.tolist(), purpose="eval",
-                                   dynamics=args.dynamics, dr_level=args.dr_level),
-                      out / "metrics.csv")
+    write_metrics_csv(
+        offline_rows(
+            m,
+            run=out.resolve().name,
+            label=args.source,
+            vehicle=vehicle.name,
+            task=args.task,
+            seed=args.seed,
+            indices=episodes.indices.tolist(),
+            purpose="eval",
+            dynamics=args.dynamics,
+            dr_level=args.dr_level,
+        ),
+        out / "metrics.csv",
+    )
     full = summarize(m)
     summary = {k: full[k] for k in SUMMARY_KEYS}
     (out / "summary.json").write_text(json.dumps(strict_json(summary), indent=2) + "\n")
     run = {
-        "controller": args.controller, "source": args.source, **condition.record(),
-        "device": args.device, "command": "evaluate " + shlex.join(argv_list(args)),
+        "controller": args.controller,
+        "source": args.source,
+        **condition.record(),
+        "device": args.device,
+        "command": "evaluate " + shlex.join(argv_list(args)),
         "summary": full,
     }
     (out / "run.json").write_text(json.dumps(strict_json(run), indent=2) + "\n")
-    plot_error_over_time({args.source: m.error_history}, CONTROL_DT, out / "errors.png",
-                         title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
-                               f" · DR {args.dr_level:g}")
+    plot_error_over_time(
+        {args.source: m.error_history},
+        CONTROL_DT,
+        out / "errors.png",
+        title=f"{args.source} · {vehicle.name} · {args.task} · {args.dynamics}"
+        f" · DR {args.dr_level:g}",
+    )
     return summary
 
 
@@ -171,8 +228,10 @@ def main(argv=None) -> int:
         print(f"evaluate: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except OSError as exc:
-        print(f"evaluate: error: cannot write '{exc.filename}': {exc.strerror or exc}",
-              file=sys.stderr)
+        print(
+            f"evaluate: error: cannot write '{exc.filename}': {exc.strerror or exc}",
+            file=sys.stderr,
+        )
         return 2
     print(json.dumps(strict_json({k: summary[k] for k in SUMMARY_KEYS})))
     return 0

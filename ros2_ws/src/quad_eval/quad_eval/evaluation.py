@@ -76,12 +76,14 @@ class Condition:
 
     def __post_init__(self):
         if not isinstance(self.vehicle, (str, VehicleParams)):
-            _bad("vehicle", f"must be a vehicle name, YAML file or VehicleParams, got "
-                            f"{self.vehicle!r}")
+            _bad(
+                "vehicle",
+                f"must be a vehicle name, YAML file or VehicleParams, got {self.vehicle!r}",
+            )
         if not isinstance(self.task, str) or not (
-                self.task in TASKS or self.task == BALL or self.task.startswith("ball-")):
-            _bad("task", f"must be one of {sorted(TASKS)}, 'ball' or 'ball-<T>', got "
-                         f"{self.task!r}")
+            self.task in TASKS or self.task == BALL or self.task.startswith("ball-")
+        ):
+            _bad("task", f"must be one of {sorted(TASKS)}, 'ball' or 'ball-<T>', got {self.task!r}")
         if self.dynamics not in MODELS:
             _bad("dynamics", f"must be one of {MODELS}, got {self.dynamics!r}")
         if not (isinstance(self.dr_level, (int, float)) and 0.0 <= self.dr_level < 1.0):
@@ -138,36 +140,58 @@ class Condition:
             raise ValueError(f"repeats must be an integer >= 1, got {repeats!r}")
         kw = dict(purpose=self.purpose, device=self.device, dtype=self.torch_dtype)
         if self.task == BALL:
-            batches = [task_episodes(task_name(t, self.throw_origin), self.seed,
-                                     range(self.episodes), **kw) for t in self.times_to_catch]
+            batches = [
+                task_episodes(
+                    task_name(t, self.throw_origin), self.seed, range(self.episodes), **kw
+                )
+                for t in self.times_to_catch
+            ]
             episodes = _concat(batches)
         else:
             episodes = task_episodes(self.task, self.seed, range(self.episodes), **kw)
         if repeats == 1:
             return episodes
-        return episodes.index(torch.arange(episodes.num, device=episodes.indices.device)
-                              .repeat(repeats))
+        return episodes.index(
+            torch.arange(episodes.num, device=episodes.indices.device).repeat(repeats)
+        )
 
     def rollout_config(self, keep_history: bool = False) -> RolloutConfig:
         return RolloutConfig(
-            vehicle=self.vehicle_params, dynamics=DynamicsConfig(model=self.dynamics),
-            dr_level=float(self.dr_level), objective=self.objective, steps=self.control_steps,
-            track=self.tracked_point, keep_history=keep_history,
-            also_delta_p=tuple(self.also_delta_p), keep_terms=self.keep_terms)
+            vehicle=self.vehicle_params,
+            dynamics=DynamicsConfig(model=self.dynamics),
+            dr_level=float(self.dr_level),
+            objective=self.objective,
+            steps=self.control_steps,
+            track=self.tracked_point,
+            keep_history=keep_history,
+            also_delta_p=tuple(self.also_delta_p),
+            keep_terms=self.keep_terms,
+        )
 
     def record(self) -> dict:
         """The condition as plain JSON values (what a metadata file or a table row records)."""
         vehicle = self.vehicle_params
-        out = {"vehicle": vehicle.name, "task": self.task, "dynamics": self.dynamics,
-               "dr_level": float(self.dr_level), "purpose": self.purpose, "seed": self.seed,
-               "episodes": self.episodes, "steps": self.control_steps,
-               "point": self.tracked_point, "delta_p": self.objective.delta_p,
-               "kernel": self.objective.kernel, "dtype": self.dtype}
+        out = {
+            "vehicle": vehicle.name,
+            "task": self.task,
+            "dynamics": self.dynamics,
+            "dr_level": float(self.dr_level),
+            "purpose": self.purpose,
+            "seed": self.seed,
+            "episodes": self.episodes,
+            "steps": self.control_steps,
+            "point": self.tracked_point,
+            "delta_p": self.objective.delta_p,
+            "kernel": self.objective.kernel,
+            "dtype": self.dtype,
+        }
         if isinstance(self.vehicle, VehicleParams):
             out["motor_time_constant"] = vehicle.motor_time_constant
         if self.task == BALL:
-            out |= {"times_to_catch": [float(t) for t in self.times_to_catch],
-                    "throw_origin": self.throw_origin}
+            out |= {
+                "times_to_catch": [float(t) for t in self.times_to_catch],
+                "throw_origin": self.throw_origin,
+            }
         return out
 
     def replace(self, **changes) -> "Condition":
@@ -188,29 +212,51 @@ class Evaluation:
         return summarize(self.metrics) | self.condition.record()
 
 
-def evaluate(controller, condition: Condition, *, keep_history: bool = False, observer=None,
-             progress=None, repeats: int = 1) -> Evaluation:
+def evaluate(
+    controller,
+    condition: Condition,
+    *,
+    keep_history: bool = False,
+    observer=None,
+    progress=None,
+    repeats: int = 1,
+) -> Evaluation:
     """Run `controller` on the episodes of `condition` in one batched closed-loop rollout
     (no autograd). keep_history: keep the per-step errors (EpisodeMetrics.error_history).
     observer(k, t, point) and progress(step, steps): as quad_eval.rollout.rollout. repeats:
     Condition.make_episodes (a controller holding repeats x episodes parameter rows)."""
     if not isinstance(condition, Condition):
-        raise TypeError(f"condition must be a quad_eval.evaluation.Condition, got "
-                        f"{type(condition).__name__}")
+        raise TypeError(
+            f"condition must be a quad_eval.evaluation.Condition, got {type(condition).__name__}"
+        )
     dtype = getattr(controller, "dtype", None)
     if dtype is not None and dtype != condition.torch_dtype:
-        raise ValueError(f"the controller computes in {dtype} but Condition.dtype is "
-                         f"'{condition.dtype}': build both with the same dtype")
+        raise ValueError(
+            f"the controller computes in {dtype} but Condition.dtype is "
+            f"'{condition.dtype}': build both with the same dtype"
+        )
     episodes = condition.make_episodes(repeats)
     with torch.inference_mode():
-        result = rollout(controller, episodes, condition.rollout_config(keep_history),
-                         progress=progress, observer=observer)
+        result = rollout(
+            controller,
+            episodes,
+            condition.rollout_config(keep_history),
+            progress=progress,
+            observer=observer,
+        )
     return Evaluation(condition, episodes, result.metrics, result.final_state)
 
 
 def _concat(batches: list[EpisodeBatch]) -> EpisodeBatch:
     """Ball-catching batches of several times-to-catch as one (task 'ball')."""
-    cat = {f: torch.cat([getattr(b, f) for b in batches])
-           for f in ("indices", "position_offset", "velocity_offset", "yaw", "omega_b", "dr_unit")}
-    return EpisodeBatch(task=BALL, seed=batches[0].seed, purpose=batches[0].purpose,
-                        trajectory=GoalSequence.cat([b.trajectory for b in batches]), **cat)
+    cat = {
+        f: torch.cat([getattr(b, f) for b in batches])
+        for f in ("indices", "position_offset", "velocity_offset", "yaw", "omega_b", "dr_unit")
+    }
+    return EpisodeBatch(
+        task=BALL,
+        seed=batches[0].seed,
+        purpose=batches[0].purpose,
+        trajectory=GoalSequence.cat([b.trajectory for b in batches]),
+        **cat,
+    )

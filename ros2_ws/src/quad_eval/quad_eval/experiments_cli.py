@@ -32,38 +32,67 @@ from quad_sim.devices import device_arg
 
 
 def build_parser():
-    p = argparse.ArgumentParser(prog="ros2 run quad_eval experiments", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--experiment", choices=[*EXPERIMENTS, "all"],
-                   help="required unless --controllers is given")
-    p.add_argument("--controllers", default=None,
-                   help="instead of --experiment: compare these controllers (gc:NAME, rl:NAME, "
-                        "factory:MODULE:FUNCTION[=PARAMS.yaml], factory:PARAMS.yaml; the first "
-                        "against each other) on --vehicle and --task (experiments/compare.py)")
+    p = argparse.ArgumentParser(
+        prog="ros2 run quad_eval experiments",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument(
+        "--experiment", choices=[*EXPERIMENTS, "all"], help="required unless --controllers is given"
+    )
+    p.add_argument(
+        "--controllers",
+        default=None,
+        help="instead of --experiment: compare these controllers (gc:NAME, rl:NAME, "
+        "factory:MODULE:FUNCTION[=PARAMS.yaml], factory:PARAMS.yaml; the first "
+        "against each other) on --vehicle and --task (experiments/compare.py)",
+    )
     p.add_argument("--vehicle", default="quadrotor", help="with --controllers")
     p.add_argument("--task", default="lissajous", help="with --controllers: lissajous | hover")
     p.add_argument("--episodes", type=int, default=1000, help="'eval' episodes per cell")
     p.add_argument("--seed", type=int, default=0, help="evaluation episode seed")
     p.add_argument("--out", default="runs/experiments", help="output folder")
-    p.add_argument("--skip-missing", action="store_true",
-                   help="run without the models that are not shipped (listed in the outputs)")
+    p.add_argument(
+        "--skip-missing",
+        action="store_true",
+        help="run without the models that are not shipped (listed in the outputs)",
+    )
     p.add_argument("--steps", type=int, default=500, help="control steps per tracking episode")
-    p.add_argument("--ball-evaluations", type=int, default=100,
-                   help="ball-catching evaluations (5 throws each) per time-to-catch")
-    p.add_argument("--ball-throws", choices=THROW_ORIGINS, default="start",
-                   help="where the balls are thrown from: above the start position, every throw "
-                        "('start', the authors' geometry), or above the previous crossing point "
-                        "('previous', the project's former geometry)")
-    p.add_argument("--ros", action="store_true",
-                   help="best of the best: also run --ros-episodes of the same episodes through "
-                        "the ROS nodes (benchmark) and check that the bag-based metrics equal "
-                        "the offline ones (exit 1 if not)")
-    p.add_argument("--ros-episodes", type=int, default=20,
-                   help="episodes of the ROS parity run (the first of the same 'eval' episodes)")
-    p.add_argument("--delta-p", type=float, default=0.1,
-                   help="position tolerance of the reward the statistics use (SPEC.md: 0.1); "
-                        "every table also shows the reward at 0.8, as the authors' evaluation "
-                        "scores it")
+    p.add_argument(
+        "--ball-evaluations",
+        type=int,
+        default=100,
+        help="ball-catching evaluations (5 throws each) per time-to-catch",
+    )
+    p.add_argument(
+        "--ball-throws",
+        choices=THROW_ORIGINS,
+        default="start",
+        help="where the balls are thrown from: above the start position, every throw "
+        "('start', the authors' geometry), or above the previous crossing point "
+        "('previous', the project's former geometry)",
+    )
+    p.add_argument(
+        "--ros",
+        action="store_true",
+        help="best of the best: also run --ros-episodes of the same episodes through "
+        "the ROS nodes (benchmark) and check that the bag-based metrics equal "
+        "the offline ones (exit 1 if not)",
+    )
+    p.add_argument(
+        "--ros-episodes",
+        type=int,
+        default=20,
+        help="episodes of the ROS parity run (the first of the same 'eval' episodes)",
+    )
+    p.add_argument(
+        "--delta-p",
+        type=float,
+        default=0.1,
+        help="position tolerance of the reward the statistics use (SPEC.md: 0.1); "
+        "every table also shows the reward at 0.8, as the authors' evaluation "
+        "scores it",
+    )
     p.add_argument("--device", default="cpu", type=device_arg, help="cpu | cuda | cuda:N")
     p.add_argument("--no-progress", action="store_true")
     return p
@@ -81,17 +110,23 @@ def main(argv=None) -> int:
     )
 
     try:
-        options = RunOptions(episodes=args.episodes, seed=args.seed, steps=args.steps,
-                             ball_evaluations=args.ball_evaluations,
-                             ball_throw_origin=args.ball_throws, delta_p=args.delta_p,
-                             device=args.device,
-                             progress=not args.no_progress)
+        options = RunOptions(
+            episodes=args.episodes,
+            seed=args.seed,
+            steps=args.steps,
+            ball_evaluations=args.ball_evaluations,
+            ball_throw_origin=args.ball_throws,
+            delta_p=args.delta_p,
+            device=args.device,
+            progress=not args.no_progress,
+        )
     except ValueError as exc:
         print(f"experiments: ERROR: {exc}", file=sys.stderr)
         return 2
     if (args.experiment is None) == (args.controllers is None):
-        print("experiments: ERROR: give --experiment or --controllers (one of them)",
-              file=sys.stderr)
+        print(
+            "experiments: ERROR: give --experiment or --controllers (one of them)", file=sys.stderr
+        )
         return 2
     try:
         if args.controllers is not None:
@@ -131,19 +166,25 @@ def main(argv=None) -> int:
             failed |= not ok
         sections.append(section)
         results.append(res)
-        print(f"experiments: {exp.name}: {len(res.models)} models, {len(res.missing)} missing, "
-              f"{len(res.tests)} tests, {time.monotonic() - t:.1f} s -> {out / exp.name}/",
-              file=sys.stderr)
+        print(
+            f"experiments: {exp.name}: {len(res.models)} models, {len(res.missing)} missing, "
+            f"{len(res.tests)} tests, {time.monotonic() - t:.1f} s -> {out / exp.name}/",
+            file=sys.stderr,
+        )
     wall = time.monotonic() - t0
     if len(results) > 1:
         command = "ros2 run quad_eval experiments " + shlex.join(
-            sys.argv[1:] if argv is None else list(argv))
+            sys.argv[1:] if argv is None else list(argv)
+        )
         path = write_report(results, sections, out, meta, wall, command)
         print(f"experiments: report {path}", file=sys.stderr)
     print(f"experiments: {evaluator.rollouts} batched rollouts in {wall:.1f} s", file=sys.stderr)
     if failed:
-        print("experiments: ERROR: the ROS parity of best of the best failed (see "
-              f"{out / 'best' / 'ros_parity.json'})", file=sys.stderr)
+        print(
+            "experiments: ERROR: the ROS parity of best of the best failed (see "
+            f"{out / 'best' / 'ros_parity.json'})",
+            file=sys.stderr,
+        )
         return 1
     return 0
 

@@ -46,8 +46,14 @@ class EpisodeAccumulator:
         self.reward_sum = torch.zeros(num, **kw)
         self.reward_sum_at = {float(d): torch.zeros(num, **kw) for d in also_delta_p}
         """The same reward at other position tolerances delta_p (same failure rule)."""
-        self.terms_sum = ({float(d): torch.zeros(num, len(REWARD_TERMS), **kw)
-                           for d in (config.delta_p, *also_delta_p)} if keep_terms else None)
+        self.terms_sum = (
+            {
+                float(d): torch.zeros(num, len(REWARD_TERMS), **kw)
+                for d in (config.delta_p, *also_delta_p)
+            }
+            if keep_terms
+            else None
+        )
         """Per delta_p, the sum over flown steps of each term of r/dt (REWARD_TERMS)."""
         self.pos_sq_sum = torch.zeros(num, **kw)
         self.yaw_sq_sum = torch.zeros(num, **kw)
@@ -56,17 +62,25 @@ class EpisodeAccumulator:
         self.failed = torch.zeros(num, dtype=torch.bool, device=device)
         self.failed_step = torch.full((num,), -1, dtype=torch.long, device=device)
         self.history = [] if keep_history else None
-        self._sums = dict(reward_sum=self.reward_sum, pos_sq_sum=self.pos_sq_sum,
-                          yaw_sq_sum=self.yaw_sq_sum, flown=self.flown, failed=self.failed,
-                          failed_step=self.failed_step)
+        self._sums = dict(
+            reward_sum=self.reward_sum,
+            pos_sq_sum=self.pos_sq_sum,
+            yaw_sq_sum=self.yaw_sq_sum,
+            flown=self.flown,
+            failed=self.failed,
+            failed_step=self.failed_step,
+        )
 
     def add(self, errors: StepErrors, failed_state: torch.Tensor | None = None) -> torch.Tensor:
         """Add one control step; returns the (N,) reward rate r/dt that step scored."""
-        if (self.history is None and not self.reward_sum_at and self.terms_sum is None
-                and self.reward_sum.dtype == torch.float64):
+        if (
+            self.history is None
+            and not self.reward_sum_at
+            and self.terms_sum is None
+            and self.reward_sum.dtype == torch.float64
+        ):
             # the common case in one kernel launch (quad_eval.objective.accumulate_step)
-            reward = accumulate_step(errors, failed_state, self.config, self.steps,
-                                     self._sums)
+            reward = accumulate_step(errors, failed_state, self.config, self.steps, self._sums)
             self.steps += 1
             return reward
         now_failed = diverged(errors)
@@ -85,8 +99,10 @@ class EpisodeAccumulator:
         )
         for d, total in self.reward_sum_at.items():
             total += torch.where(
-                ok, reward_rate(errors, dataclasses.replace(self.config, delta_p=d)).to(
-                    total.dtype), torch.full_like(total, FAILURE_STEP_REWARD))
+                ok,
+                reward_rate(errors, dataclasses.replace(self.config, delta_p=d)).to(total.dtype),
+                torch.full_like(total, FAILURE_STEP_REWARD),
+            )
         if self.terms_sum is not None:
             for d, total in self.terms_sum.items():
                 terms = reward_terms(errors, dataclasses.replace(self.config, delta_p=d))
@@ -116,8 +132,9 @@ class EpisodeAccumulator:
             failed=self.failed.clone(),
             error_history=history,
             reward_at={d: total / max(self.steps, 1) for d, total in self.reward_sum_at.items()},
-            reward_terms={d: total / max(self.steps, 1)
-                          for d, total in (self.terms_sum or {}).items()},
+            reward_terms={
+                d: total / max(self.steps, 1) for d, total in (self.terms_sum or {}).items()
+            },
         )
 
 
@@ -169,8 +186,12 @@ def summarize(metrics: EpisodeMetrics) -> dict:
             x = reported_rmse(metrics, name)
             x = x[~torch.isnan(x)]
         if not x.numel():
-            out |= {f"{name}_mean": math.nan, f"{name}_std": math.nan,
-                    f"{name}_median": math.nan, f"{name}_iqr": [math.nan, math.nan]}
+            out |= {
+                f"{name}_mean": math.nan,
+                f"{name}_std": math.nan,
+                f"{name}_median": math.nan,
+                f"{name}_iqr": [math.nan, math.nan],
+            }
             continue
         q = torch.quantile(x, torch.tensor([0.25, 0.5, 0.75], dtype=torch.float64))
         out[f"{name}_mean"] = float(x.mean())

@@ -48,12 +48,33 @@ from quad_sim.atomic_file import atomic_write_text
 
 FAULT_KINDS = ("non_finite", "out_of_range", "stale")
 """sim_node's per-episode fault counters (the end event's `faults`), one column each."""
-TIMING_COLUMNS = ("control_steps", "dropped_commands", "latency_p50_ms", "latency_p99_ms",
-                  "jitter_p99_ms")
+TIMING_COLUMNS = (
+    "control_steps",
+    "dropped_commands",
+    "latency_p50_ms",
+    "latency_p99_ms",
+    "jitter_p99_ms",
+)
 COLUMNS = (
-    "run", "label", "vehicle", "task", "seed", "index", "purpose", "dynamics", "dr_level",
-    "episode_id", "status", "reward", "pos_rmse", "yaw_rmse", "failed",
-    *(f"faults_{k}" for k in FAULT_KINDS), *TIMING_COLUMNS, "throws", "catches",
+    "run",
+    "label",
+    "vehicle",
+    "task",
+    "seed",
+    "index",
+    "purpose",
+    "dynamics",
+    "dr_level",
+    "episode_id",
+    "status",
+    "reward",
+    "pos_rmse",
+    "yaw_rmse",
+    "failed",
+    *(f"faults_{k}" for k in FAULT_KINDS),
+    *TIMING_COLUMNS,
+    "throws",
+    "catches",
 )
 """The header of every metrics.csv (see the module docstring)."""
 
@@ -64,8 +85,10 @@ def write_metrics_csv(rows: Iterable[Mapping], path: str | Path) -> Path:
     rows = list(rows)
     extra = sorted({k for r in rows for k in r} - set(COLUMNS))
     if extra:
-        raise ValueError(f"metrics.csv has no column {extra}: the columns are {list(COLUMNS)} "
-                         "(quad_eval.metrics_csv)")
+        raise ValueError(
+            f"metrics.csv has no column {extra}: the columns are {list(COLUMNS)} "
+            "(quad_eval.metrics_csv)"
+        )
     text = io.StringIO(newline="")
     w = csv.DictWriter(text, fieldnames=COLUMNS, restval="")
     w.writeheader()
@@ -73,18 +96,47 @@ def write_metrics_csv(rows: Iterable[Mapping], path: str | Path) -> Path:
     return atomic_write_text(path, text.getvalue())
 
 
-def offline_rows(metrics, *, run: str, label: str, vehicle: str, task: str, seed: int,
-                 indices: Iterable[int], purpose: str, dynamics: str,
-                 dr_level: float) -> list[dict]:
+def offline_rows(
+    metrics,
+    *,
+    run: str,
+    label: str,
+    vehicle: str,
+    task: str,
+    seed: int,
+    indices: Iterable[int],
+    purpose: str,
+    dynamics: str,
+    dr_level: float,
+) -> list[dict]:
     """Rows of the episodes of one batched offline rollout (quad_eval.metrics.EpisodeMetrics,
     episode i of the batch being episode indices[i])."""
     indices = list(indices)
     rewards = metrics.reward.double().cpu().tolist()
-    pos, yaw = (["" if math.isnan(x) else x for x in reported_rmse(metrics, k).tolist()]
-                for k in ("pos_rmse", "yaw_rmse"))
+    pos, yaw = (
+        ["" if math.isnan(x) else x for x in reported_rmse(metrics, k).tolist()]
+        for k in ("pos_rmse", "yaw_rmse")
+    )
     failed = metrics.failed.cpu().tolist()
-    common = {"run": run, "label": label, "vehicle": vehicle, "task": task, "seed": seed,
-              "purpose": purpose, "dynamics": dynamics, "dr_level": dr_level}
-    return [common | {"index": i, "status": "failed" if f else "completed", "reward": r,
-                      "pos_rmse": p, "yaw_rmse": y, "failed": bool(f)}
-            for i, r, p, y, f in zip(indices, rewards, pos, yaw, failed, strict=True)]
+    common = {
+        "run": run,
+        "label": label,
+        "vehicle": vehicle,
+        "task": task,
+        "seed": seed,
+        "purpose": purpose,
+        "dynamics": dynamics,
+        "dr_level": dr_level,
+    }
+    return [
+        common
+        | {
+            "index": i,
+            "status": "failed" if f else "completed",
+            "reward": r,
+            "pos_rmse": p,
+            "yaw_rmse": y,
+            "failed": bool(f),
+        }
+        for i, r, p, y, f in zip(indices, rewards, pos, yaw, failed, strict=True)
+    ]

@@ -76,24 +76,44 @@ def tracking_errors(point: PointState, reference: ReferenceWindow) -> StepErrors
     position = point.position_w
     n, dtype = position.shape[0], position.dtype
     out = torch.empty(n, 10, dtype=dtype, device=position.device)
-    _ERRORS.launch(n, dtype, position.device, position=position, velocity=point.velocity_w,
-                   yaw=point.yaw, omega=point.omega_w, goals=as_dtype(reference.goals, dtype),
-                   rate=as_dtype(reference.rate, dtype), out=out)
+    _ERRORS.launch(
+        n,
+        dtype,
+        position.device,
+        position=position,
+        velocity=point.velocity_w,
+        yaw=point.yaw,
+        omega=point.omega_w,
+        goals=as_dtype(reference.goals, dtype),
+        rate=as_dtype(reference.rate, dtype),
+        out=out,
+    )
     return StepErrors(out[:, 0:3], out[:, 3], out[:, 4:7], out[:, 7:10])
 
 
 def _error_args(errors: StepErrors) -> dict:
     dtype = errors.position.dtype
-    return dict(position=errors.position, yaw=as_dtype(errors.yaw, dtype),
-                velocity=as_dtype(errors.velocity, dtype), omega=as_dtype(errors.omega, dtype))
+    return dict(
+        position=errors.position,
+        yaw=as_dtype(errors.yaw, dtype),
+        velocity=as_dtype(errors.velocity, dtype),
+        omega=as_dtype(errors.omega, dtype),
+    )
 
 
 def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     """r/dt (N,) of SPEC.md for the given errors."""
     p = errors.position
     out = torch.empty(p.shape[0], dtype=p.dtype, device=p.device)
-    _REWARD.launch(p.shape[0], p.dtype, p.device, **_error_args(errors),
-                   delta_p=config.delta_p, linear=int(config.kernel == "linear"), out=out)
+    _REWARD.launch(
+        p.shape[0],
+        p.dtype,
+        p.device,
+        **_error_args(errors),
+        delta_p=config.delta_p,
+        linear=int(config.kernel == "linear"),
+        out=out,
+    )
     return out
 
 
@@ -102,8 +122,15 @@ def reward_terms(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     -0.05 |e_v|, -0.01 |e_w|; their sum is reward_rate."""
     p = errors.position
     out = torch.empty(p.shape[0], 4, dtype=p.dtype, device=p.device)
-    _TERMS.launch(p.shape[0], p.dtype, p.device, **_error_args(errors),
-                  delta_p=config.delta_p, linear=int(config.kernel == "linear"), out=out)
+    _TERMS.launch(
+        p.shape[0],
+        p.dtype,
+        p.device,
+        **_error_args(errors),
+        delta_p=config.delta_p,
+        linear=int(config.kernel == "linear"),
+        out=out,
+    )
     return out
 
 
@@ -111,13 +138,19 @@ def diverged(errors: StepErrors) -> torch.Tensor:
     """(N,) bool: non-finite errors or a position error beyond DIVERGENCE_DISTANCE."""
     p = errors.position
     out = torch.empty(p.shape[0], dtype=torch.bool, device=p.device)
-    _DIVERGED.launch(p.shape[0], p.dtype, p.device, **_error_args(errors),
-                     limit=DIVERGENCE_DISTANCE, out=out)
+    _DIVERGED.launch(
+        p.shape[0], p.dtype, p.device, **_error_args(errors), limit=DIVERGENCE_DISTANCE, out=out
+    )
     return out
 
 
-def accumulate_step(errors: StepErrors, failed_state: torch.Tensor | None,
-                    config: ObjectiveConfig, step: int, sums: dict) -> torch.Tensor:
+def accumulate_step(
+    errors: StepErrors,
+    failed_state: torch.Tensor | None,
+    config: ObjectiveConfig,
+    step: int,
+    sums: dict,
+) -> torch.Tensor:
     """One control step of per-episode scoring in one launch (quad_eval.metrics'
     EpisodeAccumulator): divergence (or failed_state), the reward r/dt (FAILURE_STEP_REWARD
     from the failure on), the flown steps' squared errors. sums: float64 (N,) 'reward_sum',
@@ -126,10 +159,19 @@ def accumulate_step(errors: StepErrors, failed_state: torch.Tensor | None,
     p = errors.position
     n, dtype = p.shape[0], p.dtype
     reward = torch.empty(n, dtype=torch.float64, device=p.device)
-    _ACCUMULATE.launch(n, dtype, p.device, **_error_args(errors),
-                       failed_state=sums["failed"] if failed_state is None else failed_state,
-                       with_state=int(failed_state is not None), limit=DIVERGENCE_DISTANCE,
-                       delta_p=config.delta_p, linear=int(config.kernel == "linear"),
-                       step=int(step), failure_reward=FAILURE_STEP_REWARD, **sums,
-                       reward=reward)
+    _ACCUMULATE.launch(
+        n,
+        dtype,
+        p.device,
+        **_error_args(errors),
+        failed_state=sums["failed"] if failed_state is None else failed_state,
+        with_state=int(failed_state is not None),
+        limit=DIVERGENCE_DISTANCE,
+        delta_p=config.delta_p,
+        linear=int(config.kernel == "linear"),
+        step=int(step),
+        failure_reward=FAILURE_STEP_REWARD,
+        **sums,
+        reward=reward,
+    )
     return reward

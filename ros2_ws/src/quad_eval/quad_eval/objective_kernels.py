@@ -25,13 +25,19 @@ def write_errors(out: Any, i: int, p: Any, v: Any, yaw: Any, w: Any, goal: Any, 
 
 
 @wp.kernel
-def errors_kernel(position: A2, velocity: A2, yaw: A1, omega: A2, goals: A3, rate: A2,
-                  out: A2):
+def errors_kernel(position: A2, velocity: A2, yaw: A1, omega: A2, goals: A3, rate: A2, out: A2):
     """write_errors of vehicle i against point 0 of its reference window."""
     i = wp.tid()
-    write_errors(out, i, vec3_at(position, i), vec3_at(velocity, i), yaw[i], vec3_at(omega, i),
-                 wp.vector(goals[i, 0, 0], goals[i, 0, 1], goals[i, 0, 2], goals[i, 0, 3]),
-                 vec4_at(rate, i))
+    write_errors(
+        out,
+        i,
+        vec3_at(position, i),
+        vec3_at(velocity, i),
+        yaw[i],
+        vec3_at(omega, i),
+        wp.vector(goals[i, 0, 0], goals[i, 0, 1], goals[i, 0, 2], goals[i, 0, 3]),
+        vec4_at(rate, i),
+    )
 
 
 @wp.func
@@ -40,23 +46,26 @@ def terms(e: Any, yaw: Any, v: Any, w: Any, delta_p: Any, linear: int):
     sq = wp.dot(e, e)
     if linear != 0:
         sq = wp.sqrt(sq)
-    return wp.vector(type(delta_p)(MAX_REWARD) * wp.exp(-sq / delta_p),
-                     -type(delta_p)(4.0) * wp.abs(yaw),
-                     -type(delta_p)(0.05) * wp.length(v),
-                     -type(delta_p)(0.01) * wp.length(w))
+    return wp.vector(
+        type(delta_p)(MAX_REWARD) * wp.exp(-sq / delta_p),
+        -type(delta_p)(4.0) * wp.abs(yaw),
+        -type(delta_p)(0.05) * wp.length(v),
+        -type(delta_p)(0.01) * wp.length(w),
+    )
 
 
 @wp.func
-def terms_of(position: Any, yaw: Any, velocity: Any, omega: Any, i: int, delta_p: Any,
-             linear: int):
+def terms_of(position: Any, yaw: Any, velocity: Any, omega: Any, i: int, delta_p: Any, linear: int):
     """terms() of vehicle i's errors."""
-    return terms(vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i),
-                 delta_p, linear)
+    return terms(
+        vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i), delta_p, linear
+    )
 
 
 @wp.kernel
-def reward_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, linear: int,
-                  out: A1):
+def reward_kernel(
+    position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, linear: int, out: A1
+):
     """r/dt (N,) of SPEC.md from the errors."""
     i = wp.tid()
     t = terms_of(position, yaw, velocity, omega, i, delta_p, linear)
@@ -64,8 +73,9 @@ def reward_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, 
 
 
 @wp.kernel
-def terms_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, linear: int,
-                 out: A2):
+def terms_kernel(
+    position: A2, yaw: A1, velocity: A2, omega: A2, delta_p: Any, linear: int, out: A2
+):
     """out (N, 4): the terms of r/dt, which sum to reward_kernel's value."""
     i = wp.tid()
     t = terms_of(position, yaw, velocity, omega, i, delta_p, linear)
@@ -86,19 +96,35 @@ def diverged_of(e: Any, yaw: Any, v: Any, w: Any, limit: Any):
 def diverged_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, limit: Any, out: BOOL1):
     """True where an error is non-finite or |p - p_d| > limit (m)."""
     i = wp.tid()
-    out[i] = diverged_of(vec3_at(position, i), yaw[i], vec3_at(velocity, i),
-                         vec3_at(omega, i), limit)
+    out[i] = diverged_of(
+        vec3_at(position, i), yaw[i], vec3_at(velocity, i), vec3_at(omega, i), limit
+    )
 
 
 F64 = wp.array(dtype=wp.float64, ndim=1)
 
 
 @wp.kernel
-def accumulate_kernel(position: A2, yaw: A1, velocity: A2, omega: A2, failed_state: BOOL1,
-                      with_state: int, limit: Any, delta_p: Any, linear: int, step: int,
-                      failure_reward: wp.float64, reward_sum: F64, pos_sq_sum: F64,
-                      yaw_sq_sum: F64, flown: F64, failed: BOOL1,
-                      failed_step: wp.array(dtype=wp.int64, ndim=1), reward: F64):
+def accumulate_kernel(
+    position: A2,
+    yaw: A1,
+    velocity: A2,
+    omega: A2,
+    failed_state: BOOL1,
+    with_state: int,
+    limit: Any,
+    delta_p: Any,
+    linear: int,
+    step: int,
+    failure_reward: wp.float64,
+    reward_sum: F64,
+    pos_sq_sum: F64,
+    yaw_sq_sum: F64,
+    flown: F64,
+    failed: BOOL1,
+    failed_step: wp.array(dtype=wp.int64, ndim=1),
+    reward: F64,
+):
     """One control step of quad_eval.metrics.EpisodeAccumulator.add for episode i: divergence
     (or failed_state when with_state), the step's reward r/dt (failure_reward from the
     failure on; float64 sums) and the flown steps' squared position / yaw errors."""

@@ -28,8 +28,9 @@ def _as_array(history) -> np.ndarray:
     return np.asarray(history, dtype=np.float64)
 
 
-def plot_error_over_time(histories: Mapping, control_dt: float, path: str | Path,
-                         title: str = ERROR_TITLE) -> Path:
+def plot_error_over_time(
+    histories: Mapping, control_dt: float, path: str | Path, title: str = ERROR_TITLE
+) -> Path:
     """PNG of the position and yaw error over time, per controller: the median over episodes
     with its inter-quartile band (log scale).
 
@@ -42,9 +43,10 @@ def plot_error_over_time(histories: Mapping, control_dt: float, path: str | Path
         bands = error_bands(history)
         t = (np.arange(history.shape[1]) + 1) * control_dt
         for ax, k in zip(axes, (0, 1), strict=True):
-            line, = ax.plot(t, bands["median"][:, k], lw=1.5, label=f"{label} (median)")
-            ax.fill_between(t, bands["q25"][:, k], bands["q75"][:, k], alpha=0.25,
-                            color=line.get_color())
+            (line,) = ax.plot(t, bands["median"][:, k], lw=1.5, label=f"{label} (median)")
+            ax.fill_between(
+                t, bands["q25"][:, k], bands["q75"][:, k], alpha=0.25, color=line.get_color()
+            )
     for ax, ylabel in zip(axes, ("position error (m)", "|yaw error| (rad)"), strict=True):
         ax.set_ylabel(ylabel)
         ax.set_yscale("log")

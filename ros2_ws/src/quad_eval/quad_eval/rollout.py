@@ -60,7 +60,10 @@ class RolloutResult:
 
 
 def rollout(
-    controller: Controller, episodes: EpisodeBatch, config: RolloutConfig, progress=None,
+    controller: Controller,
+    episodes: EpisodeBatch,
+    config: RolloutConfig,
+    progress=None,
     observer=None,
 ) -> RolloutResult:
     """Run N episodes in closed loop; `progress` is an optional callable(step, steps).
@@ -74,23 +77,31 @@ def rollout(
     traj = episodes.trajectory
     n, dtype, device = episodes.num, state.position_w.dtype, state.position_w.device
     controller.reset(torch.ones(n, dtype=torch.bool, device=device))
-    acc = EpisodeAccumulator(n, config.objective, config.keep_history, device=device,
-                             also_delta_p=config.also_delta_p, keep_terms=config.keep_terms)
+    acc = EpisodeAccumulator(
+        n,
+        config.objective,
+        config.keep_history,
+        device=device,
+        also_delta_p=config.also_delta_p,
+        keep_terms=config.keep_terms,
+    )
     substeps = config.physics_per_control
-    fused = isinstance(traj, Trajectory)          # sinusoids: the fused kernels
+    fused = isinstance(traj, Trajectory)  # sinusoids: the fused kernels
     with_ee = bool(plant.ee_offset_b.abs().sum() > 0)
     dt = config.control_dt
     for k in range(config.steps):
         t = torch.full((n,), k * dt, dtype=dtype, device=device)
         if fused:
-            observation = observe_window(state, plant.ee_offset_b, traj, t, config.horizon, dt,
-                                         with_ee)
+            observation = observe_window(
+                state, plant.ee_offset_b, traj, t, config.horizon, dt, with_ee
+            )
         else:
             observation = observe(state, plant.ee_offset_b, traj.window(t, config.horizon, dt), t)
         command = controller.act(observation)
         if fused:
-            state, point, errors = step_and_score(plant, state, command, config.dynamics,
-                                                  substeps, traj, t + dt, offset)
+            state, point, errors = step_and_score(
+                plant, state, command, config.dynamics, substeps, traj, t + dt, offset
+            )
         else:
             state = step(plant, state, command, config.dynamics, substeps)
             point = point_state(state, offset)

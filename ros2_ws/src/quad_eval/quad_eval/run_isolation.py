@@ -42,13 +42,15 @@ class DomainLease:
         self.domain_id, self._fd, self.path = domain_id, fd, path
 
     @classmethod
-    def acquire(cls, lock_dir: str | Path | None = None, candidates=DOMAIN_RANGE,
-                start: int | None = None) -> "DomainLease":
+    def acquire(
+        cls, lock_dir: str | Path | None = None, candidates=DOMAIN_RANGE, start: int | None = None
+    ) -> "DomainLease":
         """The first free id of `candidates`, scanning from a pid-derived offset (so concurrent
         runs rarely contend for the same file). Raises RuntimeError when all are taken, or when
         the lock directory or a lock file is not this user's own (a link, another owner)."""
-        lock_dir = private_dir(lock_dir or os.environ.get("QUAD_BENCH_LOCK_DIR")
-                               or default_lock_dir())
+        lock_dir = private_dir(
+            lock_dir or os.environ.get("QUAD_BENCH_LOCK_DIR") or default_lock_dir()
+        )
         ids = list(candidates)
         offset = (os.getpid() if start is None else start) % len(ids)
         for d in ids[offset:] + ids[:offset]:
@@ -64,8 +66,10 @@ class DomainLease:
             if created:  # who holds it, for a curious user (never written into a found file)
                 os.write(fd, f"{os.getpid()}\n".encode())
             return cls(d, fd, path)
-        raise RuntimeError(f"no free ROS domain id: all {len(ids)} of the benchmark's are "
-                           f"held by active runs (locks in {lock_dir}); pass --domain-id")
+        raise RuntimeError(
+            f"no free ROS domain id: all {len(ids)} of the benchmark's are "
+            f"held by active runs (locks in {lock_dir}); pass --domain-id"
+        )
 
     @classmethod
     def fixed(cls, domain_id: int) -> "DomainLease":
@@ -92,11 +96,15 @@ def private_dir(path) -> Path:
         pass
     st = os.lstat(path)
     if stat.S_ISLNK(st.st_mode) or not stat.S_ISDIR(st.st_mode):
-        raise RuntimeError(f"lock directory {path} is a symbolic link or not a directory: "
-                           "refusing it (remove it or set QUAD_BENCH_LOCK_DIR)")
+        raise RuntimeError(
+            f"lock directory {path} is a symbolic link or not a directory: "
+            "refusing it (remove it or set QUAD_BENCH_LOCK_DIR)"
+        )
     if st.st_uid != os.getuid():
-        raise RuntimeError(f"lock directory {path} belongs to uid {st.st_uid}, not to you "
-                           f"(uid {os.getuid()}): refusing it (set QUAD_BENCH_LOCK_DIR)")
+        raise RuntimeError(
+            f"lock directory {path} belongs to uid {st.st_uid}, not to you "
+            f"(uid {os.getuid()}): refusing it (set QUAD_BENCH_LOCK_DIR)"
+        )
     if stat.S_IMODE(st.st_mode) != 0o700:
         os.chmod(path, 0o700)
     return path
@@ -198,4 +206,5 @@ def child_preexec(parent_pid: int):
             prctl(PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
         if os.getppid() != parent_pid:  # the parent died before prctl took effect
             os.kill(os.getpid(), signal.SIGTERM)
+
     return preexec

@@ -6,8 +6,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-OUTPUT_PATHSPECS = (":(top,exclude)*/config/gains/*", ":(top,exclude)*/config/policies/*",
-                    ":(top,exclude)campaign/*")
+OUTPUT_PATHSPECS = (
+    ":(top,exclude)*/config/gains/*",
+    ":(top,exclude)*/config/policies/*",
+    ":(top,exclude)campaign/*",
+)
 """Shipped gain and policy files and the RL campaign's run folders are outputs, not code:
 writing one (a tuning study, a training run, a campaign checkpoint) must not make the next
 run's provenance dirty. Anchored at the top of the repository
@@ -20,12 +23,19 @@ def git_commit(start: Path | None = None) -> dict:
     'dirty' means a tracked file other than a shipped gain or policy file differs from HEAD."""
     cwd = str(start or Path(__file__).resolve().parent)
     try:
-        sha = subprocess.run(["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True,
-                             text=True, timeout=5).stdout.strip() or None
+        sha = (
+            subprocess.run(
+                ["git", "rev-parse", "HEAD"], cwd=cwd, capture_output=True, text=True, timeout=5
+            ).stdout.strip()
+            or None
+        )
         status = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", ":/",
-             *OUTPUT_PATHSPECS],
-            cwd=cwd, capture_output=True, text=True, timeout=5).stdout
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", ":/", *OUTPUT_PATHSPECS],
+            cwd=cwd,
+            capture_output=True,
+            text=True,
+            timeout=5,
+        ).stdout
         return {"commit": sha, "dirty": bool(status.strip()) if sha else None}
     except (OSError, subprocess.SubprocessError):
         return {"commit": None, "dirty": None}

@@ -31,8 +31,9 @@ from quad_sim.vehicles import VehicleParams, vehicle_mismatch
 from quad_sim.warp_core import Kernel, as_dtype
 
 
-def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=None,
-                 dtype=torch.float32) -> GainTensors:
+def gain_tensors(
+    gains: GainSet | Sequence[GainSet], repeat: int = 1, device=None, dtype=torch.float32
+) -> GainTensors:
     """Gain tensors of one set ((3,) each), or of several sets each repeated `repeat` times
     ((len(gains) * repeat, 3) each: vehicle i uses set i // repeat)."""
     single = isinstance(gains, GainSet)
@@ -41,11 +42,14 @@ def gain_tensors(gains: GainSet | Sequence[GainSet], repeat: int = 1, device=Non
     for g in sets:
         pid = g.mode == "pid"
         authors = pid and g.pid_style == "authors"
-        for key, xy, z in (("kp", g.kp_xy, g.kp_z), ("kv", g.kv_xy, g.kv_z),
-                           ("kR", g.kR_xy, g.kR_z), ("kw", g.kw_xy, g.kw_z),
-                           ("ki", g.ki_xy if pid else 0.0, g.ki_z if pid else 0.0),
-                           ("ki_r", g.ki_R_xy if authors else 0.0,
-                            g.ki_R_z if authors else 0.0)):
+        for key, xy, z in (
+            ("kp", g.kp_xy, g.kp_z),
+            ("kv", g.kv_xy, g.kv_z),
+            ("kR", g.kR_xy, g.kR_z),
+            ("kw", g.kw_xy, g.kw_z),
+            ("ki", g.ki_xy if pid else 0.0, g.ki_z if pid else 0.0),
+            ("ki_r", g.ki_R_xy if authors else 0.0, g.ki_R_z if authors else 0.0),
+        ):
             rows[key].append((xy, xy, z))
     out = {}
     for key, vals in rows.items():
@@ -69,9 +73,21 @@ INTEGRAL_SIZE = 6
 """Columns of the integral memory: int(e_p) dt (m s, world), int(e_R) dt (rad s, body)."""
 
 
-def control_step(state, window, integral, gains: GainTensors, mass, inertia, plant, weights,
-                 ee_offset_b, mode: str, dt: float, ff_derivatives: str = "full",
-                 pid_style: str = "project"):
+def control_step(
+    state,
+    window,
+    integral,
+    gains: GainTensors,
+    mass,
+    inertia,
+    plant,
+    weights,
+    ee_offset_b,
+    mode: str,
+    dt: float,
+    ff_derivatives: str = "full",
+    pid_style: str = "project",
+):
     """One control step (pure): (GeometricOutput, new integral (N, INTEGRAL_SIZE)).
 
     pid_style: the integral style of mode 'pid' (ignored in the other modes)."""
@@ -81,21 +97,39 @@ def control_step(state, window, integral, gains: GainTensors, mass, inertia, pla
     x = state.position_w
     n, dtype, device = x.shape[0], x.dtype, x.device
     if mode == "ff" and weights.shape[1] != window.goals.shape[1] - 1:
-        raise ValueError(f"fit weights for a horizon of {weights.shape[1]} do not match a "
-                         f"window of {window.goals.shape[1] - 1} future goals")
+        raise ValueError(
+            f"fit weights for a horizon of {weights.shape[1]} do not match a "
+            f"window of {window.goals.shape[1] - 1} future goals"
+        )
     out = torch.empty(n, geometric.OUTPUT_SIZE, dtype=dtype, device=device)
     integral_out = torch.empty(n, INTEGRAL_SIZE, dtype=dtype, device=device)
     offset = ee_offset_b if ee_offset_b is not None else _zeros3(dtype, device)
     _CONTROL.launch(
-        n, dtype, device, quaternion=state.quaternion_wb, position=x,
-        velocity=state.velocity_w, omega=state.omega_b, goals=as_dtype(window.goals, dtype),
-        rate=as_dtype(window.rate, dtype), weights=weights, ff=int(mode == "ff"),
-        convert=int(ee_offset_b is not None), offset_b=as_dtype(offset, dtype), dt=float(dt),
-        pid=PID_CODES[pid_style] if mode == "pid" else 0, integral=as_dtype(integral, dtype),
-        **gain_args(gains, dtype), mass=float(mass), inertia=as_dtype(inertia, dtype),
+        n,
+        dtype,
+        device,
+        quaternion=state.quaternion_wb,
+        position=x,
+        velocity=state.velocity_w,
+        omega=state.omega_b,
+        goals=as_dtype(window.goals, dtype),
+        rate=as_dtype(window.rate, dtype),
+        weights=weights,
+        ff=int(mode == "ff"),
+        convert=int(ee_offset_b is not None),
+        offset_b=as_dtype(offset, dtype),
+        dt=float(dt),
+        pid=PID_CODES[pid_style] if mode == "pid" else 0,
+        integral=as_dtype(integral, dtype),
+        **gain_args(gains, dtype),
+        mass=float(mass),
+        inertia=as_dtype(inertia, dtype),
         max_thrust=as_dtype(plant.max_thrust, dtype),
         moment_limits=as_dtype(plant.moment_limits, dtype),
-        full=geometric.FF_CODES[ff_derivatives], out=out, integral_out=integral_out)
+        full=geometric.FF_CODES[ff_derivatives],
+        out=out,
+        integral_out=integral_out,
+    )
     return unpack_output(out), integral_out
 
 
@@ -121,23 +155,36 @@ class GeometricController:
     step_function = staticmethod(control_step)
     """The control step it runs (tests/oracle swaps in the eager-torch transcription)."""
 
-    def __init__(self, gains: GainSet | GainTensors, vehicle: VehicleParams, *,
-                 mode: str | None = None, device=None, dtype=torch.float32,
-                 reference_point: str | None = None,
-                 horizon: int = HORIZON, control_dt: float = CONTROL_DT,
-                 ff_derivatives: str | None = None, pid_style: str | None = None):
+    def __init__(
+        self,
+        gains: GainSet | GainTensors,
+        vehicle: VehicleParams,
+        *,
+        mode: str | None = None,
+        device=None,
+        dtype=torch.float32,
+        reference_point: str | None = None,
+        horizon: int = HORIZON,
+        control_dt: float = CONTROL_DT,
+        ff_derivatives: str | None = None,
+        pid_style: str | None = None,
+    ):
         if isinstance(gains, GainSet):
             self.gain_set = gains
             mode = mode or gains.mode
             ff_derivatives = ff_derivatives or gains.ff_derivatives
             if pid_style and pid_style != gains.pid_style:
-                raise ValueError(f"pid_style '{pid_style}' differs from gain set "
-                                 f"'{gains.name}''s '{gains.pid_style}' (its gains are tuned "
-                                 "for one style)")
+                raise ValueError(
+                    f"pid_style '{pid_style}' differs from gain set "
+                    f"'{gains.name}''s '{gains.pid_style}' (its gains are tuned "
+                    "for one style)"
+                )
             pid_style = gains.pid_style
             if mode == "pid" and gains.mode != "pid":
-                raise ValueError(f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
-                                 f"a '{gains.mode}' set (use a GC-Opt-*-PID set)")
+                raise ValueError(
+                    f"mode 'pid' needs integral gains: gain set '{gains.name}' is "
+                    f"a '{gains.mode}' set (use a GC-Opt-*-PID set)"
+                )
             why = vehicle_mismatch(gains.vehicle, vehicle)
             if why:
                 raise ValueError(f"gain set '{gains.name}' was {why}")
@@ -150,8 +197,9 @@ class GeometricController:
             raise ValueError(f"GC mode must be 'ff', 'none' or 'pid', got '{mode}'")
         ff_derivatives = ff_derivatives or "full"
         if ff_derivatives not in FF_DERIVATIVES:
-            raise ValueError(f"GC ff_derivatives must be one of {FF_DERIVATIVES}, got "
-                             f"'{ff_derivatives}'")
+            raise ValueError(
+                f"GC ff_derivatives must be one of {FF_DERIVATIVES}, got '{ff_derivatives}'"
+            )
         pid_style = pid_style or "project"
         if pid_style not in PID_STYLES:
             raise ValueError(f"GC pid_style must be one of {PID_STYLES}, got '{pid_style}'")
@@ -163,16 +211,19 @@ class GeometricController:
         self.device, self.dtype = device, dtype
         self.control_dt = control_dt
         try:
-            point = vehicle.tracked_point(reference_point)   # None: the vehicle's default
+            point = vehicle.tracked_point(reference_point)  # None: the vehicle's default
         except ValueError as exc:
             raise ValueError(f"reference_point: {exc}") from None
         self.reference_point = point
         kw = dict(device=device, dtype=dtype)
-        self.plant = make_plant(vehicle, 1, device=device, dtype=dtype)   # nominal model
+        self.plant = make_plant(vehicle, 1, device=device, dtype=dtype)  # nominal model
         self.mass = float(vehicle.mass)
         self.inertia = torch.tensor(vehicle.inertia, **kw)
-        self.ee_offset_b = (torch.tensor(vehicle.ee_offset, **kw)
-                            if point == "ee" and vehicle.is_manipulator else None)
+        self.ee_offset_b = (
+            torch.tensor(vehicle.ee_offset, **kw)
+            if point == "ee" and vehicle.is_manipulator
+            else None
+        )
         self.weights = fit_weights(horizon, control_dt, device=device, dtype=dtype)
         self.integral = None
 
@@ -181,8 +232,9 @@ class GeometricController:
         if self.integral is None or self.integral.shape[0] != n:
             self.integral = torch.zeros(n, INTEGRAL_SIZE, device=mask.device, dtype=self.dtype)
         else:
-            self.integral = torch.where(mask[:, None], torch.zeros_like(self.integral),
-                                        self.integral)
+            self.integral = torch.where(
+                mask[:, None], torch.zeros_like(self.integral), self.integral
+            )
 
     def act(self, observation: Observation) -> torch.Tensor:
         return self.evaluate(observation).wrench
@@ -192,10 +244,22 @@ class GeometricController:
         state = observation.state
         n = state.position_w.shape[0]
         if self.integral is None or self.integral.shape[0] != n:
-            self.integral = torch.zeros(n, INTEGRAL_SIZE, device=state.position_w.device,
-                                        dtype=self.dtype)
+            self.integral = torch.zeros(
+                n, INTEGRAL_SIZE, device=state.position_w.device, dtype=self.dtype
+            )
         out, self.integral = self.step_function(
-            state, observation.reference, self.integral, self.gains, self.mass, self.inertia,
-            self.plant, self.weights, self.ee_offset_b, self.mode, self.control_dt,
-            ff_derivatives=self.ff_derivatives, pid_style=self.pid_style)
+            state,
+            observation.reference,
+            self.integral,
+            self.gains,
+            self.mass,
+            self.inertia,
+            self.plant,
+            self.weights,
+            self.ee_offset_b,
+            self.mode,
+            self.control_dt,
+            ff_derivatives=self.ff_derivatives,
+            pid_style=self.pid_style,
+        )
         return out

@@ -45,10 +45,14 @@ ATTITUDE_INTEGRAL_GAIN_NAMES = ("ki_R_xy", "ki_R_z")
 ALL_GAIN_NAMES = GAIN_NAMES + INTEGRAL_GAIN_NAMES + ATTITUDE_INTEGRAL_GAIN_NAMES
 
 SEARCH_RANGES = {
-    "kp_xy": (0.0, 50.0), "kp_z": (0.0, 50.0),
-    "kv_xy": (0.0, 20.0), "kv_z": (0.0, 20.0),
-    "kR_xy": (0.0, 1000.0), "kR_z": (0.0, 20.0),
-    "kw_xy": (0.0, 200.0), "kw_z": (0.0, 10.0),
+    "kp_xy": (0.0, 50.0),
+    "kp_z": (0.0, 50.0),
+    "kv_xy": (0.0, 20.0),
+    "kv_z": (0.0, 20.0),
+    "kR_xy": (0.0, 1000.0),
+    "kR_z": (0.0, 20.0),
+    "kw_xy": (0.0, 200.0),
+    "kw_z": (0.0, 10.0),
 }
 """Optuna search ranges of SPEC.md."""
 INTEGRAL_SEARCH_RANGES = {"ki_xy": (0.0, 50.0), "ki_z": (0.0, 50.0)}
@@ -64,8 +68,11 @@ interval unstable, and kR_z's range, 20, scales it as kR_xy's 1000 does roll and
 def tuned_gain_names(mode: str, pid_style: str = "project") -> tuple[str, ...]:
     """The gains a set of this mode and pid_style has (and tuning searches)."""
     pid = mode == "pid"
-    return (GAIN_NAMES + (INTEGRAL_GAIN_NAMES if pid else ())
-            + (ATTITUDE_INTEGRAL_GAIN_NAMES if pid and pid_style == "authors" else ()))
+    return (
+        GAIN_NAMES
+        + (INTEGRAL_GAIN_NAMES if pid else ())
+        + (ATTITUDE_INTEGRAL_GAIN_NAMES if pid and pid_style == "authors" else ())
+    )
 
 
 @dataclass(frozen=True)
@@ -120,8 +127,7 @@ class GainSet:
 
 
 def _is_number(value) -> bool:
-    return (not isinstance(value, bool) and isinstance(value, (int, float))
-            and math.isfinite(value))
+    return not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
 
 
 def check_gains(gains: GainSet, source: str) -> None:
@@ -134,24 +140,32 @@ def check_gains(gains: GainSet, source: str) -> None:
     if gains.mode not in MODES:
         raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {gains.mode!r}")
     if gains.ff_derivatives not in FF_DERIVATIVES:
-        raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
-                         f"{gains.ff_derivatives!r}")
+        raise ValueError(
+            f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
+            f"{gains.ff_derivatives!r}"
+        )
     check_pid_style(gains.pid_style, gains.mode, source)
 
 
 def check_pid_style(pid_style, mode: str, source: str) -> None:
     """ValueError naming `source` unless pid_style is one of PID_STYLES and fits the mode."""
     if pid_style not in PID_STYLES:
-        raise ValueError(f"{source}: key 'pid_style' must be one of {PID_STYLES}, got "
-                         f"{pid_style!r}")
+        raise ValueError(
+            f"{source}: key 'pid_style' must be one of {PID_STYLES}, got {pid_style!r}"
+        )
     if pid_style != "project" and mode != "pid":
-        raise ValueError(f"{source}: key 'pid_style' {pid_style!r} needs mode 'pid', got mode "
-                         f"{mode!r}")
+        raise ValueError(
+            f"{source}: key 'pid_style' {pid_style!r} needs mode 'pid', got mode {mode!r}"
+        )
 
 
 def gains_to_dict(gains: GainSet) -> dict:
-    out = {"name": gains.name, "vehicle": gains.vehicle, "mode": gains.mode,
-           "ff_derivatives": gains.ff_derivatives}
+    out = {
+        "name": gains.name,
+        "vehicle": gains.vehicle,
+        "mode": gains.mode,
+        "ff_derivatives": gains.ff_derivatives,
+    }
     if gains.mode == "pid":
         out["pid_style"] = gains.pid_style
     return {**out, "gains": gains.values(), "metadata": dict(gains.metadata)}
@@ -180,8 +194,9 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
         raise ValueError(f"{source}: key 'mode' must be one of {MODES}, got {mode!r}")
     why = None if vehicle_name is None else vehicle_mismatch(vehicle, vehicle_name)
     if why:
-        raise ValueError(f"{source}: key 'vehicle': the gains were {why} (gains are tuned per "
-                         "vehicle)")
+        raise ValueError(
+            f"{source}: key 'vehicle': the gains were {why} (gains are tuned per vehicle)"
+        )
     if not isinstance(values, dict):
         raise ValueError(f"{source}: key 'gains' must be a mapping of gain names to numbers")
     pid_style = data.get("pid_style", "project")
@@ -202,11 +217,19 @@ def gains_from_dict(data, source: str, vehicle_name: str | None = None) -> GainS
         raise ValueError(f"{source}: key 'metadata' must be a mapping")
     ff_derivatives = data.get("ff_derivatives", "full")
     if ff_derivatives not in FF_DERIVATIVES:
-        raise ValueError(f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
-                         f"{ff_derivatives!r}")
-    return GainSet(**{k: float(v) for k, v in values.items()}, mode=mode, vehicle=vehicle,
-                   ff_derivatives=ff_derivatives, pid_style=pid_style,
-                   name=str(data.get("name", Path(source).stem)), metadata=metadata)
+        raise ValueError(
+            f"{source}: key 'ff_derivatives' must be one of {FF_DERIVATIVES}, got "
+            f"{ff_derivatives!r}"
+        )
+    return GainSet(
+        **{k: float(v) for k, v in values.items()},
+        mode=mode,
+        vehicle=vehicle,
+        ff_derivatives=ff_derivatives,
+        pid_style=pid_style,
+        name=str(data.get("name", Path(source).stem)),
+        metadata=metadata,
+    )
 
 
 def source_gains_dir() -> Path:
@@ -219,10 +242,11 @@ def gains_dirs() -> list[Path]:
     dirs = []
     try:
         from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
         try:
             dirs.append(Path(get_package_share_directory("quad_gc")) / "config" / "gains")
         except (PackageNotFoundError, ValueError, LookupError, OSError):
-            pass   # not installed, or no AMENT_PREFIX_PATH: source tree only
+            pass  # not installed, or no AMENT_PREFIX_PATH: source tree only
     except ImportError:
         pass
     dirs.append(source_gains_dir())
@@ -237,8 +261,9 @@ def find_gains(name: str, vehicle_name: str) -> Path:
             tried.append(str(candidate))
             if candidate.is_file():
                 return candidate
-    raise FileNotFoundError(f"no gain set named '{name}' for vehicle '{vehicle_name}'; "
-                            f"looked in: {', '.join(tried)}")
+    raise FileNotFoundError(
+        f"no gain set named '{name}' for vehicle '{vehicle_name}'; looked in: {', '.join(tried)}"
+    )
 
 
 def list_gains(vehicle_name: str | None = None) -> list[str]:

@@ -121,8 +121,9 @@ def desired_attitude(force, yaw):
     n, dtype = f0.shape[0], f0.dtype
     out = torch.empty(n, 15, dtype=dtype, device=f0.device)
     (f0, f1, f2), (psi, dpsi, ddpsi) = (x.to(dtype) for x in force), (y.to(dtype) for y in yaw)
-    _ATTITUDE.launch(n, dtype, f0.device, f0=f0, f1=f1, f2=f2, psi=psi, dpsi=dpsi, ddpsi=ddpsi,
-                     out=out)
+    _ATTITUDE.launch(
+        n, dtype, f0.device, f0=f0, f1=f1, f2=f2, psi=psi, dpsi=dpsi, ddpsi=ddpsi, out=out
+    )
     return out[:, :9].unflatten(1, (3, 3)), out[:, 9:12], out[:, 12:15]
 
 
@@ -151,8 +152,14 @@ def gain_rows(t: torch.Tensor, dtype=None) -> torch.Tensor:
 
 def unpack_output(out: torch.Tensor) -> GeometricOutput:
     """GeometricOutput views of a packed (N, OUTPUT_SIZE) law output."""
-    return GeometricOutput(out[:, 0:4], out[:, 4:13].unflatten(1, (3, 3)), out[:, 13:16],
-                           out[:, 16:19], out[:, 19:22], out[:, 22:25])
+    return GeometricOutput(
+        out[:, 0:4],
+        out[:, 4:13].unflatten(1, (3, 3)),
+        out[:, 13:16],
+        out[:, 16:19],
+        out[:, 19:22],
+        out[:, 22:25],
+    )
 
 
 def check_pid_style(pid_style: str) -> None:
@@ -160,29 +167,53 @@ def check_pid_style(pid_style: str) -> None:
         raise ValueError(f"pid_style must be one of {PID_STYLES}, got '{pid_style}'")
 
 
-def geometric_law(rotation_wb, position_w, velocity_w, omega_b, ref: FlatReference,
-                  integral: torch.Tensor, gains: GainTensors, mass: float, inertia: torch.Tensor,
-                  plant: Plant, ff_derivatives: str = "full",
-                  integral_r: torch.Tensor | None = None, pid_style: str = "project",
-                  dt: float = CONTROL_DT) -> GeometricOutput:
+def geometric_law(
+    rotation_wb,
+    position_w,
+    velocity_w,
+    omega_b,
+    ref: FlatReference,
+    integral: torch.Tensor,
+    gains: GainTensors,
+    mass: float,
+    inertia: torch.Tensor,
+    plant: Plant,
+    ff_derivatives: str = "full",
+    integral_r: torch.Tensor | None = None,
+    pid_style: str = "project",
+    dt: float = CONTROL_DT,
+) -> GeometricOutput:
     """The law above for N vehicles (COM state, world frame; omega_b body). integral: (N, 3)
     int(e_p) dt (m s; zeros if unused); integral_r: (N, 3) int(e_R) dt before this step (rad s,
     body; None = zeros), advanced by e_R dt (s) in the authors' pid_style. The wrench is
     clipped to the nominal platform limits of `plant` (quad_sim.dynamics.clip_wrench)."""
     if ff_derivatives not in FF_DERIVATIVES:
-        raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got "
-                         f"'{ff_derivatives}'")
+        raise ValueError(f"ff_derivatives must be one of {FF_DERIVATIVES}, got '{ff_derivatives}'")
     check_pid_style(pid_style)
     n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
     out = torch.empty(n, OUTPUT_SIZE, dtype=dtype, device=device)
     integral_r = torch.zeros_like(integral) if integral_r is None else integral_r
-    _LAW.launch(n, dtype, device, rotation=rotation_wb, position=position_w,
-                velocity=velocity_w, omega=omega_b, flat=pack_flat(ref).to(dtype),
-                integral=integral.to(dtype), integral_r=integral_r.to(dtype),
-                **gain_args(gains, dtype), mass=float(mass), inertia=inertia.to(dtype),
-                max_thrust=plant.max_thrust.to(dtype),
-                moment_limits=plant.moment_limits.to(dtype), full=FF_CODES[ff_derivatives],
-                dt=float(dt), authors=int(pid_style == "authors"), out=out)
+    _LAW.launch(
+        n,
+        dtype,
+        device,
+        rotation=rotation_wb,
+        position=position_w,
+        velocity=velocity_w,
+        omega=omega_b,
+        flat=pack_flat(ref).to(dtype),
+        integral=integral.to(dtype),
+        integral_r=integral_r.to(dtype),
+        **gain_args(gains, dtype),
+        mass=float(mass),
+        inertia=inertia.to(dtype),
+        max_thrust=plant.max_thrust.to(dtype),
+        moment_limits=plant.moment_limits.to(dtype),
+        full=FF_CODES[ff_derivatives],
+        dt=float(dt),
+        authors=int(pid_style == "authors"),
+        out=out,
+    )
     return unpack_output(out)
 
 
@@ -194,17 +225,35 @@ def law_gains(gains: GainTensors) -> tuple:
 
 def gain_args(gains: GainTensors, dtype) -> dict:
     """The gains as the kernels' named (1 or N, 3) arguments kp, kv, k_r, kw, ki, ki_r."""
-    return dict(zip(("kp", "kv", "k_r", "kw", "ki", "ki_r"),
-                    (gain_rows(k, dtype) for k in law_gains(gains)), strict=True))
+    return dict(
+        zip(
+            ("kp", "kv", "k_r", "kw", "ki", "ki_r"),
+            (gain_rows(k, dtype) for k in law_gains(gains)),
+            strict=True,
+        )
+    )
 
 
-def update_integral(integral: torch.Tensor, position_error: torch.Tensor, ki: torch.Tensor,
-                    dt: float, limited: bool = True) -> torch.Tensor:
+def update_integral(
+    integral: torch.Tensor,
+    position_error: torch.Tensor,
+    ki: torch.Tensor,
+    dt: float,
+    limited: bool = True,
+) -> torch.Tensor:
     """int(e_p) += e_p dt (m s), limited so that |K_i int| <= INTEGRAL_ACC_LIMIT (anti-windup)
     unless `limited` is False (the authors' PID)."""
     dtype = integral.dtype
     out = torch.empty_like(integral)
-    _INTEGRAL.launch(integral.shape[0], dtype, integral.device, integral=integral,
-                     e_p=position_error.to(dtype), ki=gain_rows(ki, dtype), dt=float(dt),
-                     limited=int(limited), out=out)
+    _INTEGRAL.launch(
+        integral.shape[0],
+        dtype,
+        integral.device,
+        integral=integral,
+        e_p=position_error.to(dtype),
+        ki=gain_rows(ki, dtype),
+        dt=float(dt),
+        limited=int(limited),
+        out=out,
+    )
     return out

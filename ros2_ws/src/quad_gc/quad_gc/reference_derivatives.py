@@ -65,14 +65,19 @@ class FlatReference:
 def _fit_weights64(horizon: int, dt: float, degree: int) -> torch.Tensor:
     tau = torch.arange(1, horizon + 1, dtype=torch.float64) * dt
     powers = torch.arange(2, degree + 1, dtype=torch.float64)
-    vander = tau[:, None] ** powers[None, :]                       # (H, degree-1)
-    coeffs = torch.linalg.pinv(vander)                             # (degree-1, H)
+    vander = tau[:, None] ** powers[None, :]  # (H, degree-1)
+    coeffs = torch.linalg.pinv(vander)  # (degree-1, H)
     fact = torch.tensor([math.factorial(n) for n in range(2, 5)], dtype=torch.float64)
-    return coeffs[:3] * fact[:, None]                              # rows: d2, d3, d4 at tau=0
+    return coeffs[:3] * fact[:, None]  # rows: d2, d3, d4 at tau=0
 
 
-def fit_weights(horizon: int = HORIZON, dt: float = CONTROL_DT, degree: int = FIT_DEGREE,
-                device=None, dtype=torch.float32) -> torch.Tensor:
+def fit_weights(
+    horizon: int = HORIZON,
+    dt: float = CONTROL_DT,
+    degree: int = FIT_DEGREE,
+    device=None,
+    dtype=torch.float32,
+) -> torch.Tensor:
     """(3, H) map from residuals y(t + k dt) - y(t) - y'(t) k dt (k = 1..H) to the 2nd, 3rd and
     4th derivative at t of the least-squares polynomial of `degree` (>= 4)."""
     if degree < 4 or degree > horizon + 1:
@@ -106,20 +111,42 @@ _REFERENCE = Kernel(_reference_kernel)
 
 def pack_flat(ref: FlatReference) -> torch.Tensor:
     """(N, 18) packed FlatReference (the kernels' layout)."""
-    return torch.cat((ref.position, ref.velocity, ref.acceleration, ref.jerk, ref.snap,
-                      ref.yaw[:, None], ref.yaw_rate[:, None], ref.yaw_acc[:, None]), 1)
+    return torch.cat(
+        (
+            ref.position,
+            ref.velocity,
+            ref.acceleration,
+            ref.jerk,
+            ref.snap,
+            ref.yaw[:, None],
+            ref.yaw_rate[:, None],
+            ref.yaw_acc[:, None],
+        ),
+        1,
+    )
 
 
 def unpack_flat(flat: torch.Tensor) -> FlatReference:
     """FlatReference views of a packed (N, 18) tensor."""
-    return FlatReference(flat[:, 0:3], flat[:, 3:6], flat[:, 6:9], flat[:, 9:12],
-                         flat[:, 12:15], flat[:, 15], flat[:, 16], flat[:, 17])
+    return FlatReference(
+        flat[:, 0:3],
+        flat[:, 3:6],
+        flat[:, 6:9],
+        flat[:, 9:12],
+        flat[:, 12:15],
+        flat[:, 15],
+        flat[:, 16],
+        flat[:, 17],
+    )
 
 
-def reference_from_window(window: ReferenceWindow, mode: str,
-                          ee_offset_b: torch.Tensor | None = None,
-                          weights: torch.Tensor | None = None,
-                          dt: float = CONTROL_DT) -> FlatReference:
+def reference_from_window(
+    window: ReferenceWindow,
+    mode: str,
+    ee_offset_b: torch.Tensor | None = None,
+    weights: torch.Tensor | None = None,
+    dt: float = CONTROL_DT,
+) -> FlatReference:
     """COM reference of mode 'ff' (horizon fit) or 'none'/'pid' (g, g' only) from a window.
 
     ee_offset_b: (3,) EE offset of a manipulator whose window is the EE reference (None: the
@@ -133,20 +160,31 @@ def reference_from_window(window: ReferenceWindow, mode: str,
         weights = torch.zeros(3, max(horizon, 1), dtype=dtype, device=device)
     elif weights is None:
         weights = fit_weights(horizon, dt, device=device, dtype=dtype)
-    offset = (torch.zeros(3, dtype=dtype, device=device) if ee_offset_b is None
-              else ee_offset_b.to(dtype))
+    offset = (
+        torch.zeros(3, dtype=dtype, device=device) if ee_offset_b is None else ee_offset_b.to(dtype)
+    )
     out = torch.empty(n, FLAT_SIZE, dtype=dtype, device=device)
-    _REFERENCE.launch(n, dtype, device, goals=goals, rate=window.rate.to(dtype),
-                      weights=weights.to(dtype), ff=int(mode == "ff"),
-                      convert=int(ee_offset_b is not None), offset_b=offset, dt=float(dt),
-                      out=out)
+    _REFERENCE.launch(
+        n,
+        dtype,
+        device,
+        goals=goals,
+        rate=window.rate.to(dtype),
+        weights=weights.to(dtype),
+        ff=int(mode == "ff"),
+        convert=int(ee_offset_b is not None),
+        offset_b=offset,
+        dt=float(dt),
+        out=out,
+    )
     return unpack_flat(out)
 
 
-def reference_from_trajectory(trajectory: Trajectory, t: torch.Tensor | float,
-                              ee_offset_b: torch.Tensor | None = None) -> FlatReference:
+def reference_from_trajectory(
+    trajectory: Trajectory, t: torch.Tensor | float, ee_offset_b: torch.Tensor | None = None
+) -> FlatReference:
     """Analytic COM reference (all derivatives in closed form) at times t (tests, checks)."""
-    g = trajectory.derivatives(t, 4)                               # (N, 5, 4)
+    g = trajectory.derivatives(t, 4)  # (N, 5, 4)
     p = [g[:, n, :3] for n in range(5)]
     y0, y1, y2, y3, y4 = (g[:, n, 3] for n in range(5))
     if ee_offset_b is not None:

@@ -2,7 +2,6 @@
 in the policy node). Observation -> network -> clipped, scaled wrench, with the same code as
 training (quad_rl.observation, quad_rl.action)."""
 
-
 import torch
 
 from quad_rl.action import ActionScaling

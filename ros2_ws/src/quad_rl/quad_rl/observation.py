@@ -123,9 +123,16 @@ def com_reference(reference: ReferenceWindow, ee_offset_b: torch.Tensor) -> Refe
     goals, rate = reference.goals, reference.rate
     out_goals, out_rate = torch.empty_like(goals), torch.empty_like(rate)
     if goals.shape[1]:
-        _COM_REFERENCE.launch(goals.shape[0], goals.dtype, goals.device, goals=goals,
-                              rate=rate.to(goals.dtype), offset_b=ee_offset_b.to(goals.dtype),
-                              out_goals=out_goals, out_rate=out_rate)
+        _COM_REFERENCE.launch(
+            goals.shape[0],
+            goals.dtype,
+            goals.device,
+            goals=goals,
+            rate=rate.to(goals.dtype),
+            offset_b=ee_offset_b.to(goals.dtype),
+            out_goals=out_goals,
+            out_rate=out_rate,
+        )
     return ReferenceWindow(out_goals, out_rate)
 
 
@@ -173,24 +180,42 @@ def observation_from_point(
     h = layout.horizon if layout.mode == "ff" else 0
     if goals.shape[1] < h + 1:
         raise ValueError(
-            f"observation needs a reference window of {h} future goals, "
-            f"got {goals.shape[1] - 1}"
+            f"observation needs a reference window of {h} future goals, got {goals.shape[1] - 1}"
         )
     n, dtype, device = position_w.shape[0], position_w.dtype, position_w.device
     out = torch.empty(n, layout.size, dtype=dtype, device=device)
-    offset = (torch.zeros(3, dtype=dtype, device=device) if com_offset_b is None
-              else as_dtype(com_offset_b, dtype))
-    _OBSERVATION.launch(n, dtype, device, position=position_w, velocity=velocity_w,
-                        yaw=as_dtype(yaw, dtype), omega_b=as_dtype(omega_b, dtype),
-                        rotation=as_dtype(rotation_wb, dtype), goals=as_dtype(goals, dtype),
-                        rate=as_dtype(reference.rate, dtype), offset_b=offset,
-                        convert=int(com_offset_b is not None), horizon=h, out=out)
+    offset = (
+        torch.zeros(3, dtype=dtype, device=device)
+        if com_offset_b is None
+        else as_dtype(com_offset_b, dtype)
+    )
+    _OBSERVATION.launch(
+        n,
+        dtype,
+        device,
+        position=position_w,
+        velocity=velocity_w,
+        yaw=as_dtype(yaw, dtype),
+        omega_b=as_dtype(omega_b, dtype),
+        rotation=as_dtype(rotation_wb, dtype),
+        goals=as_dtype(goals, dtype),
+        rate=as_dtype(reference.rate, dtype),
+        offset_b=offset,
+        convert=int(com_offset_b is not None),
+        horizon=h,
+        out=out,
+    )
     return out
 
 
-def observation_at(state: State, trajectory: Trajectory, t: torch.Tensor,
-                   layout: ObservationLayout, ee_offset_b: torch.Tensor,
-                   dt: float = CONTROL_DT) -> torch.Tensor:
+def observation_at(
+    state: State,
+    trajectory: Trajectory,
+    t: torch.Tensor,
+    layout: ObservationLayout,
+    ee_offset_b: torch.Tensor,
+    dt: float = CONTROL_DT,
+) -> torch.Tensor:
     """build_observation(observe(state, ee_offset_b, trajectory.window(t, h, dt), t), layout,
     ee_offset_b) in one launch (the RL environment's observation; h = layout.horizon in mode
     'ff', else 0): (N, layout.size), times t (N,) s."""
@@ -203,11 +228,25 @@ def observation_at(state: State, trajectory: Trajectory, t: torch.Tensor,
     convert = layout.point == "com" and manipulator
     out = torch.empty(n, layout.size, dtype=dtype, device=device)
     _ENV_OBSERVATION.launch(
-        n, dtype, device, amplitude=trajectory.amplitude, frequency=trajectory.frequency,
-        phase=trajectory.phase, offset=trajectory.offset, t=t, horizon=h, dt=float(dt),
-        position=x, velocity=state.velocity_w, quaternion=state.quaternion_wb,
-        omega=state.omega_b, point_b=ee if layout.point == "ee" else zeros,
-        offset_b=ee if convert else zeros, convert=int(convert),
+        n,
+        dtype,
+        device,
+        amplitude=trajectory.amplitude,
+        frequency=trajectory.frequency,
+        phase=trajectory.phase,
+        offset=trajectory.offset,
+        t=t,
+        horizon=h,
+        dt=float(dt),
+        position=x,
+        velocity=state.velocity_w,
+        quaternion=state.quaternion_wb,
+        omega=state.omega_b,
+        point_b=ee if layout.point == "ee" else zeros,
+        offset_b=ee if convert else zeros,
+        convert=int(convert),
         goals=torch.empty(n, h + 1, 4, dtype=dtype, device=device),
-        rate=torch.empty(n, 4, dtype=dtype, device=device), out=out)
+        rate=torch.empty(n, 4, dtype=dtype, device=device),
+        out=out,
+    )
     return out

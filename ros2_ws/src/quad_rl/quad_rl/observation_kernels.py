@@ -24,8 +24,20 @@ from quad_sim.warp_core import instantiate
 
 
 @wp.func
-def write_observation(out: Any, i: int, p: Any, v: Any, yaw: Any, om_b: Any, rot: Any,
-                      goals: Any, rate: Any, r: Any, convert: int, horizon: int):
+def write_observation(
+    out: Any,
+    i: int,
+    p: Any,
+    v: Any,
+    yaw: Any,
+    om_b: Any,
+    rot: Any,
+    goals: Any,
+    rate: Any,
+    r: Any,
+    convert: int,
+    horizon: int,
+):
     """out[i] = the observation vector (quad_rl.observation's docstring) of the observed point
     at p (m), v (m/s), heading yaw (rad), body rates om_b (rad/s), attitude rot (R_wb), against
     the reference window goals[i], rate[i]; with convert, the window is that of the
@@ -36,10 +48,11 @@ def write_observation(out: Any, i: int, p: Any, v: Any, yaw: Any, om_b: Any, rot
     c = wp.cos(goals[i, 0, 3])
     s = wp.sin(goals[i, 0, 3])
     zero = type(c)(0.0)
-    r_d = wp.matrix_from_rows(wp.vector(c, -s, zero), wp.vector(s, c, zero),
-                              wp.vector(zero, zero, type(c)(1.0)))
+    r_d = wp.matrix_from_rows(
+        wp.vector(c, -s, zero), wp.vector(s, c, zero), wp.vector(zero, zero, type(c)(1.0))
+    )
     att = r_bw @ r_d
-    z_b = wp.vector(rot[2, 0], rot[2, 1], rot[2, 2])      # world z in the body frame
+    z_b = wp.vector(rot[2, 0], rot[2, 1], rot[2, 2])  # world z in the body frame
     e_w = om_b - z_b * rate[i, 3]
     for k in range(3):
         out[i, k] = e_p[k]
@@ -57,30 +70,69 @@ def write_observation(out: Any, i: int, p: Any, v: Any, yaw: Any, om_b: Any, rot
 
 
 @wp.kernel
-def observation_kernel(position: A2, velocity: A2, yaw: A1, omega_b: A2, rotation: A3,
-                       goals: A3, rate: A2, offset_b: A1, convert: int, horizon: int, out: A2):
+def observation_kernel(
+    position: A2,
+    velocity: A2,
+    yaw: A1,
+    omega_b: A2,
+    rotation: A3,
+    goals: A3,
+    rate: A2,
+    offset_b: A1,
+    convert: int,
+    horizon: int,
+    out: A2,
+):
     """The observation vector of vehicle i into out[i, :] (write_observation)."""
     i = wp.tid()
-    write_observation(out, i, vec3_at(position, i), vec3_at(velocity, i), yaw[i],
-                      vec3_at(omega_b, i), mat3_at(rotation, i), goals, rate, vec3_of(offset_b),
-                      convert, horizon)
+    write_observation(
+        out,
+        i,
+        vec3_at(position, i),
+        vec3_at(velocity, i),
+        yaw[i],
+        vec3_at(omega_b, i),
+        mat3_at(rotation, i),
+        goals,
+        rate,
+        vec3_of(offset_b),
+        convert,
+        horizon,
+    )
 
 
 @wp.kernel
-def env_observation_kernel(amplitude: A2, frequency: A2, phase: A2, offset: A2, t: A1,
-                           horizon: int, dt: Any, position: A2, velocity: A2, quaternion: A2,
-                           omega: A2, point_b: A1, offset_b: A1, convert: int, goals: A3,
-                           rate: A2, out: A2):
+def env_observation_kernel(
+    amplitude: A2,
+    frequency: A2,
+    phase: A2,
+    offset: A2,
+    t: A1,
+    horizon: int,
+    dt: Any,
+    position: A2,
+    velocity: A2,
+    quaternion: A2,
+    omega: A2,
+    point_b: A1,
+    offset_b: A1,
+    convert: int,
+    goals: A3,
+    rate: A2,
+    out: A2,
+):
     """One launch for what the RL environment observes at t[i]: the reference window
     (into goals, rate), the kinematics of the observed point at body offset point_b, and the
     observation vector (write_observation; offset_b / convert as observation_kernel's)."""
     i = wp.tid()
     write_window(amplitude, frequency, phase, offset, i, t[i], horizon, dt, goals, rate)
     om_b = vec3_at(omega, i)
-    p, v, yaw, _w, rot = point_kinematics(vec3_at(position, i), vec3_at(velocity, i),
-                                          vec4_at(quaternion, i), om_b, vec3_of(point_b))
-    write_observation(out, i, p, v, yaw, om_b, rot, goals, rate, vec3_of(offset_b), convert,
-                      horizon)
+    p, v, yaw, _w, rot = point_kinematics(
+        vec3_at(position, i), vec3_at(velocity, i), vec4_at(quaternion, i), om_b, vec3_of(point_b)
+    )
+    write_observation(
+        out, i, p, v, yaw, om_b, rot, goals, rate, vec3_of(offset_b), convert, horizon
+    )
 
 
 @wp.kernel

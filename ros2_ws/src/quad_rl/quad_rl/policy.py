@@ -211,8 +211,10 @@ def load_error_reason(exc: Exception) -> str:
     load the file with weights_only=False (that would run whatever code the file holds)."""
     text = str(exc).strip()
     if "Weights only load failed" in text or "weights_only" in text:
-        return "it holds objects other than tensors and plain containers (refused: loading " \
-               "it could run code)"
+        return (
+            "it holds objects other than tensors and plain containers (refused: loading "
+            "it could run code)"
+        )
     return (text.splitlines() or [type(exc).__name__])[0]
 
 
@@ -223,8 +225,10 @@ def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None
     try:
         blob = torch.load(path, map_location=device, weights_only=True)
     except Exception as exc:  # torch raises RuntimeError, UnpicklingError, EOFError, ...
-        raise ValueError(f"'{path}' is not a readable policy file (truncated, or not written by "
-                         f"quad_rl.policy.save_policy): {load_error_reason(exc)}") from None
+        raise ValueError(
+            f"'{path}' is not a readable policy file (truncated, or not written by "
+            f"quad_rl.policy.save_policy): {load_error_reason(exc)}"
+        ) from None
     if not isinstance(blob, dict) or blob.get("format") != FORMAT:
         raise ValueError(f"'{path}' is not a quad_rl policy file (format tag missing)")
     if int(blob.get("version", 0)) > VERSION:
@@ -239,7 +243,8 @@ def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None
         if int(spec["num_actions"]) != NUM_ACTIONS:
             raise ValueError(
                 f"'{path}': the policy has {spec['num_actions']} actions; the action of this "
-                f"project has {NUM_ACTIONS} (collective thrust + 3 body moments)")
+                f"project has {NUM_ACTIONS} (collective thrust + 3 body moments)"
+            )
         net = PolicyNetwork(
             spec["obs_size"],
             spec["hidden_dims"],
@@ -248,14 +253,16 @@ def load_policy(name_or_path: str | Path, device="cpu", vehicle_name: str | None
             spec.get("norm_eps", 1e-2),
         )
     except (KeyError, TypeError) as exc:
-        raise ValueError(f"'{path}': malformed 'network' entry ({type(exc).__name__}: {exc})") \
-            from None
+        raise ValueError(
+            f"'{path}': malformed 'network' entry ({type(exc).__name__}: {exc})"
+        ) from None
     try:
         net.load_state_dict(blob["state_dict"])
     except RuntimeError as exc:
         detail = " ".join(str(exc).split())
-        raise ValueError(f"'{path}': the weights do not fit the network {spec}: "
-                         f"{detail[:300]}") from None
+        raise ValueError(
+            f"'{path}': the weights do not fit the network {spec}: {detail[:300]}"
+        ) from None
     for name, tensor in net.state_dict().items():
         if tensor.is_floating_point() and not bool(torch.isfinite(tensor).all()):
             raise ValueError(f"'{path}': non-finite values in the weights ('{name}')")

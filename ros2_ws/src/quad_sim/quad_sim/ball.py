@@ -203,8 +203,9 @@ class GoalSequence:
     def window(self, t, horizon: int, dt: float) -> ReferenceWindow:
         """The current goal repeated over the horizon, rate 0 (the next throw is not known)."""
         g = self.at(t)
-        return ReferenceWindow(g[:, None].expand(-1, horizon + 1, -1).contiguous(),
-                               torch.zeros_like(g))
+        return ReferenceWindow(
+            g[:, None].expand(-1, horizon + 1, -1).contiguous(), torch.zeros_like(g)
+        )
 
     def index(self, idx) -> "GoalSequence":
         return GoalSequence(self.goals[idx], self.switch_times)
@@ -229,22 +230,25 @@ def parse_task(task: str) -> BallConfig | None:
     out-of-range T is a ValueError naming the task."""
     if not task.startswith(TASK_PREFIX):
         return None
-    text, origin = task[len(TASK_PREFIX):], "start"
+    text, origin = task[len(TASK_PREFIX) :], "start"
     if text.endswith(CHAINED_SUFFIX):
-        text, origin = text[:-len(CHAINED_SUFFIX)], "previous"
+        text, origin = text[: -len(CHAINED_SUFFIX)], "previous"
     try:
         t = float(text)
     except ValueError:
-        raise ValueError(f"ball task '{task}': expected 'ball-<time-to-catch s>[-chained]', e.g. "
-                         f"'{task_name(1.53)}'") from None
+        raise ValueError(
+            f"ball task '{task}': expected 'ball-<time-to-catch s>[-chained]', e.g. "
+            f"'{task_name(1.53)}'"
+        ) from None
     try:
         return BallConfig(time_to_catch=t, throw_origin=origin)
     except ValueError as exc:
         raise ValueError(f"ball task '{task}': {exc}") from None
 
 
-def ball_episodes(throws: Throws, seed: int, indices, purpose: str = "eval", device=None,
-                  dtype=torch.float32) -> EpisodeBatch:
+def ball_episodes(
+    throws: Throws, seed: int, indices, purpose: str = "eval", device=None, dtype=torch.float32
+) -> EpisodeBatch:
     """Episodes that fly the throws' goal sequence from rest at the configured start (level,
     heading 0, no domain randomisation); the tracked point starts at `start`."""
     idx = torch.as_tensor(np.atleast_1d(np.asarray(indices, dtype=np.int64)), device=device)
@@ -253,21 +257,29 @@ def ball_episodes(throws: Throws, seed: int, indices, purpose: str = "eval", dev
     start = torch.as_tensor(np.asarray(throws.config.start, dtype=np.float64)).to(device, dtype)
     zeros3 = torch.zeros(n, 3, device=device, dtype=dtype)
     return EpisodeBatch(
-        task=task_name(throws.config.time_to_catch, throws.config.throw_origin), seed=int(seed),
+        task=task_name(throws.config.time_to_catch, throws.config.throw_origin),
+        seed=int(seed),
         purpose=purpose,
-        indices=idx, trajectory=goals, position_offset=start - goals.at(0.0)[:, :3],
-        velocity_offset=zeros3, yaw=torch.zeros(n, device=device, dtype=dtype),
-        omega_b=zeros3.clone(), dr_unit=torch.zeros(n, 5, device=device, dtype=dtype))
+        indices=idx,
+        trajectory=goals,
+        position_offset=start - goals.at(0.0)[:, :3],
+        velocity_offset=zeros3,
+        yaw=torch.zeros(n, device=device, dtype=dtype),
+        omega_b=zeros3.clone(),
+        dr_unit=torch.zeros(n, 5, device=device, dtype=dtype),
+    )
 
 
-def task_episodes(task: str, seed: int, indices, purpose: str = "eval", device=None,
-                  dtype=torch.float32) -> EpisodeBatch:
+def task_episodes(
+    task: str, seed: int, indices, purpose: str = "eval", device=None, dtype=torch.float32
+) -> EpisodeBatch:
     """Episodes of any task: quad_sim.episodes.make_episodes, or ball catching ('ball-<T>')."""
     config = parse_task(task)
     if config is None:
         return make_episodes(task, seed, indices, purpose, device=device, dtype=dtype)
-    return ball_episodes(make_throws(config, seed, indices, purpose), seed, indices, purpose,
-                         device, dtype)
+    return ball_episodes(
+        make_throws(config, seed, indices, purpose), seed, indices, purpose, device, dtype
+    )
 
 
 def miss_distances(times: np.ndarray, ee_xy: np.ndarray, throws: Throws) -> np.ndarray:

@@ -73,9 +73,13 @@ class ControlSession:
             return []
         if data.get("vehicle") != self.vehicle_name:
             self.episode = None
-            return [Rejected(f"episode {info.episode_id} simulates vehicle "
-                             f"'{data.get('vehicle')}' but this controller is for "
-                             f"'{self.vehicle_name}': not acting")]
+            return [
+                Rejected(
+                    f"episode {info.episode_id} simulates vehicle "
+                    f"'{data.get('vehicle')}' but this controller is for "
+                    f"'{self.vehicle_name}': not acting"
+                )
+            ]
         self.episode = info
         self.answered = None
         self.latest_ref = None
@@ -144,8 +148,9 @@ class ControlSession:
             ref = self.latest_ref
             if ref is None:
                 # a reference of this episode may have arrived before its episode event
-                ref = next((m for s, m in sorted(self.refs.items(), reverse=True)
-                            if ep.covers(s)), None)
+                ref = next(
+                    (m for s, m in sorted(self.refs.items(), reverse=True) if ep.covers(s)), None
+                )
         if ref is None:
             return []
         if k is None:  # timer trigger: the time of the state

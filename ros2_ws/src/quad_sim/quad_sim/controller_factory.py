@@ -41,18 +41,22 @@ def import_factory(spec: str) -> Callable:
     """The function SPEC names: 'MODULE:FUNCTION' (examples.cascaded_pid:make_controller)."""
     module_name, sep, func_name = str(spec).partition(":")
     if not sep or not module_name or not func_name or ":" in func_name:
-        raise FactoryError(f"factory '{spec}': expected 'MODULE:FUNCTION' (e.g. "
-                           "'examples.cascaded_pid:make_controller')")
+        raise FactoryError(
+            f"factory '{spec}': expected 'MODULE:FUNCTION' (e.g. "
+            "'examples.cascaded_pid:make_controller')"
+        )
     try:
         module = importlib.import_module(module_name)
     except ModuleNotFoundError as exc:
         if exc.name and module_name.startswith(exc.name):
-            raise FactoryError(f"factory '{spec}': no module named '{exc.name}' on the Python "
-                               "path") from None
+            raise FactoryError(
+                f"factory '{spec}': no module named '{exc.name}' on the Python path"
+            ) from None
         raise FactoryError(f"factory '{spec}': importing '{module_name}' failed: {exc}") from None
     except Exception as exc:  # an error inside the user's module, reported in one line
-        raise FactoryError(f"factory '{spec}': importing '{module_name}' failed: "
-                           f"{type(exc).__name__}: {exc}") from None
+        raise FactoryError(
+            f"factory '{spec}': importing '{module_name}' failed: {type(exc).__name__}: {exc}"
+        ) from None
     func = getattr(module, func_name, None)
     if func is None:
         raise FactoryError(f"factory '{spec}': module '{module_name}' has no '{func_name}'")
@@ -65,8 +69,7 @@ def _signature(factory: Callable) -> inspect.Signature:
     try:
         return inspect.signature(factory)
     except (TypeError, ValueError) as exc:
-        raise FactoryError(f"factory {_name(factory)}: cannot read its signature ({exc})") \
-            from None
+        raise FactoryError(f"factory {_name(factory)}: cannot read its signature ({exc})") from None
 
 
 def _name(factory: Callable) -> str:
@@ -83,22 +86,31 @@ def check_params(factory: Callable, params: dict) -> None:
     """FactoryError naming a parameter FACTORY does not accept (from its signature), a
     reserved name (vehicle, dtype, device) or a required parameter PARAMS lacks."""
     if not isinstance(params, dict):
-        raise FactoryError(f"factory {_name(factory)}: params must be a mapping, got "
-                           f"{type(params).__name__}")
+        raise FactoryError(
+            f"factory {_name(factory)}: params must be a mapping, got {type(params).__name__}"
+        )
     for name in params:
         if name in RESERVED:
-            raise FactoryError(f"factory {_name(factory)}: '{name}' is passed by the caller, "
-                               "not a parameter")
+            raise FactoryError(
+                f"factory {_name(factory)}: '{name}' is passed by the caller, not a parameter"
+            )
     sig = list(_signature(factory).parameters.values())
     positional = [p for p in sig if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
-    own = [p for p in sig if p not in positional[:2] and p.name != "device"
-           and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    own = [
+        p
+        for p in sig
+        if p not in positional[:2]
+        and p.name != "device"
+        and p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)
+    ]
     if not any(p.kind == p.VAR_KEYWORD for p in sig):
         known = {p.name for p in own if p.kind != p.POSITIONAL_ONLY}
         for name in params:
             if name not in known:
-                raise FactoryError(f"factory {_name(factory)} does not accept parameter "
-                                   f"'{name}' (it accepts: {', '.join(sorted(known)) or 'none'})")
+                raise FactoryError(
+                    f"factory {_name(factory)} does not accept parameter "
+                    f"'{name}' (it accepts: {', '.join(sorted(known)) or 'none'})"
+                )
     for p in own:
         if p.default is p.empty and p.name not in params:
             raise FactoryError(f"factory {_name(factory)} needs parameter '{p.name}'")
@@ -109,8 +121,9 @@ def is_controller(obj) -> bool:
     return callable(getattr(obj, "reset", None)) and callable(getattr(obj, "act", None))
 
 
-def build_factory_controller(spec: str, vehicle, dtype, device: str = "cpu",
-                             params: dict | None = None):
+def build_factory_controller(
+    spec: str, vehicle, dtype, device: str = "cpu", params: dict | None = None
+):
     """The Controller FUNCTION(vehicle, dtype, device=device, **params) of SPEC."""
     factory = import_factory(spec)
     params = dict(params or {})
@@ -120,11 +133,15 @@ def build_factory_controller(spec: str, vehicle, dtype, device: str = "cpu",
     elif str(device) == "cpu":
         controller = factory(vehicle, dtype, **params)
     else:
-        raise FactoryError(f"factory '{spec}' takes no 'device' argument: it builds on the cpu "
-                           f"only, asked for {device}")
+        raise FactoryError(
+            f"factory '{spec}' takes no 'device' argument: it builds on the cpu "
+            f"only, asked for {device}"
+        )
     if not is_controller(controller):
-        raise FactoryError(f"factory '{spec}' returned a {type(controller).__name__}, not a "
-                           "Controller (reset(mask) and act(observation))")
+        raise FactoryError(
+            f"factory '{spec}' returned a {type(controller).__name__}, not a "
+            "Controller (reset(mask) and act(observation))"
+        )
     return controller
 
 
@@ -146,13 +163,17 @@ def _plain(value, where: str):
     raise FactoryError(f"{where}: cannot be written to YAML ({type(value).__name__})")
 
 
-def write_params_file(path: str | Path, factory_spec: str, params: dict,
-                      metadata: dict | None = None) -> Path:
+def write_params_file(
+    path: str | Path, factory_spec: str, params: dict, metadata: dict | None = None
+) -> Path:
     """Write a parameter file (whole or not at all); the spec is checked to be importable and
     PARAMS to be accepted by it first."""
     check_params(import_factory(factory_spec), dict(params))
-    data = {"factory": str(factory_spec), "params": _plain(dict(params), "params"),
-            "metadata": _plain(dict(metadata or {}), "metadata")}
+    data = {
+        "factory": str(factory_spec),
+        "params": _plain(dict(params), "params"),
+        "metadata": _plain(dict(metadata or {}), "metadata"),
+    }
     return atomic_write_text(path, yaml.safe_dump(data, sort_keys=False))
 
 
@@ -189,8 +210,9 @@ def parse_source(text: str) -> tuple[str | None, str | None]:
     spec, sep, file = text.partition("=")
     if sep:
         if not file:
-            raise FactoryError(f"factory '{text}': nothing after '=' (expected "
-                               "MODULE:FUNCTION=PARAMS.yaml)")
+            raise FactoryError(
+                f"factory '{text}': nothing after '=' (expected MODULE:FUNCTION=PARAMS.yaml)"
+            )
         return spec, file
     if text.endswith((".yaml", ".yml")):
         return None, text
@@ -210,8 +232,9 @@ def resolve(spec: str | None, file: str | None) -> tuple[str, dict, str | None]:
         return spec, {}, None
     file_spec, params, _ = load_params_file(file)
     if spec and spec != file_spec:
-        raise FactoryError(f"controller parameter file '{file}' is for factory '{file_spec}', "
-                           f"not '{spec}'")
+        raise FactoryError(
+            f"controller parameter file '{file}' is for factory '{file_spec}', not '{spec}'"
+        )
     try:
         check_params(import_factory(file_spec), params)
     except FactoryError as exc:

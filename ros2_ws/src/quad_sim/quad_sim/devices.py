@@ -15,11 +15,14 @@ def check_device(text: str) -> str:
         raise ValueError(f"'{text}' is not a torch device (use cpu, cuda or cuda:N)") from None
     if device.type == "cuda":
         if not torch.cuda.is_available():
-            raise ValueError(f"device '{text}': CUDA is not available on this machine "
-                             "(no CUDA build of torch, or no GPU); use --device cpu")
+            raise ValueError(
+                f"device '{text}': CUDA is not available on this machine "
+                "(no CUDA build of torch, or no GPU); use --device cpu"
+            )
         if device.index is not None and device.index >= torch.cuda.device_count():
-            raise ValueError(f"device '{text}': this machine has {torch.cuda.device_count()} "
-                             "CUDA device(s)")
+            raise ValueError(
+                f"device '{text}': this machine has {torch.cuda.device_count()} CUDA device(s)"
+            )
     elif device.type != "cpu":
         raise ValueError(f"device '{text}': only cpu and cuda are supported")
     return text

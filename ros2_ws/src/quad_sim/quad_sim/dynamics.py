@@ -70,8 +70,15 @@ def clip_wrench(plant: Plant, wrench: torch.Tensor) -> torch.Tensor:
     """Clip a commanded wrench (N, 4) to [0, f_max] thrust and the symmetric moment limits."""
     wrench = _like(plant, wrench)
     out = torch.empty_like(wrench)
-    _CLIP.launch(wrench.shape[0], wrench.dtype, wrench.device, command=wrench,
-                 max_thrust=plant.max_thrust, moment_limits=plant.moment_limits, out=out)
+    _CLIP.launch(
+        wrench.shape[0],
+        wrench.dtype,
+        wrench.device,
+        command=wrench,
+        max_thrust=plant.max_thrust,
+        moment_limits=plant.moment_limits,
+        out=out,
+    )
     return out
 
 
@@ -80,9 +87,16 @@ def rotor_speeds_for(plant: Plant, wrench: torch.Tensor) -> torch.Tensor:
     saturated to [0, Omega_max]."""
     wrench = _like(plant, wrench)
     out = torch.empty_like(wrench)
-    _TARGETS.launch(wrench.shape[0], wrench.dtype, wrench.device, wrench=wrench,
-                    k_t=plant.thrust_coefficient, alloc_inv=plant.allocation_unit_inv,
-                    max_speed_sq=plant.max_rotor_speed**2, out=out)
+    _TARGETS.launch(
+        wrench.shape[0],
+        wrench.dtype,
+        wrench.device,
+        wrench=wrench,
+        k_t=plant.thrust_coefficient,
+        alloc_inv=plant.allocation_unit_inv,
+        max_speed_sq=plant.max_rotor_speed**2,
+        out=out,
+    )
     return out
 
 
@@ -90,9 +104,15 @@ def wrench_from_rotors(plant: Plant, rotor_speed: torch.Tensor) -> torch.Tensor:
     """Wrench (N, 4) produced by rotor speeds (N, 4): k_t * A_unit @ Omega^2."""
     rotor_speed = _like(plant, rotor_speed)
     out = torch.empty_like(rotor_speed)
-    _WRENCH.launch(rotor_speed.shape[0], rotor_speed.dtype, rotor_speed.device,
-                   speed=rotor_speed, k_t=plant.thrust_coefficient, alloc=plant.allocation_unit,
-                   out=out)
+    _WRENCH.launch(
+        rotor_speed.shape[0],
+        rotor_speed.dtype,
+        rotor_speed.device,
+        speed=rotor_speed,
+        k_t=plant.thrust_coefficient,
+        alloc=plant.allocation_unit,
+        out=out,
+    )
     return out
 
 
@@ -101,11 +121,19 @@ def plant_args(plant: Plant, dt: float) -> dict:
     step dt (s): the motor lag over half and a whole step, exp(-dt / 2 tau), exp(-dt / tau)."""
     tau = plant.motor_time_constant
     lag_half, lag_full = (math.exp(-dt / 2 / tau), math.exp(-dt / tau)) if tau > 0 else (0.0, 0.0)
-    return dict(mass=plant.mass, inertia=plant.inertia, max_thrust=plant.max_thrust,
-                k_t=plant.thrust_coefficient, moment_limits=plant.moment_limits,
-                alloc=plant.allocation_unit, alloc_inv=plant.allocation_unit_inv,
-                max_speed_sq=plant.max_rotor_speed**2, lag_half=lag_half, lag_full=lag_full,
-                dt=dt)
+    return dict(
+        mass=plant.mass,
+        inertia=plant.inertia,
+        max_thrust=plant.max_thrust,
+        k_t=plant.thrust_coefficient,
+        moment_limits=plant.moment_limits,
+        alloc=plant.allocation_unit,
+        alloc_inv=plant.allocation_unit_inv,
+        max_speed_sq=plant.max_rotor_speed**2,
+        lag_half=lag_half,
+        lag_full=lag_full,
+        dt=dt,
+    )
 
 
 _FIELDS = (3, 3, 4, 3, 4)
@@ -124,9 +152,21 @@ def step(
     n, dtype = x.shape[0], x.dtype
     out = torch.empty(n, 17, dtype=dtype, device=x.device)
     failed = torch.empty(n, dtype=torch.bool, device=x.device)
-    _STEP.launch(n, dtype, x.device, **plant_args(plant, config.dt),
-                 position=x, velocity=state.velocity_w, quaternion=state.quaternion_wb,
-                 omega=state.omega_b, rotor=state.rotor_speed, failed=state.failed,
-                 command=as_dtype(command, dtype), realistic=int(config.model == "realistic"),
-                 substeps=int(substeps), out=out, failed_out=failed)
+    _STEP.launch(
+        n,
+        dtype,
+        x.device,
+        **plant_args(plant, config.dt),
+        position=x,
+        velocity=state.velocity_w,
+        quaternion=state.quaternion_wb,
+        omega=state.omega_b,
+        rotor=state.rotor_speed,
+        failed=state.failed,
+        command=as_dtype(command, dtype),
+        realistic=int(config.model == "realistic"),
+        substeps=int(substeps),
+        out=out,
+        failed_out=failed,
+    )
     return State(*out.split(_FIELDS, 1), failed)

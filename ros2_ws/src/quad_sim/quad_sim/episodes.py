@@ -41,8 +41,9 @@ def _splitmix64(x: np.ndarray) -> np.ndarray:
         return x ^ (x >> np.uint64(31))
 
 
-def counter_uniforms(stream: int, seed: int, indices, num_slots: int,
-                     purpose: str = "eval") -> np.ndarray:
+def counter_uniforms(
+    stream: int, seed: int, indices, num_slots: int, purpose: str = "eval"
+) -> np.ndarray:
     """(len(indices), num_slots) float64 uniforms in [0, 1): a counter-based hash of
     (purpose, stream, seed, index, slot). Pure: a row depends only on its own index, so it is
     bit-identical alone or in a batch. `stream` separates the users of the hash (the tasks,

@@ -13,7 +13,7 @@ import warp as wp
 
 from quad_sim.warp_core import init
 
-init()   # quiet, forward-only Warp, before any kernel is declared
+init()  # quiet, forward-only Warp, before any kernel is declared
 
 A1 = wp.array(dtype=Any, ndim=1)
 """A generic 1-D array argument (float32 or float64 per overload)."""
@@ -60,9 +60,11 @@ def vec4_at(a: Any, i: int):
 @wp.func
 def mat3_at(a: Any, i: int):
     """Entry i of an (N, 3, 3) array as a matrix."""
-    return wp.matrix_from_rows(wp.vector(a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]),
-                               wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
-                               wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]))
+    return wp.matrix_from_rows(
+        wp.vector(a[i, 0, 0], a[i, 0, 1], a[i, 0, 2]),
+        wp.vector(a[i, 1, 0], a[i, 1, 1], a[i, 1, 2]),
+        wp.vector(a[i, 2, 0], a[i, 2, 1], a[i, 2, 2]),
+    )
 
 
 @wp.func
@@ -109,4 +111,5 @@ def quat_to_matrix(q: Any):
     return wp.matrix_from_rows(
         wp.vector(one - two * (yy + zz), two * (x * y - w * z), two * (x * z + w * y)),
         wp.vector(two * (x * y + w * z), one - two * (xx + zz), two * (y * z - w * x)),
-        wp.vector(two * (x * z - w * y), two * (y * z + w * x), one - two * (xx + yy)))
+        wp.vector(two * (x * z - w * y), two * (y * z + w * x), one - two * (xx + yy)),
+    )

@@ -92,8 +92,10 @@ def parse_initial_state(data, source: str = "STATE.json") -> InitialState:
         raise ReplayError(f"{source}: expected a JSON object with keys {', '.join(STATE_KEYS)}")
     unknown = sorted(set(data) - set(STATE_KEYS) - set(OPTIONAL_STATE_KEYS))
     if unknown:
-        raise ReplayError(f"{source}: unknown key(s) {unknown}; expected {', '.join(STATE_KEYS)} "
-                          f"and optionally rotor_speed")
+        raise ReplayError(
+            f"{source}: unknown key(s) {unknown}; expected {', '.join(STATE_KEYS)} "
+            f"and optionally rotor_speed"
+        )
     values = {}
     for key, size in {**STATE_KEYS, **OPTIONAL_STATE_KEYS}.items():
         if key not in data:
@@ -102,8 +104,9 @@ def parse_initial_state(data, source: str = "STATE.json") -> InitialState:
             continue
         raw = data[key]
         if not isinstance(raw, list) or len(raw) != size:
-            raise ReplayError(f"{source}: key '{key}': expected a list of {size} numbers, "
-                              f"got {raw!r}")
+            raise ReplayError(
+                f"{source}: key '{key}': expected a list of {size} numbers, got {raw!r}"
+            )
         for i, v in enumerate(raw):
             if isinstance(v, bool) or not isinstance(v, (int, float)):
                 raise ReplayError(f"{source}: key '{key}'[{i}]: not a number: {v!r}")
@@ -113,13 +116,16 @@ def parse_initial_state(data, source: str = "STATE.json") -> InitialState:
     q = values["quaternion"]
     norm = math.sqrt(sum(v * v for v in q))
     if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
-        raise ReplayError(f"{source}: key 'quaternion': not a unit quaternion (x, y, z, w): norm "
-                          f"{norm:.6g}, must be 1 within {QUATERNION_NORM_TOLERANCE:g}")
+        raise ReplayError(
+            f"{source}: key 'quaternion': not a unit quaternion (x, y, z, w): norm "
+            f"{norm:.6g}, must be 1 within {QUATERNION_NORM_TOLERANCE:g}"
+        )
     values["quaternion"] = tuple(v / norm for v in q)
     rotor = values.get("rotor_speed")
     if rotor is not None and min(rotor) < 0:
-        raise ReplayError(f"{source}: key 'rotor_speed': rotor speeds must be >= 0, "
-                          f"got {list(rotor)}")
+        raise ReplayError(
+            f"{source}: key 'rotor_speed': rotor speeds must be >= 0, got {list(rotor)}"
+        )
     return InitialState(**values)
 
 
@@ -130,8 +136,9 @@ def read_initial_state(path: str | Path) -> InitialState:
     try:
         data = json.loads(path.read_text(encoding="utf-8-sig"))  # a BOM is not a key
     except json.JSONDecodeError as err:
-        raise ReplayError(f"{path}: invalid JSON at line {err.lineno} column {err.colno}: "
-                          f"{err.msg}") from None
+        raise ReplayError(
+            f"{path}: invalid JSON at line {err.lineno} column {err.colno}: {err.msg}"
+        ) from None
     except UnicodeDecodeError:
         raise ReplayError(f"{path}: not a text (UTF-8) file") from None
     return parse_initial_state(data, str(path))
@@ -148,12 +155,16 @@ def parse_commands(text: str, source: str = "CMDS.csv") -> Commands:
     header = [h.strip() for h in header]
     for name in COMMAND_COLUMNS:
         if name not in header:
-            raise ReplayError(f"{source}: row {header_row}: missing column '{name}' (the header "
-                              f"must be {','.join(COMMAND_COLUMNS)})")
+            raise ReplayError(
+                f"{source}: row {header_row}: missing column '{name}' (the header "
+                f"must be {','.join(COMMAND_COLUMNS)})"
+            )
     for col, name in enumerate(header):
         if name not in COMMAND_COLUMNS:
-            raise ReplayError(f"{source}: row {header_row}, column {col + 1}: unexpected column "
-                              f"'{name}' (the header must be {','.join(COMMAND_COLUMNS)})")
+            raise ReplayError(
+                f"{source}: row {header_row}, column {col + 1}: unexpected column "
+                f"'{name}' (the header must be {','.join(COMMAND_COLUMNS)})"
+            )
         if header.index(name) != col:
             raise ReplayError(f"{source}: row {header_row}: column '{name}' appears twice")
     data = numbered[1:]
@@ -163,24 +174,31 @@ def parse_commands(text: str, source: str = "CMDS.csv") -> Commands:
     table = np.empty((len(data), len(COMMAND_COLUMNS)))
     for r, (row_number, row) in enumerate(data):
         if len(row) != len(header):
-            raise ReplayError(f"{source}: row {row_number}: expected {len(header)} values "
-                              f"({','.join(header)}), got {len(row)}")
+            raise ReplayError(
+                f"{source}: row {row_number}: expected {len(header)} values "
+                f"({','.join(header)}), got {len(row)}"
+            )
         for c, name in enumerate(COMMAND_COLUMNS):
             cell = row[order[c]].strip()
             try:
                 value = float(cell)
             except ValueError:
-                raise ReplayError(f"{source}: row {row_number}, column '{name}': not a number: "
-                                  f"{cell!r}") from None
+                raise ReplayError(
+                    f"{source}: row {row_number}, column '{name}': not a number: {cell!r}"
+                ) from None
             if not math.isfinite(value):
-                raise ReplayError(f"{source}: row {row_number}, column '{name}': not finite: "
-                                  f"{cell!r}")
+                raise ReplayError(
+                    f"{source}: row {row_number}, column '{name}': not finite: {cell!r}"
+                )
             table[r, c] = value
         if r > 0 and table[r, 0] <= table[r - 1, 0]:
-            raise ReplayError(f"{source}: row {row_number}, column 't': times must increase "
-                              f"strictly ({table[r, 0]:g} s after {table[r - 1, 0]:g} s)")
-    return Commands(t=table[:, 0].copy(), wrench=table[:, 1:].copy(),
-                    rows=tuple(n for n, _ in data))
+            raise ReplayError(
+                f"{source}: row {row_number}, column 't': times must increase "
+                f"strictly ({table[r, 0]:g} s after {table[r - 1, 0]:g} s)"
+            )
+    return Commands(
+        t=table[:, 0].copy(), wrench=table[:, 1:].copy(), rows=tuple(n for n, _ in data)
+    )
 
 
 def read_commands(path: str | Path) -> Commands:
@@ -198,8 +216,9 @@ MAX_STEPS_WITHOUT_CONFIRMATION = 100_000
 """Physics steps (1000 s) above which a replay nobody asked for is refused (check_time_unit)."""
 
 
-def check_time_unit(commands: Commands, source: str = "CMDS.csv", dt: float = 0.01,
-                    duration: float | None = None) -> None:
+def check_time_unit(
+    commands: Commands, source: str = "CMDS.csv", dt: float = 0.01, duration: float | None = None
+) -> None:
     """Refuse a replay of more than MAX_STEPS_WITHOUT_CONFIRMATION physics steps that nobody
     asked for (no --duration, no --time-unit): times that look like milliseconds (whole numbers
     at least 10 apart) are named as such; any other long span (e.g. 100000.5 s) must be
@@ -215,15 +234,18 @@ def check_time_unit(commands: Commands, source: str = "CMDS.csv", dt: float = 0.
         raise ReplayError(
             f"{source}: column 't' looks like milliseconds ({t[0]:g}, {t[1]:g}, ... "
             f"{t[-1]:g}): read as seconds that is a {span_steps:,.0f}-step replay; times are in "
-            "seconds: pass --time-unit ms to convert, or --time-unit s to confirm")
+            "seconds: pass --time-unit ms to convert, or --time-unit s to confirm"
+        )
     raise ReplayError(
         f"{source}: column 't' spans {t[-1] - t[0]:.10g} s ({t[0]:.10g} .. {t[-1]:.10g}), a "
         f"{span_steps:,.0f}-step replay (more than {MAX_STEPS_WITHOUT_CONFIRMATION * dt:g} s): "
-        "pass --time-unit s to confirm, or --duration to simulate less")
+        "pass --time-unit s to confirm, or --duration to simulate less"
+    )
 
 
-def command_steps(commands: Commands, dt: float, source: str = "CMDS.csv",
-                  duration: float | None = None) -> tuple[np.ndarray, int]:
+def command_steps(
+    commands: Commands, dt: float, source: str = "CMDS.csv", duration: float | None = None
+) -> tuple[np.ndarray, int]:
     """Physics step at which each row starts (K,), and the number of steps to simulate.
 
     Rows must lie on the physics grid counted from the first row's t; the default duration
@@ -236,7 +258,8 @@ def command_steps(commands: Commands, dt: float, source: str = "CMDS.csv",
         raise ReplayError(
             f"{source}: row {commands.row(r)}, column 't': {commands.t[r]:g} s is not on the "
             f"{1 / dt:g} Hz physics grid counted from the first row's t = {commands.t[0]:g} s "
-            f"(multiples of {dt:g} s)")
+            f"(multiples of {dt:g} s)"
+        )
     if duration is None:
         last = int(starts[-1] - starts[-2]) if len(starts) > 1 else 1
         total = int(starts[-1]) + last
@@ -250,9 +273,18 @@ def command_steps(commands: Commands, dt: float, source: str = "CMDS.csv",
 
 
 # --------------------------------------------------------------------------- simulation
-def replay(vehicle: VehicleParams, model: str, initial: InitialState, commands: Commands,
-           duration: float | None = None, dtype=torch.float64, device="cpu",
-           ee: bool = False, dt: float = 0.01, source: str = "CMDS.csv") -> ReplayResult:
+def replay(
+    vehicle: VehicleParams,
+    model: str,
+    initial: InitialState,
+    commands: Commands,
+    duration: float | None = None,
+    dtype=torch.float64,
+    device="cpu",
+    ee: bool = False,
+    dt: float = 0.01,
+    source: str = "CMDS.csv",
+) -> ReplayResult:
     """Simulate one vehicle open loop under the commands, one state per physics step."""
     config = DynamicsConfig(model=model, dt=dt)
     starts, total = command_steps(commands, dt, source, duration)
@@ -265,13 +297,20 @@ def replay(vehicle: VehicleParams, model: str, initial: InitialState, commands: 
 
     if initial.rotor_speed is not None:
         if max(initial.rotor_speed) > vehicle.max_rotor_speed:
-            raise ReplayError(f"initial state: rotor_speed above Omega_max = "
-                              f"{vehicle.max_rotor_speed:g} rad/s of vehicle '{vehicle.name}'")
+            raise ReplayError(
+                f"initial state: rotor_speed above Omega_max = "
+                f"{vehicle.max_rotor_speed:g} rad/s of vehicle '{vehicle.name}'"
+            )
         rotor = vec(initial.rotor_speed)
     else:
         rotor = rotor_speeds_for(plant, wrench[:1])
-    state = make_state(vec(initial.position), vec(initial.velocity), vec(initial.quaternion),
-                       vec(initial.angular_velocity), rotor)
+    state = make_state(
+        vec(initial.position),
+        vec(initial.velocity),
+        vec(initial.quaternion),
+        vec(initial.angular_velocity),
+        rotor,
+    )
     row_of_step = np.searchsorted(starts, np.arange(total), side="right") - 1
     offset = plant.ee_offset_b
 
@@ -284,10 +323,12 @@ def replay(vehicle: VehicleParams, model: str, initial: InitialState, commands: 
 
     out = [row(state)]
     for k in range(total):
-        state = step(plant, state, wrench[row_of_step[k]:row_of_step[k] + 1], config)
+        state = step(plant, state, wrench[row_of_step[k] : row_of_step[k] + 1], config)
         if bool(state.failed[0]):
-            raise ReplayError(f"the simulated state became non-finite at t = "
-                              f"{commands.t[0] + (k + 1) * dt:.6g} s; no output written")
+            raise ReplayError(
+                f"the simulated state became non-finite at t = "
+                f"{commands.t[0] + (k + 1) * dt:.6g} s; no output written"
+            )
         out.append(row(state))
     times = commands.t[0] + dt * np.arange(total + 1)
     columns = STATE_COLUMNS + (EE_COLUMNS if ee else ())

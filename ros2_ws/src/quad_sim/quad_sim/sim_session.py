@@ -32,8 +32,18 @@ from quad_sim.vehicles import GRAVITY, load_vehicle, vehicle_to_dict
 FIRST_EPISODE_START_NS = 1_000_000_000
 """Sim time of the first episode (1 s: a zero /clock means 'time not set' in ROS)."""
 
-EPISODE_FIELDS = ("vehicle", "dynamics", "dr_level", "task", "seed", "episode_index", "purpose",
-                  "track", "steps", "label")
+EPISODE_FIELDS = (
+    "vehicle",
+    "dynamics",
+    "dr_level",
+    "task",
+    "seed",
+    "episode_index",
+    "purpose",
+    "track",
+    "steps",
+    "label",
+)
 """What names an episode (the sim_node parameters of the same names)."""
 
 
@@ -70,14 +80,22 @@ class SimSession:
     wall_ns / monotonic_s are the clocks (injectable for tests): wall_ns times realtime periods
     and latencies, monotonic_s the lockstep watchdog."""
 
-    def __init__(self, clock_mode: str, physics_dt: float, control_dt: float,
-                 dtype=torch.float64, command_topic: str = "cmd_wrench", run_id: str = "",
-                 wall_ns: Callable[[], int] = time.perf_counter_ns,
-                 monotonic_s: Callable[[], float] = time.monotonic):
+    def __init__(
+        self,
+        clock_mode: str,
+        physics_dt: float,
+        control_dt: float,
+        dtype=torch.float64,
+        command_topic: str = "cmd_wrench",
+        run_id: str = "",
+        wall_ns: Callable[[], int] = time.perf_counter_ns,
+        monotonic_s: Callable[[], float] = time.monotonic,
+    ):
         n = control_dt / physics_dt
         if abs(n - round(n)) > 1e-9 or round(n) < 1:
-            raise ValueError(f"control_dt {control_dt} must be a whole multiple of physics_dt "
-                             f"{physics_dt}")
+            raise ValueError(
+                f"control_dt {control_dt} must be a whole multiple of physics_dt {physics_dt}"
+            )
         self.clock_mode, self.dtype, self.run_id = clock_mode, dtype, run_id
         self.physics_dt, self.control_dt = physics_dt, control_dt
         self.physics_dt_ns, self.control_dt_ns = dt_ns(physics_dt), dt_ns(control_dt)
@@ -97,8 +115,7 @@ class SimSession:
         """Stamp of the current state."""
         return self.start_ns + self.k_phys * self.physics_dt_ns
 
-    def start(self, params: dict, now_ns: Callable[[], int] = lambda: 0
-              ) -> tuple[bool, str, list]:
+    def start(self, params: dict, now_ns: Callable[[], int] = lambda: 0) -> tuple[bool, str, list]:
         """Start the episode `params` (EPISODE_FIELDS) name, aborting a running one.
 
         now_ns: the node clock, read once the episode is built (realtime: an episode never
@@ -109,8 +126,13 @@ class SimSession:
             out += self.end("aborted", "reset during the episode")
         try:
             vehicle = load_vehicle(params["vehicle"])
-            episodes = task_episodes(params["task"], params["seed"], [params["episode_index"]],
-                                     params["purpose"], dtype=self.dtype)
+            episodes = task_episodes(
+                params["task"],
+                params["seed"],
+                [params["episode_index"]],
+                params["purpose"],
+                dtype=self.dtype,
+            )
             plant = episodes.plant(vehicle, params["dr_level"])
             track = vehicle.tracked_point(None if params["track"] == "auto" else params["track"])
             state = episodes.initial_state(plant, track_ee=track == "ee")
@@ -132,14 +154,26 @@ class SimSession:
         self.wall_start_ns = self.wall_ns()
         self.last_tick_ns = self.wall_start_ns
         self.episode = dict(
-            event="start", episode_id=self.episode_id, task=params["task"],
-            seed=params["seed"], index=params["episode_index"], purpose=params["purpose"],
-            vehicle=vehicle.name, vehicle_params=vehicle_to_dict(vehicle),
-            dynamics=params["dynamics"], dr_level=params["dr_level"], track=track,
-            steps=params["steps"], start_ns=self.start_ns, control_dt=self.control_dt,
-            physics_dt=self.physics_dt, clock_mode=self.clock_mode,
-            dtype=str(self.dtype).replace("torch.", ""), label=params["label"],
-            run_id=self.run_id)
+            event="start",
+            episode_id=self.episode_id,
+            task=params["task"],
+            seed=params["seed"],
+            index=params["episode_index"],
+            purpose=params["purpose"],
+            vehicle=vehicle.name,
+            vehicle_params=vehicle_to_dict(vehicle),
+            dynamics=params["dynamics"],
+            dr_level=params["dr_level"],
+            track=track,
+            steps=params["steps"],
+            start_ns=self.start_ns,
+            control_dt=self.control_dt,
+            physics_dt=self.physics_dt,
+            clock_mode=self.clock_mode,
+            dtype=str(self.dtype).replace("torch.", ""),
+            label=params["label"],
+            run_id=self.run_id,
+        )
         text = episode_event(**self.episode)
         out += [EpisodeStart(text), self._publish()]
         out += self._close_control_step()
@@ -160,10 +194,20 @@ class SimSession:
                 "latency_ms": percentiles([x * 1e-6 for x in self.latencies_ns]),
                 "dropped_commands": self.dropped,
             }
-        event = dict(event="end", episode_id=self.episode_id, status=status, error=error,
-                     steps_done=k_ctrl, failed_step=failed_step, end_ns=self.stamp_ns,
-                     faults=dict(self.faults), timing=timing, label=self.episode["label"],
-                     index=self.episode["index"], run_id=self.episode["run_id"])
+        event = dict(
+            event="end",
+            episode_id=self.episode_id,
+            status=status,
+            error=error,
+            steps_done=k_ctrl,
+            failed_step=failed_step,
+            end_ns=self.stamp_ns,
+            faults=dict(self.faults),
+            timing=timing,
+            label=self.episode["label"],
+            index=self.episode["index"],
+            run_id=self.episode["run_id"],
+        )
         self.episode = None
         self.awaiting_ns = None
         # The next episode starts one control period after the last stamp (monotonic clock).
@@ -187,10 +231,14 @@ class SimSession:
         self.state = step(self.plant, self.state, self.command, self.dynamics)
         self.k_phys += 1
         if bool(self.state.failed[0]):
-            why = ("non-finite state after a non-finite command" if self.faults["non_finite"]
-                   else "non-finite state")
-            return [self._publish()] + self.end("failed", why,
-                                                failed_step=(self.k_phys - 1) // self.substeps)
+            why = (
+                "non-finite state after a non-finite command"
+                if self.faults["non_finite"]
+                else "non-finite state"
+            )
+            return [self._publish()] + self.end(
+                "failed", why, failed_step=(self.k_phys - 1) // self.substeps
+            )
         out = [self._publish()]
         if self.k_phys % self.substeps == 0:
             out += self._close_control_step()
@@ -239,10 +287,10 @@ class SimSession:
         if waited > timeout_s:
             k = (self.awaiting_ns - self.start_ns) // self.control_dt_ns
             what = f"no command on {self.command_topic} for control step {k}"
-            out.append(Event("timeout", f"{what} (stamp {self.awaiting_ns} ns) within "
-                             f"{timeout_s} s"))
-            out += self.end("aborted", f"{what} within {timeout_s} s (controller silent or "
-                            "dead?)")
+            out.append(
+                Event("timeout", f"{what} (stamp {self.awaiting_ns} ns) within {timeout_s} s")
+            )
+            out += self.end("aborted", f"{what} within {timeout_s} s (controller silent or dead?)")
         return out
 
     # ------------------------------------------------------------------ commands
@@ -260,20 +308,33 @@ class SimSession:
             # controller scores the same through the nodes and offline.
             self.faults["non_finite"] += 1
             if self.faults["non_finite"] <= 5:  # the end event carries the full count
-                out.append(Event("non_finite_command", f"non-finite command {list(wrench)} on "
-                                 f"{self.command_topic} at stamp {stamp_ns}: applied as in the "
-                                 "batched rollouts (the episode fails)", stamp_ns))
+                out.append(
+                    Event(
+                        "non_finite_command",
+                        f"non-finite command {list(wrench)} on "
+                        f"{self.command_topic} at stamp {stamp_ns}: applied as in the "
+                        "batched rollouts (the episode fails)",
+                        stamp_ns,
+                    )
+                )
             return out + self._apply(stamp_ns, wrench)
         limits = self.plant.moment_limits.tolist()
         thrust_max = float(self.plant.max_thrust[0])
-        if not (0.0 <= wrench[0] <= thrust_max and all(
-                abs(m) <= lim for m, lim in zip(wrench[1:], limits, strict=True))):
+        if not (
+            0.0 <= wrench[0] <= thrust_max
+            and all(abs(m) <= lim for m, lim in zip(wrench[1:], limits, strict=True))
+        ):
             self.faults["out_of_range"] += 1
             if self.faults["out_of_range"] == 1:
-                out.append(Event("out_of_range_command",
-                                 f"command {list(wrench)} outside the platform limits (thrust "
-                                 f"[0, {thrust_max:.3f}] N, moments ±{limits} N m): saturated by "
-                                 "the dynamics; counted per episode", stamp_ns))
+                out.append(
+                    Event(
+                        "out_of_range_command",
+                        f"command {list(wrench)} outside the platform limits (thrust "
+                        f"[0, {thrust_max:.3f}] N, moments ±{limits} N m): saturated by "
+                        "the dynamics; counted per episode",
+                        stamp_ns,
+                    )
+                )
         return out + self._apply(stamp_ns, wrench)
 
     def _apply(self, stamp_ns: int, wrench) -> list:

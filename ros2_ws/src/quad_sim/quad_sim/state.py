@@ -125,8 +125,10 @@ def make_plant(
     if scale is None:
         scale = torch.ones(num, len(DR_FACTORS), **kw)
     if scale.shape != (num, len(DR_FACTORS)):
-        raise ValueError(f"DR scale must have shape ({num}, {len(DR_FACTORS)}) for the factors "
-                         f"{DR_FACTORS}, got {tuple(scale.shape)}")
+        raise ValueError(
+            f"DR scale must have shape ({num}, {len(DR_FACTORS)}) for the factors "
+            f"{DR_FACTORS}, got {tuple(scale.shape)}"
+        )
     scale = scale.to(**kw)
     mass = vehicle.mass * scale[:, 0]
     inertia = torch.tensor(vehicle.inertia, **kw) * scale[:, 1:4]
@@ -182,8 +184,17 @@ def point_state(state: State, offset_b: torch.Tensor) -> PointState:
     x = state.position_w
     n, dtype = x.shape[0], x.dtype
     out = torch.empty(n, 19, dtype=dtype, device=x.device)
-    _POINT.launch(n, dtype, x.device, position=x, velocity=state.velocity_w,
-                  quaternion=state.quaternion_wb, omega=state.omega_b,
-                  offset_b=as_dtype(offset_b, dtype), out=out)
-    return PointState(out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10],
-                      out[:, 10:19].unflatten(1, (3, 3)))
+    _POINT.launch(
+        n,
+        dtype,
+        x.device,
+        position=x,
+        velocity=state.velocity_w,
+        quaternion=state.quaternion_wb,
+        omega=state.omega_b,
+        offset_b=as_dtype(offset_b, dtype),
+        out=out,
+    )
+    return PointState(
+        out[:, 0:3], out[:, 3:6], out[:, 6], out[:, 7:10], out[:, 10:19].unflatten(1, (3, 3))
+    )

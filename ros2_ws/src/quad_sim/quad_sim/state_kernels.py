@@ -15,8 +15,7 @@ def point_kinematics(p: Any, v: Any, q: Any, om: Any, r: Any):
     position p (m), velocity v (m/s), attitude q (x, y, z, w) and body rates om (rad/s):
     p + R r, v + R (omega_b x r), atan2(R10, R00), R omega_b."""
     rot = quat_to_matrix(q)
-    return (p + rot @ r, v + rot @ wp.cross(om, r), wp.atan2(rot[1, 0], rot[0, 0]),
-            rot @ om, rot)
+    return (p + rot @ r, v + rot @ wp.cross(om, r), wp.atan2(rot[1, 0], rot[0, 0]), rot @ om, rot)
 
 
 @wp.func
@@ -32,13 +31,16 @@ def write_point(out: Any, i: int, p: Any, v: Any, yaw: Any, w: Any, rot: Any):
 
 
 @wp.kernel
-def point_kernel(position: A2, velocity: A2, quaternion: A2, omega: A2, offset_b: A1,
-                 out: A2):
+def point_kernel(position: A2, velocity: A2, quaternion: A2, omega: A2, offset_b: A1, out: A2):
     """out (N, 19) = point_kinematics of the point at offset_b (body, m) of vehicle i."""
     i = wp.tid()
-    p, v, yaw, w, rot = point_kinematics(vec3_at(position, i), vec3_at(velocity, i),
-                                         vec4_at(quaternion, i), vec3_at(omega, i),
-                                         vec3_of(offset_b))
+    p, v, yaw, w, rot = point_kinematics(
+        vec3_at(position, i),
+        vec3_at(velocity, i),
+        vec4_at(quaternion, i),
+        vec3_at(omega, i),
+        vec3_of(offset_b),
+    )
     write_point(out, i, p, v, yaw, w, rot)
 
 

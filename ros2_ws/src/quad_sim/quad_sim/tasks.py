@@ -99,8 +99,9 @@ class Trajectory:
 
     def _arrays(self) -> dict:
         """The trajectory as the kernels' named arguments."""
-        return dict(amplitude=self.amplitude, frequency=self.frequency, phase=self.phase,
-                    offset=self.offset)
+        return dict(
+            amplitude=self.amplitude, frequency=self.frequency, phase=self.phase, offset=self.offset
+        )
 
     def times(self, t: torch.Tensor | float) -> torch.Tensor:
         """Times t (scalar or (N,)) as an (N,) tensor of this trajectory's dtype and device."""
@@ -114,8 +115,9 @@ class Trajectory:
         t = self.times(t)
         a = self.amplitude
         out = torch.empty(a.shape[0], order + 1, 4, dtype=a.dtype, device=a.device)
-        _DERIVATIVES.launch(a.shape[0], a.dtype, a.device, **self._arrays(), t=t,
-                            order=int(order), out=out)
+        _DERIVATIVES.launch(
+            a.shape[0], a.dtype, a.device, **self._arrays(), t=t, order=int(order), out=out
+        )
         return out
 
     def at(self, t: torch.Tensor | float) -> torch.Tensor:
@@ -131,8 +133,17 @@ class Trajectory:
         n = a.shape[0]
         goals = torch.empty(n, horizon + 1, 4, dtype=a.dtype, device=a.device)
         rate = torch.empty(n, 4, dtype=a.dtype, device=a.device)
-        _WINDOW.launch(n, a.dtype, a.device, **self._arrays(), t=t, horizon=int(horizon),
-                       dt=float(dt), goals=goals, rate=rate)
+        _WINDOW.launch(
+            n,
+            a.dtype,
+            a.device,
+            **self._arrays(),
+            t=t,
+            horizon=int(horizon),
+            dt=float(dt),
+            goals=goals,
+            rate=rate,
+        )
         return ReferenceWindow(goals, rate)
 
     def index(self, idx) -> "Trajectory":

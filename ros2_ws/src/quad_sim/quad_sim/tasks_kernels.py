@@ -16,13 +16,13 @@ HALF_PI = math.pi / 2
 def sinusoid(amplitude: Any, frequency: Any, phase: Any, t: Any, n: int):
     """n-th time derivative of A sin(w t + phi): A w^n sin(w t + phi + n pi/2)."""
     nf = type(t)(n)
-    return (amplitude * wp.pow(frequency, nf)
-            * wp.sin(frequency * t + phase + nf * type(t)(HALF_PI)))
+    return amplitude * wp.pow(frequency, nf) * wp.sin(frequency * t + phase + nf * type(t)(HALF_PI))
 
 
 @wp.kernel
-def derivatives_kernel(amplitude: A2, frequency: A2, phase: A2, offset: A2, t: A1, order: int,
-                       out: A3):
+def derivatives_kernel(
+    amplitude: A2, frequency: A2, phase: A2, offset: A2, t: A1, order: int, out: A3
+):
     """out (N, order + 1, 4): g and its derivatives at t[i] (m, rad, per s^n)."""
     i = wp.tid()
     for c in range(4):
@@ -34,8 +34,18 @@ def derivatives_kernel(amplitude: A2, frequency: A2, phase: A2, offset: A2, t: A
 
 
 @wp.func
-def write_window(amplitude: Any, frequency: Any, phase: Any, offset: Any, i: int, t: Any,
-                 horizon: int, dt: Any, goals: Any, rate: Any):
+def write_window(
+    amplitude: Any,
+    frequency: Any,
+    phase: Any,
+    offset: Any,
+    i: int,
+    t: Any,
+    horizon: int,
+    dt: Any,
+    goals: Any,
+    rate: Any,
+):
     """goals[i] (H + 1, 4) = g(t + k dt), k = 0..H; rate[i] (4,) = g'(t) of episode i.
 
     The phase advances by w dt per sample: (cos, sin) of the sample angle are rotated by
@@ -71,8 +81,17 @@ def goal_and_rate(amplitude: Any, frequency: Any, phase: Any, offset: Any, i: in
 
 
 @wp.kernel
-def window_kernel(amplitude: A2, frequency: A2, phase: A2, offset: A2, t: A1, horizon: int,
-                  dt: Any, goals: A3, rate: A2):
+def window_kernel(
+    amplitude: A2,
+    frequency: A2,
+    phase: A2,
+    offset: A2,
+    t: A1,
+    horizon: int,
+    dt: Any,
+    goals: A3,
+    rate: A2,
+):
     """The reference window of episode i at t[i] (write_window)."""
     i = wp.tid()
     write_window(amplitude, frequency, phase, offset, i, t[i], horizon, dt, goals, rate)

@@ -59,14 +59,27 @@ class VehicleParams:
         def fail(field: str, why: str):
             raise ValueError(f"vehicle '{self.name}': field '{field}' {why}")
 
-        for field in ("mass", "thrust_to_weight", "arm_length", "drag_ratio", "max_rotor_speed",
-                      "motor_time_constant"):
+        for field in (
+            "mass",
+            "thrust_to_weight",
+            "arm_length",
+            "drag_ratio",
+            "max_rotor_speed",
+            "motor_time_constant",
+        ):
             value = getattr(self, field)
-            lowest = 0.0 if field == "motor_time_constant" else None   # 0: no motor lag
-            if not (isinstance(value, (int, float)) and not isinstance(value, bool)
-                    and math.isfinite(value) and (value > 0 or value == lowest)):
-                fail(field, f"must be a {'non-negative' if lowest == 0 else 'positive'} finite "
-                            f"number, got {value!r}")
+            lowest = 0.0 if field == "motor_time_constant" else None  # 0: no motor lag
+            if not (
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and (value > 0 or value == lowest)
+            ):
+                fail(
+                    field,
+                    f"must be a {'non-negative' if lowest == 0 else 'positive'} finite "
+                    f"number, got {value!r}",
+                )
         for field in ("inertia", "moment_limits", "ee_offset"):
             value = getattr(self, field)
             try:
@@ -160,8 +173,9 @@ def load_vehicle(name_or_path: str | Path) -> VehicleParams:
             try:
                 data[field] = tuple(float(v) for v in data[field])
             except (TypeError, ValueError):
-                raise ValueError(f"vehicle file '{path}': field '{field}' must be 3 numbers, "
-                                 f"got {data[field]!r}") from None
+                raise ValueError(
+                    f"vehicle file '{path}': field '{field}' must be 3 numbers, got {data[field]!r}"
+                ) from None
     data.setdefault("name", path.stem)
     return dataclasses.replace(base, **data)
 
@@ -195,9 +209,14 @@ def vehicle_mismatch(recorded, vehicle) -> str | None:
     for field in PHYSICAL_FIELDS:
         a, b = recorded.get(field), here[field]
         a_list, b_list = (a if isinstance(a, list) else [a]), (b if isinstance(b, list) else [b])
-        if a is None or len(a_list) != len(b_list) or not all(
+        if (
+            a is None
+            or len(a_list) != len(b_list)
+            or not all(
                 math.isclose(float(x), float(y), rel_tol=1e-6, abs_tol=1e-9)
-                for x, y in zip(a_list, b_list, strict=True)):
+                for x, y in zip(a_list, b_list, strict=True)
+            )
+        ):
             diff.append(f"{field}: {a} vs {b}")
     if diff:
         return f"made for vehicle '{recorded.get('name')}', not '{name}': " + "; ".join(diff)

@@ -43,8 +43,8 @@ def init():
         if _STATE["wp"] is None:
             import warp
 
-            warp.config.log_level = warp.LOG_WARNING      # no banner, no per-module log
-            warp.config.enable_backward = False           # forward kernels only: half the build
+            warp.config.log_level = warp.LOG_WARNING  # no banner, no per-module log
+            warp.config.enable_backward = False  # forward kernels only: half the build
             warp.init()
             _STATE["wp"] = warp
     return _STATE["wp"]
@@ -76,8 +76,10 @@ def warp_internals():
     wp = init()
     version = tuple(int(x) for x in wp.__version__.split(".")[:2])
     if version not in WARP_VERSIONS:
-        raise RuntimeError(f"quad_sim.warp_core knows Warp {WARP_VERSIONS}, not "
-                           f"{wp.__version__}: check warp_internals() and pin warp-lang")
+        raise RuntimeError(
+            f"quad_sim.warp_core knows Warp {WARP_VERSIONS}, not "
+            f"{wp.__version__}: check warp_internals() and pin warp-lang"
+        )
     from warp._src.context import _build_launch_bounds_from_tuple, _resolve_launch_block_dim
 
     return _resolve_launch_block_dim, _build_launch_bounds_from_tuple
@@ -91,12 +93,17 @@ def _announce_compile(module, device: str) -> None:
         return
     resolve_block_dim, _ = warp_internals()
     block_dim = resolve_block_dim(wp.get_device(device), None)
-    cached = os.path.isdir(os.path.join(wp.config.kernel_cache_dir,
-                                        module.get_module_identifier(block_dim)))
+    cached = os.path.isdir(
+        os.path.join(wp.config.kernel_cache_dir, module.get_module_identifier(block_dim))
+    )
     if not cached:
         _WARNED.add(module.name)
-        print(f"quad_sim: compiling Warp kernels once for {device} (a few seconds per module; "
-              f"cached in {wp.config.kernel_cache_dir})", file=sys.stderr, flush=True)
+        print(
+            f"quad_sim: compiling Warp kernels once for {device} (a few seconds per module; "
+            f"cached in {wp.config.kernel_cache_dir})",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def overload_types(wp, kernel, scalar) -> list:
@@ -121,9 +128,12 @@ def instantiate(*kernels) -> None:
     wp = init()
     for kernel in kernels:
         _OVERLOADS[kernel] = {
-            torch_dtype: (wp.overload(kernel, overload_types(wp, kernel, getattr(wp, name))),
-                          overload_types(wp, kernel, getattr(wp, name)))
-            for torch_dtype, name in SCALARS.items()}
+            torch_dtype: (
+                wp.overload(kernel, overload_types(wp, kernel, getattr(wp, name))),
+                overload_types(wp, kernel, getattr(wp, name)),
+            )
+            for torch_dtype, name in SCALARS.items()
+        }
 
 
 _OVERLOADS: dict = {}
@@ -152,8 +162,10 @@ class Kernel:
         if self._kernel is None:
             kernel = self._load()
             if kernel not in _OVERLOADS:
-                raise RuntimeError(f"kernel {kernel.key} has no overloads: its module must "
-                                   "call warp_core.instantiate(...)")
+                raise RuntimeError(
+                    f"kernel {kernel.key} has no overloads: its module must "
+                    "call warp_core.instantiate(...)"
+                )
             self._names = [a.label for a in kernel.adj.args]
             self._kernel = kernel
         return self._kernel
@@ -240,8 +252,9 @@ def _pool():
     if _POOL.get("threads") != threads:
         from concurrent.futures import ThreadPoolExecutor
 
-        _POOL["executor"] = ThreadPoolExecutor(max_workers=max(1, threads - 1),
-                                               thread_name_prefix="quad-kernels")
+        _POOL["executor"] = ThreadPoolExecutor(
+            max_workers=max(1, threads - 1), thread_name_prefix="quad-kernels"
+        )
         _POOL["threads"] = threads
     return _POOL["executor"]
 
@@ -282,18 +295,19 @@ class _Replay:
             fields = [(f"a{i}", type(p)) for i, p in enumerate(cmd.params[1:])]
             self.struct = type("Args", (ctypes.Structure,), {"_fields_": fields})()
             self.byref = ctypes.byref
-            self.targets = [getattr(self.struct, f"a{i}") if is_array[i] else None
-                            for i in range(len(is_array))]
+            self.targets = [
+                getattr(self.struct, f"a{i}") if is_array[i] else None for i in range(len(is_array))
+            ]
 
     def __call__(self, dim: int, args: list) -> None:
-        with self.lock:     # the descriptors are shared: one launch of this kernel at a time
+        with self.lock:  # the descriptors are shared: one launch of this kernel at a time
             self._launch(dim, args)
 
     def _launch(self, dim: int, args: list) -> None:
         cmd, meta, struct, last = self.cmd, self.meta, self.struct, self.last
         for i, a in enumerate(args):
             if self.is_array[i]:
-                if a is last[i]:    # the same tensor as last launch (a constant): unchanged
+                if a is last[i]:  # the same tensor as last launch (a constant): unchanged
                     continue
                 last[i] = a
                 c = self.targets[i] if struct is not None else cmd.params[i + 1]
@@ -314,9 +328,10 @@ class _Replay:
         if dim != self.dim:
             cmd.set_dim(dim)
             self.dim = dim
-        if cmd.device.is_cuda:   # on torch's current stream, ordered with the torch ops
-            cmd.launch(stream=_STATE["wp"].stream_from_torch(
-                torch.cuda.current_stream(cmd.device.ordinal)))
+        if cmd.device.is_cuda:  # on torch's current stream, ordered with the torch ops
+            cmd.launch(
+                stream=_STATE["wp"].stream_from_torch(torch.cuda.current_stream(cmd.device.ordinal))
+            )
         elif struct is None:
             cmd.launch()
         elif dim >= PARALLEL_MIN and cpu_threads() > 1:
@@ -342,12 +357,10 @@ class _Replay:
                     c = getattr(chunk, f"a{i}")
                     c.data = a.data_ptr() + start * a.stride(0) * a.element_size()
                     c.shape[0] = stop - start
-            bounds = build_launch_bounds((stop - start,),
-                                                     self.cmd.kernel.adj.kernel_dim)
+            bounds = build_launch_bounds((stop - start,), self.cmd.kernel.adj.kernel_dim)
             calls.append((bounds, chunk))
         forward = self.cmd.hooks.forward
-        futures = [_pool().submit(forward, ctypes.byref(b), ctypes.byref(c))
-                   for b, c in calls[1:]]
+        futures = [_pool().submit(forward, ctypes.byref(b), ctypes.byref(c)) for b, c in calls[1:]]
         forward(ctypes.byref(calls[0][0]), ctypes.byref(calls[0][1]))
         for f in futures:
             f.result()

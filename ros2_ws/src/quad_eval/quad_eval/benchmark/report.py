@@ -35,8 +35,9 @@ def first_episode_animation(bag_dir: Path, namespace: str) -> anim.AnimationRequ
     when the bag has nothing to animate)."""
     try:
         flights = anim.load_flights(bag_dir, namespace)
-        return anim.AnimationRequest(flights, ANIMATION_FPS, ANIMATION_SIZE,
-                                     anim.output_format("auto"))
+        return anim.AnimationRequest(
+            flights, ANIMATION_FPS, ANIMATION_SIZE, anim.output_format("auto")
+        )
     except (BagError, ValueError) as exc:
         print(f"benchmark: warning: no flight animation: {exc}", file=sys.stderr)
         return None
@@ -54,12 +55,14 @@ def dropped_failures(timing: list[dict], max_dropped: float) -> list[str]:
                 f"{s['label']}: {s['dropped_commands']} of {s['control_steps']} commands "
                 f"dropped in real time ({100 * s['dropped_fraction']:.1f} % > --max-dropped "
                 f"{100 * max_dropped:g} %; {latency}): the controller does not keep up, the "
-                "results are not those of a 50 Hz loop")
+                "results are not those of a 50 Hz loop"
+            )
     return out
 
 
-def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error,
-           ran: list | None = None) -> int:
+def report(
+    args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error, ran: list | None = None
+) -> int:
     """Report the run from its bag; args: namespace, no_report, max_dropped of the options;
     ran: the end events of the episodes that ran (each must be in the bag, whole).
     Returns 1 when the run failed (error), the bag has an untrustworthy episode or lacks one
@@ -80,19 +83,27 @@ def report(args, run_dir: Path, bag_dir: Path, wall: float, steps: int, error,
         except OSError as exc:
             if exc.errno not in DISK_FULL:
                 raise
-            result.errors.append(f"disk full: cannot write {run_dir / 'metrics.csv'} "
-                                 f"({exc.strerror or exc}); the bag is kept")
+            result.errors.append(
+                f"disk full: cannot write {run_dir / 'metrics.csv'} "
+                f"({exc.strerror or exc}); the bag is kept"
+            )
         table = format_table(summary_rows(result.metrics))
         if timing:
             table += "\n\n" + format_timing_table(timing)
         if not_scored := format_not_scored([result]):
             table += "\n\nEpisodes without a score:\n\n" + not_scored
     else:
-        table = write_report([result], run_dir, title=f"Benchmark {run_dir.name}",
-                             animation=first_episode_animation(bag_dir, args.namespace))
+        table = write_report(
+            [result],
+            run_dir,
+            title=f"Benchmark {run_dir.name}",
+            animation=first_episode_animation(bag_dir, args.namespace),
+        )
     print(table)
-    print(f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
-          f"including start-up); results in {run_dir}/ (bag: {bag_dir})")
+    print(
+        f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
+        f"including start-up); results in {run_dir}/ (bag: {bag_dir})"
+    )
     failures = list(result.errors) + lost + dropped_failures(timing, args.max_dropped)
     for f in failures:
         print(f"benchmark: ERROR: {f}", file=sys.stderr)

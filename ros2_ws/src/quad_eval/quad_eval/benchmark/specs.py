@@ -29,8 +29,7 @@ class ControllerSpec:
             from quad_sim.controller_factory import parse_source
 
             spec, file = parse_source(self.source)
-            return {"factory": spec or "",
-                    "params_file": str(Path(file).resolve()) if file else ""}
+            return {"factory": spec or "", "params_file": str(Path(file).resolve()) if file else ""}
         key = {"gc": "gains", "rl": "policy"}[self.kind]
         return {key: self.source}
 
@@ -57,8 +56,10 @@ def parse_controllers(text: str, gains: str, policy: str) -> list[ControllerSpec
     for item in [s.strip() for s in text.split(",") if s.strip()]:
         kind, _, source = item.partition(":")
         if kind not in ("gc", "rl", "factory"):
-            raise BenchmarkError(f"unknown controller kind '{kind}' in --controllers "
-                                 f"'{text}': use gc[:GAINS], rl[:POLICY] or {FACTORY_FORMS}")
+            raise BenchmarkError(
+                f"unknown controller kind '{kind}' in --controllers "
+                f"'{text}': use gc[:GAINS], rl[:POLICY] or {FACTORY_FORMS}"
+            )
         if kind == "factory":
             try:
                 spec, _ = parse_source(source)

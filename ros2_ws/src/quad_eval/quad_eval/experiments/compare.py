@@ -25,8 +25,10 @@ class FactoryModel(ModelRef):
 
     @property
     def command(self) -> str:
-        return f"python -m training.tune --controller factory:{self.name} ... (docs/" \
-               "your_controller.md)"
+        return (
+            f"python -m training.tune --controller factory:{self.name} ... (docs/"
+            "your_controller.md)"
+        )
 
     def path(self) -> Path:
         from quad_sim.controller_factory import parse_source
@@ -34,8 +36,10 @@ class FactoryModel(ModelRef):
         spec, file = parse_source(self.name)
         if file:
             if not Path(file).is_file():
-                raise MissingModel(f"missing model {self.label}: parameter file '{file}' does "
-                                   f"not exist; make it with: {self.command}")
+                raise MissingModel(
+                    f"missing model {self.label}: parameter file '{file}' does "
+                    f"not exist; make it with: {self.command}"
+                )
             return Path(file).resolve()
         module = spec.partition(":")[0]
         found = importlib.util.find_spec(module)
@@ -65,8 +69,9 @@ def compare_models(text: str, vehicle: str) -> list[ModelRef]:
     return models
 
 
-def compare_experiment(text: str, vehicle: str = "quadrotor",
-                       task: str = "lissajous") -> Experiment:
+def compare_experiment(
+    text: str, vehicle: str = "quadrotor", task: str = "lissajous"
+) -> Experiment:
     """The experiment 'compare': every controller of TEXT on (vehicle, task, simple dynamics,
     no DR); the first compared with each of the others."""
     if task not in ("lissajous", "hover"):
@@ -75,9 +80,12 @@ def compare_experiment(text: str, vehicle: str = "quadrotor",
     cond = Setting(vehicle, task)
     first = models[0]
     return Experiment(
-        NAME, f"{first.label} against {', '.join(m.label for m in models[1:])}",
+        NAME,
+        f"{first.label} against {', '.join(m.label for m in models[1:])}",
         f"The controllers given with --controllers on {cond.name}, on the same 'eval' "
         "episodes; paired comparisons of the first with each of the others.",
         tuple((m, cond) for m in models),
-        tuple(Comparison((first, cond), (m, cond), f"{first.label} vs {m.label}")
-              for m in models[1:]))
+        tuple(
+            Comparison((first, cond), (m, cond), f"{first.label} vs {m.label}") for m in models[1:]
+        ),
+    )

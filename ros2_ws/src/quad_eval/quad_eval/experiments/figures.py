@@ -48,23 +48,36 @@ def ablation_gap(result, path: Path) -> Path:
             prev = group
             labels.append((x, m.label))
             if not result.has(m):
-                ax.text(x, 0.02, "missing", rotation=90, ha="center", va="bottom", fontsize=7,
-                        transform=ax.get_xaxis_transform())
+                ax.text(
+                    x,
+                    0.02,
+                    "missing",
+                    rotation=90,
+                    ha="center",
+                    va="bottom",
+                    fontsize=7,
+                    transform=ax.get_xaxis_transform(),
+                )
                 continue
             gap = normalised_gap(result.metrics[(m.key, cond)].reward.cpu().numpy())
             q25, med, q75 = np.quantile(gap, [0.25, 0.5, 0.75])
-            ax.bar(x, med, color=COLORS[t["controller"]], edgecolor="black",
-                   hatch="//" if t["optimisation"] == "Man" else None)
+            ax.bar(
+                x,
+                med,
+                color=COLORS[t["controller"]],
+                edgecolor="black",
+                hatch="//" if t["optimisation"] == "Man" else None,
+            )
             ax.errorbar(x, med, yerr=[[med - q25], [q75 - med]], color="black", capsize=3)
-        ax.set_xticks([p for p, _ in labels], [lbl for _, lbl in labels], rotation=60,
-                      ha="right", fontsize=8)
+        ax.set_xticks(
+            [p for p, _ in labels], [lbl for _, lbl in labels], rotation=60, ha="right", fontsize=8
+        )
         ax.set_title(f"evaluated on {cond.task}")
         ax.set_yscale("log")
         ax.grid(True, axis="y", which="both", alpha=0.3)
     np.atleast_1d(axes)[0].set_ylabel("normalised gap to max reward (median, IQR)")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLORS.values()]
-    handles.append(plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="black",
-                                 hatch="//"))
+    handles.append(plt.Rectangle((0, 0), 1, 1, facecolor="white", edgecolor="black", hatch="//"))
     fig.legend(handles, [*COLORS, "Man (hand-tuned)"], loc="upper center", ncol=3)
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     return _save(fig, path)
@@ -72,8 +85,11 @@ def ablation_gap(result, path: Path) -> Path:
 
 def errors_over_time(result, cond, path: Path) -> Path | None:
     """Position and yaw error over time, median and IQR band, per controller, on cond."""
-    histories = {m.label: result.metrics[(m.key, cond)].error_history
-                 for m, c in result.experiment.cells if c == cond and result.has(m)}
+    histories = {
+        m.label: result.metrics[(m.key, cond)].error_history
+        for m, c in result.experiment.cells
+        if c == cond and result.has(m)
+    }
     if not histories:
         return None
     return plot_error_over_time(histories, CONTROL_DT, path)
@@ -89,8 +105,14 @@ def ball_success(result, path: Path) -> Path:
         ts = sorted(per_t)
         rate = np.array([per_t[t].mean() for t in ts])
         ci = np.array([wilson(int(per_t[t].sum()), per_t[t].size) for t in ts])
-        ax.errorbar(ts, rate, yerr=[rate - ci[:, 0], ci[:, 1] - rate], marker="o", capsize=3,
-                    label=f"{m.label} ({m.name})")
+        ax.errorbar(
+            ts,
+            rate,
+            yerr=[rate - ci[:, 0], ci[:, 1] - rate],
+            marker="o",
+            capsize=3,
+            label=f"{m.label} ({m.name})",
+        )
     ax.set_xlabel("time-to-catch T (s)")
     ax.set_ylabel("success rate")
     ax.set_ylim(-0.02, 1.02)
@@ -107,8 +129,9 @@ def change(rows, path: Path, what: str) -> Path:
     for i, r in enumerate(rows):
         a, b = r["reward_training"], r["reward_evaluation"]
         color = COLORS.get(r["model"].split("-")[0], "gray")
-        ax.annotate("", xy=(b, i), xytext=(a, i),
-                    arrowprops=dict(arrowstyle="->", color=color, lw=2))
+        ax.annotate(
+            "", xy=(b, i), xytext=(a, i), arrowprops=dict(arrowstyle="->", color=color, lw=2)
+        )
         ax.plot([a], [i], "o", color=color, mfc="white")
         ax.plot([b], [i], "o", color=color)
     ax.set_yticks(range(len(rows)), [r["model"] for r in rows])
@@ -123,10 +146,13 @@ def lag_tolerance(rows, path: Path) -> Path:
     """Mean reward and diverged episodes against the motor time constant, one line per model."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 6), sharex=True)
     for k, model in enumerate(dict.fromkeys(r["model"] for r in rows)):
-        pts = sorted((r["tau_m_ms"], r["reward_mean"], r["failures"] / r["episodes"])
-                     for r in rows if r["model"] == model)
+        pts = sorted(
+            (r["tau_m_ms"], r["reward_mean"], r["failures"] / r["episodes"])
+            for r in rows
+            if r["model"] == model
+        )
         taus, reward, failed = zip(*pts, strict=True)
-        style = "-" if model.startswith("RL") else "--"        # RL solid, GC dashed
+        style = "-" if model.startswith("RL") else "--"  # RL solid, GC dashed
         top.plot(taus, reward, style, marker="o", color=f"C{k}", label=model)
         bottom.plot(taus, [100 * f for f in failed], style, marker="o", color=f"C{k}")
     top.set_ylabel("mean reward ('eval' episodes)")
@@ -157,12 +183,24 @@ def ball_approach(result, path: Path) -> Path | None:
     from quad_sim.ball import BallConfig
 
     radius = BallConfig().catch_radius / float(np.median(dists))
-    ax.axhspan(-radius, radius, color="gray", alpha=0.25,
-               label=f"catch radius / median throw distance ({100 * radius:.1f} %)")
+    ax.axhspan(
+        -radius,
+        radius,
+        color="gray",
+        alpha=0.25,
+        label=f"catch radius / median throw distance ({100 * radius:.1f} %)",
+    )
     for t in result.options.times_to_catch:
         ax.axvline(t, color="black", lw=0.8, ls=":")
-        ax.text(t, 1.02, f"T = {t:g} s", ha="center", va="bottom", fontsize=8,
-                transform=ax.get_xaxis_transform())
+        ax.text(
+            t,
+            1.02,
+            f"T = {t:g} s",
+            ha="center",
+            va="bottom",
+            fontsize=8,
+            transform=ax.get_xaxis_transform(),
+        )
     ax.axhline(0, color="black", lw=0.8)
     ax.set_xlabel("time since the throw (s)")
     ax.set_ylabel("along-track error / throw distance")

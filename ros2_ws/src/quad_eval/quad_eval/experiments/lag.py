@@ -15,9 +15,15 @@ def lag_rows(result) -> list[dict]:
         if metrics is None:
             continue
         s = summarize(metrics)
-        rows.append({"model": model.label, "tau_m_ms": 1000 * cond.motor_time_constant,
-                     "reward_mean": s["reward_mean"], "failures": s["failures"],
-                     "episodes": s["episodes"]})
+        rows.append(
+            {
+                "model": model.label,
+                "tau_m_ms": 1000 * cond.motor_time_constant,
+                "reward_mean": s["reward_mean"],
+                "failures": s["failures"],
+                "episodes": s["episodes"],
+            }
+        )
     return rows
 
 
@@ -41,11 +47,13 @@ def lag_markdown(rows: list[dict]) -> str:
     lines = [head, "|" + "---|" * (len(taus) + 2)]
     for m in _models(rows):
         by = {r["tau_m_ms"]: r for r in rows if r["model"] == m}
-        cells = [f"{by[t]['reward_mean']:.3f} ({by[t]['failures']})" if t in by else "-"
-                 for t in taus]
+        cells = [
+            f"{by[t]['reward_mean']:.3f} ({by[t]['failures']})" if t in by else "-" for t in taus
+        ]
         lag = breaking_lag(rows, m)
-        lines.append(f"| {m} | " + " | ".join(cells)
-                     + f" | {'-' if lag is None else f'{lag:g} ms'} |")
+        lines.append(
+            f"| {m} | " + " | ".join(cells) + f" | {'-' if lag is None else f'{lag:g} ms'} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -55,10 +63,13 @@ def lag_sentences(rows: list[dict]) -> list[str]:
     for m in _models(rows):
         lag = breaking_lag(rows, m)
         if lag is None:
-            out.append(f"{m} holds up to τ_m = {taus[-1]:g} ms (≤ {100 * BREAK_RATE:g} % of "
-                       "episodes diverge at every lag).")
+            out.append(
+                f"{m} holds up to τ_m = {taus[-1]:g} ms (≤ {100 * BREAK_RATE:g} % of "
+                "episodes diverge at every lag)."
+            )
             continue
         r = next(r for r in rows if r["model"] == m and r["tau_m_ms"] == lag)
-        out.append(f"{m} breaks at τ_m = {lag:g} ms: {r['failures']} of {r['episodes']} "
-                   "episodes diverge.")
+        out.append(
+            f"{m} breaks at τ_m = {lag:g} ms: {r['failures']} of {r['episodes']} episodes diverge."
+        )
     return out

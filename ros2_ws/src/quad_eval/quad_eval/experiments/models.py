@@ -43,8 +43,10 @@ class ModelRef:
         if self.kind == "rl":
             return f"python training/train_rl.py --config {self.name}_{self.vehicle}"
         if self.name == "GC-Man":
-            return (f"none (hand-tuned): restore ros2_ws/src/quad_gc/config/gains/{self.vehicle}/"
-                    "GC-Man.yaml")
+            return (
+                f"none (hand-tuned): restore ros2_ws/src/quad_gc/config/gains/{self.vehicle}/"
+                "GC-Man.yaml"
+            )
         return f"training/tune_all.sh {self.vehicle}/{self.name}"
 
     def path(self) -> Path:
@@ -59,9 +61,10 @@ class ModelRef:
             return resolve_policy_path(self.name, self.vehicle)
         except FileNotFoundError:
             what = "gain set" if self.kind == "gc" else "policy"
-            raise MissingModel(f"missing model {self.label}: {self.vehicle} {what} "
-                               f"'{self.name}' is not shipped; make it with: {self.command}"
-                               ) from None
+            raise MissingModel(
+                f"missing model {self.label}: {self.vehicle} {what} "
+                f"'{self.name}' is not shipped; make it with: {self.command}"
+            ) from None
 
 
 def sha256(path: Path) -> str:
@@ -78,8 +81,13 @@ def provenance(models) -> tuple[dict, list]:
         except MissingModel as exc:
             missing.append(exc)
             continue
-        found[m.key] = {"kind": m.kind, "vehicle": m.vehicle, "name": m.name,
-                        "file": str(p), "sha256": sha256(p)}
+        found[m.key] = {
+            "kind": m.kind,
+            "vehicle": m.vehicle,
+            "name": m.name,
+            "file": str(p),
+            "sha256": sha256(p),
+        }
         if m.options:
             found[m.key]["options"] = dict(m.options)
     return found, missing

@@ -35,20 +35,24 @@ class Setting:
 
     @property
     def name(self) -> str:
-        return (f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr_level:.0f} %"
-                + self._lag)
+        return (
+            f"{self.vehicle} · {self.task} · {self.dynamics} · DR {100 * self.dr_level:.0f} %"
+            + self._lag
+        )
 
     @property
     def brief(self) -> str:
         return f"{self.task}, {self.dynamics}, DR {100 * self.dr_level:.0f} %" + self._lag.replace(
-            " · ", ", ")
+            " · ", ", "
+        )
 
     @property
     def short(self) -> str:
         """File-name friendly name."""
         tau = self.motor_time_constant
-        return (f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr_level:.0f}"
-                + ("" if tau is None else f"-tau{1000 * tau:g}ms"))
+        return f"{self.vehicle}-{self.task}-{self.dynamics}-dr{100 * self.dr_level:.0f}" + (
+            "" if tau is None else f"-tau{1000 * tau:g}ms"
+        )
 
 
 @dataclass(frozen=True)
@@ -90,10 +94,12 @@ class Experiment:
         return out
 
 
-def gc(label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0,
-       **options) -> ModelRef:
-    return ModelRef(label, "gc", vehicle, name, task, dynamics, dr_level,
-                    tuple(sorted(options.items())))
+def gc(
+    label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0, **options
+) -> ModelRef:
+    return ModelRef(
+        label, "gc", vehicle, name, task, dynamics, dr_level, tuple(sorted(options.items()))
+    )
 
 
 def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0) -> ModelRef:
@@ -129,8 +135,12 @@ anti-windup)."""
 def tags(label: str) -> dict:
     """SPEC tags of a label 'GC-Opt-Liss-FF' -> controller, optimisation, data, reference."""
     parts = label.split("-")
-    return {"controller": parts[0], "optimisation": parts[1], "data": parts[2],
-            "reference": parts[3]}
+    return {
+        "controller": parts[0],
+        "optimisation": parts[1],
+        "data": parts[2],
+        "reference": parts[3],
+    }
 
 
 def _ablation() -> Experiment:
@@ -150,18 +160,27 @@ def _ablation() -> Experiment:
         ("RL-Opt-Liss-FF", "RL-Opt-Liss-None", "reference: FF vs None (RL, Opt, Liss)"),
         ("GC-Opt-Liss-FF", "GC-Opt-Liss-PID", "reference: FF vs PID (GC, Opt, Liss)"),
         ("GC-Opt-Liss-None", "GC-Opt-Liss-PID", "reference: None vs PID (GC, Opt, Liss)"),
-        ("GC-Opt-Liss-None", "GC-Opt-Liss-None-w0",
-         "None rates: derived vs zero (GC, Opt, Liss)"),
-        ("GC-Opt-Hover-None", "GC-Opt-Hover-None-w0",
-         "None rates: derived vs zero (GC, Opt, Hover)"),
+        ("GC-Opt-Liss-None", "GC-Opt-Liss-None-w0", "None rates: derived vs zero (GC, Opt, Liss)"),
+        (
+            "GC-Opt-Hover-None",
+            "GC-Opt-Hover-None-w0",
+            "None rates: derived vs zero (GC, Opt, Hover)",
+        ),
         ("GC-Opt-Liss-PID", "GC-Opt-Liss-PID-Authors", "PID: project vs authors' (GC, Opt, Liss)"),
-        ("GC-Opt-Hover-PID", "GC-Opt-Hover-PID-Authors",
-         "PID: project vs authors' (GC, Opt, Hover)"),
+        (
+            "GC-Opt-Hover-PID",
+            "GC-Opt-Hover-PID-Authors",
+            "PID: project vs authors' (GC, Opt, Hover)",
+        ),
     ]
-    comps = tuple(Comparison((by[a], c), (by[b], c), f"{what}, evaluated on {c.task}")
-                  for c in conds for a, b, what in pairs)
+    comps = tuple(
+        Comparison((by[a], c), (by[b], c), f"{what}, evaluated on {c.task}")
+        for c in conds
+        for a, b, what in pairs
+    )
     return Experiment(
-        "ablation", "Ablation (aerial manipulator)",
+        "ablation",
+        "Ablation (aerial manipulator)",
         "SPEC.md experiment 1: the twelve models evaluated on Lissajous and on Hover (aerial "
         "manipulator, end-effector tracked), plus each GC-Opt-*-None set with the authors' None "
         "rates (-w0: w_d = dw_d = 0; the project's None derives them from the feedback terms "
@@ -173,7 +192,10 @@ def _ablation() -> Experiment:
         "with anti-windup, |K_i int(e_p)| <= 0.5 g) is the more robust design: the authors' "
         "integrals keep growing while the wrench saturates (large initial errors, infeasible "
         "stretches of a Lissajous) and must unwind afterwards, which costs reward and can "
-        "diverge (compare the failures of the -Authors rows).", cells, comps)
+        "diverge (compare the failures of the -Authors rows).",
+        cells,
+        comps,
+    )
 
 
 # --------------------------------------------------------------------------- 2. best of the best
@@ -181,15 +203,20 @@ def _best() -> Experiment:
     cells, comps = [], []
     for vehicle in (QUAD, AM):
         c = Setting(vehicle, "lissajous")
-        r, g = rl("RL-Opt-Liss-FF", vehicle, "RL-Opt-Liss-FF"), gc("GC-Opt-Liss-FF", vehicle,
-                                                                    "GC-Opt-Liss-FF")
+        r, g = (
+            rl("RL-Opt-Liss-FF", vehicle, "RL-Opt-Liss-FF"),
+            gc("GC-Opt-Liss-FF", vehicle, "GC-Opt-Liss-FF"),
+        )
         cells += [(r, c), (g, c)]
         comps.append(Comparison((r, c), (g, c), f"RL vs GC (Opt, Liss, FF), {vehicle}"))
     return Experiment(
-        "best", "Best of the best",
+        "best",
+        "Best of the best",
         "SPEC.md experiment 2: RL-Opt-Liss-FF vs GC-Opt-Liss-FF on the quadrotor and the aerial "
         "manipulator, Lissajous: table, and position and yaw error over time (median, IQR).",
-        tuple(cells), tuple(comps))
+        tuple(cells),
+        tuple(comps),
+    )
 
 
 # --------------------------------------------------------------------------- 3./4. hover models
@@ -204,24 +231,30 @@ all with reference information None (GC = GC-Opt-Hover-None)."""
 
 def _hover_comparisons(c: Setting, suffix: str) -> tuple:
     ee, com, g = HOVER_MODELS
-    return (Comparison((ee, c), (g, c), f"RL-EE vs GC{suffix}"),
-            Comparison((com, c), (g, c), f"RL-COM vs GC{suffix}"),
-            Comparison((ee, c), (com, c), f"RL-EE vs RL-COM{suffix}"))
+    return (
+        Comparison((ee, c), (g, c), f"RL-EE vs GC{suffix}"),
+        Comparison((com, c), (g, c), f"RL-COM vs GC{suffix}"),
+        Comparison((ee, c), (com, c), f"RL-EE vs RL-COM{suffix}"),
+    )
 
 
 def _transient() -> Experiment:
     c = Setting(AM, "hover")
     return Experiment(
-        "transient", "Transient (hover)",
+        "transient",
+        "Transient (hover)",
         "SPEC.md experiment 3: RL-EE, RL-COM and GC on the aerial manipulator, hover goals: "
         "error over time (median, IQR).",
-        tuple((m, c) for m in HOVER_MODELS), _hover_comparisons(c, ", hover"))
+        tuple((m, c) for m in HOVER_MODELS),
+        _hover_comparisons(c, ", hover"),
+    )
 
 
 def _ball() -> Experiment:
     c = Setting(AM, "ball")
     return Experiment(
-        "ball", "Ball catching",
+        "ball",
+        "Ball catching",
         "SPEC.md experiment 4: every 2 s a ball is thrown from 2 m with horizontal velocity "
         "U[-1, 1] m/s per axis and crosses the catch height 0.5 m after the time-to-catch T; "
         "the crossing point is the goal from the throw on; a catch is the end-effector within "
@@ -236,7 +269,9 @@ def _ball() -> Experiment:
         "time is interpolated between control steps. The throws of evaluation e are the same "
         "for every T; the paired tests compare catches per evaluation, pooled over the four "
         "times-to-catch (pairs = (evaluation, T)).",
-        tuple((m, c) for m in HOVER_MODELS), _hover_comparisons(c, ""))
+        tuple((m, c) for m in HOVER_MODELS),
+        _hover_comparisons(c, ""),
+    )
 
 
 # --------------------------------------------------------------------------- 5./6. robustness
@@ -247,8 +282,13 @@ def _change_experiment(name, title, spec, models, eval_cond, train_cond_of, pair
         tc = train_cond_of(m)
         if tc != eval_cond:
             cells.append((m, tc))
-            comps.append(Comparison((m, eval_cond), (m, tc),
-                                    f"change of {m.label}: evaluation vs training conditions"))
+            comps.append(
+                Comparison(
+                    (m, eval_cond),
+                    (m, tc),
+                    f"change of {m.label}: evaluation vs training conditions",
+                )
+            )
     return Experiment(name, title, spec, tuple(cells), tuple(comps))
 
 
@@ -263,39 +303,56 @@ def _dr() -> Experiment:
     by = {m.label: m for m in models}
     for k in ("RL", "GC"):
         for p in (20, 40):
-            pairs.append((by[f"{k}-{p}"], by[f"{k}-0"], f"{k}: DR {p} % vs DR 0 % training, "
-                          "evaluated at DR 20 %"))
+            pairs.append(
+                (
+                    by[f"{k}-{p}"],
+                    by[f"{k}-0"],
+                    f"{k}: DR {p} % vs DR 0 % training, evaluated at DR 20 %",
+                )
+            )
     return _change_experiment(
-        "dr", "Domain randomisation",
+        "dr",
+        "Domain randomisation",
         "SPEC.md experiment 5: RL and GC (quadrotor, Opt-Liss-FF) optimised at DR 0, 20 and "
         "40 %, all evaluated on episodes drawn from the 20 % distribution; and each model's "
         "change from its training DR level to the 20 % evaluation.",
-        models, Setting(QUAD, "lissajous", dr_level=0.2),
-        lambda m: Setting(QUAD, "lissajous", dr_level=m.dr_level), pairs)
+        models,
+        Setting(QUAD, "lissajous", dr_level=0.2),
+        lambda m: Setting(QUAD, "lissajous", dr_level=m.dr_level),
+        pairs,
+    )
 
 
 def _dynamics_models() -> list:
     """RL-Simple, RL-Realistic, GC-Simple, GC-Realistic (quadrotor, Opt-Liss-FF)."""
-    return [rl("RL-Simple", QUAD, "RL-Opt-Liss-FF"),
-            rl("RL-Realistic", QUAD, "RL-Opt-Liss-FF-Realistic", dynamics="realistic"),
-            gc("GC-Simple", QUAD, "GC-Opt-Liss-FF"),
-            gc("GC-Realistic", QUAD, "GC-Opt-Liss-FF-Realistic", dynamics="realistic")]
+    return [
+        rl("RL-Simple", QUAD, "RL-Opt-Liss-FF"),
+        rl("RL-Realistic", QUAD, "RL-Opt-Liss-FF-Realistic", dynamics="realistic"),
+        gc("GC-Simple", QUAD, "GC-Opt-Liss-FF"),
+        gc("GC-Realistic", QUAD, "GC-Opt-Liss-FF-Realistic", dynamics="realistic"),
+    ]
 
 
 def _dynamics() -> Experiment:
     models = _dynamics_models()
     rs, rr, gs, gr = models
-    pairs = [(rs, gs, "RL vs GC, optimised under Simple, evaluated under Realistic"),
-             (rr, gr, "RL vs GC, optimised under Realistic, evaluated under Realistic"),
-             (rr, rs, "RL: Realistic vs Simple optimisation, evaluated under Realistic"),
-             (gr, gs, "GC: Realistic vs Simple optimisation, evaluated under Realistic")]
+    pairs = [
+        (rs, gs, "RL vs GC, optimised under Simple, evaluated under Realistic"),
+        (rr, gr, "RL vs GC, optimised under Realistic, evaluated under Realistic"),
+        (rr, rs, "RL: Realistic vs Simple optimisation, evaluated under Realistic"),
+        (gr, gs, "GC: Realistic vs Simple optimisation, evaluated under Realistic"),
+    ]
     return _change_experiment(
-        "dynamics", "Realistic dynamics",
+        "dynamics",
+        "Realistic dynamics",
         "SPEC.md experiment 6: RL and GC (quadrotor, Opt-Liss-FF) optimised under Simple or "
         "Realistic dynamics, all evaluated under Realistic dynamics; and each model's change "
         "from its training dynamics to Realistic.",
-        models, Setting(QUAD, "lissajous", "realistic"),
-        lambda m: Setting(QUAD, "lissajous", m.dynamics), pairs)
+        models,
+        Setting(QUAD, "lissajous", "realistic"),
+        lambda m: Setting(QUAD, "lissajous", m.dynamics),
+        pairs,
+    )
 
 
 LAGS = (0.0, 0.002, 0.005, 0.010, 0.017, 0.030)
@@ -306,11 +363,17 @@ def _lag() -> Experiment:
     rs, rr, gs, gr = _dynamics_models()
     models = [gs, rs, gr, rr, gc("GC-Man", QUAD, "GC-Man")]
     conds = [Setting(QUAD, "lissajous", "realistic", motor_time_constant=t) for t in LAGS]
-    comps = [Comparison((a, c), (b, c), f"{what}, {c.brief}") for c in conds
-             for a, b, what in ((rs, gs, "RL vs GC, optimised under Simple"),
-                                (rr, gr, "RL vs GC, optimised under Realistic"))]
+    comps = [
+        Comparison((a, c), (b, c), f"{what}, {c.brief}")
+        for c in conds
+        for a, b, what in (
+            (rs, gs, "RL vs GC, optimised under Simple"),
+            (rr, gr, "RL vs GC, optimised under Realistic"),
+        )
+    ]
     return Experiment(
-        "lag", "Motor-lag tolerance (a finding of experiment 6)",
+        "lag",
+        "Motor-lag tolerance (a finding of experiment 6)",
         "The study does not publish the rotor constants of its Realistic experiment. Every "
         "model of experiment 6 and GC-Man (quadrotor, Lissajous) is evaluated under Realistic "
         f"dynamics with the motor time constant tau_m in {', '.join(f'{1000 * t:g}' for t in LAGS)}"
@@ -319,11 +382,14 @@ def _lag() -> Experiment:
         "than 1 % of its episodes diverge. Whether any near-optimal Simple-tuned set survives "
         "the lag (3 tuning seeds x their 5 best trials): `bench/lag_robustness.py` -> "
         "[bench/results/lag_robustness.md](../../bench/results/lag_robustness.md).",
-        tuple((m, c) for c in conds for m in models), tuple(comps))
+        tuple((m, c) for c in conds for m in models),
+        tuple(comps),
+    )
 
 
-EXPERIMENTS = {e.name: e for e in (_ablation(), _best(), _transient(), _ball(), _dr(),
-                                   _dynamics(), _lag())}
+EXPERIMENTS = {
+    e.name: e for e in (_ablation(), _best(), _transient(), _ball(), _dr(), _dynamics(), _lag())
+}
 """The experiments by name, in SPEC.md's order."""
 
 

@@ -36,7 +36,8 @@ STATS_NOTE = (
     "adjusted over every comparison × measure of the experiment. A controller "
     f"*wins* a measure when Holm p < {ALPHA} and the whole CI is on its side (and the median "
     "agrees); *mixed* when the test rejects but the mean's CI or the median disagree; otherwise "
-    "*not significant*.")
+    "*not significant*."
+)
 
 
 THROWN_FROM = {"start": "the start position", "previous": "the previous crossing point"}
@@ -46,10 +47,15 @@ def _provenance(result, meta: dict) -> dict:
     o = result.options
     return meta | {
         "experiment": result.experiment.name,
-        "episodes": {"purpose": "eval", "seed": o.seed, "indices": f"0..{o.episodes - 1}",
-                     "steps": o.steps, "ball_evaluations": o.ball_evaluations,
-                     "times_to_catch": list(o.times_to_catch),
-                     "ball_throw_origin": o.ball_throw_origin},
+        "episodes": {
+            "purpose": "eval",
+            "seed": o.seed,
+            "indices": f"0..{o.episodes - 1}",
+            "steps": o.steps,
+            "ball_evaluations": o.ball_evaluations,
+            "times_to_catch": list(o.times_to_catch),
+            "ball_throw_origin": o.ball_throw_origin,
+        },
         "conditions": [c.name for c in result.experiment.conditions],
         "models": result.models,
         "missing": [str(m) for m in result.missing],
@@ -60,9 +66,11 @@ def _models_markdown(result, commit: str) -> str:
     lines = [f"Commit `{commit}`. Models used (file, SHA-256):", ""]
     for key, m in result.models.items():
         where = m["file"]
-        where = where[where.index("ros2_ws/"):] if "ros2_ws/" in where else where
-        lines.append(f"- {key.split('/')[1]} ({m['vehicle']}): `{m['kind']}` "
-                     f"**{m['name']}** (`{where}`), sha256 `{m['sha256'][:16]}`")
+        where = where[where.index("ros2_ws/") :] if "ros2_ws/" in where else where
+        lines.append(
+            f"- {key.split('/')[1]} ({m['vehicle']}): `{m['kind']}` "
+            f"**{m['name']}** (`{where}`), sha256 `{m['sha256'][:16]}`"
+        )
     for m in result.missing:
         lines.append(f"- **{m}**")
     return "\n".join(lines) + "\n"
@@ -96,45 +104,73 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
         rows = change_rows(result)
         if rows:
             write_csv(rows, d / "change.csv")
-            figs.append(figures.change(rows, d / "change.png", f"{exp.title}: training → "
-                                       f"evaluation conditions\n({exp.cells[0][1].name})"))
-        change = ("#### Change between training and evaluation conditions\n\n"
-                  + change_markdown(rows) + "\n")
+            figs.append(
+                figures.change(
+                    rows,
+                    d / "change.png",
+                    f"{exp.title}: training → evaluation conditions\n({exp.cells[0][1].name})",
+                )
+            )
+        change = (
+            "#### Change between training and evaluation conditions\n\n"
+            + change_markdown(rows)
+            + "\n"
+        )
     if exp.name == "ball" and result.approach:
-        change = ("#### How each controller flies to the crossing point\n\n"
-                  "e = the end-effector's remaining way to the crossing point along the line "
-                  "from where it was at the throw, over that distance: 1 at the throw, 0 on "
-                  "the goal, negative past it (overshoot); medians over the throws of T = "
-                  "1.53 s at least 0.2 m long. A ball is caught when |e| × distance ≤ 0.04 m "
-                  "at T: a controller that overshoots at one T and has settled at a later one "
-                  "gives a non-monotone success curve.\n\n" + approach_markdown(result) + "\n")
+        change = (
+            "#### How each controller flies to the crossing point\n\n"
+            "e = the end-effector's remaining way to the crossing point along the line "
+            "from where it was at the throw, over that distance: 1 at the throw, 0 on "
+            "the goal, negative past it (overshoot); medians over the throws of T = "
+            "1.53 s at least 0.2 m long. A ball is caught when |e| × distance ≤ 0.04 m "
+            "at T: a controller that overshoots at one T and has settled at a later one "
+            "gives a non-monotone success curve.\n\n" + approach_markdown(result) + "\n"
+        )
     if exp.name == "best":
-        change = ("#### Where the reward goes: its terms at both tolerances\n\n"
-                  "Mean per-step value of each term of r/dt (15 exp(-|e_p|²/δ_p), −4 |e_ψ|, "
-                  "−0.05 |e_v|, −0.01 |e_ω|) over the episodes; the sum is the reward of the "
-                  "flown steps. The aerial manipulator tracks its end-effector, 0.16 m from the "
-                  "COM, so a yaw error e_ψ alone moves it by up to 0.16 m × e_ψ: compare its "
-                  "tracking term at δ_p 0.1 and 0.8 with the quadrotor's.\n\n"
-                  + terms_markdown(result) + "\n")
+        change = (
+            "#### Where the reward goes: its terms at both tolerances\n\n"
+            "Mean per-step value of each term of r/dt (15 exp(-|e_p|²/δ_p), −4 |e_ψ|, "
+            "−0.05 |e_v|, −0.01 |e_ω|) over the episodes; the sum is the reward of the "
+            "flown steps. The aerial manipulator tracks its end-effector, 0.16 m from the "
+            "COM, so a yaw error e_ψ alone moves it by up to 0.16 m × e_ψ: compare its "
+            "tracking term at δ_p 0.1 and 0.8 with the quadrotor's.\n\n"
+            + terms_markdown(result)
+            + "\n"
+        )
     if exp.name == "lag":
         rows = lag_rows(result)
         if rows:
             write_csv(rows, d / "lag.csv")
             figs.append(figures.lag_tolerance(rows, d / "lag_tolerance.png"))
-        change = (f"#### Mean reward (diverged episodes of {result.options.episodes}) against the "
-                  "motor lag\n\n"
-                  + lag_markdown(rows) + "\n" + "\n".join(f"- {s}" for s in lag_sentences(rows))
-                  + "\n")
-    parts = [f"## {number}. {exp.title}\n", exp.spec + "\n", _models_markdown(result, commit),
-             "#### Table\n", table, change]
+        change = (
+            f"#### Mean reward (diverged episodes of {result.options.episodes}) against the "
+            "motor lag\n\n"
+            + lag_markdown(rows)
+            + "\n"
+            + "\n".join(f"- {s}" for s in lag_sentences(rows))
+            + "\n"
+        )
+    parts = [
+        f"## {number}. {exp.title}\n",
+        exp.spec + "\n",
+        _models_markdown(result, commit),
+        "#### Table\n",
+        table,
+        change,
+    ]
     for f in figs:
         if f is not None:
             parts.append(f"![{exp.title}]({exp.name}/{f.name})\n")
     parts += ["#### What the numbers say\n"]
     parts += [f"- {s}" for s in sentences(result)]
-    parts += ["", "<details><summary>Paired tests</summary>\n", tests_markdown(result),
-              "</details>\n", f"Files: [`{exp.name}/`]({exp.name}/) (table.md, table.csv, "
-              "stats.csv, metrics.csv, provenance.json).\n"]
+    parts += [
+        "",
+        "<details><summary>Paired tests</summary>\n",
+        tests_markdown(result),
+        "</details>\n",
+        f"Files: [`{exp.name}/`]({exp.name}/) (table.md, table.csv, "
+        "stats.csv, metrics.csv, provenance.json).\n",
+    ]
     section = "\n".join(parts)
     (d / "README.md").write_text(section.replace(f"({exp.name}/", "(") + "\n" + STATS_NOTE + "\n")
     return section
@@ -173,10 +209,22 @@ def write_report(results, sections, out: Path, meta: dict, wall_s: float, comman
         "",
     ]
     if missing:
-        head += ["**Missing models** (run with `--skip-missing`: their rows and comparisons are "
-                 "left out, nothing else changes):", ""] + [f"- {m}" for m in missing] + [""]
-    head += ["Contents: " + ", ".join(f"[{i}. {r.experiment.title}](#{_slug(i, r)})"
-                                      for i, r in enumerate(results, 1)), ""]
+        head += (
+            [
+                "**Missing models** (run with `--skip-missing`: their rows and comparisons are "
+                "left out, nothing else changes):",
+                "",
+            ]
+            + [f"- {m}" for m in missing]
+            + [""]
+        )
+    head += [
+        "Contents: "
+        + ", ".join(
+            f"[{i}. {r.experiment.title}](#{_slug(i, r)})" for i, r in enumerate(results, 1)
+        ),
+        "",
+    ]
     (out / "README.md").write_text("\n".join(head) + "\n" + "\n".join(sections))
     return out / "README.md"
 

@@ -51,7 +51,7 @@ class RunOptions:
         for name in ("episodes", "steps", "ball_evaluations"):
             if getattr(self, name) < 1:
                 raise ValueError(f"{name} must be >= 1, got {getattr(self, name)}")
-        ObjectiveConfig(delta_p=self.delta_p)          # validates it
+        ObjectiveConfig(delta_p=self.delta_p)  # validates it
 
 
 @dataclass
@@ -94,26 +94,45 @@ class ExperimentEvaluator:
         return self._vehicles[name]
 
     def controller(self, model):
-        return build_controller(model.kind, model.name, self.vehicle(model.vehicle),
-                                device=self.options.device, **dict(model.options))
+        return build_controller(
+            model.kind,
+            model.name,
+            self.vehicle(model.vehicle),
+            device=self.options.device,
+            **dict(model.options),
+        )
 
     def condition(self, setting: Setting) -> Condition:
         """The evaluation Condition of a tracking setting: this run's 'eval' episodes, scored at
         delta_p and at AUTHORS_DELTA_P, with the reward's terms."""
         o = self.options
         vehicle = self.vehicle(setting.vehicle)
-        if setting.motor_time_constant is not None:   # the simulated motors only
+        if setting.motor_time_constant is not None:  # the simulated motors only
             vehicle = dataclasses.replace(vehicle, motor_time_constant=setting.motor_time_constant)
-        return Condition(vehicle, setting.task, setting.dynamics, setting.dr_level, "eval",
-                         o.seed, o.episodes, o.steps, objective=ObjectiveConfig(delta_p=o.delta_p),
-                         also_delta_p=(AUTHORS_DELTA_P,), keep_terms=True, device=o.device)
+        return Condition(
+            vehicle,
+            setting.task,
+            setting.dynamics,
+            setting.dr_level,
+            "eval",
+            o.seed,
+            o.episodes,
+            o.steps,
+            objective=ObjectiveConfig(delta_p=o.delta_p),
+            also_delta_p=(AUTHORS_DELTA_P,),
+            keep_terms=True,
+            device=o.device,
+        )
 
     def metrics(self, model, cond: Setting) -> EpisodeMetrics:
         key = (model.kind, model.vehicle, model.name, model.options, cond)
         if key not in self._cache:
-            result = evaluate(self.controller(model), self.condition(cond), keep_history=True,
-                              progress=self._bar(f"{model.label} @ {cond.name}",
-                                                 self.options.steps))
+            result = evaluate(
+                self.controller(model),
+                self.condition(cond),
+                keep_history=True,
+                progress=self._bar(f"{model.label} @ {cond.name}", self.options.steps),
+            )
             self._close()
             self._cache[key] = result.metrics
             self.rollouts += 1
@@ -126,9 +145,15 @@ class ExperimentEvaluator:
 
             o = self.options
             self._cache[key] = evaluate_ball(
-                self.controller(model), self.vehicle(cond.vehicle), o.times_to_catch,
-                o.ball_evaluations, o.seed, device=o.device, throw_origin=o.ball_throw_origin,
-                progress=self._bar(f"{model.label} @ ball", None))
+                self.controller(model),
+                self.vehicle(cond.vehicle),
+                o.times_to_catch,
+                o.ball_evaluations,
+                o.seed,
+                device=o.device,
+                throw_origin=o.ball_throw_origin,
+                progress=self._bar(f"{model.label} @ ball", None),
+            )
             self._close()
             self.rollouts += 1
         return self._cache[key]
@@ -140,8 +165,14 @@ class ExperimentEvaluator:
 
             o = self.options
             times, paths, throws = fly_ball(
-                self.controller(model), self.vehicle(cond.vehicle), [APPROACH_T],
-                o.ball_evaluations, o.seed, device=o.device, throw_origin=o.ball_throw_origin)
+                self.controller(model),
+                self.vehicle(cond.vehicle),
+                [APPROACH_T],
+                o.ball_evaluations,
+                o.seed,
+                device=o.device,
+                throw_origin=o.ball_throw_origin,
+            )
             self._cache[key] = along_track(times, paths[0], throws[0])
             self.rollouts += 1
         return self._cache[key]
@@ -159,6 +190,7 @@ class ExperimentEvaluator:
             if self._active.total is None:
                 self._active.total = n
             self._active.update(1)
+
         return update
 
     def _close(self):
@@ -175,7 +207,7 @@ def per_episode(result: ExperimentResult, cell, measure: str) -> np.ndarray:
         per_t = result.ball[model.key]
         return np.concatenate([per_t[t].sum(1).astype(np.float64) for t in sorted(per_t)])
     metrics = result.metrics[(model.key, cond)]
-    if measure in RMSE_KEYS:   # a failed episode's RMSE is undefined: its pairs are left out
+    if measure in RMSE_KEYS:  # a failed episode's RMSE is undefined: its pairs are left out
         return reported_rmse(metrics, measure).numpy()
     return getattr(metrics, measure).double().cpu().numpy()
 
@@ -204,7 +236,7 @@ def run_experiment(exp: Experiment, evaluator: ExperimentEvaluator) -> Experimen
             b = per_episode(res, comp.b, measure)
             rng = comparison_rng(evaluator.options.seed, f"{exp.name}/{comp.what}/{measure}")
             names = [m.label for m, _ in (comp.a, comp.b)]
-            if comp.a[0] == comp.b[0]:   # a change of one model between two conditions
+            if comp.a[0] == comp.b[0]:  # a change of one model between two conditions
                 names = [f"{m.label} ({c.brief})" for m, c in (comp.a, comp.b)]
             t = paired_test(*names, measure, a, b, rng)
             tests.append((comp, measure, t))

@@ -27,8 +27,12 @@ MEASURES = {"reward": True, "pos_rmse": False, "yaw_rmse": False, "catches": Tru
 """Measure -> higher is better ('catches': balls caught per ball-catching evaluation)."""
 TRACKING_MEASURES = ("reward", "pos_rmse", "yaw_rmse")
 UNITS = {"reward": "", "pos_rmse": " m", "yaw_rmse": " rad", "catches": " balls"}
-NAMES = {"reward": "reward", "pos_rmse": "position RMSE", "yaw_rmse": "yaw RMSE",
-         "catches": "catches per evaluation"}
+NAMES = {
+    "reward": "reward",
+    "pos_rmse": "position RMSE",
+    "yaw_rmse": "yaw RMSE",
+    "catches": "catches per evaluation",
+}
 
 
 def wilcoxon_signed_rank(d) -> float:
@@ -43,15 +47,23 @@ def wilcoxon_signed_rank(d) -> float:
     return float(p) if math.isfinite(p) else 1.0
 
 
-def bootstrap_mean_ci(d, rng: np.random.Generator, n_boot: int = BOOTSTRAP,
-                      level: float = 0.95) -> tuple[float, float]:
+def bootstrap_mean_ci(
+    d, rng: np.random.Generator, n_boot: int = BOOTSTRAP, level: float = 0.95
+) -> tuple[float, float]:
     """Percentile bootstrap CI of the mean of d (resampling the paired episodes;
     scipy.stats.bootstrap); a single value is its own interval."""
     d = np.asarray(d, dtype=np.float64)
     if d.size < 2:
         return float(d.mean()), float(d.mean())
-    ci = scipy.stats.bootstrap((d,), np.mean, n_resamples=n_boot, confidence_level=level,
-                               method="percentile", vectorized=True, rng=rng).confidence_interval
+    ci = scipy.stats.bootstrap(
+        (d,),
+        np.mean,
+        n_resamples=n_boot,
+        confidence_level=level,
+        method="percentile",
+        vectorized=True,
+        rng=rng,
+    ).confidence_interval
     return float(ci.low), float(ci.high)
 
 
@@ -61,7 +73,7 @@ def wilson(successes: int, n: int, level: float = 0.95) -> tuple[float, float]:
     if n == 0:
         return (0.0, 1.0)
     ci = scipy.stats.binomtest(int(successes), int(n)).proportion_ci(level, method="wilson")
-    p = successes / n   # rounding alone can put a bound 1e-16 inside p at k = n
+    p = successes / n  # rounding alone can put a bound 1e-16 inside p at k = n
     return (max(0.0, min(p, float(ci.low))), min(1.0, max(p, float(ci.high))))
 
 
@@ -115,8 +127,16 @@ def paired_test(a_name: str, b_name: str, measure: str, a, b, rng: np.random.Gen
     d = d[~np.isnan(d)]
     if d.size == 0:
         return Test(a_name, b_name, measure, 0, math.nan, (math.nan, math.nan), math.nan, 1.0)
-    return Test(a_name, b_name, measure, int(d.size), float(d.mean()),
-                bootstrap_mean_ci(d, rng), float(np.median(d)), wilcoxon_signed_rank(d))
+    return Test(
+        a_name,
+        b_name,
+        measure,
+        int(d.size),
+        float(d.mean()),
+        bootstrap_mean_ci(d, rng),
+        float(np.median(d)),
+        wilcoxon_signed_rank(d),
+    )
 
 
 def holm(tests: list) -> list:
@@ -142,10 +162,13 @@ def describe(t: Test) -> str:
         win, lose, s = (t.a, t.b, 1.0) if v == "a" else (t.b, t.a, -1.0)
         lo, hi = sorted((s * t.ci[0], s * t.ci[1]))
         more = "higher" if MEASURES[t.measure] else "lower"
-        return (f"{win} beats {lose} on {name}: {s * t.mean_diff:.3g}{unit} {more} on average "
-                f"[95 % CI {lo:.3g}, {hi:.3g}], Holm {format_p(t.p_adj)}")
+        return (
+            f"{win} beats {lose} on {name}: {s * t.mean_diff:.3g}{unit} {more} on average "
+            f"[95 % CI {lo:.3g}, {hi:.3g}], Holm {format_p(t.p_adj)}"
+        )
     diff = f"mean advantage of {t.a} {t.mean_diff:+.3g}{unit} [{t.ci[0]:+.3g}, {t.ci[1]:+.3g}]"
     if v == "mixed":
-        return (f"{name}: mixed ({diff}, median {t.median_diff:+.3g}{unit}, "
-                f"Holm {format_p(t.p_adj)})")
+        return (
+            f"{name}: mixed ({diff}, median {t.median_diff:+.3g}{unit}, Holm {format_p(t.p_adj)})"
+        )
     return f"{name}: no significant difference ({diff}, Holm {format_p(t.p_adj)})"

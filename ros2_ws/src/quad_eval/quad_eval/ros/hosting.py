@@ -27,22 +27,29 @@ NODE_MODULES = {
     "controller_node": "quad_sim.ros.controller_node",
 }
 """Node name -> its module (runnable as `python -m MODULE`)."""
-NODE_CLASSES = {"sim_node": "SimNode", "trajectory_node": "TrajectoryNode",
-                "ball_node": "BallNode", "recorder_node": "RecorderNode", "gc_node": "GcNode",
-                "policy_node": "PolicyNode", "controller_node": "FactoryControllerNode"}
+NODE_CLASSES = {
+    "sim_node": "SimNode",
+    "trajectory_node": "TrajectoryNode",
+    "ball_node": "BallNode",
+    "recorder_node": "RecorderNode",
+    "gc_node": "GcNode",
+    "policy_node": "PolicyNode",
+    "controller_node": "FactoryControllerNode",
+}
 """Node name -> its class in NODE_MODULES[name] (in-process hosting)."""
 
 
 class ProcessHost:
     """Each node a child process (python -m MODULE --ros-args ...), logs in runs/<name>/logs."""
 
-    def __init__(self, run_dir: Path, namespace: str, env: dict | None = None,
-                 remaps: tuple = ()):
+    def __init__(self, run_dir: Path, namespace: str, env: dict | None = None, remaps: tuple = ()):
         self.run_dir, self.namespace = run_dir, namespace
         (run_dir / "logs").mkdir(parents=True, exist_ok=True)
         (run_dir / "params").mkdir(parents=True, exist_ok=True)
-        self.env = node_environment(dict(os.environ if env is None else env,
-                                         **{OWNER_ENV: str(os.getpid())}), run_dir / "params")
+        self.env = node_environment(
+            dict(os.environ if env is None else env, **{OWNER_ENV: str(os.getpid())}),
+            run_dir / "params",
+        )
         self.remaps = list(remaps)
         self.procs: dict[str, subprocess.Popen] = {}
 
@@ -50,18 +57,33 @@ class ProcessHost:
         pfile = self.run_dir / "params" / f"{name}.yaml"
         pfile.write_text(yaml.safe_dump({"/**": {"ros__parameters": params}}))
         log = open(self.run_dir / "logs" / f"{name}.log", "w")
-        cmd = [sys.executable, "-m", NODE_MODULES[name], "--ros-args", "-r",
-               f"__ns:={self.namespace}", *[a for r in self.remaps for a in ("-r", r)],
-               "--params-file", str(pfile)]
-        self.procs[name] = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT,
-                                            env=self.env, preexec_fn=child_preexec(os.getpid()))
+        cmd = [
+            sys.executable,
+            "-m",
+            NODE_MODULES[name],
+            "--ros-args",
+            "-r",
+            f"__ns:={self.namespace}",
+            *[a for r in self.remaps for a in ("-r", r)],
+            "--params-file",
+            str(pfile),
+        ]
+        self.procs[name] = subprocess.Popen(
+            cmd,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            env=self.env,
+            preexec_fn=child_preexec(os.getpid()),
+        )
 
     def check(self, during: str):
         for name, p in self.procs.items():
             code = p.poll()
             if code is not None:
-                raise BenchmarkError(f"node '{name}' (pid {p.pid}) exited with code {code} "
-                                     f"{during}; last log lines:\n{self.tail(name)}")
+                raise BenchmarkError(
+                    f"node '{name}' (pid {p.pid}) exited with code {code} "
+                    f"{during}; last log lines:\n{self.tail(name)}"
+                )
 
     def alive(self, name: str) -> bool:
         p = self.procs.get(name)
@@ -110,8 +132,12 @@ class InProcessHost:
         overrides = [Parameter(k, value=v) for k, v in params.items()]
         cli = ["--ros-args", *[a for r in self.remaps for a in ("-r", r)]] if self.remaps else None
         try:
-            node = getattr(module, cls)(namespace=self.namespace, parameter_overrides=overrides,
-                                        context=self.context, cli_args=cli)
+            node = getattr(module, cls)(
+                namespace=self.namespace,
+                parameter_overrides=overrides,
+                context=self.context,
+                cli_args=cli,
+            )
         except Exception as exc:
             raise BenchmarkError(f"node '{name}' failed to start: {exc}") from None
         self.nodes[name] = node

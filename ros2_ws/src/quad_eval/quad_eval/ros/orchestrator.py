@@ -53,8 +53,7 @@ class Orchestrator:
         SIGTERM are the benchmark's to handle), one executor, and the 'benchmark' node on it."""
         rclpy.init(domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         executor = make_executor()
-        node = rclpy.create_node("benchmark", namespace=namespace,
-                                 start_parameter_services=False)
+        node = rclpy.create_node("benchmark", namespace=namespace, start_parameter_services=False)
         executor.add_node(node)
         return cls(node, executor, namespace, run_id)
 
@@ -69,11 +68,14 @@ class Orchestrator:
         self.reset = self.node.create_client(Trigger, f"{ns}/reset")
         self.node.create_subscription(String, f"{ns}/episode", self._on_episode, EVENT_QOS)
         self.node.create_subscription(String, f"{ns}/events", self._on_event, EVENT_QOS)
-        self.node.create_subscription(MultiDOFJointTrajectory, f"{ns}/reference",
-                                      self._on_reference, NEWEST_QOS, raw=True)
+        self.node.create_subscription(
+            MultiDOFJointTrajectory, f"{ns}/reference", self._on_reference, NEWEST_QOS, raw=True
+        )
         self.cmd_topic = f"{ns}/cmd_wrench"
-        self.recorder = {w: self.node.create_client(Trigger, f"{ns}/recorder_node/{w}")
-                         for w in ("status", "close")}
+        self.recorder = {
+            w: self.node.create_client(Trigger, f"{ns}/recorder_node/{w}")
+            for w in ("status", "close")
+        }
 
     def _on_reference(self, data: bytes):
         self.reference_ns = max(self.reference_ns, cdr_stamp_ns(data))
@@ -96,12 +98,15 @@ class Orchestrator:
                 f"foreign episode event on {self.namespace.rstrip('/')}/episode from run "
                 f"'{other.get('run_id', '')}' (this run is '{self.run_id}'): another simulator "
                 "shares this ROS domain and namespace, so commands and episodes would mix; use "
-                "the default isolated domain or another --domain-id / --namespace")
+                "the default isolated domain or another --domain-id / --namespace"
+            )
 
     def command_publishers(self) -> list[str]:
         """Fully qualified names of the nodes publishing `cmd_wrench` (as discovered so far)."""
-        return sorted(f"{i.node_namespace.rstrip('/')}/{i.node_name}"
-                      for i in self.node.get_publishers_info_by_topic(self.cmd_topic))
+        return sorted(
+            f"{i.node_namespace.rstrip('/')}/{i.node_name}"
+            for i in self.node.get_publishers_info_by_topic(self.cmd_topic)
+        )
 
     def check_commanders(self, controller: str):
         """Refuse any publisher of `cmd_wrench` but the controller node `controller` (once)."""
@@ -113,7 +118,8 @@ class Orchestrator:
             raise BenchmarkError(
                 f"foreign publisher on {self.cmd_topic}: {', '.join(names)} (the controller is "
                 f"{own}): another process could fly the vehicle; stop it, or use the default "
-                "isolated domain or another --domain-id / --namespace")
+                "isolated domain or another --domain-id / --namespace"
+            )
 
     def wait_sole_commander(self, host, controller: str, timeout: float):
         """Wait until the controller node is the only publisher of `cmd_wrench` (a controller
@@ -180,7 +186,8 @@ class Orchestrator:
                     raise BenchmarkError(
                         f"{p} simulators publish {topic}: another run shares this ROS domain "
                         "and namespace; use the default isolated domain or another "
-                        "--domain-id / --namespace")
+                        "--domain-id / --namespace"
+                    )
                 if p < pubs or s < subs:
                     missing.append(f"{topic} ({p}/{pubs} publishers, {s}/{subs} subscribers)")
             if not missing:
@@ -205,8 +212,10 @@ class Orchestrator:
         recorder), so that no command of the first episode is lost to discovery."""
         deadline = time.monotonic() + timeout
         seen = len(self.events)
-        while not any(e.get("kind") == "controller_ready" and e.get("node") == node
-                      for e in self.events[seen:]):
+        while not any(
+            e.get("kind") == "controller_ready" and e.get("node") == node
+            for e in self.events[seen:]
+        ):
             host.check(f"while waiting for {node} to be ready")
             if time.monotonic() > deadline:
                 raise BenchmarkError(f"{node} not ready within {timeout} s")
@@ -247,7 +256,8 @@ class Orchestrator:
                         f"episode {params.get('episode_index')} ({params.get('label')}) did not "
                         f"end within {timeout:g} s (--episode-timeout; default (steps + 1) x "
                         "--timeout + 30 s in lockstep) although the simulator's per-step "
-                        "watchdog did not fire")
+                        "watchdog did not fire"
+                    )
         self.check_commanders(controller)
         end = self.ends[eid]
         if end.get("status") == "aborted":
@@ -270,5 +280,4 @@ def _in_process_failure(exc: Exception) -> str:
     frames = traceback.extract_tb(exc.__traceback__)
     ours = [f for f in frames if "/rclpy/" not in f.filename] or frames
     where = f" at {Path(ours[-1].filename).name}:{ours[-1].lineno}" if ours else ""
-    return (f"a node in this process (--single-process) raised {type(exc).__name__}: {exc}"
-            f"{where}")
+    return f"a node in this process (--single-process) raised {type(exc).__name__}: {exc}{where}"

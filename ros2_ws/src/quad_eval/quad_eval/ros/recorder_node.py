@@ -40,11 +40,21 @@ def _json_check(v):
 
 
 PARAMS = [
-    Param("bag", "", "output bag directory (must not exist)",
-          lambda v: None if v else "is required (output bag directory)", read_only=True),
+    Param(
+        "bag",
+        "",
+        "output bag directory (must not exist)",
+        lambda v: None if v else "is required (output bag directory)",
+        read_only=True,
+    ),
     Param("storage", "mcap", "bag storage: mcap | sqlite3", one_of(*STORAGES), read_only=True),
-    Param("topics", list(TOPIC_TYPES), "topics to record (relative names resolve in the "
-          "namespace); each must be an interface topic", read_only=True),
+    Param(
+        "topics",
+        list(TOPIC_TYPES),
+        "topics to record (relative names resolve in the "
+        "namespace); each must be an interface topic",
+        read_only=True,
+    ),
     Param("metadata", "{}", "run metadata (JSON) stored in the bag", _json_check, read_only=True),
     Param("flush_period", 1.0, "seconds between flushes of the bag file", positive),
 ]
@@ -57,16 +67,18 @@ class RecorderNode(Node):
         get = lambda n: self.get_parameter(n).value  # noqa: E731
         unknown = [t for t in get("topics") if t not in TOPIC_TYPES]
         if unknown:
-            raise StartupError(f"cannot record unknown topic(s) {unknown}; "
-                               f"known: {sorted(TOPIC_TYPES)}")
+            raise StartupError(
+                f"cannot record unknown topic(s) {unknown}; known: {sorted(TOPIC_TYPES)}"
+            )
         ns = self.get_namespace()
         metadata = json.loads(get("metadata"))
         try:
             self.bag = BagWriter(get("bag"), get("storage"), metadata)
         except Exception as exc:
             raise StartupError(f"cannot create bag '{get('bag')}': {exc}") from None
-        self.bag.write_string(resolve(ns, RUN_METADATA_TOPIC), time.time_ns(),
-                              json.dumps(metadata, default=str))
+        self.bag.write_string(
+            resolve(ns, RUN_METADATA_TOPIC), time.time_ns(), json.dumps(metadata, default=str)
+        )
         self.counts = {}
         self.episode_topic = resolve(ns, "episode")
         self.odom_topic = resolve(ns, "odom")
@@ -79,16 +91,24 @@ class RecorderNode(Node):
             msgtype = TOPIC_TYPES[name]
             self.bag.add_topic(topic, msgtype)
             self.counts[topic] = 0
-            qos = (EVENT_QOS if name in ("episode", "events") else
-                   LATCHED_MARKER_QOS if name == "reference_markers" else
-                   MARKER_QOS if name.endswith("markers") else STATE_QOS)
-            self.create_subscription(_import_type(msgtype), topic, self._writer_for(topic), qos,
-                                     raw=True)
+            qos = (
+                EVENT_QOS
+                if name in ("episode", "events")
+                else LATCHED_MARKER_QOS
+                if name == "reference_markers"
+                else MARKER_QOS
+                if name.endswith("markers")
+                else STATE_QOS
+            )
+            self.create_subscription(
+                _import_type(msgtype), topic, self._writer_for(topic), qos, raw=True
+            )
         self.create_timer(get("flush_period"), self._flush)
         self.create_service(Trigger, "~/status", self._on_status)
         self.create_service(Trigger, "~/close", self._on_close)
-        self.get_logger().info(f"recording {len(self.counts)} topics to {self.bag.path} "
-                               f"({self.bag.storage})")
+        self.get_logger().info(
+            f"recording {len(self.counts)} topics to {self.bag.path} ({self.bag.storage})"
+        )
 
     def _writer_for(self, topic: str):
         write = self.bag.write_raw
@@ -106,6 +126,7 @@ class RecorderNode(Node):
                 self.bag.flush()  # an episode is complete: make it durable
                 event = json.loads(_cdr_string(data))
                 self.last_end_id = max(self.last_end_id, int(event["episode_id"]))
+
         return callback
 
     def _flush(self):
@@ -113,8 +134,12 @@ class RecorderNode(Node):
             self.bag.flush()
 
     def progress(self) -> dict:
-        return {"last_end_id": self.last_end_id, "odom_ns": self.odom_ns,
-                "messages": sum(self.counts.values()), "closed": self.bag.closed}
+        return {
+            "last_end_id": self.last_end_id,
+            "odom_ns": self.odom_ns,
+            "messages": sum(self.counts.values()),
+            "closed": self.bag.closed,
+        }
 
     def _on_status(self, request, response):
         response.success, response.message = True, json.dumps(self.progress())
@@ -123,8 +148,9 @@ class RecorderNode(Node):
     def _on_close(self, request, response):
         if not self.bag.closed:
             self.bag.close()
-            self.get_logger().info(f"bag closed on request: {self.bag.path} "
-                                   f"({sum(self.counts.values())} messages)")
+            self.get_logger().info(
+                f"bag closed on request: {self.bag.path} ({sum(self.counts.values())} messages)"
+            )
         response.success, response.message = True, json.dumps(self.progress())
         return response
 
@@ -132,8 +158,7 @@ class RecorderNode(Node):
         bag = getattr(self, "bag", None)
         if bag is not None and not bag.closed:
             bag.close()
-            self.get_logger().info(f"bag closed: {bag.path} ({sum(self.counts.values())} "
-                                   "messages)")
+            self.get_logger().info(f"bag closed: {bag.path} ({sum(self.counts.values())} messages)")
         super().destroy_node()
 
 
@@ -147,7 +172,7 @@ def cdr_stamp_ns(data: bytes) -> int:
 def _cdr_string(data: bytes) -> str:
     """The text of a serialized std_msgs/String (CDR: encapsulation, uint32 length incl. NUL)."""
     (n,) = struct.unpack_from("<I" if data[1] & 1 else ">I", data, 4)
-    return data[8:8 + n - 1].decode()
+    return data[8 : 8 + n - 1].decode()
 
 
 def main(args=None):

@@ -13,10 +13,20 @@ DEFAULT_GAINS = "GC-Opt-Liss-FF"
 
 class GcNode(ControllerNode):
     extra_params = [
-        Param("gains", DEFAULT_GAINS, "gain set: shipped NAME or YAML file",
-              lambda v: None if v else "must name a gain set or a YAML file", read_only=True),
-        Param("mode", "", "reference information: '' (the gain set's), ff, none, pid",
-              one_of("", "ff", "none", "pid"), read_only=True),
+        Param(
+            "gains",
+            DEFAULT_GAINS,
+            "gain set: shipped NAME or YAML file",
+            lambda v: None if v else "must name a gain set or a YAML file",
+            read_only=True,
+        ),
+        Param(
+            "mode",
+            "",
+            "reference information: '' (the gain set's), ff, none, pid",
+            one_of("", "ff", "none", "pid"),
+            read_only=True,
+        ),
     ]
 
     def __init__(self, **kwargs):
@@ -27,10 +37,15 @@ class GcNode(ControllerNode):
         from quad_gc.gains import load_gains
 
         gains = load_gains(values["gains"], vehicle.name)
-        controller = GeometricController(gains, vehicle, mode=values["mode"] or None, dtype=dtype,
-                                         horizon=self.horizon)
-        return controller, {"kind": "gc", "source": values["gains"], "name": gains.name,
-                            "mode": controller.mode}
+        controller = GeometricController(
+            gains, vehicle, mode=values["mode"] or None, dtype=dtype, horizon=self.horizon
+        )
+        return controller, {
+            "kind": "gc",
+            "source": values["gains"],
+            "name": gains.name,
+            "mode": controller.mode,
+        }
 
 
 def main(args=None):

@@ -38,8 +38,10 @@ class BallNode(TrajectoryNode):
     def episode_started(self, data: dict):
         config = parse_task(data["task"])
         if config is None:
-            self.get_logger().error(f"ball_node: task '{data['task']}' is not a ball-catching "
-                                    "task (ball-<T>): no ball published")
+            self.get_logger().error(
+                f"ball_node: task '{data['task']}' is not a ball-catching "
+                "task (ball-<T>): no ball published"
+            )
             self.throws = None
             return
         self.throws = make_throws(config, data["seed"], [data["index"]], data["purpose"])
@@ -49,13 +51,30 @@ class BallNode(TrajectoryNode):
             return
         pos, vel, j = self.throws.ball_at(k * self.control_dt)
         msg = Odometry()
-        fill_odometry(msg, stamp, BALL_FRAME, pos[0].tolist(), (0.0, 0.0, 0.0, 1.0),
-                      vel[0].tolist(), (0.0, 0.0, 0.0))
+        fill_odometry(
+            msg,
+            stamp,
+            BALL_FRAME,
+            pos[0].tolist(),
+            (0.0, 0.0, 0.0, 1.0),
+            vel[0].tolist(),
+            (0.0, 0.0, 0.0),
+        )
         self.pub_ball.publish(msg)
-        self.pub_markers.publish(MarkerArray(markers=[
-            _sphere(stamp, "ball", pos[0], BALL_DIAMETER, (0.9, 0.1, 0.1)),
-            _sphere(stamp, "catch_point", self.throws.crossing_w[0, j],
-                    2 * self.throws.config.catch_radius, (0.1, 0.8, 0.1))]))
+        self.pub_markers.publish(
+            MarkerArray(
+                markers=[
+                    _sphere(stamp, "ball", pos[0], BALL_DIAMETER, (0.9, 0.1, 0.1)),
+                    _sphere(
+                        stamp,
+                        "catch_point",
+                        self.throws.crossing_w[0, j],
+                        2 * self.throws.config.catch_radius,
+                        (0.1, 0.8, 0.1),
+                    ),
+                ]
+            )
+        )
 
 
 def _sphere(stamp: int, ns: str, p, size: float, rgb) -> Marker:

@@ -41,20 +41,47 @@ from quad_sim.vehicles import load_vehicle
 from quad_sim.warp_core import warm_up
 
 COMMON_PARAMS = [
-    Param("vehicle", "quadrotor", "vehicle the controller is built for (name or YAML)",
-          vehicle_check, read_only=True),
+    Param(
+        "vehicle",
+        "quadrotor",
+        "vehicle the controller is built for (name or YAML)",
+        vehicle_check,
+        read_only=True,
+    ),
     Param("clock_mode", "lockstep", "realtime | lockstep", one_of(*CLOCK_MODES), read_only=True),
-    Param("trigger", "odom", "realtime: act on control-grid odometry ('odom') or a wall timer "
-          "('timer')", one_of("odom", "timer"), read_only=True),
-    Param("input", "com", "state input: 'com' (odom) or 'ee' (ee_odom; the COM state is "
-          "reconstructed with the vehicle's EE offset)", one_of("com", "ee"), read_only=True),
-    Param("dtype", "float64", "controller dtype: float64 | float32", one_of(*DTYPES),
-          read_only=True),
-    Param("min_command_subscribers", 1, "announce 'controller_ready' on `events` once cmd_wrench "
-          "has this many matched subscribers (the benchmark asks 2: sim and recorder)",
-          lambda v: None if v >= 0 else f"must be >= 0, got {v}", read_only=True),
-    Param("horizon", HORIZON, "reference points used after point 0",
-          lambda v: None if 0 <= v <= 100 else f"must be in [0, 100], got {v}", read_only=True),
+    Param(
+        "trigger",
+        "odom",
+        "realtime: act on control-grid odometry ('odom') or a wall timer ('timer')",
+        one_of("odom", "timer"),
+        read_only=True,
+    ),
+    Param(
+        "input",
+        "com",
+        "state input: 'com' (odom) or 'ee' (ee_odom; the COM state is "
+        "reconstructed with the vehicle's EE offset)",
+        one_of("com", "ee"),
+        read_only=True,
+    ),
+    Param(
+        "dtype", "float64", "controller dtype: float64 | float32", one_of(*DTYPES), read_only=True
+    ),
+    Param(
+        "min_command_subscribers",
+        1,
+        "announce 'controller_ready' on `events` once cmd_wrench "
+        "has this many matched subscribers (the benchmark asks 2: sim and recorder)",
+        lambda v: None if v >= 0 else f"must be >= 0, got {v}",
+        read_only=True,
+    ),
+    Param(
+        "horizon",
+        HORIZON,
+        "reference points used after point 0",
+        lambda v: None if 0 <= v <= 100 else f"must be in [0, 100], got {v}",
+        read_only=True,
+    ),
 ]
 
 
@@ -73,11 +100,12 @@ class ControllerNode(Node):
         self.horizon = get("horizon")
         self.ee_offset = torch.tensor(self.vehicle.ee_offset, dtype=self.dtype)
         self.input_offset = self.vehicle.ee_offset if get("input") == "ee" else None
-        self.inputs = Batch1Inputs(self.horizon, self.dtype)     # staging, refilled per step
-        self.command_msg = WrenchStamped()                        # reused: publish serializes
+        self.inputs = Batch1Inputs(self.horizon, self.dtype)  # staging, refilled per step
+        self.command_msg = WrenchStamped()  # reused: publish serializes
         try:
             self.controller, self.info = self.make_controller(
-                {p.name: get(p.name) for p in self.extra_params}, self.vehicle, self.dtype)
+                {p.name: get(p.name) for p in self.extra_params}, self.vehicle, self.dtype
+            )
         except (ValueError, FileNotFoundError, KeyError, ImportError) as exc:
             raise StartupError(str(exc)) from None
         warm_up()  # Warp kernels loaded now, not in the first control step
@@ -111,8 +139,9 @@ class ControllerNode(Node):
 
     def _check_ready(self):
         """Announce readiness once cmd_wrench reaches its subscribers (discovery is async)."""
-        if not self.stopped and (self.pub_cmd.get_subscription_count()
-                                 >= self.param("min_command_subscribers")):
+        if not self.stopped and (
+            self.pub_cmd.get_subscription_count() >= self.param("min_command_subscribers")
+        ):
             self.ready_timer.cancel()
             self._publish_event(kind="controller_ready", controller=self.info)
 
@@ -147,25 +176,37 @@ class ControllerNode(Node):
     def _act(self, act: Act):
         t0 = time.perf_counter()
         inputs = self.inputs
-        obs = observe(inputs.state(act.state, self.input_offset), self.ee_offset,
-                      inputs.window(act.reference), inputs.time(act.time_s))
-        command = wrench_message(act.stamp_ns, self.controller.act(obs)[0].tolist(),
-                                 self.command_msg)
+        obs = observe(
+            inputs.state(act.state, self.input_offset),
+            self.ee_offset,
+            inputs.window(act.reference),
+            inputs.time(act.time_s),
+        )
+        command = wrench_message(
+            act.stamp_ns, self.controller.act(obs)[0].tolist(), self.command_msg
+        )
         self.pub_cmd.publish(command)
         self.session.sent(command)
         self.act_times.append(time.perf_counter() - t0)
 
     def _publish_event(self, **fields):
-        self.pub_events.publish(String(data=episode_event(
-            node=self.get_fully_qualified_name(), **fields)))
+        self.pub_events.publish(
+            String(data=episode_event(node=self.get_fully_qualified_name(), **fields))
+        )
 
     def _report_stats(self, end: dict):
         times, self.act_times = self.act_times, []
         if times:
             ms = percentiles([t * 1e3 for t in times])
-            self._publish_event(kind="controller_stats", episode_id=end.get("episode_id"),
-                                controller=self.info, steps=len(times), act_ms_p50=ms["p50"],
-                                act_ms_p99=ms["p99"], act_ms_max=ms["max"])
+            self._publish_event(
+                kind="controller_stats",
+                episode_id=end.get("episode_id"),
+                controller=self.info,
+                steps=len(times),
+                act_ms_p50=ms["p50"],
+                act_ms_p99=ms["p99"],
+                act_ms_max=ms["max"],
+            )
 
 
 class FactoryControllerNode(ControllerNode):
@@ -173,12 +214,21 @@ class FactoryControllerNode(ControllerNode):
     the params of `params_file:=PARAMS.yaml` when given (the file may name the factory alone)."""
 
     extra_params = [
-        Param("factory", "", "module:function returning a Controller for (vehicle, dtype, "
-              "device, **params); empty: the one params_file names", lambda v: None
-              if v == "" or ":" in v else f"must be 'module:function', got {v!r}",
-              read_only=True),
-        Param("params_file", "", "controller parameter file (YAML: factory, params, metadata) "
-              "whose params are passed to the factory", read_only=True),
+        Param(
+            "factory",
+            "",
+            "module:function returning a Controller for (vehicle, dtype, "
+            "device, **params); empty: the one params_file names",
+            lambda v: None if v == "" or ":" in v else f"must be 'module:function', got {v!r}",
+            read_only=True,
+        ),
+        Param(
+            "params_file",
+            "",
+            "controller parameter file (YAML: factory, params, metadata) "
+            "whose params are passed to the factory",
+            read_only=True,
+        ),
     ]
 
     def __init__(self, **kwargs):

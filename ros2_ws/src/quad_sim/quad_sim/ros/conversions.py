@@ -42,8 +42,11 @@ def quat_rotate(q, v):
     vx, vy, vz = v
     # t = 2 q_v x v ; v' = v + w t + q_v x t
     tx, ty, tz = 2 * (y * vz - z * vy), 2 * (z * vx - x * vz), 2 * (x * vy - y * vx)
-    return (vx + w * tx + (y * tz - z * ty), vy + w * ty + (z * tx - x * tz),
-            vz + w * tz + (x * ty - y * tx))
+    return (
+        vx + w * tx + (y * tz - z * ty),
+        vy + w * ty + (z * tx - x * tz),
+        vz + w * tz + (x * ty - y * tx),
+    )
 
 
 def quat_rotate_inverse(q, v):
@@ -74,8 +77,9 @@ def unwrap_near(angle: float, reference: float) -> float:
 # ----------------------------------------------------------------------------- odometry
 
 
-def fill_odometry(msg: Odometry, stamp_ns: int, child_frame: str, position_w, quaternion_wb,
-                  velocity_w, omega_b) -> Odometry:
+def fill_odometry(
+    msg: Odometry, stamp_ns: int, child_frame: str, position_w, quaternion_wb, velocity_w, omega_b
+) -> Odometry:
     """Fill an Odometry: pose in world, twist in the child (body-fixed) frame (REP-105)."""
     set_stamp(msg.header.stamp, stamp_ns)
     if msg.header.frame_id != WORLD_FRAME:
@@ -93,8 +97,9 @@ def fill_odometry(msg: Odometry, stamp_ns: int, child_frame: str, position_w, qu
     return msg
 
 
-def odometry_pair(state: State, ee_offset_b, stamp_ns: int,
-                  out: tuple[Odometry, Odometry] | None = None) -> tuple[Odometry, Odometry]:
+def odometry_pair(
+    state: State, ee_offset_b, stamp_ns: int, out: tuple[Odometry, Odometry] | None = None
+) -> tuple[Odometry, Odometry]:
     """COM odometry (base_link) and end-effector odometry (ee_link) of vehicle 0 of `state`;
     out: two messages to fill in place (a publisher reuses them every step: rclpy serializes
     a message when it is published)."""
@@ -107,8 +112,15 @@ def odometry_pair(state: State, ee_offset_b, stamp_ns: int,
     fill_odometry(com, stamp_ns, BASE_FRAME, p, q, v, w)
     rp = quat_rotate(q, r)
     rv = quat_rotate(q, cross(w, r))
-    fill_odometry(ee, stamp_ns, EE_FRAME, (p[0] + rp[0], p[1] + rp[1], p[2] + rp[2]), q,
-                  (v[0] + rv[0], v[1] + rv[1], v[2] + rv[2]), w)
+    fill_odometry(
+        ee,
+        stamp_ns,
+        EE_FRAME,
+        (p[0] + rp[0], p[1] + rp[1], p[2] + rp[2]),
+        q,
+        (v[0] + rv[0], v[1] + rv[1], v[2] + rv[2]),
+        w,
+    )
     return com, ee
 
 
@@ -157,15 +169,23 @@ def state_from_odometry(msg: Odometry, ee_offset_b=None, dtype=torch.float64, de
 # ----------------------------------------------------------------------------- reference
 
 
-def reference_message(goals, rate, stamp_ns: int, control_dt: float,
-                      joint: str = BASE_FRAME,
-                      out: MultiDOFJointTrajectory | None = None) -> MultiDOFJointTrajectory:
+def reference_message(
+    goals,
+    rate,
+    stamp_ns: int,
+    control_dt: float,
+    joint: str = BASE_FRAME,
+    out: MultiDOFJointTrajectory | None = None,
+) -> MultiDOFJointTrajectory:
     """Reference of one vehicle: goals (H+1, 4) (x, y, z, yaw) at t + k dt and rate (4,)
     g'(t). Point 0 carries g(t) with velocities (v_d; angular z = yaw rate); points 1..H are
     the horizon (transforms only), time_from_start = k dt. out: a message of the same
     horizon to fill in place (the trajectory node reuses one)."""
-    msg = out if out is not None and len(out.points) == len(goals) else _reference_template(
-        len(goals), control_dt)
+    msg = (
+        out
+        if out is not None and len(out.points) == len(goals)
+        else _reference_template(len(goals), control_dt)
+    )
     set_stamp(msg.header.stamp, stamp_ns)
     if msg.header.frame_id != WORLD_FRAME:
         msg.header.frame_id = WORLD_FRAME
@@ -218,14 +238,15 @@ def reference_arrays(msg: MultiDOFJointTrajectory):
     return goals, (tw.linear.x, tw.linear.y, tw.linear.z, tw.angular.z)
 
 
-def window_from_reference(msg: MultiDOFJointTrajectory, horizon: int | None = None,
-                          dtype=torch.float64, device=None) -> ReferenceWindow:
+def window_from_reference(
+    msg: MultiDOFJointTrajectory, horizon: int | None = None, dtype=torch.float64, device=None
+) -> ReferenceWindow:
     """ReferenceWindow (batch 1) of a reference message, cut to `horizon` future points."""
     goals, rate = reference_arrays(msg)
     if horizon is not None:
         if len(goals) < horizon + 1:
             raise ValueError(f"reference has {len(goals) - 1} horizon points, {horizon} needed")
-        goals = goals[:horizon + 1]
+        goals = goals[: horizon + 1]
     kw = dict(dtype=dtype, device=device)
     return ReferenceWindow(torch.tensor([goals], **kw), torch.tensor([rate], **kw))
 
@@ -251,15 +272,17 @@ class Batch1Inputs:
         row = self._views[0][0]
         row[0:3], row[3:6], row[6:10], row[10:13] = p, v, q, w
         x = self._state.clone()
-        return State(x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13], x[:, 13:17],
-                     self._failed.clone())
+        return State(
+            x[:, 0:3], x[:, 3:6], x[:, 6:10], x[:, 10:13], x[:, 13:17], self._failed.clone()
+        )
 
     def window(self, msg: MultiDOFJointTrajectory) -> ReferenceWindow:
         goals, rate = reference_arrays(msg)
         if len(goals) < self.horizon + 1:
-            raise ValueError(f"reference has {len(goals) - 1} horizon points, {self.horizon} "
-                             "needed")
-        self._views[1][0] = goals[:self.horizon + 1]
+            raise ValueError(
+                f"reference has {len(goals) - 1} horizon points, {self.horizon} needed"
+            )
+        self._views[1][0] = goals[: self.horizon + 1]
         self._views[2][0] = rate
         return ReferenceWindow(self._goals.clone(), self._rate.clone())
 

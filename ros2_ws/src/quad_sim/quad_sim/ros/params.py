@@ -43,17 +43,24 @@ def one_of(*choices) -> Callable[[Any], str | None]:
 
 
 def positive(v) -> str | None:
-    return None if isinstance(v, (int, float)) and math.isfinite(v) and v > 0 else \
-        f"must be a positive finite number, got {v!r}"
+    return (
+        None
+        if isinstance(v, (int, float)) and math.isfinite(v) and v > 0
+        else f"must be a positive finite number, got {v!r}"
+    )
 
 
 def non_negative(v) -> str | None:
-    return None if isinstance(v, (int, float)) and math.isfinite(v) and v >= 0 else \
-        f"must be a non-negative finite number, got {v!r}"
+    return (
+        None
+        if isinstance(v, (int, float)) and math.isfinite(v) and v >= 0
+        else f"must be a non-negative finite number, got {v!r}"
+    )
 
 
-def declare_parameters(node, params: Sequence[Param],
-                       cross_check: Callable[[dict], str | None] | None = None) -> None:
+def declare_parameters(
+    node, params: Sequence[Param], cross_check: Callable[[dict], str | None] | None = None
+) -> None:
     """Declare typed parameters (never auto-declared), validate their start-up values and every
     later set through a set-parameters callback. Raises StartupError on a bad start-up value or
     an override that names no declared parameter."""
@@ -62,13 +69,18 @@ def declare_parameters(node, params: Sequence[Param],
 
     by_name = {p.name: p for p in params}
     for p in params:
-        descriptor = ParameterDescriptor(description=p.description, read_only=p.read_only,
-                                         type=Parameter.Type.from_parameter_value(p.default).value)
+        descriptor = ParameterDescriptor(
+            description=p.description,
+            read_only=p.read_only,
+            type=Parameter.Type.from_parameter_value(p.default).value,
+        )
         try:
             node.declare_parameter(p.name, p.default, descriptor)
         except InvalidParameterTypeException as exc:
-            raise StartupError(f"parameter '{p.name}': wrong type ({exc}); expected "
-                               f"{type(p.default).__name__}, e.g. {p.default!r}") from None
+            raise StartupError(
+                f"parameter '{p.name}': wrong type ({exc}); expected "
+                f"{type(p.default).__name__}, e.g. {p.default!r}"
+            ) from None
     overrides = set(getattr(node, "_parameter_overrides", {}) or {})
     unknown = sorted(overrides - set(by_name) - {"use_sim_time", "start_type_description_service"})
     if unknown:
@@ -93,8 +105,9 @@ def declare_parameters(node, params: Sequence[Param],
             if spec.check is not None:
                 why = spec.check(change.value)
                 if why:
-                    return SetParametersResult(successful=False,
-                                               reason=f"parameter '{change.name}': {why}")
+                    return SetParametersResult(
+                        successful=False, reason=f"parameter '{change.name}': {why}"
+                    )
             new[change.name] = change.value
         if cross_check is not None:
             why = cross_check(new)

@@ -32,8 +32,12 @@ def run_node(make_node: Callable[[], Any], name: str, args=None) -> int:
             if owner and time.monotonic() >= next_check:
                 next_check = time.monotonic() + 0.5
                 if not owner_alive(owner):
-                    print(f"[{name}] the run that started this node (pid {owner}) is gone: "
-                          "shutting down", file=sys.stderr, flush=True)
+                    print(
+                        f"[{name}] the run that started this node (pid {owner}) is gone: "
+                        "shutting down",
+                        file=sys.stderr,
+                        flush=True,
+                    )
                     break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

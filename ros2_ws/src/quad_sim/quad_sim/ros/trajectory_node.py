@@ -36,10 +36,19 @@ from quad_sim.warp_core import warm_up
 
 PARAMS = [
     Param("clock_mode", "lockstep", "realtime | lockstep", one_of(*CLOCK_MODES), read_only=True),
-    Param("horizon", HORIZON, "future waypoints per reference message",
-          lambda v: None if 0 <= v <= 100 else f"must be in [0, 100], got {v}", read_only=True),
-    Param("goal_marker_period", 0.1, "sim seconds between goal markers (0: none)",
-          lambda v: None if v >= 0 else f"must be >= 0, got {v}"),
+    Param(
+        "horizon",
+        HORIZON,
+        "future waypoints per reference message",
+        lambda v: None if 0 <= v <= 100 else f"must be in [0, 100], got {v}",
+        read_only=True,
+    ),
+    Param(
+        "goal_marker_period",
+        0.1,
+        "sim seconds between goal markers (0: none)",
+        lambda v: None if v >= 0 else f"must be >= 0, got {v}",
+    ),
     Param("path_samples", 500, "points of the latched path marker", positive),
 ]
 
@@ -76,13 +85,14 @@ class TrajectoryNode(Node):
             return  # a replayed (transient-local) event we already follow
         self.episode = info
         self.control_dt = float(data["control_dt"])
-        batch = task_episodes(data["task"], data["seed"], [data["index"]], data["purpose"],
-                              dtype=torch.float64)
+        batch = task_episodes(
+            data["task"], data["seed"], [data["index"]], data["purpose"], dtype=torch.float64
+        )
         self.trajectory = batch.trajectory
         self.episode_started(data)
         self.joint = EE_FRAME if data["track"] == "ee" else BASE_FRAME
         self.last_k = None
-        self.reference_msg = None                   # a new episode may have a new control_dt
+        self.reference_msg = None  # a new episode may have a new control_dt
         self._publish_path()
         pending, self.pending = self.pending, []
         for stamp in pending:
@@ -134,13 +144,17 @@ class TrajectoryNode(Node):
         window = self.trajectory.window(t, self.horizon, self.control_dt)
         stamp = ep.start_ns + k * ep.control_dt_ns
         goals = window.goals[0].tolist()
-        self.reference_msg = reference_message(goals, window.rate[0].tolist(), stamp,
-                                               self.control_dt, self.joint, self.reference_msg)
-        self.pub_ref.publish(self.reference_msg)     # reused every step: publish serializes
+        self.reference_msg = reference_message(
+            goals, window.rate[0].tolist(), stamp, self.control_dt, self.joint, self.reference_msg
+        )
+        self.pub_ref.publish(self.reference_msg)  # reused every step: publish serializes
         self.step_published(k, stamp)
         period = self.get_parameter("goal_marker_period").value
-        if period > 0 and (self.last_goal_ns is None or stamp - self.last_goal_ns >= period * 1e9
-                           or stamp < self.last_goal_ns):
+        if period > 0 and (
+            self.last_goal_ns is None
+            or stamp - self.last_goal_ns >= period * 1e9
+            or stamp < self.last_goal_ns
+        ):
             self.last_goal_ns = stamp
             self.pub_goal.publish(MarkerArray(markers=[self._goal_marker(stamp, goals[0])]))
 
