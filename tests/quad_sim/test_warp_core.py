@@ -36,3 +36,24 @@ def test_chunked_cpu_launches_equal_one_launch(monkeypatch):
     assert torch.equal(one_cmd, many_cmd)
     for name in ("position_w", "velocity_w", "quaternion_wb", "omega_b", "rotor_speed", "failed"):
         assert torch.equal(getattr(one, name), getattr(many, name)), name
+
+
+def test_warm_up_loads_only_the_dtypes_asked_for():
+    """A node warms only its own dtype (issue 23.9): the other dtype's launches are recorded on
+    first use, and a kernel loaded either way computes the same result."""
+    kernel = warp_core._ALL_KERNELS[0]
+    saved = dict(kernel._launches), dict(kernel._by_device)
+    kernel._launches.clear()
+    kernel._by_device.clear()
+    try:
+        warp_core.warm_up(dtypes=(torch.float32,))
+        device = warp_core.warp_device("cpu")
+        assert (torch.float32, device) in kernel._launches
+        assert (torch.float64, device) not in kernel._launches
+        warp_core.warm_up()
+        assert (torch.float64, device) in kernel._launches
+    finally:
+        kernel._launches.clear()
+        kernel._by_device.clear()
+        kernel._launches.update(saved[0])
+        kernel._by_device.update(saved[1])

@@ -108,7 +108,7 @@ class ControllerNode(Node):
             )
         except (ValueError, FileNotFoundError, KeyError, ImportError) as exc:
             raise StartupError(str(exc)) from None
-        warm_up()  # Warp kernels loaded now, not in the first control step
+        warm_up(dtypes=(self.dtype,))  # this node's kernels loaded now, not in the first step
         lockstep = get("clock_mode") == "lockstep"
         timer_mode = not lockstep and get("trigger") == "timer"
         self.session = ControlSession(get("clock_mode"), timer_mode, self.vehicle.name)

@@ -157,13 +157,14 @@ class SimNode(Node):
         declare_parameters(self, PARAMS, _cross_check)
         get = self._param
         torch.set_num_threads(1)
-        warm_up()  # Warp kernels loaded now, not in the first physics step
+        dtype = torch.float64 if get("dtype") == "float64" else torch.float32
+        warm_up(dtypes=(dtype,))  # this node's kernels loaded now, not in the first step
         self.cmd_topic = resolve(self.get_namespace(), "cmd_wrench")
         self.session = SimSession(
             get("clock_mode"),
             get("physics_dt"),
             get("control_dt"),
-            torch.float64 if get("dtype") == "float64" else torch.float32,
+            dtype,
             command_topic=self.cmd_topic,
             run_id=get("run_id"),
         )

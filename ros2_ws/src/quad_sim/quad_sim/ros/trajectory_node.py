@@ -60,7 +60,7 @@ class TrajectoryNode(Node):
         self.clock_mode = self.get_parameter("clock_mode").value
         self.horizon = self.get_parameter("horizon").value
         torch.set_num_threads(1)
-        warm_up()  # Warp kernels loaded now, not in the first reference
+        warm_up(dtypes=(torch.float64,))  # the reference is float64; loaded now
         self.pub_ref = self.create_publisher(MultiDOFJointTrajectory, "reference", STATE_QOS)
         self.pub_path = self.create_publisher(MarkerArray, "reference_markers", LATCHED_MARKER_QOS)
         self.pub_goal = self.create_publisher(MarkerArray, "goal_markers", MARKER_QOS)
