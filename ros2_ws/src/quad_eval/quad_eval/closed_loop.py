@@ -60,14 +60,11 @@ def observe_window(
         n,
         dtype,
         device,
-        **_trajectory_args(trajectory),
+        **trajectory.kernel_args(),
         t=t,
         horizon=int(horizon),
         dt=float(dt),
-        position=x,
-        velocity=state.velocity_w,
-        quaternion=state.quaternion_wb,
-        omega=state.omega_b,
+        **state.kernel_args(),
         ee_offset_b=as_dtype(ee_offset_b, dtype),
         with_ee=int(with_ee),
         goals=goals,
@@ -104,13 +101,8 @@ def step_and_score(
         dtype,
         device,
         **plant_args(plant, config.dt),
-        **_trajectory_args(trajectory),
-        position=x,
-        velocity=state.velocity_w,
-        quaternion=state.quaternion_wb,
-        omega=state.omega_b,
-        rotor=state.rotor_speed,
-        failed=state.failed,
+        **trajectory.kernel_args(),
+        **state.kernel_args(rotor=True),
         command=as_dtype(command, dtype),
         realistic=int(config.model == "realistic"),
         substeps=int(substeps),
@@ -124,12 +116,3 @@ def step_and_score(
     new = State(out[:, 0:3], out[:, 3:6], out[:, 6:10], out[:, 10:13], out[:, 13:17], failed)
     e = out[:, 36:46]
     return new, point_views(out[:, 17:36]), StepErrors(e[:, 0:3], e[:, 3], e[:, 4:7], e[:, 7:10])
-
-
-def _trajectory_args(trajectory: Trajectory) -> dict:
-    return dict(
-        amplitude=trajectory.amplitude,
-        frequency=trajectory.frequency,
-        phase=trajectory.phase,
-        offset=trajectory.offset,
-    )

@@ -36,6 +36,19 @@ class State:
     def num(self) -> int:
         return self.position_w.shape[0]
 
+    def kernel_args(self, rotor: bool = False) -> dict:
+        """The rigid-body fields as the kernels name them (position, velocity, quaternion,
+        omega); with rotor, also rotor and failed (the integrators' inputs)."""
+        args = dict(
+            position=self.position_w,
+            velocity=self.velocity_w,
+            quaternion=self.quaternion_wb,
+            omega=self.omega_b,
+        )
+        if rotor:
+            args.update(rotor=self.rotor_speed, failed=self.failed)
+        return args
+
     def index(self, idx) -> "State":
         """Sub-batch (any torch index along the leading dimension)."""
         return State(**{f.name: getattr(self, f.name)[idx] for f in fields(self)})
@@ -188,10 +201,7 @@ def point_state(state: State, offset_b: torch.Tensor) -> PointState:
         n,
         dtype,
         x.device,
-        position=x,
-        velocity=state.velocity_w,
-        quaternion=state.quaternion_wb,
-        omega=state.omega_b,
+        **state.kernel_args(),
         offset_b=as_dtype(offset_b, dtype),
         out=out,
     )

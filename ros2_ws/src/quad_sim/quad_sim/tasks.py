@@ -97,7 +97,7 @@ class Trajectory:
     phase: torch.Tensor
     offset: torch.Tensor
 
-    def _arrays(self) -> dict:
+    def kernel_args(self) -> dict:
         """The trajectory as the kernels' named arguments."""
         return dict(
             amplitude=self.amplitude, frequency=self.frequency, phase=self.phase, offset=self.offset
@@ -116,7 +116,7 @@ class Trajectory:
         a = self.amplitude
         out = torch.empty(a.shape[0], order + 1, 4, dtype=a.dtype, device=a.device)
         _DERIVATIVES.launch(
-            a.shape[0], a.dtype, a.device, **self._arrays(), t=t, order=int(order), out=out
+            a.shape[0], a.dtype, a.device, **self.kernel_args(), t=t, order=int(order), out=out
         )
         return out
 
@@ -137,7 +137,7 @@ class Trajectory:
             n,
             a.dtype,
             a.device,
-            **self._arrays(),
+            **self.kernel_args(),
             t=t,
             horizon=int(horizon),
             dt=float(dt),
