@@ -97,12 +97,21 @@ def test_the_awaited_command_runs_one_control_step_of_two_physics_ticks():
     assert torch.equal(out[-1].state.omega_b, expected.omega_b)
 
 
-def test_duplicate_command_and_command_for_the_wrong_step_are_stale():
+def test_an_exact_repeat_of_the_applied_command_is_harmless_any_other_off_stamp_is_stale():
     s, _ = session()
     s.start(PARAMS)
-    s.on_command(FIRST_EPISODE_START_NS, hover_command(s))
-    assert s.on_command(FIRST_EPISODE_START_NS, hover_command(s)) == []  # duplicate
-    assert s.on_command(FIRST_EPISODE_START_NS + 60_000_000, hover_command(s)) == []  # future
+    hover = hover_command(s)
+    s.on_command(FIRST_EPISODE_START_NS, hover)
+    # The controller's answer to a state the watchdog re-offered: the same command again.
+    assert s.on_command(FIRST_EPISODE_START_NS, list(hover)) == []
+    assert s.faults["stale"] == 0 and s.k_phys == 2
+    # Another wrench for the answered stamp (a second controller) and a future stamp are stale;
+    # the first is reported with both stamps, the rest only counted.
+    other = [hover[0] * 0.5, 0.0, 0.0, 0.0]
+    [event] = s.on_command(FIRST_EPISODE_START_NS, other)
+    assert event.kind == "stale_command" and str(FIRST_EPISODE_START_NS) in event.detail
+    assert f"awaited stamp {FIRST_EPISODE_START_NS + 20_000_000} ns" in event.detail
+    assert s.on_command(FIRST_EPISODE_START_NS + 60_000_000, hover) == []  # future
     assert s.faults["stale"] == 2 and s.k_phys == 2
 
 

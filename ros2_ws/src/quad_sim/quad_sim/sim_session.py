@@ -5,8 +5,10 @@ step counter, and the clock bookkeeping of both modes:
 
 * lockstep: after the state at control step k (stamp t_k) the session awaits the command stamped
   t_k; that command runs the control step's physics ticks at once. A command for another stamp
-  is stale (counted, ignored). `watchdog` re-offers the state once at half the timeout (a
-  controller that matched late missed it) and aborts the episode at the timeout.
+  is stale (counted, ignored, the first one reported), except an exact repeat of the command
+  just applied: the controller's answer to a state the simulator re-offered. `watchdog`
+  re-offers the state once at half the timeout (a controller that matched late missed it) and
+  aborts the episode at the timeout.
 * realtime: `realtime_tick` runs one physics step with the held command; a command stamped
   before the episode is stale; a control step with no command by the next one is dropped.
 
@@ -108,6 +110,8 @@ class SimSession:
         self.next_start_ns = FIRST_EPISODE_START_NS
         self.awaiting_ns: int | None = None
         """lockstep: the stamp of the command the session waits for."""
+        self.applied: tuple[int, tuple] | None = None
+        """lockstep: (stamp, wrench) of the command applied last in this episode."""
 
     # ------------------------------------------------------------------ episodes
     @property
@@ -148,6 +152,7 @@ class SimSession:
         if self.clock_mode == "realtime":
             self.start_ns = max(self.start_ns, now_ns())
         self.faults = {"non_finite": 0, "out_of_range": 0, "stale": 0}
+        self.applied = None
         self.periods_ns, self.latencies_ns, self.dropped = [], [], 0
         self.answered: set[int] = set()
         self.publish_wall: dict[int, int] = {}
@@ -299,8 +304,20 @@ class SimSession:
         if self.episode is None:
             return []
         if self.clock_mode == "lockstep" and stamp_ns != self.awaiting_ns:
+            if self.applied == (stamp_ns, tuple(wrench)):
+                return []  # the same answer again, to a state re-offered by the watchdog
             self.faults["stale"] += 1
-            return []
+            if self.faults["stale"] > 1:
+                return []
+            awaited = "nothing" if self.awaiting_ns is None else f"stamp {self.awaiting_ns} ns"
+            return [
+                Event(
+                    "stale_command",
+                    f"command on {self.command_topic} stamped {stamp_ns} ns while the "
+                    f"simulator awaited {awaited}: ignored; counted per episode",
+                    stamp_ns,
+                )
+            ]
         out = []
         if not all(math.isfinite(x) for x in wrench):
             # Reported, not replaced: the command acts as it does in the batched rollouts (the
@@ -341,6 +358,7 @@ class SimSession:
         """Hold `wrench`; in lockstep run the control step's physics ticks."""
         if self.clock_mode == "lockstep":
             self.awaiting_ns = None
+            self.applied = (stamp_ns, tuple(wrench))
             self.command = torch.tensor([wrench], dtype=self.dtype)
             out = []
             for _ in range(self.substeps):
