@@ -97,7 +97,8 @@ def rl_env(n: int, steps: int) -> float:
     """Env-steps/s of the RL environment (training.vec_env) with fixed random actions."""
     import torch
 
-    from training.vec_env import EnvConfig, QuadTrackingEnv
+    from training.env_config import EnvConfig
+    from training.vec_env import QuadTrackingEnv
 
     torch.set_num_threads(int(os.environ.get("BENCH_THREADS", "2")))
     env = QuadTrackingEnv(EnvConfig(), n)

@@ -21,44 +21,19 @@ load average before and after. Figures taken beside other work are provisional.
 
 import argparse
 import cProfile
-import io
 import json
 import os
-import pstats
 import subprocess
 import sys
 import tempfile
-import time
+from functools import partial
 from pathlib import Path
 
 import torch
 
+from quad_eval.profiling import launches_of, per_call_us, top_functions
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def per_call_us(fn, seconds=1.0) -> float:
-    """Mean wall time of fn() in µs (after 20 warm-up calls)."""
-    for _ in range(20):
-        fn()
-    calls, start = 0, time.perf_counter()
-    while time.perf_counter() - start < seconds:
-        fn()
-        calls += 1
-    return (time.perf_counter() - start) / calls * 1e6
-
-
-def top_functions(profile: cProfile.Profile, count=25) -> list:
-    """[(function, calls, own s, cumulative s)] of a profile, by own time."""
-    stats = pstats.Stats(profile, stream=io.StringIO())
-    rows = []
-    for (file, line, name), (_, calls, own, cum, _) in stats.stats.items():
-        where = f"{Path(file).name}:{line}({name})" if line else name
-        rows.append((where, calls, own, cum))
-    rows.sort(key=lambda r: -r[2])
-    return [
-        {"function": w, "calls": c, "own_s": round(o, 5), "cumulative_s": round(cu, 5)}
-        for w, c, o, cu in rows[:count]
-    ]
 
 
 def offline(steps: int) -> dict:
@@ -66,8 +41,8 @@ def offline(steps: int) -> dict:
     from quad_eval.rollout import RolloutConfig, rollout
     from quad_sim.episodes import make_episodes
     from quad_sim.vehicles import QUADROTOR
-    from quad_sim.warp_core import count_launches
-    from training.vec_env import EnvConfig, QuadTrackingEnv
+    from training.env_config import EnvConfig
+    from training.vec_env import QuadTrackingEnv
 
     out = {}
     for n in (1, 4096):
@@ -75,11 +50,7 @@ def offline(steps: int) -> dict:
         eps = make_episodes("lissajous", 0, range(n), purpose="val")
         config = RolloutConfig(QUADROTOR, steps=steps)
         rollout(ctrl, eps, RolloutConfig(QUADROTOR, steps=5))  # warm
-        with count_launches() as record:
-            start = time.perf_counter()
-            rollout(ctrl, eps, config)
-            wall = time.perf_counter() - start
-        out[f"rollout_N{n}"] = _launch_summary(record, wall, steps, n)
+        out[f"rollout_N{n}"] = launches_of(partial(rollout, ctrl, eps, config), steps, n)
         if n == 1:
             prof = cProfile.Profile()
             prof.enable()
@@ -91,34 +62,13 @@ def offline(steps: int) -> dict:
     for _ in range(3):
         env.step(actions)
     env_steps = max(20, steps // 5)
-    with count_launches() as record:
-        start = time.perf_counter()
+
+    def run_env():
         for _ in range(env_steps):
             env.step(actions)
-        wall = time.perf_counter() - start
-    out["vec_env_N4096"] = _launch_summary(record, wall, env_steps, 4096)
+
+    out["vec_env_N4096"] = launches_of(run_env, env_steps, 4096)
     return out
-
-
-def _launch_summary(record: dict, wall: float, steps: int, n: int) -> dict:
-    launches = sum(e["launches"] for e in record.values())
-    inside = sum(e["seconds"] for e in record.values())
-    return {
-        "n": n,
-        "control_steps": steps,
-        "us_per_control_step": wall / steps * 1e6,
-        "env_steps_per_s": n * steps / wall,
-        "launches_per_control_step": launches / steps,
-        "us_in_launches_per_control_step": inside / steps * 1e6,
-        "us_outside_launches_per_control_step": (wall - inside) / steps * 1e6,
-        "kernels": {
-            k: {
-                "launches_per_step": e["launches"] / steps,
-                "us_per_launch": e["seconds"] / e["launches"] * 1e6,
-            }
-            for k, e in sorted(record.items())
-        },
-    }
 
 
 def ros_parts() -> dict:
@@ -294,19 +244,7 @@ def lockstep_profile(steps: int) -> dict:
             steps_done = sum(e["steps_done"] for e in ends)
             wall = sum(e["timing"]["wall_s"] for e in ends)
             out[f"{name}_control_steps_per_s"] = steps_done / wall
-        stats = pstats.Stats(str(prof_file), stream=io.StringIO())
-        rows = []
-        for (file, line, fname), (_, calls, own, cum, _) in stats.stats.items():
-            rows.append(
-                {
-                    "function": f"{Path(file).name}:{line}({fname})" if line else fname,
-                    "calls": calls,
-                    "own_s": round(own, 5),
-                    "cumulative_s": round(cum, 5),
-                }
-            )
-        rows.sort(key=lambda r: -r["own_s"])
-        out["cprofile_top_own"] = rows[:30]
+        out["cprofile_top_own"] = top_functions(str(prof_file), 30)
     return out
 
 

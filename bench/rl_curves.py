@@ -26,9 +26,9 @@ import torch
 
 from quad_sim.stats import percentiles
 from training.results_tables import gc_counterpart, load_all_policies
-from training.rl_configs import config_from_dict
 from training.runs import read_jsonl
 from training.scoring import gc_on_episodes
+from training.train_config import config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 FLAT = 0.3

@@ -31,8 +31,8 @@ from quad_rl.controller import PolicyController
 from quad_rl.policy import load_policy, resolve_policy_path
 from quad_sim.tasks import CONTROL_DT
 from training.results_tables import gc_counterpart
-from training.rl_configs import config_from_dict
 from training.scoring import train_condition
+from training.train_config import config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 

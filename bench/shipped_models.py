@@ -29,8 +29,8 @@ import torch
 from quad_eval.run_metadata import write_bench_record
 from quad_gc.gains import find_gains, list_gains, load_gains
 from quad_rl.policy import list_policies, load_policy, resolve_policy_path
-from training.rl_configs import config_from_dict
 from training.scoring import gains_records, recorded_condition, score_gains, score_policy
+from training.train_config import config_from_dict
 
 ROOT = Path(__file__).resolve().parents[1]
 TOLERANCE = 1e-6

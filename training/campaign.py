@@ -37,8 +37,9 @@ from quad_rl.policy import load_policy, save_policy
 from quad_sim.atomic_file import atomic_write_text
 from training.plateau import PlateauRule, judge
 from training.policy_export import evaluate
-from training.rl_configs import TrainConfig, apply_overrides, get_config
+from training.rl_configs import get_config
 from training.runs import read_jsonl, resume_latest
+from training.train_config import TrainConfig, apply_overrides
 from training.trainer import Trainer
 
 REPO = Path(__file__).resolve().parents[1]

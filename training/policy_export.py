@@ -13,8 +13,8 @@ from quad_rl.action import ActionScaling
 from quad_rl.controller import PolicyController
 from quad_rl.policy import Policy, actor_state_to_network, load_policy, save_policy
 from quad_sim.vehicles import load_vehicle, vehicle_to_dict
-from training.rl_configs import TrainConfig, config_from_dict
 from training.runs import load_checkpoint_blob, read_jsonl
+from training.train_config import TrainConfig, config_from_dict
 
 VAL_CURVE_KEYS = (
     "iteration",

@@ -9,7 +9,7 @@ import math
 
 import torch
 
-from training.rl_configs import TrainConfig
+from training.train_config import TrainConfig
 from training.vec_env import QuadTrackingEnv
 
 

@@ -8,7 +8,7 @@ from quad_eval.controllers import build_controller
 from quad_eval.evaluation import Condition, evaluate
 from quad_eval.objective import ObjectiveConfig
 from training.policy_export import condition as train_condition
-from training.rl_configs import TrainConfig, config_from_dict
+from training.train_config import TrainConfig, config_from_dict
 
 
 def recorded_condition(

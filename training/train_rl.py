@@ -32,6 +32,7 @@ from training.config_cli import (
     config_overrides,
     name_given_options,
 )
+from training.env_config import CurriculumConfig
 from training.policy_export import (  # noqa: F401  (the trainer's library, imported from here)
     VAL_CURVE_KEYS,
     current_policy,
@@ -39,17 +40,11 @@ from training.policy_export import (  # noqa: F401  (the trainer's library, impo
     policy_from_checkpoint,
     policy_metadata,
 )
-from training.rl_configs import (
-    PPOConfig,
-    ScheduleConfig,
-    TrainConfig,
-    apply_overrides,
-    get_config,
-)
+from training.rl_configs import get_config
 from training.rsl_adapter import build_ppo, rsl_cfg, set_std_ceiling  # noqa: F401
 from training.runs import config_identity as _identity  # noqa: F401
+from training.train_config import PPOConfig, ScheduleConfig, TrainConfig, apply_overrides
 from training.trainer import Trainer
-from training.vec_env import CurriculumConfig
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -1,12 +1,12 @@
 """The PPO training loop (rsl_rl's OnPolicyRunner.learn on our vectorised environment) with a
 wall-clock budget, validation on 'val' episodes, the plateau rule, JSONL/TensorBoard logs and
-checkpoints that resume exactly (training/runs.py: run directories and files).
+checkpoints that resume exactly (training/runs.py: run directories and files; training/
+progress_log.py: what each iteration and validation logs).
 
 Its checkpoints are written and read by training/runs.py (checkpoint_blob, restore_checkpoint):
 the format of every run so far, which a resume must keep reading (tests/training/
 test_train_rl.py)."""
 
-import math
 import time
 from pathlib import Path
 
@@ -15,7 +15,7 @@ import torch
 from quad_rl.policy import PolicyNetwork, save_policy
 from training.plateau import PlateauRule, Verdict, judge
 from training.policy_export import current_policy, evaluate, export_policy
-from training.rl_configs import TrainConfig
+from training.progress_log import log_iteration, open_tensorboard, print_validation
 from training.rsl_adapter import build_ppo, set_std_ceiling
 from training.runs import (
     append_jsonl,
@@ -27,6 +27,7 @@ from training.runs import (
     restore_checkpoint,
     truncate_jsonl,
 )
+from training.train_config import TrainConfig
 from training.vec_env import QuadTrackingEnv
 
 
@@ -64,11 +65,7 @@ class Trainer:
         self.alg = build_ppo(self.env, cfg, device)
         self.iteration = 0
         self.train_time = 0.0
-        self.writer = None
-        if tensorboard:
-            from torch.utils.tensorboard import SummaryWriter
-
-            self.writer = SummaryWriter(log_dir=str(self.run_dir), flush_secs=10)
+        self.writer = open_tensorboard(self.run_dir) if tensorboard else None
         self.progress_path = self.run_dir / "progress.jsonl"
         self.val_path = self.run_dir / "val.jsonl"
         self.best_val: dict | None = None
@@ -158,7 +155,7 @@ class Trainer:
             t2 = time.perf_counter()
             self.iteration += 1
             self.train_time += t2 - t0
-            self._log(losses, t1 - t0, t2 - t1, extras)
+            log_iteration(self, losses, t1 - t0, t2 - t1)
             due_it = self.iteration % sched.save_every == 0 or self.iteration == 1
             due_time = (
                 sched.save_every_s is not None
@@ -243,58 +240,13 @@ class Trainer:
         if self.plateau_rule is not None:
             self.verdict = judge(read_jsonl(self.val_path), self.plateau_rule)
         if not self.quiet:
-            print(
-                f"[{self.cfg.name}] val {row['val_reward_mean']:7.3f} ± "
-                f"{row['val_reward_std']:.3f} ({row['val_failures']} failures) at "
-                f"{self.train_time / 60:.2f} min, {row['env_steps'] / 1e6:.1f} M steps; best "
-                f"{self.best_val['val_reward_mean']:.3f}"
-                + (f"; {self.verdict.describe()}" if self.verdict else ""),
-                flush=True,
-            )
+            print_validation(self, row)
         return row
 
     def _write_best_policy(self) -> None:
         net = PolicyNetwork(self.env.obs_size, self.cfg.ppo.hidden_dims, self.cfg.ppo.activation)
         net.load_state_dict(self._best_policy["state_dict"])
         save_policy(self.run_dir / "best_val.pt", net, self._best_policy["metadata"])
-
-    def _log(self, losses: dict, collect: float, learn: float, extras: dict) -> None:
-        steps = self.env.total_env_steps
-        n = self.cfg.steps_per_iteration
-        ep = self._ep_rewards[-2000:]
-        mean_ep = sum(ep) / len(ep) if ep else float("nan")
-        self._ep_rewards = ep[-500:]
-        std = float(self.alg.get_policy().output_std.detach().mean())
-        row = {
-            "iteration": self.iteration,
-            "env_steps": steps,
-            "train_time_s": round(self.train_time, 3),
-            "collect_s": round(collect, 3),
-            "learn_s": round(learn, 3),
-            "steps_per_s": round(n / (collect + learn), 1),
-            "delta_p": self.env.delta_p,
-            "train_episode_avg_reward": mean_ep,
-            "lr": self.alg.learning_rate,
-            "action_std": std,
-            **{f"loss_{k}": v for k, v in losses.items()},
-        }
-        append_jsonl(self.progress_path, row)
-        if self.writer is not None:
-            for k, v in row.items():
-                if k != "iteration" and isinstance(v, (int, float)) and math.isfinite(v):
-                    self.writer.add_scalar(f"train/{k}", v, self.iteration)
-            self.writer.add_scalar(
-                "train/episode_avg_reward_vs_time", mean_ep if ep else 0.0, int(self.train_time)
-            )
-        if not self.quiet:
-            print(
-                f"[{self.cfg.name}] it {self.iteration:5d}  steps {steps / 1e6:7.2f}M  "
-                f"t {self.train_time / 60:6.2f} min  reward {mean_ep:7.3f}  "
-                f"δp {self.env.delta_p:.3f}  "
-                f"{row['steps_per_s']:8.0f} steps/s (collect {collect:.2f}s learn {learn:.2f}s)  "
-                f"lr {self.alg.learning_rate:.1e} std {std:.3f}",
-                flush=True,
-            )
 
     def training_record(self) -> dict:
         """How far this run trained (a policy file's metadata['training'])."""

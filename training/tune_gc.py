@@ -17,6 +17,7 @@ held-out metrics. The options are TuneConfig's and RunOptions' fields (training/
 import os
 import shlex
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,17 +35,11 @@ from quad_gc.gains import (
     tuned_gain_names,
 )
 from quad_gc.geometric import FF_DERIVATIVES, PID_STYLES
-from training import optuna_storage, tuning
+from training import optuna_storage, trial_selection, tuning
 from training.optuna_storage import HEARTBEAT_S, check_storage_url, make_storage  # noqa: F401
 from training.search_space import SearchSpace
-from training.tuning import (
-    EVAL_EPISODES,
-    MODE_LABELS,
-    TASK_LABELS,
-    VAL_EPISODES,
-    VAL_TOP_K,
-    TuningConfig,
-)
+from training.trial_selection import EVAL_EPISODES, VAL_EPISODES, VAL_TOP_K
+from training.tuning import MODE_LABELS, TASK_LABELS, TuningConfig
 from training.tuning_cli import TunerCLI, check_writable, run_tuning, summary_line  # noqa: F401
 
 PID_STYLE_LABELS = {"project": "", "authors": "-Authors"}
@@ -181,7 +176,7 @@ def held_out_metrics(
     cfg: TuneConfig, gains: GainSet, episodes: int = EVAL_EPISODES, seed: int = 0
 ) -> dict:
     """Summary of GAINS on `episodes` 'eval' episodes (seed) under CFG's conditions."""
-    return tuning.held_out(GainProblem(cfg), gains, episodes, seed)
+    return trial_selection.held_out(GainProblem(cfg), gains, episodes, seed)
 
 
 def gain_file(cfg: TuneConfig, params: dict, metadata: dict, name: str | None = None) -> GainSet:
@@ -215,15 +210,12 @@ def best_gain_set(
     top_k: int = VAL_TOP_K,
 ) -> GainSet:
     """The shipped set of a tuned STUDY: the best of the top_k trials on 'val', with its
-    provenance and its metrics on eval_episodes 'eval' episodes (seed 0; 0: none)."""
-    problem = GainProblem(cfg)
-    best, val_scores = tuning.choose_on_val(problem, study, top_k, val_episodes)
-    params = tuning.trial_params(problem, best)
-    metadata = tuning.selection_metadata(
-        problem, study, best, val_scores, command, top_k, val_episodes, elapsed_s
+    provenance and its metrics on eval_episodes 'eval' episodes (seed 0; 0: none). ELAPSED_S:
+    the invocation's wall time so far (the recorded one runs on to the choice)."""
+    started = None if elapsed_s is None else time.monotonic() - elapsed_s
+    params, metadata = trial_selection.choose_trial(
+        GainProblem(cfg), study, command, top_k, val_episodes, eval_episodes, started
     )
-    if eval_episodes > 0:
-        metadata["eval"] = tuning.held_out(problem, params, eval_episodes)
     return gain_file(cfg, params, metadata, name)
 
 

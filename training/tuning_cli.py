@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from quad_sim.vehicles import load_vehicle
-from training import tuning
+from training import trial_selection, tuning
 from training.config_cli import add_config_options, config_options, config_overrides
 from training.optuna_storage import check_storage_url, fail_stale_trials
 
@@ -20,11 +20,11 @@ class RunOptions:
 
     workers: int = 1
     """Processes sharing the study."""
-    val_top_k: int = tuning.VAL_TOP_K
+    val_top_k: int = trial_selection.VAL_TOP_K
     """Best trials (on the tuning episodes) re-scored on 'val' to choose one."""
-    val_episodes: int = tuning.VAL_EPISODES
+    val_episodes: int = trial_selection.VAL_EPISODES
     """Validation episodes that choose among them."""
-    eval_episodes: int = tuning.EVAL_EPISODES
+    eval_episodes: int = trial_selection.EVAL_EPISODES
     """Held-out 'eval' episodes (seed 0) reported in the file (0: none)."""
     name: str | None = None
     """Name of the tuned set (none: from the options)."""
@@ -105,7 +105,7 @@ class TunerCLI:
 @dataclass(frozen=True)
 class TuningOutcome:
     """What a tuning invocation found: the chosen trial's parameters and its provenance
-    (training.tuning.selection_metadata, plus 'eval': the held-out summary when measured)."""
+    (training.trial_selection.choose_trial: selection_metadata, plus 'eval' when measured)."""
 
     params: dict
     metadata: dict
@@ -118,23 +118,12 @@ def run_tuning(problem, run: RunOptions, command: str) -> TuningOutcome:
     start = time.monotonic()
     if run.fail_stale:
         print(f"marked {fail_stale_trials(tuning.open_study(cfg))} stale trial(s) FAIL")
-    tuning.record_invocation(cfg, command)
+    trial_selection.record_invocation(cfg, command)
     study = tuning.tune(problem, workers=run.workers, progress=not run.no_progress)
-    tuning.record_wall_time(study, time.monotonic() - start)
-    best, val_scores = tuning.choose_on_val(problem, study, run.val_top_k, run.val_episodes)
-    params = tuning.trial_params(problem, best)
-    metadata = tuning.selection_metadata(
-        problem,
-        study,
-        best,
-        val_scores,
-        command,
-        run.val_top_k,
-        run.val_episodes,
-        time.monotonic() - start,
+    trial_selection.record_wall_time(study, time.monotonic() - start)
+    params, metadata = trial_selection.choose_trial(
+        problem, study, command, run.val_top_k, run.val_episodes, run.eval_episodes, start
     )
-    if run.eval_episodes > 0:
-        metadata["eval"] = tuning.held_out(problem, params, run.eval_episodes)
     return TuningOutcome(params, metadata)
 
 

@@ -18,11 +18,11 @@ Done environments are reset in place (masks / index_copy, no Python loop over en
 The first episode of each environment gets a random length (``stagger_first_episode``), so the
 time-outs of a run do not all fall on the same step. δ_p follows the curriculum of SPEC.md:
 0.8, halved every 50 M environment steps (all environments together), floored at 0.1.
+
+What the environments simulate and the curriculum: training/env_config.py.
 """
 
 import dataclasses
-import math
-from dataclasses import dataclass, field
 
 import torch
 from tensordict import TensorDict
@@ -35,84 +35,18 @@ from quad_eval.objective import (
     reward_rate,
 )
 from quad_rl.action import NUM_ACTIONS, ActionScaling
-from quad_rl.observation import ObservationLayout, observation_at
+from quad_rl.observation import observation_at
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.state import Plant, State
-from quad_sim.tasks import CONTROL_DT, EPISODE_STEPS, HORIZON, Trajectory, get_task
+from quad_sim.tasks import CONTROL_DT, HORIZON, Trajectory
 from quad_sim.vehicles import load_vehicle
+from training.env_config import EnvConfig
 
 try:  # the abstract base class of the installed rsl-rl-lib (5.x)
     from rsl_rl.env import VecEnv as _VecEnvBase
 except ImportError:  # pragma: no cover - rsl_rl is a training dependency
     _VecEnvBase = object
-
-
-@dataclass(frozen=True)
-class CurriculumConfig:
-    """δ_p schedule: initial * 0.5^floor(steps / halve_every), floored at final."""
-
-    initial: float = 0.8
-    """δ_p at the start of training (m^2 with the squared kernel)."""
-    final: float = 0.1
-    """Floor of δ_p; evaluation and GC tuning use 0.1."""
-    halve_every: float = 50e6
-    """Environment steps (summed over environments) between halvings."""
-
-    def __post_init__(self):
-        if not (0 < self.final <= self.initial) or self.halve_every <= 0:
-            raise ValueError(f"bad δ_p curriculum {self}")
-
-    def delta_p(self, env_steps: int) -> float:
-        return max(self.final, self.initial * 0.5 ** math.floor(env_steps / self.halve_every))
-
-
-@dataclass(frozen=True)
-class EnvConfig:
-    """What the environments simulate and what the policy observes."""
-
-    vehicle: str = "quadrotor"
-    """'quadrotor', 'aerial_manipulator' or a vehicle YAML."""
-    task: str = "lissajous"
-    """'lissajous' or 'hover'."""
-    dynamics: str = "simple"
-    """'simple' or 'realistic'."""
-    dr_level: float = 0.0
-    """Domain randomisation p: mass, inertia, T/W scaled by U[1-p, 1+p] per episode."""
-    obs_mode: str = "ff"
-    """'ff' (horizon of 10 future goals) or 'none'."""
-    observe: str | None = None
-    """Observed point 'ee' or 'com'; None = 'ee' on a manipulator, 'com' on a quadrotor (the
-    same point there). The reward always scores the task's tracked point: the end-effector of
-    a manipulator, the COM of a quadrotor."""
-    episode_steps: int = EPISODE_STEPS
-    """Control steps per episode (500 = 10 s)."""
-    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
-    kernel: str = "squared"
-    """Position kernel of the objective ('squared' or 'linear')."""
-    gamma: float = 0.99
-    """Discount used to value the failure score on divergence (the PPO gamma)."""
-    stagger_first_episode: bool = True
-
-    def __post_init__(self):
-        get_task(self.task)
-        DynamicsConfig(model=self.dynamics)
-        _ = self.layout  # validates mode and point
-        ObjectiveConfig(kernel=self.kernel)
-        if not 0.0 <= self.dr_level < 1.0:
-            raise ValueError(f"dr_level must be in [0, 1), got {self.dr_level}")
-        if self.episode_steps < 1:
-            raise ValueError("episode_steps must be >= 1")
-
-    @property
-    def layout(self) -> ObservationLayout:
-        point = self.observe
-        if point is None:
-            point = "ee" if load_vehicle(self.vehicle).is_manipulator else "com"
-        return ObservationLayout(self.obs_mode, point)
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
 
 
 class QuadTrackingEnv(_VecEnvBase):
@@ -333,4 +267,4 @@ def _scatter_plant(plant: Plant, ids: torch.Tensor, fresh: Plant) -> Plant:
     )
 
 
-__all__ = ["CurriculumConfig", "EnvConfig", "QuadTrackingEnv", "HORIZON"]
+__all__ = ["QuadTrackingEnv", "HORIZON"]

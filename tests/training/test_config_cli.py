@@ -8,8 +8,9 @@ import pytest
 
 from training import train_rl
 from training.config_cli import field_docs
-from training.rl_configs import PPOConfig, ScheduleConfig, get_config
-from training.vec_env import CurriculumConfig
+from training.env_config import CurriculumConfig
+from training.rl_configs import get_config
+from training.train_config import PPOConfig, ScheduleConfig
 
 NAME = ["--config", "RL-Opt-Liss-FF_quadrotor"]
 

@@ -259,7 +259,7 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
     """final_max_std caps the action std from the iteration at which δ_p reaches its final
     value (here from the start), survives a resume, and leaves a run before that point alone;
     a checkpoint written before the field existed still resumes."""
-    from training.rl_configs import apply_overrides
+    from training.train_config import apply_overrides
 
     def action_std(tr):  # what the actor samples with
         dist = tr.alg.get_policy().distribution
@@ -452,7 +452,7 @@ def test_a_checkpoint_written_before_the_trainer_was_split_resumes_exactly(tmp_p
     the test above (seed 3). Resumed by today's code to iteration 5, it reaches the weights,
     learning rate, env-step count, validation clock and log rows that the uninterrupted run of
     that commit reached (pre_split_expected_after_5.pt)."""
-    from training.rl_configs import config_from_dict
+    from training.train_config import config_from_dict
 
     blob = runs.load_checkpoint_blob(DATA / "pre_split_model_2.pt")
     expected = torch.load(DATA / "pre_split_expected_after_5.pt", weights_only=True)

@@ -250,7 +250,7 @@ def test_the_generic_tuning_loop_reproduces_the_one_file_tuner(study, tmp_path):
 
 def test_a_shipped_gain_files_held_out_metrics_are_what_the_generic_path_measures():
     """GC-Opt-Hover-PID (aerial manipulator, tuned 250 x 256 in float32): the generic held-out
-    evaluation (tuning.held_out, 1000 'eval' episodes, seed 0) in float64 gives the file's
+    evaluation (trial_selection.held_out, 1000 'eval' episodes, seed 0) in float64 gives the file's
     recorded metrics to the float32 rounding of the original run."""
     gains = load_gains("GC-Opt-Hover-PID", "aerial_manipulator")
     md = gains.metadata

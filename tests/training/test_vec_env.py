@@ -15,8 +15,9 @@ from quad_rl.policy import Policy, PolicyNetwork
 from quad_sim.dynamics import DynamicsConfig
 from quad_sim.episodes import make_episodes
 from quad_sim.vehicles import QUADROTOR, load_vehicle
+from training.env_config import CurriculumConfig, EnvConfig
 from training.train_rl import policy_metadata
-from training.vec_env import CurriculumConfig, EnvConfig, QuadTrackingEnv
+from training.vec_env import QuadTrackingEnv
 
 HOVER_A0 = 2.0 / 3.0 - 1.0
 

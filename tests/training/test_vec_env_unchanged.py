@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from training.vec_env import EnvConfig, QuadTrackingEnv
+from training.env_config import EnvConfig
+from training.vec_env import QuadTrackingEnv
 
 GOLDEN = Path(__file__).resolve().parents[1] / "data" / "training" / "vec_env_golden.pt"
 CONFIGS = {
