@@ -214,12 +214,6 @@ def measure_tree(root: Path | None, args) -> dict:
     return rows
 
 
-def _best(a: dict | None, b: dict) -> dict:
-    if a is None:
-        return b
-    return {k: (min(a[k], b[k]) if ROWS[k][2] == "max" else max(a[k], b[k])) for k in b}
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--baseline", type=Path, help="checkout to measure before this one")
@@ -233,6 +227,8 @@ def main(argv=None):
     if args.child:
         print(json.dumps(measure_in_process(args)))
         return
+    from quad_eval.baseline_rows import best_of, rows_table  # this tree's, not the baseline's
+
     trees = {"after": None} if args.baseline is None else {"before": args.baseline, "after": None}
     load_before = os.getloadavg()
     best = {name: None for name in trees}
@@ -240,16 +236,8 @@ def main(argv=None):
         for name, root in trees.items():
             rows = measure_tree(root, args)
             print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
-            best[name] = _best(best[name], rows)
-    table = {
-        key: {
-            "label": label,
-            "target": target,
-            "target_is": kind,
-            **{name: best[name].get(key) for name in trees},
-        }
-        for key, (label, target, kind) in ROWS.items()
-    }
+            best[name] = best_of(ROWS, best[name], rows)
+    table = rows_table(ROWS, best)
     for row in table.values():
         print(
             f"{row['label']:62s} "

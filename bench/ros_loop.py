@@ -183,12 +183,6 @@ def parity(bag: Path, episodes: int, steps: int) -> dict:
     return out
 
 
-def _best(a: dict | None, b: dict) -> dict:
-    if a is None:
-        return b
-    return {k: (min(a[k], b[k]) if ROWS[k][2] == "max" else max(a[k], b[k])) for k in b}
-
-
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--baseline", type=Path, help="checkout to measure before this one")
@@ -205,6 +199,8 @@ def main(argv=None):
     p.add_argument("--out", type=Path, default=ROOT / "bench" / "results")
     p.add_argument("--name", default="ros_loop")
     args = p.parse_args(argv)
+    from quad_eval.baseline_rows import best_of, rows_table
+
     trees = {"after": None} if args.baseline is None else {"before": args.baseline, "after": None}
     record = {
         "load_average_before": os.getloadavg(),
@@ -220,7 +216,7 @@ def main(argv=None):
                 runs = Path(tmp) / f"{name}-{r}"
                 rows, details[f"{name}-{r}"] = measure_tree(root, args, runs)
                 print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
-                best[name] = _best(best[name], rows)
+                best[name] = best_of(ROWS, best[name], rows)
         if args.parity_episodes > 0:
             bag, _ = benchmark(
                 None,
@@ -237,15 +233,7 @@ def main(argv=None):
                 "parity",
             )
             record["parity"] = parity(bag, args.parity_episodes, args.steps)
-    record["rows"] = {
-        key: {
-            "label": label,
-            "target": target,
-            "target_is": kind,
-            **{n: best[n].get(key) for n in trees},
-        }
-        for key, (label, target, kind) in ROWS.items()
-    }
+    record["rows"] = rows_table(ROWS, best)
     record["details"] = details
     record["load_average_after"] = os.getloadavg()
     if args.baseline is not None:

@@ -101,11 +101,11 @@ def _error_args(errors: StepErrors) -> dict:
     )
 
 
-def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
-    """r/dt (N,) of SPEC.md for the given errors."""
+def _score(kernel, errors: StepErrors, config: ObjectiveConfig, *columns: int) -> torch.Tensor:
+    """(N, *COLUMNS) filled by KERNEL (the reward rate or its terms) from ERRORS under CONFIG."""
     p = errors.position
-    out = torch.empty(p.shape[0], dtype=p.dtype, device=p.device)
-    _REWARD.launch(
+    out = torch.empty(p.shape[0], *columns, dtype=p.dtype, device=p.device)
+    kernel.launch(
         p.shape[0],
         p.dtype,
         p.device,
@@ -115,23 +115,17 @@ def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
         out=out,
     )
     return out
+
+
+def reward_rate(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
+    """r/dt (N,) of SPEC.md for the given errors."""
+    return _score(_REWARD, errors, config)
 
 
 def reward_terms(errors: StepErrors, config: ObjectiveConfig) -> torch.Tensor:
     """(N, 4) the terms of r/dt (REWARD_TERMS): 15 exp(-|e_p|^2 / delta_p), -4 |e_psi|,
     -0.05 |e_v|, -0.01 |e_w|; their sum is reward_rate."""
-    p = errors.position
-    out = torch.empty(p.shape[0], 4, dtype=p.dtype, device=p.device)
-    _TERMS.launch(
-        p.shape[0],
-        p.dtype,
-        p.device,
-        **_error_args(errors),
-        delta_p=config.delta_p,
-        linear=int(config.kernel == "linear"),
-        out=out,
-    )
-    return out
+    return _score(_TERMS, errors, config, 4)
 
 
 def diverged(errors: StepErrors) -> torch.Tensor:
