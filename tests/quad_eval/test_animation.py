@@ -29,11 +29,11 @@ from quad_sim.ros.conversions import (
     reference_message,
 )
 from quad_sim.vehicles import AERIAL_MANIPULATOR, QUADROTOR, vehicle_to_dict
+from tests.quad_eval.episode_events import DT_NS, completed_end
 
 NS = "/quad"
 STEPS = 50
 DT = 0.02
-DT_NS = 20_000_000
 SMALL = "320x180"
 FRAMES = 26
 """Frames of a STEPS-step episode at 25 fps: control steps 0, 2, ..., 50."""
@@ -130,20 +130,7 @@ def write_task_bag(
                             (0.0,) * 3,
                         ),
                     )
-            end = dict(
-                event="end",
-                episode_id=eid,
-                status="completed",
-                error=None,
-                steps_done=STEPS,
-                failed_step=-1,
-                end_ns=start_ns + STEPS * DT_NS,
-                faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
-                timing={"wall_s": 1.0},
-                label=label,
-                index=e,
-                run_id="r",
-            )
+            end = completed_end(eid, e, start_ns, STEPS, label)
             put("episode", String(data=episode_event(**end)))
             eid += 1
     w.close()

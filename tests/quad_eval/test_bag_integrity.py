@@ -24,10 +24,10 @@ from quad_sim.episodes import make_episodes
 from quad_sim.lockstep import episode_event
 from quad_sim.ros.conversions import odometry_pair
 from quad_sim.vehicles import QUADROTOR, vehicle_to_dict
+from tests.quad_eval.episode_events import DT_NS, completed_end
 
 NS = "/quad"
 STEPS = 10
-DT_NS = 20_000_000
 
 
 def _start(eid, index, start_ns, label="pd", clock="lockstep"):
@@ -50,23 +50,6 @@ def _start(eid, index, start_ns, label="pd", clock="lockstep"):
         clock_mode=clock,
         dtype="float64",
         label=label,
-        run_id="r",
-    )
-
-
-def _end(eid, index, start_ns, label="pd", timing=None):
-    return dict(
-        event="end",
-        episode_id=eid,
-        status="completed",
-        error=None,
-        steps_done=STEPS,
-        failed_step=-1,
-        end_ns=start_ns + STEPS * DT_NS,
-        faults={"non_finite": 0, "out_of_range": 0, "stale": 0},
-        timing=timing or {"wall_s": 1.0},
-        label=label,
-        index=index,
         run_id="r",
     )
 
@@ -112,7 +95,7 @@ def write_run_bag(
             t += 1
             w.write_raw(f"{NS}/odom", t, serialize_message(com))
         t += 1
-        end = _end(e, e, start_ns, label, timing)
+        end = completed_end(e, e, start_ns, STEPS, label, timing)
         if failed_at is not None and failed_at[0] == e:
             end |= {"status": "failed", "failed_step": failed_at[1]}
         w.write_raw(f"{NS}/episode", t, serialize_message(String(data=episode_event(**end))))

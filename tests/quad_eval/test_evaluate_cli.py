@@ -11,16 +11,7 @@ from quad_eval.controllers import build_controller
 from quad_eval.metrics_csv import COLUMNS
 from quad_sim.vehicles import QUADROTOR
 
-SUMMARY_KEYS = {
-    "episodes",
-    "reward_mean",
-    "reward_std",
-    "pos_rmse_mean",
-    "pos_rmse_std",
-    "yaw_rmse_mean",
-    "yaw_rmse_std",
-    "failures",
-}
+SUMMARY_KEYS = set(evaluate_cli.SUMMARY_KEYS)
 
 
 def test_evaluate_writes_metrics_summary_and_figure(tmp_path, capsys):

@@ -59,6 +59,27 @@ def test_reference_from_window_matches_the_oracle(mode, ee):
         assert relative_error(getattr(a, name), getattr(b, name)) <= 1e-12, name
 
 
+def _law_args(state, window, integral, gt, ff_derivatives) -> tuple:
+    """The arguments of geometric_law (and of the oracle's, but for its GainTensors) on the
+    quadrotor, float64, the reference of WINDOW with feedforward."""
+    ref = oracle_ref.reference_from_window(window, "ff")
+    plant = make_plant(QUADROTOR, 1, dtype=F64)
+    inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
+    return (
+        state.rotation_wb,
+        state.position_w,
+        state.velocity_w,
+        state.omega_b,
+        ref,
+        integral,
+        gt,
+        QUADROTOR.mass,
+        inertia,
+        plant,
+        ff_derivatives,
+    )
+
+
 @pytest.mark.parametrize("ff_derivatives", ["full", "reference", "zero"])
 @pytest.mark.parametrize("per_vehicle", [False, True])
 def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
@@ -74,22 +95,7 @@ def test_one_law_evaluation_matches_the_oracle(ff_derivatives, per_vehicle):
                 for k, t in enumerate((gt.kp, gt.kv, gt.kR, gt.kw, gt.ki))
             )
         )
-    ref = oracle_ref.reference_from_window(window, "ff")
-    plant = make_plant(QUADROTOR, 1, dtype=F64)
-    inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
-    args = (
-        state.rotation_wb,
-        state.position_w,
-        state.velocity_w,
-        state.omega_b,
-        ref,
-        integral,
-        gt,
-        QUADROTOR.mass,
-        inertia,
-        plant,
-        ff_derivatives,
-    )
+    args = _law_args(state, window, integral, gt, ff_derivatives)
     a = geometric.geometric_law(*args)
     b = oracle_law.geometric_law(
         *args[:6], oracle_law.GainTensors(*gt.__dict__.values()), *args[7:]
@@ -127,22 +133,7 @@ def test_one_law_evaluation_of_the_authors_pid_matches_the_oracle(ff_derivatives
                 for k, t in enumerate(gt.__dict__.values())
             )
         )
-    ref = oracle_ref.reference_from_window(window, "ff")
-    plant = make_plant(QUADROTOR, 1, dtype=F64)
-    inertia = torch.tensor(QUADROTOR.inertia, dtype=F64)
-    args = (
-        state.rotation_wb,
-        state.position_w,
-        state.velocity_w,
-        state.omega_b,
-        ref,
-        integral,
-        gt,
-        QUADROTOR.mass,
-        inertia,
-        plant,
-        ff_derivatives,
-    )
+    args = _law_args(state, window, integral, gt, ff_derivatives)
     a = geometric.geometric_law(*args, integral_r, "authors", 0.02)
     b = oracle_law.geometric_law(
         *args[:6],

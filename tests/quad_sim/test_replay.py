@@ -43,6 +43,23 @@ def write_inputs(tmp_path, state=None, commands="t,thrust,mx,my,mz\n0,7.848,0,0,
     return s, c
 
 
+def simulate_argv(initial, commands, out, vehicle="quadrotor", dynamics="simple", *extra):
+    """The `simulate` command line replaying COMMANDS from INITIAL into OUT."""
+    return [
+        "--vehicle",
+        str(vehicle),
+        "--dynamics",
+        dynamics,
+        "--initial",
+        str(initial),
+        "--commands",
+        str(commands),
+        "--out",
+        str(out),
+        *extra,
+    ]
+
+
 # --------------------------------------------------------------------------- physics via the CLI
 @pytest.mark.parametrize("dynamics", ["simple", "realistic"])
 def test_constant_thrust_free_flight_matches_the_analytic_parabola(tmp_path, dynamics):
@@ -59,23 +76,7 @@ def test_constant_thrust_free_flight_matches_the_analytic_parabola(tmp_path, dyn
     rows = "".join(f"{k * 0.02:.2f},10,0,0,0\n" for k in range(50))
     s, c = write_inputs(tmp_path, state, "t,thrust,mx,my,mz\n" + rows)
     out = tmp_path / "states.csv"
-    assert (
-        main(
-            [
-                "--vehicle",
-                "quadrotor",
-                "--dynamics",
-                dynamics,
-                "--initial",
-                str(s),
-                "--commands",
-                str(c),
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert main(simulate_argv(s, c, out, "quadrotor", dynamics)) == 0
     header, table = read_states(out)
     assert header == STATE_COLUMNS
     assert table.shape == (101, 14)  # t = 0, 0.01, ..., 1.00
@@ -155,25 +156,7 @@ def test_float32_replay_is_close_to_float64(tmp_path):
     s, c = EXAMPLES / "state.json", EXAMPLES / "commands.csv"
     out32, out64 = tmp_path / "s32.csv", tmp_path / "s64.csv"
     for dtype, out in (("float32", out32), ("float64", out64)):
-        assert (
-            main(
-                [
-                    "--vehicle",
-                    "quadrotor",
-                    "--dynamics",
-                    "realistic",
-                    "--initial",
-                    str(s),
-                    "--commands",
-                    str(c),
-                    "--out",
-                    str(out),
-                    "--dtype",
-                    dtype,
-                ]
-            )
-            == 0
-        )
+        assert main(simulate_argv(s, c, out, "quadrotor", "realistic", "--dtype", dtype)) == 0
     (_, a), (_, b) = read_states(out32), read_states(out64)
     assert a.shape == b.shape == (201, 14)
     assert np.abs(a - b).max() < 1e-4
@@ -182,26 +165,8 @@ def test_float32_replay_is_close_to_float64(tmp_path):
 def test_end_effector_columns(tmp_path):
     s, c = write_inputs(tmp_path, commands="t,thrust,mx,my,mz\n0,7.848,0.001,0,0.0005\n")
     out = tmp_path / "states.csv"
-    assert (
-        main(
-            [
-                "--vehicle",
-                "aerial_manipulator",
-                "--dynamics",
-                "simple",
-                "--initial",
-                str(s),
-                "--commands",
-                str(c),
-                "--out",
-                str(out),
-                "--duration",
-                "0.5",
-                "--ee",
-            ]
-        )
-        == 0
-    )
+    argv = simulate_argv(s, c, out, "aerial_manipulator", "simple", "--duration", "0.5", "--ee")
+    assert main(argv) == 0
     header, table = read_states(out)
     assert header[-6:] == ("ex", "ey", "ez", "evx", "evy", "evz")
     arm = np.linalg.norm(table[:, 14:17] - table[:, 1:4], axis=1)
@@ -211,23 +176,7 @@ def test_end_effector_columns(tmp_path):
 
 def test_example_files_replay(tmp_path, capsys):
     out = tmp_path / "states.csv"
-    assert (
-        main(
-            [
-                "--vehicle",
-                "quadrotor",
-                "--dynamics",
-                "simple",
-                "--initial",
-                str(EXAMPLES / "state.json"),
-                "--commands",
-                str(EXAMPLES / "commands.csv"),
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert main(simulate_argv(EXAMPLES / "state.json", EXAMPLES / "commands.csv", out)) == 0
     assert "201 states" in capsys.readouterr().out
     _, table = read_states(out)
     assert table[-1, 3] > 1.3  # the example climbs from 1 m
@@ -373,20 +322,7 @@ def test_cli_usage_errors_exit_2_with_one_line(capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "required: --vehicle" in err
     with pytest.raises(SystemExit) as exit_info:
-        main(
-            [
-                "--vehicle",
-                "quadrotor",
-                "--dynamics",
-                "fancy",
-                "--initial",
-                "a",
-                "--commands",
-                "b",
-                "--out",
-                "c",
-            ]
-        )
+        main(simulate_argv("a", "b", "c", "quadrotor", "fancy"))
     assert exit_info.value.code == 2
     assert "invalid choice: 'fancy'" in capsys.readouterr().err
 
@@ -394,21 +330,7 @@ def test_cli_usage_errors_exit_2_with_one_line(capsys):
 def test_cli_as_a_process_reports_malformed_input_without_traceback(tmp_path):
     s, c = write_inputs(tmp_path, commands="t,thrust,mx,my,mz\n0,1,0,0,0\n0.02,1,0,nan,0\n")
     proc = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "quad_sim.simulate_cli",
-            "--vehicle",
-            "quadrotor",
-            "--dynamics",
-            "simple",
-            "--initial",
-            str(s),
-            "--commands",
-            str(c),
-            "--out",
-            str(tmp_path / "o.csv"),
-        ],
+        [sys.executable, "-m", "quad_sim.simulate_cli", *simulate_argv(s, c, tmp_path / "o.csv")],
         capture_output=True,
         text=True,
         timeout=120,
@@ -424,25 +346,7 @@ def test_vehicle_from_a_yaml_file(tmp_path):
     vehicle.write_text("mass: 1.6\n")
     s, c = write_inputs(tmp_path)
     out = tmp_path / "states.csv"
-    assert (
-        main(
-            [
-                "--vehicle",
-                str(vehicle),
-                "--dynamics",
-                "simple",
-                "--initial",
-                str(s),
-                "--commands",
-                str(c),
-                "--out",
-                str(out),
-                "--duration",
-                "1",
-            ]
-        )
-        == 0
-    )
+    assert main(simulate_argv(s, c, out, vehicle, "simple", "--duration", "1")) == 0
     _, table = read_states(out)
     assert table[-1, 10] == pytest.approx(7.848 / 1.6 - GRAVITY, abs=1e-12)
 
@@ -454,18 +358,7 @@ def _ms_files(tmp_path, bom=False):
     cmds.write_bytes(("\ufeff" if bom else "").encode() + ("t,thrust,mx,my,mz\n" + rows).encode())
     state = tmp_path / "state.json"
     state.write_bytes(("\ufeff" if bom else "").encode() + (EXAMPLES / "state.json").read_bytes())
-    return [
-        "--vehicle",
-        "quadrotor",
-        "--dynamics",
-        "simple",
-        "--initial",
-        str(state),
-        "--commands",
-        str(cmds),
-        "--out",
-        str(tmp_path / "out.csv"),
-    ]
+    return simulate_argv(state, cmds, tmp_path / "out.csv")
 
 
 def test_milliseconds_are_refused_in_one_line_and_converted_on_request(tmp_path, capsys):

@@ -88,6 +88,21 @@ def run_cli(module: str, args: list, domain: int, timeout: float = 240.0):
     )
 
 
+def popen_benchmark(args: list, domain: int, **kw) -> subprocess.Popen:
+    """The benchmark CLI with ARGS started on DOMAIN (stdout and stderr piped, as text), for
+    tests that signal or watch it while it runs."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "quad_eval.benchmark.cli", *args],
+        env=child_env(domain),
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_default_sigint,
+        **kw,
+    )
+
+
 class Client:
     """An rclpy context + node on the test's domain, to reset the simulator and watch events."""
 

@@ -11,12 +11,11 @@ import json
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 import torch
-from ros_helpers import ROOT, child_env, new_domain, run_cli
+from ros_helpers import new_domain, popen_benchmark, run_cli
 
 pytestmark = pytest.mark.ros
 NS = "/quad"
@@ -30,23 +29,6 @@ ARGS = [
     "--no-report",
     "--quiet",
 ]
-
-
-def _default_sigint():
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _popen(args, domain, **kw):
-    return subprocess.Popen(
-        [sys.executable, "-m", "quad_eval.benchmark.cli", *args],
-        env=child_env(domain),
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=_default_sigint,
-        **kw,
-    )
 
 
 def _rewards(run_dir):
@@ -72,7 +54,7 @@ def test_parallel_benchmarks_are_isolated_and_match_a_solo_run(tmp_path):
         ],
     }
     for argvs in pairs.values():
-        procs = [_popen(a + ["--runs-dir", str(runs)], domain) for a in argvs]
+        procs = [popen_benchmark(a + ["--runs-dir", str(runs)], domain) for a in argvs]
         outs = [p.communicate(timeout=400) for p in procs]
         for p, (out, err) in zip(procs, outs, strict=True):
             assert p.returncode == 0, out + err
@@ -107,7 +89,7 @@ def test_second_simulator_on_the_same_domain_and_namespace_is_an_error(tmp_path)
         "--runs-dir",
         str(tmp_path),
     ]
-    procs = [_popen(args + ["--name", n], domain) for n in ("x", "y")]
+    procs = [popen_benchmark(args + ["--name", n], domain) for n in ("x", "y")]
     outs = [p.communicate(timeout=400) for p in procs]
     codes = [p.returncode for p in procs]
     errs = "".join(e for _, e in outs)
@@ -140,7 +122,7 @@ def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
     from quad_eval.bag_metrics import analyze_bag
 
     run_dir = tmp_path / "k"
-    proc = _popen(
+    proc = popen_benchmark(
         [
             "--controllers",
             "factory:pd_controller:make",
@@ -181,7 +163,7 @@ def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
 
 def test_sigint_keeps_and_reports_what_was_recorded(tmp_path):
     run_dir = tmp_path / "s"
-    proc = _popen(
+    proc = popen_benchmark(
         [
             "--controllers",
             "factory:pd_controller:make",

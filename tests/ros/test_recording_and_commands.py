@@ -7,27 +7,14 @@ import csv
 import os
 import signal
 import subprocess
-import sys
 import threading
 
 import pytest
-from ros_helpers import ROOT, Client, child_env, new_domain
+from ros_helpers import Client, new_domain, popen_benchmark
 
 pytestmark = pytest.mark.ros
 NS = "/quad"
 ARGS = ["--controllers", "factory:pd_controller:make", "--steps", "100", "--no-report"]
-
-
-def _popen(args, domain):
-    return subprocess.Popen(
-        [sys.executable, "-m", "quad_eval.benchmark.cli", *args],
-        env=child_env(domain),
-        cwd=ROOT,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )
 
 
 def _node_pid(run_dir, module: str) -> int:
@@ -50,7 +37,7 @@ def _resume(pid: int):
 def _run_and_signal(args, domain, run_dir, module, on_line, sig, cont_on=None):
     """Run the benchmark; send `sig` to node `module` once a progress line starts with
     `on_line`, SIGCONT once a line contains `cont_on`; returns (code, stderr, stdout)."""
-    proc = _popen(args, domain)
+    proc = popen_benchmark(args, domain)
     lines, pid = [], None
     try:
         for line in proc.stderr:
@@ -78,7 +65,7 @@ def _errors_once(err: str):
 
 def test_a_frozen_recorder_is_drained_before_it_is_stopped(tmp_path):
     run_dir = tmp_path / "d"
-    proc = _popen(
+    proc = popen_benchmark(
         ARGS + ["--episodes", "3", "--runs-dir", str(tmp_path), "--name", "d"], new_domain()
     )
     lines, pid, timer = [], None, None
@@ -145,7 +132,7 @@ def test_a_foreign_command_publisher_is_refused_and_named(tmp_path):
         intruder.publish(cmd)
 
     client.node.create_subscription(Odometry, "odom", answer, STATE_QOS)
-    proc = _popen(
+    proc = popen_benchmark(
         ARGS
         + [
             "--episodes",

@@ -118,10 +118,14 @@ def test_mismatches_are_refused(exported, tmp_path):
         load_policy("RL-Does-Not-Exist")
 
 
+def _tiny(name: str, **overrides):
+    """Config NAME under the cpu schedule, shrunk to 8 environments x 4 steps and one hidden
+    layer of 16 (seconds per test), with OVERRIDES."""
+    return get_config(name, "cpu", num_envs=8, num_steps_per_env=4, hidden_dims=(16,), **overrides)
+
+
 def test_seeded_training_is_reproducible(tmp_path):
-    cfg = get_config(
-        "RL-Opt-Hover-None_quadrotor", "cpu", num_envs=8, num_steps_per_env=4, hidden_dims=(16,)
-    )
+    cfg = _tiny("RL-Opt-Hover-None_quadrotor")
     states = []
     for k in range(2):
         trainer = train_rl.Trainer(cfg, tmp_path / f"r{k}", seed=5, tensorboard=False, quiet=True)
@@ -150,15 +154,7 @@ def test_every_named_config_parses():
 def test_validation_scores_checkpoints_and_the_best_one_is_exported(tmp_path):
     """With val_every_s, every validation appends a row to val.jsonl (purpose 'val'), the best
     is kept as best_val.pt, and export ships it (not the last iteration) with its val score."""
-    cfg = get_config(
-        "RL-Opt-Hover-None_quadrotor",
-        "cpu",
-        num_envs=8,
-        num_steps_per_env=4,
-        hidden_dims=(16,),
-        val_every_s=1e-9,
-        val_episodes=3,
-    )
+    cfg = _tiny("RL-Opt-Hover-None_quadrotor", val_every_s=1e-9, val_episodes=3)
     trainer = train_rl.Trainer(cfg, tmp_path / "run", seed=2, tensorboard=False, quiet=True)
     trainer.train(3)
     rows = [json.loads(line) for line in (tmp_path / "run" / "val.jsonl").read_text().splitlines()]
@@ -266,15 +262,7 @@ def test_final_std_ceiling_lowers_the_noise_once_delta_p_is_final(tmp_path):
         return dist.std_param.detach().clamp(*dist.std_range)
 
     def trainer(final_max_std, initial, name):
-        cfg = get_config(
-            "RL-Opt-Hover-None_quadrotor",
-            "cpu",
-            num_envs=8,
-            num_steps_per_env=4,
-            hidden_dims=(16,),
-            init_std=0.5,
-            final_max_std=final_max_std,
-        )
+        cfg = _tiny("RL-Opt-Hover-None_quadrotor", init_std=0.5, final_max_std=final_max_std)
         cfg = apply_overrides(cfg, curriculum={"initial": initial})
         return train_rl.Trainer(cfg, tmp_path / name, seed=3, tensorboard=False, quiet=True)
 
@@ -314,16 +302,7 @@ def test_a_resumed_run_continues_exactly_where_it_stopped(tmp_path):
     run reaches the same weights, learning rate, env-step count, δ_p position, validation clock,
     best policy and logs (no row twice) as the run that was never interrupted."""
     cfg = _campaign_like(
-        get_config(
-            "RL-Opt-Liss-FF_quadrotor",
-            "cpu",
-            num_envs=8,
-            num_steps_per_env=4,
-            hidden_dims=(16,),
-            val_episodes=2,
-        ),
-        val_every_steps=64,
-        save_every=2,
+        _tiny("RL-Opt-Liss-FF_quadrotor", val_episodes=2), val_every_steps=64, save_every=2
     )
     straight = train_rl.Trainer(cfg, tmp_path / "a", seed=3, tensorboard=False, quiet=True)
     straight.train(5)
@@ -364,14 +343,7 @@ def test_the_plateau_rule_and_the_step_cap_stop_a_run(tmp_path):
     """max_env_steps stops at the first iteration past it and validates there; with a plateau
     gain the run stops at the first validation where the rule holds, which judge() agrees with."""
     cfg = _campaign_like(
-        get_config(
-            "RL-Opt-Hover-None_quadrotor",
-            "cpu",
-            num_envs=8,
-            num_steps_per_env=4,
-            hidden_dims=(16,),
-            val_episodes=2,
-        ),
+        _tiny("RL-Opt-Hover-None_quadrotor", val_episodes=2),
         val_every_steps=32,
         max_env_steps=4 * 32,
         keep_checkpoints=1,
