@@ -117,26 +117,21 @@ def _wait_for(predicate, timeout):
     return True
 
 
+def _long_pd_run(tmp_path, name: str, steps: int):
+    """A benchmark of 50 PD-controller episodes of STEPS steps into tmp_path/NAME, started as a
+    watched process for a test to interrupt."""
+    pd = ["--controllers", "factory:pd_controller:make", "--episodes", "50"]
+    return popen_benchmark(
+        [*pd, "--steps", str(steps), "--runs-dir", str(tmp_path), "--name", name], new_domain()
+    )
+
+
 def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
     from quad_eval.bag import read_bag
     from quad_eval.bag_metrics import analyze_bag
 
     run_dir = tmp_path / "k"
-    proc = popen_benchmark(
-        [
-            "--controllers",
-            "factory:pd_controller:make",
-            "--episodes",
-            "50",
-            "--steps",
-            "100",
-            "--runs-dir",
-            str(tmp_path),
-            "--name",
-            "k",
-        ],
-        new_domain(),
-    )
+    proc = _long_pd_run(tmp_path, "k", 100)
     try:
         # wait until the first episode has ended (its end event is flushed to the bag)
         assert _wait_for(
@@ -163,21 +158,7 @@ def test_kill9_of_the_benchmark_leaves_no_node_and_a_closed_bag(tmp_path):
 
 def test_sigint_keeps_and_reports_what_was_recorded(tmp_path):
     run_dir = tmp_path / "s"
-    proc = popen_benchmark(
-        [
-            "--controllers",
-            "factory:pd_controller:make",
-            "--episodes",
-            "50",
-            "--steps",
-            "60",
-            "--runs-dir",
-            str(tmp_path),
-            "--name",
-            "s",
-        ],
-        new_domain(),
-    )
+    proc = _long_pd_run(tmp_path, "s", 60)
     lines = []
     for line in proc.stderr:
         lines.append(line)
