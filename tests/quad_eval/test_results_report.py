@@ -27,3 +27,16 @@ def test_committed_report_is_complete():
     for image in images:
         assert (RESULTS / image).is_file(), image
     assert "What the numbers say" in text
+
+
+def test_an_experiments_own_readme_rewrites_the_reports_links_to_resolve_from_its_folder():
+    from quad_eval.experiments.report import links_from
+
+    section = (
+        "![fig](lag/error.png) [files](lag/) [bench](../../bench/results/lag.md) "
+        "[web](https://x.org/a) [anchor](#top) [other](best/README.md)"
+    )
+    assert links_from(section, "lag") == (
+        "![fig](error.png) [files](./) [bench](../../../bench/results/lag.md) "
+        "[web](https://x.org/a) [anchor](#top) [other](../best/README.md)"
+    )

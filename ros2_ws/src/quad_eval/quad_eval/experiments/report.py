@@ -4,6 +4,7 @@ stats.csv, metrics.csv, figures, provenance.json) and, for several, the report
 
 import json
 import os
+import re
 from pathlib import Path
 
 from quad_eval.experiments import figures
@@ -62,11 +63,41 @@ def _provenance(result, meta: dict) -> dict:
     }
 
 
+_LINK = re.compile(r"\]\(([^)\s]*)\)")
+
+
+def links_from(markdown: str, folder: str) -> str:
+    """Rewrite the relative links of markdown written for <out>/ so that they resolve from
+    <out>/<folder>/: 'folder/x' becomes 'x', 'folder/' becomes './', anything else '../x'."""
+
+    def move(match: re.Match) -> str:
+        target = match.group(1)
+        if target.startswith(("http://", "https://", "mailto:", "#", "/")):
+            return match.group(0)
+        if target == f"{folder}/":
+            return "](./)"
+        if target.startswith(f"{folder}/"):
+            return f"]({target[len(folder) + 1 :]})"
+        return f"](../{target})"
+
+    return _LINK.sub(move, markdown)
+
+
+def _display_path(file: str) -> str:
+    """A model file as a reader can find it: from ros2_ws/ on, or relative to the working
+    directory (the checkout) when it lies below it, else as given."""
+    if "ros2_ws/" in file:
+        return file[file.index("ros2_ws/") :]
+    try:
+        return str(Path(file).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return file
+
+
 def _models_markdown(result, commit: str) -> str:
     lines = [f"Commit `{commit}`. Models used (file, SHA-256):", ""]
     for key, m in result.models.items():
-        where = m["file"]
-        where = where[where.index("ros2_ws/") :] if "ros2_ws/" in where else where
+        where = _display_path(m["file"])
         lines.append(
             f"- {key.split('/')[1]} ({m['vehicle']}): `{m['kind']}` "
             f"**{m['name']}** (`{where}`), sha256 `{m['sha256'][:16]}`"
@@ -172,7 +203,7 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
         "stats.csv, metrics.csv, provenance.json).\n",
     ]
     section = "\n".join(parts)
-    (d / "README.md").write_text(section.replace(f"({exp.name}/", "(") + "\n" + STATS_NOTE + "\n")
+    (d / "README.md").write_text(links_from(section, exp.name) + "\n" + STATS_NOTE + "\n")
     return section
 
 
