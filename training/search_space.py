@@ -44,6 +44,14 @@ class Parameter:
                 f"{where}: an integer range needs whole bounds, got [{self.low}, {self.high}]"
             )
 
+    def distribution(self):
+        """The Optuna distribution this parameter is suggested from."""
+        from optuna.distributions import FloatDistribution, IntDistribution
+
+        if self.integer:
+            return IntDistribution(int(self.low), int(self.high), log=self.log)
+        return FloatDistribution(float(self.low), float(self.high), log=self.log)
+
     def suggest(self, trial):
         if self.integer:
             return trial.suggest_int(self.name, int(self.low), int(self.high), log=self.log)
@@ -69,6 +77,19 @@ class SearchSpace:
     def suggest(self, trial) -> dict:
         """{name: value} for one Optuna trial."""
         return {p.name: p.suggest(trial) for p in self.parameters}
+
+    def differences(self, distributions: dict) -> list[str]:
+        """How {name: Optuna distribution} (a stored trial's) differs from this space, one
+        text per parameter; [] when they are the same."""
+        ours = {p.name: p.distribution() for p in self.parameters}
+        out = [f"{n}: not in this space" for n in distributions if n not in ours]
+        for name, dist in ours.items():
+            theirs = distributions.get(name)
+            if theirs is None:
+                out.append(f"{name}: not in the study")
+            elif theirs != dist:
+                out.append(f"{name}: {_range(theirs)} in the study, {_range(dist)} here")
+        return out
 
     def scaled(self, factor: float) -> "SearchSpace":
         """Every upper bound times FACTOR (e.g. the wide-range ablation)."""
@@ -139,6 +160,11 @@ class SearchSpace:
                 for p in self.parameters
             }
         }
+
+
+def _range(dist) -> str:
+    low, high = getattr(dist, "low", "?"), getattr(dist, "high", "?")
+    return f"[{low}, {high}]" + (" log" if getattr(dist, "log", False) else "")
 
 
 def midpoint(space: SearchSpace) -> dict:

@@ -208,10 +208,24 @@ def _worker_main(problem, worker: int, progress: bool):
     run_worker(problem, worker, progress)
 
 
+def check_study_space(study: optuna.Study, space) -> None:
+    """ValueError when the study already holds trials drawn from another search space: a
+    resumed study would mix both (TPE would model one objective over two ranges)."""
+    trial = next((t for t in study.get_trials(deepcopy=False) if t.distributions), None)
+    diff = space.differences(trial.distributions) if trial is not None else []
+    if diff:
+        raise ValueError(
+            f"study '{study.study_name}' holds trials of another search space "
+            f"({'; '.join(diff)}): give --study NAME or another --storage to start a new "
+            "study, or tune with the space it was run with"
+        )
+
+
 def tune(problem, workers: int = 1, progress: bool = True) -> optuna.Study:
-    """Run (or resume) the problem's study with `workers` processes; returns the study."""
+    """Run (or resume) the problem's study with `workers` processes; returns the study.
+    ValueError before any trial when the stored study was run with another search space."""
     cfg = problem.cfg
-    open_study(cfg)  # create once before the workers race
+    check_study_space(open_study(cfg), problem.space)  # created once before the workers race
     first = cfg.worker_index * workers
     if workers <= 1:
         run_worker(problem, first, progress)

@@ -4,6 +4,7 @@ the run every tuner makes: record the invocation, tune, choose on 'val', measure
 
 import argparse
 import re
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -119,7 +120,11 @@ def run_tuning(problem, run: RunOptions, command: str) -> TuningOutcome:
     if run.fail_stale:
         print(f"marked {fail_stale_trials(tuning.open_study(cfg))} stale trial(s) FAIL")
     trial_selection.record_invocation(cfg, command)
-    study = tuning.tune(problem, workers=run.workers, progress=not run.no_progress)
+    try:
+        study = tuning.tune(problem, workers=run.workers, progress=not run.no_progress)
+    except ValueError as exc:
+        print(f"tune: ERROR: {exc}", file=sys.stderr)
+        raise SystemExit(2) from None
     trial_selection.record_wall_time(study, time.monotonic() - start)
     params, metadata = trial_selection.choose_trial(
         problem, study, command, run.val_top_k, run.val_episodes, run.eval_episodes, start

@@ -136,6 +136,33 @@ def test_a_study_resumes_and_two_workers_share_it(tmp_path):
     assert len(md["command_history"]) == 2 and "eval" not in md
 
 
+def test_resuming_a_study_with_another_search_space_is_refused_before_any_trial(tmp_path, capsys):
+    base = [
+        "--controller",
+        GC,
+        *SMALL,
+        "--eval-episodes",
+        "0",
+        "--trials",
+        "2",
+        "--storage",
+        f"sqlite:///{tmp_path}/r.db",
+        "--out",
+        str(tmp_path / "p.yaml"),
+    ]
+    narrow = _space(tmp_path, {"kp_xy": (1.0, 30.0), "kR_xy": (50.0, 900.0)})
+    assert tune.main([*base, "--space", str(narrow)]) == 0
+    wide = _space(tmp_path, {"kp_xy": (1.0, 60.0), "kR_xy": (50.0, 900.0)}, "wide.yaml")
+    more = [*base[:-6], "--trials", "4", *base[-4:], "--space", str(wide)]
+    with pytest.raises(SystemExit) as exit_info:
+        tune.main(more)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "holds trials of another search space" in err
+    assert "kp_xy: [1.0, 30.0] in the study, [1.0, 60.0] here" in err and "kR_xy" not in err
+    assert len(_trials(tune.parse_args([*base, "--space", str(narrow)])[0])) == 2
+
+
 @pytest.mark.parametrize(
     "controller,ranges,needle",
     [
