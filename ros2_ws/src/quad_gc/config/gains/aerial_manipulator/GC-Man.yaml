@@ -88,3 +88,68 @@ metadata:
     dr: 0.0
     delta_p: 0.1
   eval: *id001
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.499353765432087
+    reward_std: 2.244211996267028
+    reward_median: 13.17631548556963
+    reward_iqr:
+    - 12.11487121349083
+    - 13.796380537913183
+    pos_rmse_mean: 0.14773705232695597
+    pos_rmse_std: 0.15888588338743204
+    pos_rmse_median: 0.11587228829354815
+    pos_rmse_iqr:
+    - 0.09159875167240869
+    - 0.14537301087117355
+    yaw_rmse_mean: 0.4767965750536499
+    yaw_rmse_std: 0.3359439714524808
+    yaw_rmse_median: 0.40496441153411356
+    yaw_rmse_iqr:
+    - 0.21342567275631755
+    - 0.6655070476718864
+    vehicle: aerial_manipulator
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_float64_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.732713552226029
+    reward_std: 1.088329597716356
+    reward_median: 13.021947522366435
+    reward_iqr:
+    - 12.435050922042988
+    - 13.38271574043407
+    pos_rmse_mean: 0.39432157092502224
+    pos_rmse_std: 0.14341430955634987
+    pos_rmse_median: 0.39498709927769127
+    pos_rmse_iqr:
+    - 0.30665334770986935
+    - 0.4709861536446796
+    yaw_rmse_mean: 0.4103811745373772
+    yaw_rmse_std: 0.2966291446806262
+    yaw_rmse_median: 0.3471234291524451
+    yaw_rmse_iqr:
+    - 0.18503360033867117
+    - 0.5920838517615901
+    vehicle: aerial_manipulator
+    task: hover
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 13.357198350665685
+    reward_std: 0.6008863508386815
+    reward_median: 13.48139327502808
+    reward_iqr:
+    - 13.156253081690558
+    - 13.708000330254496
+    pos_rmse_mean: 0.3573304539264576
+    pos_rmse_std: 0.1384550954422108
+    pos_rmse_median: 0.3565608059083393
+    pos_rmse_iqr:
+    - 0.27960516043490374
+    - 0.42761604563544736
+    yaw_rmse_mean: 0.3364093351441167
+    yaw_rmse_std: 0.18640668215449085
+    yaw_rmse_median: 0.31966520158156897
+    yaw_rmse_iqr:
+    - 0.19616199455526506
+    - 0.4510555551730665
+    vehicle: aerial_manipulator
+    task: hover
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -121,3 +121,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.228495213270477
+    reward_std: 1.2060492112131962
+    reward_median: 12.375017775722903
+    reward_iqr:
+    - 11.489826178518646
+    - 13.21015450672063
+    pos_rmse_mean: 0.3539999684883845
+    pos_rmse_std: 0.13221764684359213
+    pos_rmse_median: 0.34860767319852415
+    pos_rmse_iqr:
+    - 0.27601958149674294
+    - 0.4253076597377354
+    yaw_rmse_mean: 0.4018419830717776
+    yaw_rmse_std: 0.23423738890592513
+    yaw_rmse_median: 0.35598057566694985
+    yaw_rmse_iqr:
+    - 0.2327478101160179
+    - 0.533715852897502
+    vehicle: aerial_manipulator
+    task: hover
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -4,6 +4,7 @@ name: GC-Opt-Hover-PID
 vehicle: aerial_manipulator
 mode: pid
 ff_derivatives: full
+pid_style: project
 gains:
   kp_xy: 32.17279519425668
   kp_z: 28.828888086571546
@@ -111,3 +112,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.747800895512002
+    reward_std: 0.8356532041881677
+    reward_median: 12.955696398540063
+    reward_iqr:
+    - 12.5346072033858
+    - 13.218555513649001
+    pos_rmse_mean: 0.34958047867558195
+    pos_rmse_std: 0.11419891022038561
+    pos_rmse_median: 0.34803283075859803
+    pos_rmse_iqr:
+    - 0.27508040026290215
+    - 0.42364702149723543
+    yaw_rmse_mean: 0.3876677477258749
+    yaw_rmse_std: 0.2387833292100796
+    yaw_rmse_median: 0.3440488073948458
+    yaw_rmse_iqr:
+    - 0.21245232179461898
+    - 0.506732622379875
+    vehicle: aerial_manipulator
+    task: hover
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.937847094808145
+    reward_std: 2.2411571376006973
+    reward_median: 13.564404415876933
+    reward_iqr:
+    - 12.7592112010219
+    - 14.003333496929312
+    pos_rmse_mean: 0.13548738176944453
+    pos_rmse_std: 0.17418951199915525
+    pos_rmse_median: 0.10559525050146101
+    pos_rmse_iqr:
+    - 0.08296385372482368
+    - 0.12824363633074143
+    yaw_rmse_mean: 0.38389523851326385
+    yaw_rmse_std: 0.25902726457217895
+    yaw_rmse_median: 0.3317367502570898
+    yaw_rmse_iqr:
+    - 0.19010879872872632
+    - 0.5313347143777112
+    vehicle: aerial_manipulator
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 1
+    reward_mean: 8.502167440625412
+    reward_std: 4.5622507286036065
+    reward_median: 9.529471012108374
+    reward_iqr:
+    - 6.101900517540557
+    - 11.862125992752109
+    pos_rmse_mean: 0.3112394378743872
+    pos_rmse_std: 0.44067294906337695
+    pos_rmse_median: 0.20197461833304756
+    pos_rmse_iqr:
+    - 0.13993436224269876
+    - 0.29398069979913244
+    yaw_rmse_mean: 0.5127759747201383
+    yaw_rmse_std: 0.3290527769478332
+    yaw_rmse_median: 0.45550589416267945
+    yaw_rmse_iqr:
+    - 0.2696413296389747
+    - 0.6711666854097749
+    vehicle: aerial_manipulator
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -121,3 +121,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 4
+    reward_mean: 9.229573046641509
+    reward_std: 5.7204549318567635
+    reward_median: 10.77694736693943
+    reward_iqr:
+    - 6.903424784978178
+    - 12.881232393267943
+    pos_rmse_mean: 0.2595542411902174
+    pos_rmse_std: 0.32393909056292886
+    pos_rmse_median: 0.1757479428853198
+    pos_rmse_iqr:
+    - 0.11934584831640305
+    - 0.2685254107933338
+    yaw_rmse_mean: 0.49705726237564885
+    yaw_rmse_std: 0.33547077834281386
+    yaw_rmse_median: 0.4177603659949293
+    yaw_rmse_iqr:
+    - 0.24003057090824892
+    - 0.6766971684016727
+    vehicle: aerial_manipulator
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -4,6 +4,7 @@ name: GC-Opt-Liss-PID
 vehicle: aerial_manipulator
 mode: pid
 ff_derivatives: full
+pid_style: project
 gains:
   kp_xy: 49.71101916572248
   kp_z: 49.1541314317292
@@ -111,3 +112,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 10.150953326894314
+    reward_std: 3.900049618933425
+    reward_median: 11.357912562712809
+    reward_iqr:
+    - 8.303868636739658
+    - 13.13085590289659
+    pos_rmse_mean: 0.2714666879693016
+    pos_rmse_std: 0.4557602567276703
+    pos_rmse_median: 0.1618468671495615
+    pos_rmse_iqr:
+    - 0.11346263525134669
+    - 0.23683804541684467
+    yaw_rmse_mean: 0.4751469562494531
+    yaw_rmse_std: 0.3143583381806112
+    yaw_rmse_median: 0.4059755984507708
+    yaw_rmse_iqr:
+    - 0.2455028365881246
+    - 0.634774040701545
+    vehicle: aerial_manipulator
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: ee
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

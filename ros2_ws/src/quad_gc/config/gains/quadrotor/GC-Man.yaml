@@ -88,3 +88,68 @@ metadata:
     dr: 0.0
     delta_p: 0.1
   eval: *id001
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.92481294233135
+    reward_std: 2.0668275069260544
+    reward_median: 13.545954191455206
+    reward_iqr:
+    - 12.7931074436692
+    - 14.001858721804226
+    pos_rmse_mean: 0.13031150710949574
+    pos_rmse_std: 0.15142504998890516
+    pos_rmse_median: 0.10120002731154831
+    pos_rmse_iqr:
+    - 0.07782180506146537
+    - 0.12638354124221168
+    yaw_rmse_mean: 0.4820409652326689
+    yaw_rmse_std: 0.3450652608159372
+    yaw_rmse_median: 0.40348518380852616
+    yaw_rmse_iqr:
+    - 0.2109936837868838
+    - 0.6726616634093966
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_float64_hover:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.838629934021647
+    reward_std: 0.8690827617245295
+    reward_median: 13.062085347670978
+    reward_iqr:
+    - 12.548192884703731
+    - 13.378522964013062
+    pos_rmse_mean: 0.3916580080112601
+    pos_rmse_std: 0.14409786796644553
+    pos_rmse_median: 0.39106479234867475
+    pos_rmse_iqr:
+    - 0.3044120470041624
+    - 0.4678250106479991
+    yaw_rmse_mean: 0.40697458448941715
+    yaw_rmse_std: 0.2951006849747589
+    yaw_rmse_median: 0.3467534187279385
+    yaw_rmse_iqr:
+    - 0.1838006992260446
+    - 0.5858520758138221
+    vehicle: quadrotor
+    task: hover
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

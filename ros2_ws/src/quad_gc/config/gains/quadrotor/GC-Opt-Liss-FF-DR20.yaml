@@ -108,3 +108,36 @@ metadata:
     dynamics: simple
     dr: 0.2
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 13.044306878698753
+    reward_std: 2.44304159424254
+    reward_median: 13.700193420964949
+    reward_iqr:
+    - 13.07748407142922
+    - 14.061008705252899
+    pos_rmse_mean: 0.13281970987811537
+    pos_rmse_std: 0.22120561871619293
+    pos_rmse_median: 0.09333466207994759
+    pos_rmse_iqr:
+    - 0.07424680740368254
+    - 0.11332356470978137
+    yaw_rmse_mean: 0.4059647654842964
+    yaw_rmse_std: 0.28532105683065057
+    yaw_rmse_median: 0.3467020147316151
+    yaw_rmse_iqr:
+    - 0.19659001658489053
+    - 0.5471901604626618
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.2
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.4
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.13475633811059
+    reward_std: 3.103541840454563
+    reward_median: 12.979767482816715
+    reward_iqr:
+    - 11.97536603963507
+    - 13.621619598484413
+    pos_rmse_mean: 0.1961925084409019
+    pos_rmse_std: 0.3845015168176846
+    pos_rmse_median: 0.11377455849681298
+    pos_rmse_iqr:
+    - 0.09148027822747203
+    - 0.13739725789563018
+    yaw_rmse_mean: 0.4600985466625097
+    yaw_rmse_std: 0.32219780439144924
+    yaw_rmse_median: 0.3920118158771989
+    yaw_rmse_iqr:
+    - 0.21248264014360174
+    - 0.6390523485436822
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.4
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

@@ -104,3 +104,36 @@ metadata:
     dynamics: realistic
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 12.911497224780064
+    reward_std: 2.766646592546401
+    reward_median: 13.707579701993456
+    reward_iqr:
+    - 12.963483026601864
+    - 14.128404087858636
+    pos_rmse_mean: 0.14819582847286428
+    pos_rmse_std: 0.24653783105647986
+    pos_rmse_median: 0.0979889267376913
+    pos_rmse_iqr:
+    - 0.07528267431213247
+    - 0.12176810267054736
+    yaw_rmse_mean: 0.4691859837421763
+    yaw_rmse_std: 0.3430511027277073
+    yaw_rmse_median: 0.39350392618203933
+    yaw_rmse_iqr:
+    - 0.20596012939733815
+    - 0.6441745551261331
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: realistic
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

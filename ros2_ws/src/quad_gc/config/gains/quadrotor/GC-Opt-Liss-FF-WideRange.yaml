@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 0
+    reward_mean: 13.380369890208833
+    reward_std: 2.326939144152591
+    reward_median: 13.98603820623811
+    reward_iqr:
+    - 13.45282587533913
+    - 14.31205778816904
+    pos_rmse_mean: 0.11784005688280386
+    pos_rmse_std: 0.23825442311491168
+    pos_rmse_median: 0.07879448692033839
+    pos_rmse_iqr:
+    - 0.06074354973654197
+    - 0.09749909989903535
+    yaw_rmse_mean: 0.42822131352264214
+    yaw_rmse_std: 0.30270608212966416
+    yaw_rmse_median: 0.36475999337374165
+    yaw_rmse_iqr:
+    - 0.19857408779295227
+    - 0.578752924092178
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3

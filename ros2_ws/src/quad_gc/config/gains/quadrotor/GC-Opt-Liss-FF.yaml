@@ -103,3 +103,36 @@ metadata:
     dynamics: simple
     dr: 0.0
     delta_p: 0.1
+  eval_float64_lissajous:
+    episodes: 1000
+    failures: 1
+    reward_mean: 13.370435034105949
+    reward_std: 2.2396901758027794
+    reward_median: 13.928115519562496
+    reward_iqr:
+    - 13.448478088897254
+    - 14.228481523420937
+    pos_rmse_mean: 0.1089689604868638
+    pos_rmse_std: 0.12909780192557516
+    pos_rmse_median: 0.08750160579485622
+    pos_rmse_iqr:
+    - 0.06791425249548641
+    - 0.10616439302905084
+    yaw_rmse_mean: 0.3872996653146295
+    yaw_rmse_std: 0.27433135471124404
+    yaw_rmse_median: 0.32722432851571415
+    yaw_rmse_iqr:
+    - 0.17725760584985256
+    - 0.5333912533748948
+    vehicle: quadrotor
+    task: lissajous
+    dynamics: simple
+    dr_level: 0.0
+    purpose: eval
+    seed: 0
+    steps: 500
+    point: com
+    delta_p: 0.1
+    kernel: squared
+    dtype: float64
+  eval_commit: e7dc9557d6054f2cf5124832712be681130099f3
