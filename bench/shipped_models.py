@@ -14,6 +14,8 @@ float64 numbers agree across the eager-torch -> Warp rewrite to ~1e-10.
     flock /work/main/.git/heavy.lock python bench/shipped_models.py [--only GC-Opt-Liss-FF]
 
 Prints one line per record and writes bench/results/shipped_models.json (with the load).
+Exits 0 when every shipped file has a float64 record and each reproduces to TOLERANCE (a
+float32 record that differs is reported, not failed).
 Heavy: ~25 records x 2 precisions x 1000 episodes.
 """
 
@@ -126,9 +128,11 @@ def main(argv=None) -> int:
             flush=True,
         )
     ok = sum(r["reproduces"] for r in rows)
+    f64 = [r for r in rows if r["recorded_dtype"] == "float64"]
+    f64_ok = sum(r["reproduces"] for r in f64)
     print(
         f"{ok} of {len(rows)} records reproduce to {TOLERANCE:g} in their own precision; "
-        f"{sum(r['recorded_dtype'] == 'float64' for r in rows)} are float64 records"
+        f"float64 records (the ones that must): {f64_ok} of {len(f64)}"
     )
     write_bench_record(
         args.out,
@@ -141,7 +145,13 @@ def main(argv=None) -> int:
             "rows": rows,
         },
     )
-    return 0 if ok == len(rows) else 1
+    # A float32 record that differs is expected after a code change (see the docstring);
+    # a float64 one that differs, or a file with no float64 record, fails.
+    files = {(r["kind"], r["vehicle"], r["name"]) for r in rows}
+    covered = {(r["kind"], r["vehicle"], r["name"]) for r in f64}
+    for kind, vehicle, name in sorted(files - covered):
+        print(f"missing float64 record: {kind} {vehicle} {name}")
+    return 0 if f64_ok == len(f64) and covered == files else 1
 
 
 if __name__ == "__main__":
