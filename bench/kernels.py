@@ -97,8 +97,12 @@ def rl_env(n: int, steps: int) -> float:
     """Env-steps/s of the RL environment (training.vec_env) with fixed random actions."""
     import torch
 
-    from training.env_config import EnvConfig
     from training.vec_env import QuadTrackingEnv
+
+    try:
+        from training.env_config import EnvConfig
+    except ImportError:  # a baseline checkout from before the split (issue 23)
+        from training.vec_env import EnvConfig
 
     torch.set_num_threads(int(os.environ.get("BENCH_THREADS", "2")))
     env = QuadTrackingEnv(EnvConfig(), n)
