@@ -103,6 +103,18 @@ def ros_reasons(profile: dict | None) -> dict:
     }
 
 
+def default_benchmark_reason(record: dict | None) -> dict:
+    """Where the default benchmark's wall time went (ros_loop.json details.default)."""
+    split = ((record or {}).get("details") or {}).get("after-0", {}).get("default")
+    if not split or split.get("episodes_s") is None:
+        return {}
+    text = f"of {split['total_s']:.0f} s, the 40 episodes (20 GC + 20 RL, 500 lockstep steps each"
+    text += f", node start-up included) take {split['episodes_s']:.0f} s"
+    if split.get("report_s") is not None:
+        text += f" and the report (scoring, figures, the animation) {split['report_s']:.0f} s"
+    return {"default_benchmark_s": text + "; the rest is process start and imports"}
+
+
 def table(record: dict | None, reasons: dict, title: str) -> list:
     if record is None:
         return [f"## {title}", "", "Not measured yet (no record in bench/results).", ""]
@@ -194,7 +206,9 @@ def main(argv=None):
         "",
     ]
     lines += table(kernels, offline_reasons(prof), "Offline (bench/kernels.py)")
-    lines += table(ros, ros_reasons(prof), "ROS (bench/ros_loop.py)")
+    lines += table(
+        ros, {**ros_reasons(prof), **default_benchmark_reason(ros)}, "ROS (bench/ros_loop.py)"
+    )
     lines += profile_section(prof, prof_before)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines).rstrip() + "\n")

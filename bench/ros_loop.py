@@ -22,6 +22,7 @@ Writes bench/results/ros_loop.json (quad_eval.run_metadata.write_bench_record).
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -50,8 +51,8 @@ ROWS = {
 """Row key -> (label, issue-25 target, whether the target is a maximum or a minimum)."""
 
 
-def benchmark(root: Path | None, args: list, runs: Path, name: str) -> tuple[Path, float]:
-    """Run the benchmark CLI of checkout `root` (None: this one); (bag path, wall s)."""
+def benchmark(root: Path | None, args: list, runs: Path, name: str) -> tuple[Path, float, str]:
+    """Run the benchmark CLI of checkout `root` (None: this one); (bag path, wall s, stdout)."""
     from quad_eval.checkout_env import checkout_environment
 
     env = checkout_environment(root)
@@ -74,7 +75,19 @@ def benchmark(root: Path | None, args: list, runs: Path, name: str) -> tuple[Pat
         raise SystemExit(
             f"benchmark failed ({res.returncode}) in {root or ROOT}:\n{res.stderr[-3000:]}"
         )
-    return runs / name / "bag", wall
+    return runs / name / "bag", wall, res.stdout
+
+
+def wall_split(stdout: str, total_s: float) -> dict:
+    """Where the default benchmark's wall time goes, from its last lines: the episodes
+    (start-up included) and the report (None where that checkout does not print it)."""
+    episodes = re.search(r"control steps in ([\d.]+) s", stdout)
+    report = re.search(r"^report \(.*\) in ([\d.]+) s", stdout, re.M)
+    return {
+        "total_s": total_s,
+        "episodes_s": float(episodes.group(1)) if episodes else None,
+        "report_s": float(report.group(1)) if report else None,
+    }
 
 
 def episode_timing(bag: Path) -> dict:
@@ -104,13 +117,13 @@ def measure_tree(root: Path | None, args, runs: Path) -> tuple[dict, dict]:
     """(rows, per-controller details) of one checkout."""
     common = ["--controllers", "gc,rl", "--steps", str(args.steps), "--no-report"]
     details = {}
-    bag, _ = benchmark(
+    bag, _, _ = benchmark(
         root, common + ["--episodes", str(args.episodes), "--single-process"], runs, "single"
     )
     details["single"] = episode_timing(bag)
-    bag, _ = benchmark(root, common + ["--episodes", str(args.episodes)], runs, "separate")
+    bag, _, _ = benchmark(root, common + ["--episodes", str(args.episodes)], runs, "separate")
     details["separate"] = episode_timing(bag)
-    bag, _ = benchmark(
+    bag, _, _ = benchmark(
         root,
         [
             "--controllers",
@@ -142,7 +155,9 @@ def measure_tree(root: Path | None, args, runs: Path) -> tuple[dict, dict]:
         "realtime_dropped_commands": sum(e["dropped_commands"] for e in rt),
     }
     if not args.skip_default:
-        _, rows["default_benchmark_s"] = benchmark(root, [], runs, "default")
+        _, total, stdout = benchmark(root, [], runs, "default")
+        rows["default_benchmark_s"] = total
+        details["default"] = wall_split(stdout, total)
     return rows, details
 
 
@@ -218,7 +233,7 @@ def main(argv=None):
                 print(f"[{r + 1}/{args.repeats}] {name}: " + json.dumps(rows), flush=True)
                 best[name] = best_of(ROWS, best[name], rows)
         if args.parity_episodes > 0:
-            bag, _ = benchmark(
+            bag, _, _ = benchmark(
                 None,
                 [
                     "--controllers",

@@ -6,6 +6,7 @@ checked against --max-dropped, every episode that ran checked to be in the bag w
 exit code."""
 
 import sys
+import time
 from pathlib import Path
 
 from quad_eval import animation as anim
@@ -68,6 +69,7 @@ def report(
     Returns 1 when the run failed (error), the bag has an untrustworthy episode or lacks one
     that ran, or a controller dropped more than --max-dropped of its commands in real time,
     else 0."""
+    started = time.perf_counter()
     try:
         result = analyze_bag(bag_dir, args.namespace)
     except BagError as exc:
@@ -103,6 +105,11 @@ def report(
     print(
         f"\n{steps} control steps in {wall:.1f} s ({steps / max(wall, 1e-9):.0f} steps/s "
         f"including start-up); results in {run_dir}/ (bag: {bag_dir})"
+    )
+    print(
+        f"report (scoring, tables"
+        f"{'' if args.no_report else ', figures, animation'}) in "
+        f"{time.perf_counter() - started:.1f} s"
     )
     failures = list(result.errors) + lost + dropped_failures(timing, args.max_dropped)
     for f in failures:
