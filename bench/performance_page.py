@@ -103,6 +103,50 @@ def ros_reasons(profile: dict | None) -> dict:
     }
 
 
+def evaluate_reason(kernels: dict | None, profile: dict | None) -> dict:
+    """Why evaluate / bare dynamics stays above its target: what the closed loop computes
+    per control step beyond the bare kernel's two physics substeps, and the start-up."""
+    rows = (kernels or {}).get("rows", {})
+    bare, total = rows.get("bare_dynamics_16384_s", {}), rows.get("evaluate_16384_s", {})
+    start = rows.get("startup_cached_s", {}).get("after")
+    if not profile or bare.get("after") is None or total.get("after") is None:
+        return {}
+    n4 = profile["offline"]["rollout_N4096"]
+    bare_us = bare["after"] / (16384 * 500) * n4["n"] * 1e6  # per control step at N = 4096
+    top = sorted(n4["kernels"].items(), key=lambda kv: -kv[1]["us_per_launch"])
+    text = (
+        f"per control step at N = {n4['n']} the closed loop takes {n4['us_per_control_step']:.0f}"
+        f" us ({n4['us_in_launches_per_control_step']:.0f} us in its kernels: "
+        + ", ".join(f"{k} {v['us_per_launch']:.0f}" for k, v in top[:3])
+        + f") against {bare_us:.0f} us for the bare kernel's two physics substeps "
+        f"({n4['us_per_control_step'] / bare_us:.1f}x: the observation, the GC law, the errors"
+        " and the reward are compute the bare kernel does not do)"
+    )
+    if start is not None:
+        text += f"; {start:.1f} s of the {total['after']:.1f} s are the cached start-up"
+    return {"evaluate_over_bare_dynamics": text}
+
+
+def realtime_reasons(record: dict | None) -> dict:
+    """Why real-time latency and drops miss: the simulator's own timer jitter in the same
+    runs shows how long a process waits for a core."""
+    details = ((record or {}).get("details") or {}).get("after-0", {}).get("realtime")
+    if not details:
+        return {}
+    jitter = max(d["jitter_p99_ms"] for d in details.values())
+    text = (
+        f"in the same runs the simulator's own 100 Hz timer fires with a p99 jitter of "
+        f"{jitter:.1f} ms (no controller in that figure): the simulator, trajectory, controller"
+        " and recorder processes share 2 cores, and an odometry -> command round trip needs two"
+        " wake-ups (controller, then simulator)"
+    )
+    return {
+        "realtime_latency_p99_ms": text,
+        "realtime_dropped_commands": "a drop is a command later than the next control step "
+        "(20 ms): the tail of the same scheduling delays; " + text,
+    }
+
+
 def default_benchmark_reason(record: dict | None) -> dict:
     """Where the default benchmark's wall time went (ros_loop.json details.default)."""
     split = ((record or {}).get("details") or {}).get("after-0", {}).get("default")
@@ -170,6 +214,8 @@ def profile_section(after: dict | None, before: dict | None) -> list:
                 else "—"
             )
         lines.append(f"| {label} | {cells[0]} | {cells[1]} |")
+    if before is None:
+        lines.append("\nNo before column: bench/profile_step.py was written after the baseline.")
     for name, rec in (("before", before), ("after", after)):
         if rec:
             lines.append(f"\n{name}: {_load_text(rec)}, commit {rec.get('commit', '?')}.")
@@ -205,10 +251,10 @@ def main(argv=None):
         "```",
         "",
     ]
-    lines += table(kernels, offline_reasons(prof), "Offline (bench/kernels.py)")
-    lines += table(
-        ros, {**ros_reasons(prof), **default_benchmark_reason(ros)}, "ROS (bench/ros_loop.py)"
-    )
+    offline = {**offline_reasons(prof), **evaluate_reason(kernels, prof)}
+    lines += table(kernels, offline, "Offline (bench/kernels.py)")
+    ros_why = {**ros_reasons(prof), **realtime_reasons(ros), **default_benchmark_reason(ros)}
+    lines += table(ros, ros_why, "ROS (bench/ros_loop.py)")
     lines += profile_section(prof, prof_before)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines).rstrip() + "\n")
