@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from quad_gc.gains import gains_from_dict, source_gains_dir
+from quad_sim.tasks import TASKS
 
 ROOT = Path(__file__).resolve().parent.parent
 GC_TABLE = ROOT / "docs" / "results" / "gc.md"
@@ -50,7 +51,11 @@ def _iqr(summary: dict, key: str, digits: int) -> str:
 def _evaluations(md: dict) -> list[tuple[str, dict | None]]:
     """(task, held-out summary) of a set: one per `eval_<task>` entry (a task-independent set
     such as GC-Man), else its own task's `eval`."""
-    per_task = [(k.removeprefix("eval_"), v) for k, v in md.items() if k.startswith("eval_")]
+    per_task = [
+        (k.removeprefix("eval_"), v)
+        for k, v in md.items()
+        if k.startswith("eval_") and k.removeprefix("eval_") in TASKS and isinstance(v, dict)
+    ]
     return per_task or [(md.get("task", "-"), md.get("eval"))]
 
 

@@ -15,8 +15,10 @@ from training.scoring import gains_records, recorded_condition
 
 def test_the_recorded_condition_of_a_gain_file_is_its_held_out_episodes():
     md = load_gains("GC-Opt-Liss-FF-DR20", "quadrotor").metadata
-    ((key, record),) = gains_records(md).items()
-    assert key == ("lissajous", "float32")
+    records = gains_records(md)
+    assert sorted(records) == [("lissajous", "float32"), ("lissajous", "float64")]
+    assert records[("lissajous", "float64")]["dtype"] == "float64"
+    record = records[("lissajous", "float32")]
     cond = recorded_condition(record, "quadrotor", dtype="float64")
     assert (cond.task, cond.purpose, cond.seed, cond.episodes) == ("lissajous", "eval", 0, 1000)
     assert (cond.dynamics, cond.dr_level, cond.objective.delta_p) == ("simple", 0.2, 0.1)
@@ -25,7 +27,12 @@ def test_the_recorded_condition_of_a_gain_file_is_its_held_out_episodes():
 
 def test_one_record_per_task_and_precision():
     md = load_gains("GC-Man", "aerial_manipulator").metadata  # eval repeats eval_lissajous
-    assert sorted(gains_records(md)) == [("hover", "float32"), ("lissajous", "float32")]
+    assert sorted(gains_records(md)) == [
+        ("hover", "float32"),
+        ("hover", "float64"),
+        ("lissajous", "float32"),
+        ("lissajous", "float64"),
+    ]
     md = {
         "eval": {"task": "hover"},
         "eval_float64_hover": {"task": "hover", "dtype": "float64"},
