@@ -245,6 +245,9 @@ def _run(args, specs, run_dir: Path, bag_dir: Path, lease) -> int:
                 f"controller {spec.label} ({spec.node})",
             )
             orch.wait_sole_commander(host, spec.node, min(args.startup_timeout, 10.0))
+            orch.wait_recorded(
+                host, f"{ns}/cmd_wrench", args.startup_timeout, f"controller {spec.label}"
+            )
             for index in range(args.first_episode, args.first_episode + args.episodes):
                 params = {
                     "task": args.task,

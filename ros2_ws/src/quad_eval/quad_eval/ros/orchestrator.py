@@ -221,6 +221,25 @@ class Orchestrator:
                 raise BenchmarkError(f"{node} not ready within {timeout} s")
             self.spin(0.05)
 
+    def wait_recorded(self, host, topic: str, timeout: float, what: str):
+        """Wait until the recorder's subscription to `topic` has matched every publisher the
+        graph shows (a publisher matched only on its own side can still lose its first
+        messages to the recorder: discovery completes on each side separately)."""
+        deadline = time.monotonic() + timeout
+        while True:
+            host.check(f"while waiting for the recorder to match {what}")
+            wanted = self.node.count_publishers(topic)
+            status = self.recorder_request("status", min(2.0, max(0.1, timeout)))
+            got = ((status or {}).get("matched_publishers") or {}).get(topic)
+            if status is not None and (got is None or wanted >= 1 and got >= wanted):
+                return  # got None: a recorder that does not report matches (or the topic)
+            if time.monotonic() > deadline:
+                raise BenchmarkError(
+                    f"recorder_node has matched {got} of the {wanted} publisher(s) of {topic} "
+                    f"({what}) within {timeout} s"
+                )
+            self.spin(0.05)
+
     def run_episode(self, host, params: dict, timeout: float, controller: str) -> dict:
         """Set the episode's parameters on sim_node, reset it (retried while discovery still
         matches subscribers) and wait for the episode's end event, refusing a publisher of

@@ -86,6 +86,8 @@ class RecorderNode(Node):
         """Highest episode id whose `end` event is in the bag."""
         self.odom_ns = -1
         """Newest header stamp (ns) of the `odom` messages in the bag."""
+        self.subscribed = {}
+        """topic -> its subscription (matched publishers are in the status answer)."""
         for name in get("topics"):
             topic = resolve(ns, name)
             msgtype = TOPIC_TYPES[name]
@@ -100,7 +102,7 @@ class RecorderNode(Node):
                 if name.endswith("markers")
                 else STATE_QOS
             )
-            self.create_subscription(
+            self.subscribed[topic] = self.create_subscription(
                 _import_type(msgtype), topic, self._writer_for(topic), qos, raw=True
             )
         self.create_timer(get("flush_period"), self._flush)
@@ -139,6 +141,7 @@ class RecorderNode(Node):
             "odom_ns": self.odom_ns,
             "messages": sum(self.counts.values()),
             "closed": self.bag.closed,
+            "matched_publishers": {t: s.get_publisher_count() for t, s in self.subscribed.items()},
         }
 
     def _on_status(self, request, response):

@@ -71,7 +71,8 @@ COMMON_PARAMS = [
         "min_command_subscribers",
         1,
         "announce 'controller_ready' on `events` once cmd_wrench "
-        "has this many matched subscribers (the benchmark asks 2: sim and recorder)",
+        "has this many matched subscribers (the benchmark asks 2: sim and recorder) and each "
+        "input topic a matched publisher (0: at once)",
         lambda v: None if v >= 0 else f"must be >= 0, got {v}",
         read_only=True,
     ),
@@ -116,9 +117,11 @@ class ControllerNode(Node):
         self.pub_events = self.create_publisher(String, "events", EVENT_QOS)
         qos = STATE_QOS if lockstep else LATEST_QOS
         state_topic = "ee_odom" if get("input") == "ee" else "odom"
-        self.create_subscription(Odometry, state_topic, self._on_odom, qos)
-        self.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference, qos)
-        self.create_subscription(String, "episode", self._on_episode, EVENT_QOS)
+        self.inputs_subscribed = (
+            self.create_subscription(Odometry, state_topic, self._on_odom, qos),
+            self.create_subscription(MultiDOFJointTrajectory, "reference", self._on_reference, qos),
+            self.create_subscription(String, "episode", self._on_episode, EVENT_QOS),
+        )
         self.act_times: list[float] = []
         if timer_mode:
             self.create_timer(CONTROL_DT, lambda: self._run(self.session.on_timer()))
@@ -138,9 +141,14 @@ class ControllerNode(Node):
         super().destroy_node()
 
     def _check_ready(self):
-        """Announce readiness once cmd_wrench reaches its subscribers (discovery is async)."""
-        if not self.stopped and (
-            self.pub_cmd.get_subscription_count() >= self.param("min_command_subscribers")
+        """Announce readiness once cmd_wrench reaches its subscribers and each input
+        (state, reference, episode) has matched a publisher on this node's side too (discovery
+        is async and completes on each side separately)."""
+        wanted = self.param("min_command_subscribers")
+        if (
+            not self.stopped
+            and self.pub_cmd.get_subscription_count() >= wanted
+            and (wanted == 0 or all(s.get_publisher_count() for s in self.inputs_subscribed))
         ):
             self.ready_timer.cancel()
             self._publish_event(kind="controller_ready", controller=self.info)
