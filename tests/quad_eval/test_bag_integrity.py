@@ -270,12 +270,19 @@ def _flip_in_odom(file, episode, step, bit=0x10):
         return
     con = sqlite3.connect(file)
     try:
-        rows = [
-            (rid, bytes(data))
-            for rid, data in con.execute("SELECT id, data FROM messages")
-            if head in bytes(data)
+        # The row is found by the message's header stamp (CDR bytes 4..12: sec, nanosec), and
+        # its head is then compared, so that a mismatch says what the bag holds instead.
+        stamp = head[4:12]
+        all_rows = [
+            (rid, bytes(data)) for rid, data in con.execute("SELECT id, data FROM messages")
         ]
-        assert len(rows) == 1
+        rows = [(rid, data) for rid, data in all_rows if data[4:12] == stamp]
+        assert len(rows) >= 1, f"no message stamped {stamp.hex()} among {len(all_rows)} rows"
+        rows = [(rid, data) for rid, data in rows if data.startswith(head)]
+        assert len(rows) == 1, (
+            f"expected head {head.hex()}; rows with that stamp start "
+            + ", ".join(d[:40].hex() for _, d in all_rows if d[4:12] == stamp)
+        )
         rid, data = rows[0]
         con.execute("UPDATE messages SET data = ? WHERE id = ?", (flipped(data), rid))
         con.commit()
