@@ -193,3 +193,28 @@ def test_node_environment_keeps_discovery_local_and_dds_on_loopback(tmp_path):
     )
     assert mine["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "SUBNET"
     assert "FASTRTPS_DEFAULT_PROFILES_FILE" not in mine and not (tmp_path / "x").exists()
+
+
+def test_ctrl_c_inside_a_native_call_unwinds_as_an_interrupt_not_a_node_error():
+    """A KeyboardInterrupt raised while pybind11 converts a callback's arguments reaches the
+    executor's caller as RuntimeError: after the SIGINT handler ran it is the interrupt (exit
+    130, 'interrupted'); without it, the same error is a node's failure, in one line."""
+    from quad_eval.benchmark import INTERRUPTED, BenchmarkError, raise_interrupt
+    from quad_eval.ros.orchestrator import Orchestrator
+
+    class Executor:
+        def spin_once(self, timeout_sec):
+            raise RuntimeError("Unable to convert call argument '0' to Python object")
+
+    orch = object.__new__(Orchestrator)
+    orch.executor = Executor()
+    INTERRUPTED.clear()
+    with pytest.raises(BenchmarkError, match="raised RuntimeError: Unable to convert"):
+        orch.spin_once(0.0)
+    with pytest.raises(KeyboardInterrupt):
+        raise_interrupt(2, None)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            orch.spin_once(0.0)
+    finally:
+        INTERRUPTED.clear()

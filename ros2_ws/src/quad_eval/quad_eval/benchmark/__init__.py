@@ -12,6 +12,20 @@ or all nodes in this process) and the graph client (quad_eval.ros.orchestrator: 
 reset, episode events). Nothing in this sub-package needs rclpy.
 """
 
+import threading
+
 
 class BenchmarkError(Exception):
     """Why the benchmark stops: printed as one line 'benchmark: ERROR: ...', exit code 1."""
+
+
+INTERRUPTED = threading.Event()
+"""Set by raise_interrupt: a KeyboardInterrupt raised while a native (pybind11) call was
+converting a callback's arguments reaches the caller as another exception (RuntimeError
+'Unable to convert call argument'); this flag tells that it was the interrupt."""
+
+
+def raise_interrupt(signum, frame):
+    """SIGINT / SIGTERM handler: unwind like Ctrl-C (stop the nodes, keep what was recorded)."""
+    INTERRUPTED.set()
+    raise KeyboardInterrupt

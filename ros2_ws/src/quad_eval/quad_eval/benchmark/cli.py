@@ -20,8 +20,8 @@ import sys
 import time
 from pathlib import Path
 
-from quad_eval.benchmark import BenchmarkError
-from quad_eval.benchmark.orchestration import raise_interrupt, run_benchmark
+from quad_eval.benchmark import INTERRUPTED, BenchmarkError, raise_interrupt
+from quad_eval.benchmark.orchestration import run_benchmark
 from quad_eval.benchmark.specs import (
     DEFAULT_GAINS,
     DEFAULT_POLICY,
@@ -223,8 +223,9 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
     # SIGINT and SIGTERM end the run keeping what was recorded, even when this process was
     # started with SIGINT ignored (a background job of a non-interactive shell)
+    INTERRUPTED.clear()
     previous = (
-        signal.signal(signal.SIGINT, signal.default_int_handler),
+        signal.signal(signal.SIGINT, raise_interrupt),
         signal.signal(signal.SIGTERM, raise_interrupt),
     )
     try:

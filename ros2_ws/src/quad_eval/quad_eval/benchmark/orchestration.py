@@ -19,14 +19,9 @@ import sys
 import time
 from pathlib import Path
 
-from quad_eval.benchmark import BenchmarkError
+from quad_eval.benchmark import BenchmarkError, raise_interrupt
 from quad_eval.benchmark.specs import reference_node
 from quad_eval.run_isolation import DISCOVERY_RANGE_ENV, DomainLease, node_environment
-
-
-def raise_interrupt(signum, frame):
-    """SIGTERM handler: unwind like Ctrl-C (stop the nodes, keep what was recorded)."""
-    raise KeyboardInterrupt
 
 
 def episode_deadline(args) -> float:

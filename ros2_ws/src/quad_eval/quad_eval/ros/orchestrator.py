@@ -21,7 +21,7 @@ from std_msgs.msg import String
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from quad_eval.benchmark import BenchmarkError
+from quad_eval.benchmark import INTERRUPTED, BenchmarkError
 from quad_eval.ros.recorder_node import cdr_stamp_ns
 from quad_sim.ros.qos import EVENT_QOS
 from quad_sim.ros.spin import make_executor
@@ -154,6 +154,8 @@ class Orchestrator:
         except (KeyboardInterrupt, BenchmarkError):
             raise
         except Exception as exc:
+            if INTERRUPTED.is_set():  # Ctrl-C inside a native call: surfaced as another error
+                raise KeyboardInterrupt from None
             raise BenchmarkError(_in_process_failure(exc)) from None
         self.check_foreign()
 
