@@ -54,7 +54,7 @@ def _evaluations(md: dict) -> list[tuple[str, dict | None]]:
     per_task = [
         (k.removeprefix("eval_"), v)
         for k, v in md.items()
-        if k.startswith("eval_") and k.removeprefix("eval_") in TASKS and isinstance(v, dict)
+        if k.startswith("eval_") and k.removeprefix("eval_") in TASKS
     ]
     return per_task or [(md.get("task", "-"), md.get("eval"))]
 

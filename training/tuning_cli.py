@@ -119,12 +119,13 @@ def run_tuning(problem, run: RunOptions, command: str) -> TuningOutcome:
     start = time.monotonic()
     if run.fail_stale:
         print(f"marked {fail_stale_trials(tuning.open_study(cfg))} stale trial(s) FAIL")
-    trial_selection.record_invocation(cfg, command)
-    try:
-        study = tuning.tune(problem, workers=run.workers, progress=not run.no_progress)
+    try:  # before the invocation is recorded: a refused one leaves the study as it was
+        tuning.check_study_space(tuning.open_study(cfg), problem.space)
     except ValueError as exc:
         print(f"tune: ERROR: {exc}", file=sys.stderr)
         raise SystemExit(2) from None
+    trial_selection.record_invocation(cfg, command)
+    study = tuning.tune(problem, workers=run.workers, progress=not run.no_progress)
     trial_selection.record_wall_time(study, time.monotonic() - start)
     params, metadata = trial_selection.choose_trial(
         problem, study, command, run.val_top_k, run.val_episodes, run.eval_episodes, start

@@ -160,7 +160,9 @@ def test_resuming_a_study_with_another_search_space_is_refused_before_any_trial(
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert "holds trials of another search space" in err
     assert "kp_xy: [1.0, 30.0] in the study, [1.0, 60.0] here" in err and "kR_xy" not in err
-    assert len(_trials(tune.parse_args([*base, "--space", str(narrow)])[0])) == 2
+    cfg = tune.parse_args([*base, "--space", str(narrow)])[0]
+    assert len(_trials(cfg)) == 2
+    assert len(tuning.open_study(cfg).user_attrs["commands"]) == 1  # the refused one not kept
 
 
 @pytest.mark.parametrize(
