@@ -142,10 +142,13 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
     from optuna.trial import TrialState
 
     trials = 24
-    a, b = _worker(postgres_url, 0, trials), _worker(postgres_url, 1, trials)
+    a, b = _worker(postgres_url, 0, trials), None
     try:
         # kill worker 0 in the middle of a batch: it has told some trials and holds RUNNING
-        # ones. SIGSTOP first, so that the RUNNING trials seen are the ones it dies with.
+        # ones. Worker 1 joins once worker 0 has begun its trials (so that it cannot take the
+        # whole study while worker 0 starts up); from then on worker 0 is looked at only while
+        # SIGSTOPped, so the RUNNING trials seen are the ones it dies with, and however fast its
+        # batches are it cannot finish between two looks.
         def worker0():
             try:
                 study = optuna.load_study(study_name="shared", storage=postgres_url)
@@ -157,14 +160,17 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
         while True:
             assert a.poll() is None, a.stdout.read()
             assert time.monotonic() < deadline, "worker 0 never had a trial running"
-            mine = worker0()
-            if any(t.state == TrialState.COMPLETE for t in mine) and any(
-                t.state == TrialState.RUNNING for t in mine
-            ):
+            if b is None:
+                if worker0():
+                    b = _worker(postgres_url, 1, trials)
+            else:
                 a.send_signal(signal.SIGSTOP)
-                if any(t.state == TrialState.RUNNING for t in worker0()):
+                mine = worker0()
+                if any(t.state == TrialState.COMPLETE for t in mine) and any(
+                    t.state == TrialState.RUNNING for t in mine
+                ):
                     break
-                a.send_signal(signal.SIGCONT)  # it told them meanwhile: try the next batch
+                a.send_signal(signal.SIGCONT)
             time.sleep(0.05)
         a.send_signal(signal.SIGKILL)
         a.wait(30)
@@ -172,7 +178,7 @@ def test_two_workers_share_one_postgres_study_and_a_killed_one_loses_no_trial(po
         assert b.returncode == 0, out
     finally:
         for p in (a, b):
-            if p.poll() is None:
+            if p is not None and p.poll() is None:
                 p.kill()
     study = optuna.load_study(study_name="shared", storage=postgres_url)
     all_trials = study.get_trials(deepcopy=False)
