@@ -15,9 +15,10 @@ The recipe is the `cpu` schedule of training/rl_configs.py, unchanged, with a wa
 schedule: validation on 1000 'val' episodes every 5 M env-steps, the plateau rule of
 training/plateau.py (>= 100 M env-steps, stop when the best 'val' reward gained < 0.05 over the
 last third, cap 200 M). A finished run is exported with its held-out metrics on 1000 'eval'
-episodes (reported only) and its failures on 5000 'val' episodes; a run marked `ship` replaces
-the shipped policy file when its best 'val' reward beats the shipped file's on the same 1000
-'val' episodes (chosen on 'val', never on 'eval').
+episodes (reported only; float32 as train_rl records them, and float64, the precision a later
+re-evaluation reproduces exactly) and its failures on 5000 'val' episodes; a run marked `ship`
+replaces the shipped policy file when its best 'val' reward beats the shipped file's on the same
+1000 'val' episodes (chosen on 'val', never on 'eval').
 """
 
 import argparse
@@ -39,6 +40,7 @@ from training.plateau import PlateauRule, judge
 from training.policy_export import evaluate
 from training.rl_configs import get_config
 from training.runs import read_jsonl, resume_latest
+from training.scoring import policy_held_out
 from training.train_config import TrainConfig, apply_overrides
 from training.trainer import Trainer
 
@@ -178,6 +180,12 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
         "commits": trainer.commits,
         "shipped": False,
     }
+    # the held-out record a later re-evaluation reproduces exactly (bench/shipped_models.py);
+    # measured on a fresh copy, as the evaluation casts the network to float64
+    result["eval_float64"] = policy_held_out(
+        load_policy(run.run_dir / "policy.pt"), EVAL_EPISODES, dtype="float64"
+    )
+    policy.metadata["eval_float64"] = result["eval_float64"]
     policy.metadata["val_failures"] = result["val_failures"]
     policy.metadata["plateau"] = result["verdict"]
     save_policy(run.run_dir / "policy.pt", policy.network, policy.metadata)

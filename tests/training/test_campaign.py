@@ -9,6 +9,7 @@ from quad_rl.policy import load_policy
 from training import campaign, results_tables
 from training.plateau import PlateauRule
 from training.rl_configs import CPU_PPO, get_config
+from training.scoring import policy_held_out
 
 
 def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
@@ -66,6 +67,11 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     assert result["shipped"] and shipped.metadata["plateau"]["env_steps"] == 96
     assert shipped.metadata["val_failures"]["episodes"] == 2
     assert shipped.metadata["commit"] == "abc123"
+    # the float64 held-out record is what a fresh float64 evaluation of the shipped file gives
+    record = shipped.metadata["eval_float64"]
+    assert record["dtype"] == "float64" and record["episodes"] == 2
+    again = policy_held_out(load_policy(run.shipped_path), 2, dtype="float64")
+    assert again["reward_mean"] == record["reward_mean"]
     log = subprocess.run(
         ["git", "-C", str(repo), "log", "--format=%s"], capture_output=True, text=True, check=True
     ).stdout
