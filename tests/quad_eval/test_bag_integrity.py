@@ -6,6 +6,7 @@ builds, laid out exactly like a recorder's."""
 
 import dataclasses
 import json
+import re
 import shutil
 import struct
 import zlib
@@ -252,13 +253,18 @@ def _flip_in_odom(file, episode, step, bit=0x10):
     them, e.g. the run's temporary path)."""
     import sqlite3
 
-    head = _odom_bytes(episode, step)[:40]  # stamp and frame ids (CDR padding follows)
+    # The message's head: encapsulation, stamp, frame_id "world", child_frame_id "base_link".
+    # The two CDR alignment paddings (bytes 22-23 and 38-39) are whatever the serializer's
+    # buffer held, so they may differ between this serialization and the recorded one: skipped.
+    head = _odom_bytes(episode, step)[:40]
+    head_re = re.compile(re.escape(head[:22]) + b".." + re.escape(head[24:38]), re.DOTALL)
     eps = make_episodes("lissajous", 0, [episode], dtype=torch.float64)
     x = struct.pack("<d", float(eps.initial_state(eps.plant(QUADROTOR)).position_w[0, 0]))
 
     def flipped(data: bytes) -> bytes:
-        at = data.find(head)
-        assert at >= 0 and data.find(head, at + 1) < 0
+        found = [m.start() for m in head_re.finditer(data)]
+        assert len(found) == 1, f"{len(found)} messages with the head {head.hex()}"
+        at = found[0]
         x_at = data.find(x, at)
         assert 0 < x_at - at < 64
         out = bytearray(data)
@@ -278,7 +284,7 @@ def _flip_in_odom(file, episode, step, bit=0x10):
         ]
         rows = [(rid, data) for rid, data in all_rows if data[4:12] == stamp]
         assert len(rows) >= 1, f"no message stamped {stamp.hex()} among {len(all_rows)} rows"
-        rows = [(rid, data) for rid, data in rows if data.startswith(head)]
+        rows = [(rid, data) for rid, data in rows if head_re.match(data)]
         assert len(rows) == 1, (
             f"expected head {head.hex()}; rows with that stamp start "
             + ", ".join(d[:40].hex() for _, d in all_rows if d[4:12] == stamp)
