@@ -10,6 +10,7 @@ import yaml
 
 from quad_sim.controller_factory import build_factory_controller, load_params_file
 from quad_sim.vehicles import QUADROTOR
+from tests.training.tune_factories import ScoresTogether
 from training import tune, tune_gc, tuning
 
 SMALL = [
@@ -111,7 +112,7 @@ def test_a_gc_factory_tuned_on_the_gc_space_gets_tune_gcs_trials(tmp_path):
     assert controller.gain_set.kp_xy == params["kp_xy"]
 
 
-def test_a_study_resumes_and_two_workers_share_it(tmp_path):
+def test_a_study_resumes_and_two_workers_share_it(tmp_path, monkeypatch):
     space = _space(tmp_path, {"kp_xy": (1.0, 30.0), "kR_xy": (50.0, 900.0)})
     base = [
         "--controller",
@@ -127,6 +128,13 @@ def test_a_study_resumes_and_two_workers_share_it(tmp_path):
         str(tmp_path / "p.yaml"),
     ]
     assert tune.main([*base, "--trials", "3"]) == 0
+    (tmp_path / "arrived").mkdir()
+    together = tuning.tune
+    monkeypatch.setattr(
+        tuning,
+        "tune",
+        lambda problem, **kw: together(ScoresTogether(problem, tmp_path / "arrived", 2), **kw),
+    )
     assert tune.main([*base, "--trials", "8", "--workers", "2"]) == 0
     trials = _trials(tune.parse_args([*base, "--trials", "8"])[0])
     done = [t for t in trials if t.state == optuna.trial.TrialState.COMPLETE]

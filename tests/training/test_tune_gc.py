@@ -7,7 +7,8 @@ import optuna
 import pytest
 
 from quad_gc.gains import load_gains
-from training import tune_gc
+from tests.training.tune_factories import ScoresTogether
+from training import tune_gc, tuning
 from training.tune_gc import TuneConfig, tune
 
 SMALL = dict(episodes=3, steps=20, batch=2)
@@ -45,7 +46,9 @@ def test_study_resumes_to_the_requested_total(tmp_path):
 
 def test_two_workers_share_one_sqlite_study(tmp_path):
     cfg = TuneConfig(trials=16, storage=f"sqlite:///{tmp_path}/w.db", episodes=2, steps=40, batch=2)
-    study = tune(cfg, workers=2, progress=False)
+    (tmp_path / "arrived").mkdir()
+    problem = ScoresTogether(tune_gc.GainProblem(cfg), tmp_path / "arrived", 2)
+    study = tuning.tune(problem, workers=2, progress=False)
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     assert 16 <= len(done) <= 18  # workers may overshoot by one batch at the end
     assert {t.user_attrs["worker"] for t in done} == {0, 1}

@@ -1,5 +1,10 @@
 """Factories (quad_sim.controller_factory) for the generic tuner's tests: the GC with its gains
-as keywords, and one that returns no Controller."""
+as keywords, and one that returns no Controller; and ScoresTogether, a problem wrapper that
+makes the two-worker tests deterministic."""
+
+import os
+import time
+from pathlib import Path
 
 import torch
 
@@ -40,3 +45,29 @@ def make_gc(
 
 def not_a_controller(vehicle, dtype=torch.float32, device="cpu", *, gain=1.0):
     return {"gain": gain}
+
+
+class ScoresTogether:
+    """A tuning problem (training.tuning) whose processes each wait, before scoring their first
+    batch, until N of them have come that far (a file per process in FOLDER; at most 120 s).
+    Each worker has asked its first trials by then, so every worker of a shared study completes
+    some, however the processes' start-up times fall: without it, a worker that starts first
+    can take every trial of a small study before the other has imported torch."""
+
+    def __init__(self, problem, folder: Path, n: int):
+        self.problem, self.folder, self.n = problem, Path(folder), n
+        self.arrived = False
+
+    def __getattr__(self, name):  # cfg, space, metrics, params: the wrapped problem's
+        if name == "problem":  # not set yet (unpickling): no recursion
+            raise AttributeError(name)
+        return getattr(self.problem, name)
+
+    def rewards(self, param_sets, condition):
+        if not self.arrived:
+            self.arrived = True
+            (self.folder / str(os.getpid())).touch()
+            deadline = time.monotonic() + 120
+            while len(list(self.folder.iterdir())) < self.n and time.monotonic() < deadline:
+                time.sleep(0.02)
+        return self.problem.rewards(param_sets, condition)
