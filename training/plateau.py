@@ -68,9 +68,14 @@ class Verdict:
             "plateau": "plateau",
             "cap": "cap reached while rising" if self.rising else "cap reached",
         }
+        gain = (
+            f"{self.gain:+.3f}"
+            if math.isfinite(self.best_two_thirds)
+            else "not yet measured (no 'val' row in the first two thirds)"
+        )
         return (
             f"{head[self.state]} at {self.env_steps / 1e6:.1f} M env-steps: best 'val' "
-            f"{self.best:.3f}, gain over the last third {self.gain:+.3f}"
+            f"{self.best:.3f}, gain over the last third {gain}"
         )
 
     def to_dict(self) -> dict:

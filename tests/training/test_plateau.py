@@ -47,6 +47,19 @@ def test_the_best_so_far_counts_not_the_last_value():
 def test_no_rows_and_bad_rules():
     verdict = judge([], RULE)
     assert verdict.state == "training" and verdict.best == -math.inf
+
+
+def test_a_single_validation_says_the_gain_is_not_yet_measured():
+    """With one 'val' row nothing lies in the first two thirds: no '+inf' gain is printed."""
+    verdict = judge(_rows([(30, 12.5)]), RULE)
+    assert verdict.state == "training" and verdict.rising
+    assert "inf" not in verdict.describe()
+    assert verdict.describe().endswith(
+        "gain over the last third not yet measured (no 'val' row in the first two thirds)"
+    )
+
+
+def test_bad_rules():
     with pytest.raises(ValueError, match="min_env_steps <= max_env_steps"):
         PlateauRule(min_env_steps=300, max_env_steps=200)
     with pytest.raises(ValueError, match="gain"):
