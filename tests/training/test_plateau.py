@@ -44,7 +44,7 @@ def test_the_best_so_far_counts_not_the_last_value():
     assert judge(rows, RULE).state == "training"
 
 
-def test_no_rows_and_bad_rules():
+def test_no_rows_keep_training():
     verdict = judge([], RULE)
     assert verdict.state == "training" and verdict.best == -math.inf
 
