@@ -9,8 +9,13 @@ mini-batches), each printed and written to bench/results/ppo_update_profile.json
   ops        the update's torch-profiler breakdown (self CPU time per aten op, top 12)
   matmul     the update's dense-matmul FLOPs, their achieved GFLOP/s, and the end-to-end
              env-steps/s bound if everything but collection and the matmuls took no time
-  levers     the update time with torch.compile (rsl_rl's torch_compile_mode 'default') and
-             with a fused Adam, each on the same rollout sizes (the learning maths unchanged)
+  levers     the update time with torch.compile (rsl_rl's torch_compile_mode 'default'), with
+             a fused Adam and with 1 thread instead of 2, each on the same rollout sizes (the
+             learning maths unchanged); and with 2 or 8 mini-batches instead of 4, which changes
+             what is learnt per sample (timed only: adopting one needs a two-seed check at
+             equal env-steps)
+  validation the share of wall time the campaign's validations took (val.jsonl's val_s
+             against its train_time_s), from the committed campaign/ run folders
 
 Never asserts on time; every figure records the load average.
 """
@@ -27,22 +32,27 @@ from pathlib import Path
 import torch
 
 from quad_eval.run_metadata import write_bench_record
-from training import train_rl
+from training import rsl_adapter, train_rl
 from training.rl_configs import get_config
+from training.runs import read_jsonl
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-def make_trainer(config: str, run_dir: Path, compile_mode: str | None = None) -> train_rl.Trainer:
-    cfg = get_config(config, "cpu", val_every_s=1e9, save_every_s=1e9, time_budget_s=None)
+def make_trainer(
+    config: str, run_dir: Path, compile_mode: str | None = None, **ppo_overrides
+) -> train_rl.Trainer:
+    cfg = get_config(
+        config, "cpu", val_every_s=1e9, save_every_s=1e9, time_budget_s=None, **ppo_overrides
+    )
     if compile_mode is None:
         return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
-    plain = train_rl.rsl_cfg
-    train_rl.rsl_cfg = lambda c: {**plain(c), "torch_compile_mode": compile_mode}
+    plain = rsl_adapter.rsl_cfg  # build_ppo looks it up in its own module
+    rsl_adapter.rsl_cfg = lambda c: {**plain(c), "torch_compile_mode": compile_mode}
     try:
         return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
     finally:
-        train_rl.rsl_cfg = plain
+        rsl_adapter.rsl_cfg = plain
 
 
 def collect(trainer: train_rl.Trainer, obs: torch.Tensor) -> tuple[torch.Tensor, float]:
@@ -113,6 +123,24 @@ def matmul_flops(trainer: train_rl.Trainer) -> float:
     return per_sample * cfg.steps_per_iteration * cfg.ppo.num_learning_epochs
 
 
+def validation_share(campaign: Path) -> dict:
+    """Per campaign run: validations, their seconds and their share of the run's wall time."""
+    runs = {}
+    for path in sorted(campaign.glob("*/val.jsonl")):
+        rows = read_jsonl(path)
+        if not rows:
+            continue
+        val_s = sum(r["val_s"] for r in rows)
+        train_s = rows[-1]["train_time_s"]
+        runs[path.parent.name] = {
+            "validations": len(rows),
+            "val_s": round(val_s, 1),
+            "train_time_s": round(train_s, 1),
+            "share": round(val_s / (val_s + train_s), 4),
+        }
+    return runs
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -161,6 +189,12 @@ def main(argv=None) -> int:
             adam.param_groups[0]["params"], lr=trainer.alg.learning_rate, fused=True
         )
         levers["fused_adam"] = time_iterations(trainer, args.iterations)
+        torch.set_num_threads(1)
+        levers["threads_1"] = time_iterations(trainer, args.iterations)
+        torch.set_num_threads(args.threads)
+        for n in (2, 8):
+            other = make_trainer(args.config, Path(tmp) / f"mb{n}", num_mini_batches=n)
+            levers[f"mini_batches_{n}"] = time_iterations(other, args.iterations)
         with contextlib.redirect_stderr(io.StringIO()):
             compiled = make_trainer(args.config, Path(tmp) / "compiled", "default")
             levers["torch_compile_default"] = time_iterations(compiled, args.iterations, warmup=3)
@@ -171,6 +205,9 @@ def main(argv=None) -> int:
                 flush=True,
             )
         out["levers"] = levers
+    out["validation"] = validation_share(REPO / "campaign")
+    for name, row in out["validation"].items():
+        print(f"validation {name}: {row['validations']} x, {row['share']:.1%} of wall time")
     write_bench_record(args.out, "ppo_update_profile", out)
     return 0
 
