@@ -9,11 +9,11 @@ mini-batches), each printed and written to bench/results/ppo_update_profile.json
   ops        the update's torch-profiler breakdown (self CPU time per aten op, top 12)
   matmul     the update's dense-matmul FLOPs, their achieved GFLOP/s, and the end-to-end
              env-steps/s bound if everything but collection and the matmuls took no time
-  levers     the update time with torch.compile (rsl_rl's torch_compile_mode 'default'), with
-             a fused Adam and with 1 thread instead of 2, each on the same rollout sizes (the
-             learning maths unchanged); and with 2 or 8 mini-batches instead of 4, which changes
-             what is learnt per sample (timed only: adopting one needs a two-seed check at
-             equal env-steps)
+  levers     the update time with torch.compile (ppo.torch_compile 'default', which the
+             campaign uses), with a fused Adam and with 1 thread instead of 2, each on the same
+             rollout sizes (the learning maths unchanged); and with 2 or 8 mini-batches instead
+             of 4, which changes what is learnt per sample (timed only: adopting one needs a
+             two-seed check at equal env-steps)
   validation the share of wall time the campaign's validations took (val.jsonl's val_s
              against its train_time_s), from the committed campaign/ run folders
 
@@ -32,27 +32,18 @@ from pathlib import Path
 import torch
 
 from quad_eval.run_metadata import write_bench_record
-from training import rsl_adapter, train_rl
+from training import train_rl
 from training.rl_configs import get_config
 from training.runs import read_jsonl
 
 REPO = Path(__file__).resolve().parents[1]
 
 
-def make_trainer(
-    config: str, run_dir: Path, compile_mode: str | None = None, **ppo_overrides
-) -> train_rl.Trainer:
+def make_trainer(config: str, run_dir: Path, **ppo_overrides) -> train_rl.Trainer:
     cfg = get_config(
         config, "cpu", val_every_s=1e9, save_every_s=1e9, time_budget_s=None, **ppo_overrides
     )
-    if compile_mode is None:
-        return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
-    plain = rsl_adapter.rsl_cfg  # build_ppo looks it up in its own module
-    rsl_adapter.rsl_cfg = lambda c: {**plain(c), "torch_compile_mode": compile_mode}
-    try:
-        return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
-    finally:
-        rsl_adapter.rsl_cfg = plain
+    return train_rl.Trainer(cfg, run_dir, tensorboard=False, quiet=True)
 
 
 def collect(trainer: train_rl.Trainer, obs: torch.Tensor) -> tuple[torch.Tensor, float]:
@@ -196,7 +187,7 @@ def main(argv=None) -> int:
             other = make_trainer(args.config, Path(tmp) / f"mb{n}", num_mini_batches=n)
             levers[f"mini_batches_{n}"] = time_iterations(other, args.iterations)
         with contextlib.redirect_stderr(io.StringIO()):
-            compiled = make_trainer(args.config, Path(tmp) / "compiled", "default")
+            compiled = make_trainer(args.config, Path(tmp) / "compiled", torch_compile="default")
             levers["torch_compile_default"] = time_iterations(compiled, args.iterations, warmup=3)
         for name, row in levers.items():
             print(

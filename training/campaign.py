@@ -19,6 +19,10 @@ episodes (reported only; float32 as train_rl records them, and float64, the prec
 re-evaluation reproduces exactly) and its failures on 5000 'val' episodes; a run marked `ship`
 replaces the shipped policy file when its best 'val' reward beats the shipped file's on the same
 1000 'val' episodes (chosen on 'val', never on 'eval').
+
+The PPO update runs torch.compile'd (--torch-compile, default 'default'): the same maths as
+eager to rounding (tests/training/test_torch_compile.py), ~20 % more env-steps/s on the 2-core
+CPU (bench/results/ppo_update_profile.json); runs begun eager resume compiled.
 """
 
 import argparse
@@ -41,7 +45,7 @@ from training.policy_export import evaluate
 from training.rl_configs import get_config
 from training.runs import read_jsonl, resume_latest
 from training.scoring import policy_held_out
-from training.train_config import TrainConfig, apply_overrides
+from training.train_config import COMPILE_MODES, TrainConfig, apply_overrides
 from training.trainer import Trainer
 
 REPO = Path(__file__).resolve().parents[1]
@@ -95,11 +99,13 @@ RUNS = (
 """In training order: the eight models of the experiments, then the headline model's seeds."""
 
 
-def campaign_config(model: str) -> TrainConfig:
-    """The cpu recipe of MODEL on the campaign's env-step schedule (no wall-clock budget)."""
+def campaign_config(model: str, torch_compile: str = "default") -> TrainConfig:
+    """The cpu recipe of MODEL on the campaign's env-step schedule (no wall-clock budget), its
+    PPO update compiled with mode TORCH_COMPILE ('none': eager)."""
     cfg = get_config(model, "cpu")
     cfg = apply_overrides(
         cfg,
+        ppo={"torch_compile": torch_compile},
         schedule={
             "max_iterations": 10**9,
             "val_episodes": VAL_EPISODES,
@@ -265,6 +271,13 @@ def main(argv=None) -> int:
     ap.add_argument("--status", action="store_true", help="print each run's state and exit")
     ap.add_argument("--threads", type=int, default=2, help="torch intra-op threads")
     ap.add_argument(
+        "--torch-compile",
+        choices=COMPILE_MODES,
+        default="default",
+        help="torch.compile mode of the PPO networks ('none': eager; compiling needs a C++ "
+        "compiler); the same maths either way, a resume may change it (default: %(default)s)",
+    )
+    ap.add_argument(
         "--commit-every-min",
         type=float,
         default=25.0,
@@ -292,7 +305,7 @@ def main(argv=None) -> int:
         if (run.run_dir / "result.json").is_file():
             print(f"=== {run.name}: finished, skipped", flush=True)
             continue
-        train_run(run, committer, commit, command)
+        train_run(run, committer, commit, command, campaign_config(run.model, args.torch_compile))
     return 0
 
 

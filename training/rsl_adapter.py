@@ -24,6 +24,7 @@ def rsl_cfg(cfg: TrainConfig) -> dict:
     }
     return {
         "num_steps_per_env": cfg.schedule.num_steps_per_env,
+        "torch_compile_mode": None if p.torch_compile == "none" else p.torch_compile,
         "multi_gpu": None,
         "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
         "algorithm": {

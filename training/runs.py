@@ -84,13 +84,14 @@ def load_checkpoint_blob(path: Path, device="cpu") -> dict:
 
 def config_identity(config: dict) -> dict:
     """A checkpoint's config without the fields a resume may change (time budget, iteration
-    count); fields a checkpoint predates read as their defaults (train_config.config_from_dict).
-    A run resumes only with the same identity."""
+    count, torch.compile mode); fields a checkpoint predates read as their defaults
+    (train_config.config_from_dict). A run resumes only with the same identity."""
     from training.train_config import config_from_dict
 
     out = config_from_dict(config).to_dict()
     for key in ("time_budget_s", "max_iterations"):
         out["schedule"].pop(key, None)
+    out["ppo"].pop("torch_compile", None)
     return out
 
 

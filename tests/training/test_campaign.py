@@ -15,7 +15,9 @@ from training.scoring import policy_held_out
 def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
     cfg = campaign.campaign_config("RL-Opt-Liss-FF_aerial_manipulator")
     recipe = get_config("RL-Opt-Liss-FF_aerial_manipulator", "cpu")
-    assert cfg.ppo == CPU_PPO and cfg.env == recipe.env
+    assert cfg.ppo.torch_compile == "default"  # the recipe's maths, compiled
+    assert dataclasses.replace(cfg.ppo, torch_compile="none") == CPU_PPO and cfg.env == recipe.env
+    assert campaign.campaign_config(recipe.name, "none").ppo == CPU_PPO
     assert (cfg.schedule.num_envs, cfg.schedule.num_steps_per_env) == (1024, 32)
     sched = cfg.schedule
     assert sched.time_budget_s is None and sched.val_every_s is None
@@ -42,7 +44,7 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
         monkeypatch.setattr(campaign, name, 2)
     monkeypatch.setattr(results_tables, "RL_TABLE", repo / "rl.md")
     run = campaign.Run("RL-Opt-Hover-None_quadrotor")
-    cfg = campaign.campaign_config(run.model)
+    cfg = campaign.campaign_config(run.model, "none")  # eager: compiling takes ~20 s
     cfg = dataclasses.replace(
         cfg,
         ppo=dataclasses.replace(cfg.ppo, hidden_dims=(16,)),
