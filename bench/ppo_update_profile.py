@@ -1,11 +1,14 @@
 """Where an iteration of the CPU recipe spends its time, and which levers move it.
 
     flock .git/heavy.lock python bench/ppo_update_profile.py [--config NAME] [--threads 2]
+        [--iterations 4] [--rounds 4]
 
 Measures on the real Trainer (cpu recipe, 1024 envs x 32 steps, 2x128 ELU, 4 epochs x 4
 mini-batches), each printed and written to bench/results/ppo_update_profile.json:
 
-  baseline   collection and PPO-update seconds per iteration, end-to-end env-steps/s
+  baseline   collection and PPO-update seconds per iteration, end-to-end env-steps/s (median
+             over --rounds blocks of --iterations, alternating with every lever's blocks, so
+             the host's drift during the run reaches baseline and levers alike)
   ops        the update's torch-profiler breakdown (self CPU time per aten op, top 12)
   matmul     the update's dense-matmul FLOPs, their achieved GFLOP/s, and the end-to-end
              env-steps/s bound if everything but collection and the matmuls took no time
@@ -58,27 +61,47 @@ def collect(trainer: train_rl.Trainer, obs: torch.Tensor) -> tuple[torch.Tensor,
     return obs, time.perf_counter() - t0
 
 
-def time_iterations(trainer: train_rl.Trainer, iterations: int, warmup: int = 2) -> dict:
-    """Median collection and update seconds over ITERATIONS after WARMUP iterations."""
+def time_block(trainer: train_rl.Trainer, iterations: int) -> tuple[list, list]:
+    """Collection and update seconds of ITERATIONS iterations, from the env's current state."""
     obs = trainer.env.get_observations()
     trainer.alg.train_mode()
     collect_s, update_s = [], []
-    for k in range(warmup + iterations):
+    for _ in range(iterations):
         obs, c = collect(trainer, obs)
         t0 = time.perf_counter()
         trainer.alg.update()
-        u = time.perf_counter() - t0
-        if k >= warmup:
-            collect_s.append(c)
-            update_s.append(u)
+        update_s.append(time.perf_counter() - t0)
+        collect_s.append(c)
+    return collect_s, update_s
+
+
+def summary(trainer: train_rl.Trainer, collect_s: list, update_s: list) -> dict:
     c, u = statistics.median(collect_s), statistics.median(update_s)
     return {
         "collect_s": round(c, 4),
         "update_s": round(u, 4),
         "env_steps_per_s": round(trainer.cfg.steps_per_iteration / (c + u)),
-        "iterations": iterations,
+        "iterations": len(update_s),
         "loadavg_1min": os.getloadavg()[0],
     }
+
+
+def interleaved(variants: dict, iterations: int, rounds: int) -> dict:
+    """Time every variant {name: (trainer, threads)} in ROUNDS alternating blocks of ITERATIONS
+    iterations each (after 3 warm-up iterations, which compile a compiled one), so that the
+    host's drift during the run reaches all of them alike; per variant the median collection
+    and update seconds over all its iterations."""
+    samples = {name: ([], []) for name in variants}
+    for trainer, threads in variants.values():
+        torch.set_num_threads(threads)
+        time_block(trainer, 3)
+    for _ in range(rounds):
+        for name, (trainer, threads) in variants.items():
+            torch.set_num_threads(threads)
+            c, u = time_block(trainer, iterations)
+            samples[name][0].extend(c)
+            samples[name][1].extend(u)
+    return {name: summary(variants[name][0], *samples[name]) for name in variants}
 
 
 def op_breakdown(trainer: train_rl.Trainer, top: int = 12) -> list[dict]:
@@ -138,7 +161,8 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--config", default="RL-Opt-Liss-FF_quadrotor")
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--iterations", type=int, default=8)
+    ap.add_argument("--iterations", type=int, default=4, help="iterations per timed block")
+    ap.add_argument("--rounds", type=int, default=4, help="alternating blocks per variant")
     ap.add_argument("--out", type=Path, default=REPO / "bench" / "results")
     args = ap.parse_args(argv)
     torch.set_num_threads(args.threads)
@@ -149,12 +173,38 @@ def main(argv=None) -> int:
     }
     with tempfile.TemporaryDirectory() as tmp:
         trainer = make_trainer(args.config, Path(tmp) / "base")
-        out["baseline"] = base = time_iterations(trainer, args.iterations)
+        fused = make_trainer(args.config, Path(tmp) / "fused")
+        adam = fused.alg.optimizer
+        fused.alg.optimizer = torch.optim.Adam(
+            adam.param_groups[0]["params"], lr=fused.alg.learning_rate, fused=True
+        )
+        variants = {"baseline": (trainer, args.threads), "fused_adam": (fused, args.threads)}
+        variants["threads_1"] = (trainer, 1)
+        for n in (2, 8):
+            other = make_trainer(args.config, Path(tmp) / f"mb{n}", num_mini_batches=n)
+            variants[f"mini_batches_{n}"] = (other, args.threads)
+        with contextlib.redirect_stderr(io.StringIO()):
+            compiled = make_trainer(args.config, Path(tmp) / "compiled", torch_compile="default")
+            variants["torch_compile_default"] = (compiled, args.threads)
+            timed = interleaved(variants, args.iterations, args.rounds)
+        torch.set_num_threads(args.threads)
+        out["baseline"] = base = timed.pop("baseline")
         print(
             f"baseline: collect {base['collect_s']:.3f} s, update {base['update_s']:.3f} s, "
             f"{base['env_steps_per_s']} env-steps/s",
             flush=True,
         )
+        for name, row in timed.items():
+            row["update_vs_baseline"] = round(row["update_s"] / base["update_s"] - 1, 3)
+            row["env_steps_per_s_vs_baseline"] = round(
+                row["env_steps_per_s"] / base["env_steps_per_s"] - 1, 3
+            )
+            print(
+                f"{name}: update {row['update_s']:.3f} s ({row['update_vs_baseline']:+.0%}), "
+                f"{row['env_steps_per_s']} env-steps/s ({row['env_steps_per_s_vs_baseline']:+.0%})",
+                flush=True,
+            )
+        out["levers"] = timed
         out["ops"] = op_breakdown(trainer)
         for row in out["ops"]:
             print(f"  {row['op']:28s} {row['self_ms']:8.1f} ms  {row['share']:.1%}")
@@ -173,29 +223,6 @@ def main(argv=None) -> int:
             f"recipe at {bound:.0f} env-steps/s",
             flush=True,
         )
-
-        levers = {}
-        adam = trainer.alg.optimizer
-        trainer.alg.optimizer = torch.optim.Adam(
-            adam.param_groups[0]["params"], lr=trainer.alg.learning_rate, fused=True
-        )
-        levers["fused_adam"] = time_iterations(trainer, args.iterations)
-        torch.set_num_threads(1)
-        levers["threads_1"] = time_iterations(trainer, args.iterations)
-        torch.set_num_threads(args.threads)
-        for n in (2, 8):
-            other = make_trainer(args.config, Path(tmp) / f"mb{n}", num_mini_batches=n)
-            levers[f"mini_batches_{n}"] = time_iterations(other, args.iterations)
-        with contextlib.redirect_stderr(io.StringIO()):
-            compiled = make_trainer(args.config, Path(tmp) / "compiled", torch_compile="default")
-            levers["torch_compile_default"] = time_iterations(compiled, args.iterations, warmup=3)
-        for name, row in levers.items():
-            print(
-                f"{name}: update {row['update_s']:.3f} s (baseline {base['update_s']:.3f}), "
-                f"{row['env_steps_per_s']} env-steps/s",
-                flush=True,
-            )
-        out["levers"] = levers
     out["validation"] = validation_share(REPO / "campaign")
     for name, row in out["validation"].items():
         print(f"validation {name}: {row['validations']} x, {row['share']:.1%} of wall time")
