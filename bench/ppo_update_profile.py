@@ -17,10 +17,9 @@ mini-batches), each printed and written to bench/results/ppo_update_profile.json
              rollout sizes (the learning maths unchanged); and with 2 or 8 mini-batches instead
              of 4, which changes what is learnt per sample (timed only: adopting one needs a
              two-seed check at equal env-steps)
-  validation the share of wall time the campaign's validations took (val.jsonl's val_s
-             against its train_time_s), from the committed campaign/ run folders
 
-Never asserts on time; every figure records the load average.
+Never asserts on time; every figure records the load average. What the campaign's own logs
+say (validation cost, learning-rate swings, env-steps/s per run): bench/campaign_logs.py.
 """
 
 import argparse
@@ -37,7 +36,6 @@ import torch
 from quad_eval.run_metadata import write_bench_record
 from training import train_rl
 from training.rl_configs import get_config
-from training.runs import read_jsonl
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -137,24 +135,6 @@ def matmul_flops(trainer: train_rl.Trainer) -> float:
     return per_sample * cfg.steps_per_iteration * cfg.ppo.num_learning_epochs
 
 
-def validation_share(campaign: Path) -> dict:
-    """Per campaign run: validations, their seconds and their share of the run's wall time."""
-    runs = {}
-    for path in sorted(campaign.glob("*/val.jsonl")):
-        rows = read_jsonl(path)
-        if not rows:
-            continue
-        val_s = sum(r["val_s"] for r in rows)
-        train_s = rows[-1]["train_time_s"]
-        runs[path.parent.name] = {
-            "validations": len(rows),
-            "val_s": round(val_s, 1),
-            "train_time_s": round(train_s, 1),
-            "share": round(val_s / (val_s + train_s), 4),
-        }
-    return runs
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -223,9 +203,6 @@ def main(argv=None) -> int:
             f"recipe at {bound:.0f} env-steps/s",
             flush=True,
         )
-    out["validation"] = validation_share(REPO / "campaign")
-    for name, row in out["validation"].items():
-        print(f"validation {name}: {row['validations']} x, {row['share']:.1%} of wall time")
     write_bench_record(args.out, "ppo_update_profile", out)
     return 0
 
