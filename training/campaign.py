@@ -21,7 +21,7 @@ replaces the shipped policy file when its best 'val' reward beats the shipped fi
 1000 'val' episodes (chosen on 'val', never on 'eval').
 
 The PPO update runs torch.compile'd (--torch-compile, default 'default'): the same maths as
-eager to rounding (tests/training/test_torch_compile.py), ~20 % more env-steps/s on the 2-core
+eager to rounding (tests/training/test_torch_compile.py), ~10 % more env-steps/s on the 2-core
 CPU (bench/results/ppo_update_profile.json); runs begun eager resume compiled.
 """
 
