@@ -18,7 +18,8 @@ last third, cap 200 M). A finished run is exported with its held-out metrics on 
 episodes (reported only; float32 as train_rl records them, and float64, the precision a later
 re-evaluation reproduces exactly) and its failures on 5000 'val' episodes; a run marked `ship`
 replaces the shipped policy file when its best 'val' reward beats the shipped file's on the same
-1000 'val' episodes (chosen on 'val', never on 'eval').
+1000 'val' episodes (chosen on 'val', never on 'eval'); a run with `keep_as` is also shipped under
+that name (the headline's three seeds, RL-Opt-Liss-FF-s<seed>: the `seeds` experiment).
 
 The PPO update runs torch.compile'd (--torch-compile, default 'default'): the same maths as
 eager to rounding (tests/training/test_torch_compile.py), ~10 % more env-steps/s on the 2-core
@@ -67,6 +68,9 @@ class Run:
     seed: int = 0
     ship: bool = True
     """Replace the shipped policy file of MODEL when better on 'val'."""
+    keep_as: str | None = None
+    """Also ship the finished policy as this NAME, whatever 'val' says (the seed experiment's
+    models: RL-Opt-Liss-FF-s<seed>)."""
 
     @property
     def name(self) -> str:
@@ -81,6 +85,11 @@ class Run:
         name, vehicle = self.model.split("_", 1)
         return POLICIES / vehicle / f"{name}.pt"
 
+    @property
+    def kept_path(self) -> Path | None:
+        """Where KEEP_AS ships (next to the shipped models), None without one."""
+        return self.shipped_path.with_name(f"{self.keep_as}.pt") if self.keep_as else None
+
 
 RUNS = (
     Run("RL-Opt-Liss-FF_aerial_manipulator"),
@@ -91,10 +100,11 @@ RUNS = (
     Run("RL-Opt-Liss-FF-DR20_quadrotor"),
     Run("RL-Opt-Liss-FF-DR40_quadrotor"),
     Run("RL-Opt-Liss-FF-Realistic_quadrotor"),
-    # the headline model: the shipped seed (1) under the rule, then two more seeds
-    Run("RL-Opt-Liss-FF_quadrotor", seed=1),
-    Run("RL-Opt-Liss-FF_quadrotor", seed=0, ship=False),
-    Run("RL-Opt-Liss-FF_quadrotor", seed=2, ship=False),
+    # the headline model: the shipped seed (1) under the rule, then two more seeds; each also
+    # kept as RL-Opt-Liss-FF-s<seed> for the seed experiment (RL - GC per seed)
+    Run("RL-Opt-Liss-FF_quadrotor", seed=1, keep_as="RL-Opt-Liss-FF-s1"),
+    Run("RL-Opt-Liss-FF_quadrotor", seed=0, ship=False, keep_as="RL-Opt-Liss-FF-s0"),
+    Run("RL-Opt-Liss-FF_quadrotor", seed=2, ship=False, keep_as="RL-Opt-Liss-FF-s2"),
 )
 """In training order: the eight models of the experiments, then the headline model's seeds."""
 
@@ -206,6 +216,9 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
         if old is None or best > old["reward_mean"]:
             save_policy(run.shipped_path, policy.network, policy.metadata)
             result["shipped"] = True
+    if run.kept_path is not None:
+        save_policy(run.kept_path, policy.network, policy.metadata)
+        result["kept_as"] = run.keep_as
     atomic_write_text(run.run_dir / "result.json", json.dumps(result, indent=1) + "\n")
     from training import results_tables  # the table shows finished runs: keep it current
 
@@ -247,6 +260,7 @@ def train_run(
     from training.results_tables import RL_TABLE
 
     paths = [run.run_dir, RL_TABLE] + ([run.shipped_path] if result["shipped"] else [])
+    paths += [run.kept_path] if run.kept_path is not None else []
     committer.maybe(
         paths,
         f"campaign: {run.name} finished, {result['verdict']['summary']}; "

@@ -13,6 +13,7 @@ from the shipped files: a test compares them.
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -126,15 +127,23 @@ def load_all_policies() -> list:
 
 def gc_counterpart(rl_name: str) -> str:
     """The GC-Opt set tuned on the same task, reference information, dynamics and DR level:
-    RL-Opt-Hover-None-EE -> GC-Opt-Hover-None (the observed point is RL's choice only)."""
-    name = rl_name.split("_")[0].replace("RL-Opt-", "GC-Opt-", 1)
+    RL-Opt-Hover-None-EE -> GC-Opt-Hover-None (the observed point is RL's choice only),
+    RL-Opt-Liss-FF-s2 -> GC-Opt-Liss-FF (a training seed's copy)."""
+    name = re.sub(r"-s\d+$", "", rl_name.split("_")[0]).replace("RL-Opt-", "GC-Opt-", 1)
     return name.replace("-EE", "").replace("-COM", "")
+
+
+def _file_name(policy) -> str:
+    """The shipped NAME of a policy (its file stem; the metadata's name without the vehicle
+    when it was built in memory)."""
+    path = getattr(policy, "path", None)
+    return path.stem if path is not None else policy.metadata["name"].split("_")[0]
 
 
 def _rl_row(policy, gc_sets: dict) -> str:
     md = policy.metadata
     vehicle = md["vehicle"]["name"]
-    name = md["name"].split("_")[0]
+    name = _file_name(policy)
     tr, sel, ev = md.get("training", {}), md.get("selection", {}), md.get("eval")
     steps, seconds = tr.get("env_steps"), tr.get("train_time_s")
     training = (
@@ -147,7 +156,7 @@ def _rl_row(policy, gc_sets: dict) -> str:
         if "val_reward_mean" in sel
         else "-"
     )
-    gc_name = gc_counterpart(md["name"])
+    gc_name = gc_counterpart(name)
     gc = gc_sets.get((vehicle, gc_name))
     gc_eval = gc.metadata.get("eval") if gc is not None else None
     if ev is None:

@@ -45,13 +45,27 @@ def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
         ],
     )
     rows = {r["number"]: r for r in claims.claim_rows([best])}
-    assert rows[5]["verdict"] == "confirmed"
+    assert rows[5]["verdict"] == "not run"  # the seed experiment did not run
     assert rows[5]["statistic"][0] == (
         "RL-Opt-Liss-FF − GC-Opt-Liss-FF: +0.457 [+0.374, +0.546], Holm p < 1e-6 → confirmed"
     )
+    seeds = [
+        (f"RL-s{k} vs GC (Opt, Liss, FF), quadrotor", "reward", _test(f"RL-s{k}", "GC", *s))
+        for k, s in enumerate([(0.4, 0.3, 0.5, 1e-6), (0.5, 0.4, 0.6, 1e-7), (0.3, 0.2, 0.4, 1e-4)])
+    ]
+    rows = {r["number"]: r for r in claims.claim_rows([best, _result("seeds", seeds)])}
+    assert rows[5]["verdict"] == "confirmed"  # every seed beats the GC, as the shipped model
+    assert len(rows[5]["tests"]) == 5 and "seeds: RL-s2 vs GC" in rows[5]["tests"][3]
+    table = claims.claims_markdown([best, _result("seeds", list(seeds))])
+    # one seed level with the GC: the claim holds for some seeds only, it is not a finding
+    seeds[2] = (seeds[2][0], "reward", _test("RL-s2", "GC", 0.05, -0.05, 0.15, 0.3))
+    rows = {r["number"]: r for r in claims.claim_rows([best, _result("seeds", seeds)])}
+    assert rows[5]["verdict"] == "inconclusive"
+    seeds[2] = (seeds[2][0], "reward", _test("RL-s2", "GC", -0.3, -0.4, -0.2, 1e-5))
+    rows = {r["number"]: r for r in claims.claim_rows([best, _result("seeds", seeds)])}
+    assert rows[5]["verdict"] == "refuted" and rows[5]["statistic"][3].endswith("refuted")
     assert rows[1]["verdict"] == "not run"  # the ablation did not run
     assert rows[6]["verdict"] == "not tested" and "figure" in rows[6]["tests"][0]
-    table = claims.claims_markdown([best])
     assert table.count("\n") == 2 + len(claims.CLAIMS)
     assert "| 5 | Best of the best" in table and "**confirmed**" in table
 

@@ -29,7 +29,10 @@ def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
     )
     names = [r.name for r in campaign.RUNS]
     assert len(names) == len(set(names)) == 11
-    assert sum(r.ship for r in campaign.RUNS if r.model == "RL-Opt-Liss-FF_quadrotor") == 1
+    headline = [r for r in campaign.RUNS if r.model == "RL-Opt-Liss-FF_quadrotor"]
+    assert sum(r.ship for r in headline) == 1
+    assert sorted(r.keep_as for r in headline) == [f"RL-Opt-Liss-FF-s{k}" for k in range(3)]
+    assert all(r.keep_as.endswith(f"-s{r.seed}") for r in headline)
 
 
 def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_path, monkeypatch):
@@ -43,7 +46,7 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     for name in ("VAL_EPISODES", "FAILURE_EPISODES", "EVAL_EPISODES"):
         monkeypatch.setattr(campaign, name, 2)
     monkeypatch.setattr(results_tables, "RL_TABLE", repo / "rl.md")
-    run = campaign.Run("RL-Opt-Hover-None_quadrotor")
+    run = campaign.Run("RL-Opt-Hover-None_quadrotor", keep_as="RL-Opt-Hover-None-s0")
     cfg = campaign.campaign_config(run.model, "none")  # eager: compiling takes ~20 s
     cfg = dataclasses.replace(
         cfg,
@@ -83,6 +86,17 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     ).stdout.split()
     assert "campaign/RL-Opt-Hover-None_quadrotor-s0/model_3.pt" in tracked
     assert "policies/quadrotor/RL-Opt-Hover-None.pt" in tracked
+    # kept under its seed's name too: the same network and metadata as the shipped file
+    assert "policies/quadrotor/RL-Opt-Hover-None-s0.pt" in tracked
+    kept = load_policy(run.kept_path)
+    assert result["kept_as"] == "RL-Opt-Hover-None-s0"
+    assert kept.metadata["eval_float64"]["reward_mean"] == record["reward_mean"]
+    assert all(
+        (a == b).all()
+        for a, b in zip(
+            kept.network.state_dict().values(), shipped.network.state_dict().values(), strict=True
+        )
+    )
     assert "rl.md" in tracked and "## The campaign" in (repo / "rl.md").read_text()
     assert campaign.status_line(run).split()[1] == "done"
 

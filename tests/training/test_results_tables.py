@@ -1,5 +1,7 @@
 """Generated result tables: they match the shipped files and show the numbers they hold."""
 
+from pathlib import Path
+
 from quad_gc.gains import GainSet
 from training import results_tables
 
@@ -91,6 +93,7 @@ def test_gc_counterpart_drops_only_the_observed_point():
         results_tables.gc_counterpart("RL-Opt-Liss-FF-Realistic_quadrotor")
         == "GC-Opt-Liss-FF-Realistic"
     )
+    assert results_tables.gc_counterpart("RL-Opt-Liss-FF-s2") == "GC-Opt-Liss-FF"  # a seed's copy
 
 
 def test_rl_rows_carry_training_selection_held_out_and_the_gap_to_gc():
@@ -121,3 +124,11 @@ def test_rl_rows_carry_training_selection_held_out_and_the_gap_to_gc():
         "feedbeef12",
     ):
         assert piece in row, piece
+    # a training seed's copy (campaign keep_as) is named by its file, beside the same GC set
+    seed = SimpleNamespace(metadata=policy.metadata, path=Path("quadrotor/RL-Opt-Liss-FF-s2.pt"))
+    row = next(
+        line
+        for line in results_tables.render_rl_table([seed], [gc]).splitlines()
+        if "| RL-Opt-Liss-FF-s2 |" in line
+    )
+    assert "GC-Opt-Liss-FF: 13.250 (2 failures)" in row and "| +0.250 |" in row

@@ -1,7 +1,8 @@
 """`ros2 run quad_eval experiments`: the experiments of SPEC.md, one command each.
 
-    ros2 run quad_eval experiments --experiment ablation|best|transient|ball|dr|dynamics|lag|all \\
-        [--episodes 1000] [--seed 0] [--out runs/experiments] [--skip-missing]
+    ros2 run quad_eval experiments \\
+        --experiment ablation|best|transient|ball|dr|dynamics|lag|seeds|all [--episodes 1000] \\
+        [--seed 0] [--out runs/experiments] [--skip-missing]
     ros2 run quad_eval experiments --controllers factory:MOD:FUNC=PARAMS.yaml,gc:NAME,rl:NAME \\
         [--vehicle quadrotor] [--task lissajous]     # any controllers, paired statistics
 

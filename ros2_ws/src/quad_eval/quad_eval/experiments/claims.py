@@ -13,6 +13,7 @@ otherwise; 'not tested' when no paired test covers it (the note says what shows 
 
 from dataclasses import dataclass
 
+from quad_eval.experiments.registry import SEEDS, seed_comparison
 from quad_eval.experiments.stats import NAMES, UNITS, format_p
 
 
@@ -72,8 +73,10 @@ CLAIMS = (
         "aerial manipulator GC-Opt-Liss-FF is at least level with RL.",
         (
             Check("best", "RL vs GC (Opt, Liss, FF), quadrotor"),
+            *(Check("seeds", seed_comparison(k)) for k in SEEDS),
             Check("best", "RL vs GC (Opt, Liss, FF), aerial_manipulator", "not a"),
         ),
+        "the quadrotor check is repeated for each training seed (experiment seeds); "
         "'overall the gap is small' is read from the mean advantages, not tested.",
     ),
     Claim(

@@ -209,3 +209,34 @@ def ball_approach(result, path: Path) -> Path | None:
     ax.grid(True, alpha=0.3)
     ax.set_title("Ball catching: flying to the crossing point (median, IQR)", pad=18)
     return _save(fig, path)
+
+
+def paired_advantages(result, path: Path, measure: str = "reward") -> Path | None:
+    """Mean advantage of a over b on MEASURE with its bootstrap 95 % CI, one row per comparison
+    (a forest plot: a CI clear of 0 is a difference; the seed experiment's RL − GC per seed)."""
+    tests = [t for _, m, t in result.tests if m == measure]
+    if not tests:
+        return None
+    fig, ax = plt.subplots(figsize=(7, 1.4 + 0.5 * len(tests)))
+    for i, t in enumerate(tests):
+        lo, hi = t.ci
+        color = COLORS["RL"] if t.mean_diff > 0 else COLORS["GC"]
+        ax.errorbar(
+            [t.mean_diff],
+            [i],
+            xerr=[[t.mean_diff - lo], [hi - t.mean_diff]],
+            fmt="o",
+            color=color,
+            capsize=4,
+        )
+    ax.axvline(0.0, color="gray", lw=1)
+    ax.set_yticks(
+        range(len(tests)),
+        [f"{t.a} − {t.b}\n{t.mean_diff:+.3f} [{t.ci[0]:+.3f}, {t.ci[1]:+.3f}]" for t in tests],
+    )
+    ax.set_ylim(-0.6, len(tests) - 0.4)
+    ax.invert_yaxis()
+    ax.set_xlabel(f"mean {measure} advantage over the same episodes (bootstrap 95 % CI)")
+    ax.set_title(result.experiment.title)
+    ax.grid(True, axis="x", alpha=0.3)
+    return _save(fig, path)

@@ -31,6 +31,8 @@ class ModelRef:
     options: tuple = ()
     """Controller options applied to the shipped file, as (name, value) pairs, e.g.
     (('ff_derivatives', 'zero'),): the same gains with the authors' None rates."""
+    made_by: str = ""
+    """The command that produces the file when it is not the kind's usual one."""
 
     @property
     def key(self) -> str:
@@ -40,6 +42,8 @@ class ModelRef:
     @property
     def command(self) -> str:
         """The command that produces the file."""
+        if self.made_by:
+            return self.made_by
         if self.kind == "rl":
             return f"python training/train_rl.py --config {self.name}_{self.vehicle}"
         if self.name == "GC-Man":

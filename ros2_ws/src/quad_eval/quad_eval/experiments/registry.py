@@ -102,8 +102,10 @@ def gc(
     )
 
 
-def rl(label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0) -> ModelRef:
-    return ModelRef(label, "rl", vehicle, name, task, dynamics, dr_level)
+def rl(
+    label, vehicle, name, task="lissajous", dynamics="simple", dr_level=0.0, made_by=""
+) -> ModelRef:
+    return ModelRef(label, "rl", vehicle, name, task, dynamics, dr_level, made_by=made_by)
 
 
 # --------------------------------------------------------------------------- 1. ablation
@@ -216,6 +218,49 @@ def _best() -> Experiment:
         "manipulator, Lissajous: table, and position and yaw error over time (median, IQR).",
         tuple(cells),
         tuple(comps),
+    )
+
+
+# --------------------------------------------------------------------------- seeds of experiment 2
+SEEDS = (0, 1, 2)
+"""Training seeds of the headline model in the seed experiment (training/campaign.py RUNS)."""
+
+
+def seed_models() -> list:
+    """RL-s0..RL-s2: quadrotor RL-Opt-Liss-FF trained by the campaign with each seed under the
+    same plateau rule (shipped as RL-Opt-Liss-FF-s<seed>), then GC-Opt-Liss-FF."""
+    models = [
+        rl(
+            f"RL-s{k}",
+            QUAD,
+            f"RL-Opt-Liss-FF-s{k}",
+            made_by=f"nice -n 19 python -m training.campaign --only RL-Opt-Liss-FF_quadrotor-s{k}",
+        )
+        for k in SEEDS
+    ]
+    return models + [gc("GC-Opt-Liss-FF", QUAD, "GC-Opt-Liss-FF")]
+
+
+def seed_comparison(seed: int) -> str:
+    """The `what` of RL-s<seed> vs GC in the seed experiment (claims check it)."""
+    return f"RL-s{seed} vs GC (Opt, Liss, FF), quadrotor"
+
+
+def _seeds() -> Experiment:
+    c = Setting(QUAD, "lissajous")
+    *rls, g = seed_models()
+    return Experiment(
+        "seeds",
+        "Seeds of the headline (quadrotor)",
+        "Best of the best on the quadrotor, repeated over training seeds: RL-Opt-Liss-FF "
+        f"trained with seeds {', '.join(map(str, SEEDS))} by the campaign under one plateau "
+        "rule (each its best 'val' checkpoint; docs/results/rl.md), each against "
+        "GC-Opt-Liss-FF on the same 'eval' episodes. A claim that holds for one seed only is "
+        "not a finding: claim 5 checks every seed.",
+        tuple((m, c) for m in (*rls, g)),
+        tuple(
+            Comparison((r, c), (g, c), seed_comparison(k)) for k, r in zip(SEEDS, rls, strict=True)
+        ),
     )
 
 
@@ -388,9 +433,10 @@ def _lag() -> Experiment:
 
 
 EXPERIMENTS = {
-    e.name: e for e in (_ablation(), _best(), _transient(), _ball(), _dr(), _dynamics(), _lag())
+    e.name: e
+    for e in (_ablation(), _best(), _transient(), _ball(), _dr(), _dynamics(), _lag(), _seeds())
 }
-"""The experiments by name, in SPEC.md's order."""
+"""The experiments by name, in SPEC.md's order, then the project's: lag, seeds."""
 
 
 def get_experiments(name: str) -> list:

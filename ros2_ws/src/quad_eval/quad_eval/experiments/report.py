@@ -127,6 +127,8 @@ def write_experiment(result, out: Path, meta: dict, number: int) -> str:
     elif exp.name == "ball":
         figs.append(figures.ball_success(result, d / "success_rate.png"))
         figs.append(figures.ball_approach(result, d / "approach.png"))
+    elif exp.name == "seeds":
+        figs.append(figures.paired_advantages(result, d / "advantage.png"))
     elif exp.name in ("best", "transient"):
         for cond in exp.conditions:
             figs.append(figures.errors_over_time(result, cond, d / f"errors_{cond.short}.png"))
