@@ -1,20 +1,21 @@
-"""Validation curves of every shipped RL model, next to its GC-Opt set.
+"""Validation curves of every shipped RL model against env-steps, next to its GC-Opt set.
 
     python bench/rl_curves.py [--runs-dir runs/rl] [--out bench/results]
 
 For each shipped RL policy it reads the in-training validation that chose the exported
-checkpoint (200 'val' episodes, seed 0, δ_p = 0.1, every training minute): from its run dir of
-training/train_all_rl.sh (runs/rl/<model>-cpu-s0/val.jsonl), else from the policy file
-(metadata['val_curve']), else from bench/train_throughput.py's checkpoints re-scored on 'val'
-(bench/results/reward_vs_wallclock*.json), else from the previous rl_curves.json; a source
-counts only if it holds the shipped checkpoint. It draws the mean reward against training
-minutes and env-steps.
+checkpoint ('val' episodes, seed 0, δ_p = 0.1): from its campaign folder
+(campaign/<model>-s<seed>/val.jsonl: 1000 episodes every 5 M env-steps), else its run dir of
+training/train_all_rl.sh (runs/rl/<model>-cpu-s0/val.jsonl: 200 episodes every training
+minute), else from the policy file (metadata['val_curve']), else from bench/train_throughput.py's
+checkpoints re-scored on 'val' (bench/results/reward_vs_wallclock*.json), else from the previous
+rl_curves.json; a source counts only if it holds the shipped checkpoint. It draws the mean
+reward against env-steps (the campaign's clock: a loaded machine slows a run but does not
+move its curve), with the plateau rule's 100 M minimum and the run's last third marked.
 The GC-Opt set of the same task, reference information, dynamics and DR level
 (training.results_tables.gc_counterpart) is scored on the same episodes and drawn as a line.
-It reports where each curve is: its best, its last, and the change over the last third of the
-run ("flattened" when that change is under 0.3). Writes <out>/rl_curves.{json,png}; 'eval'
-episodes are never used here. Records the load average (a curve measured under load has fewer
-env-steps per minute).
+It reports where each curve is: its best, its last, and the campaign rule's gain over the last
+third, best(S) - best(2S/3) in env-steps S ("flat" when under the rule's 0.05). Writes
+<out>/rl_curves.{json,png}; 'eval' episodes are never used here. Records the load average.
 """
 
 import argparse
@@ -25,14 +26,17 @@ from pathlib import Path
 import torch
 
 from quad_sim.stats import percentiles
+from training.campaign import CAMPAIGN_DIR, RULE
+from training.plateau import best_up_to
 from training.results_tables import gc_counterpart, load_all_policies
 from training.runs import read_jsonl
 from training.scoring import gc_on_episodes
 from training.train_config import config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
-FLAT = 0.3
-"""A curve whose mean 'val' reward changed by less than this over the last third has flattened."""
+FLAT = RULE.gain
+"""A curve whose best 'val' reward gained less than this over its last third (in env-steps) is
+flat: the campaign's plateau rule (training/plateau.py)."""
 
 
 def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
@@ -47,8 +51,8 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
         }
         for r in rows
     ]
-    last_third = [p for p in points if p["train_time_min"] >= 2 / 3 * points[-1]["train_time_min"]]
-    change = last_third[-1]["reward_mean"] - last_third[0]["reward_mean"]
+    steps = points[-1]["env_steps"]
+    gain = best_up_to(rows, steps) - best_up_to(rows, 2 * steps / 3)
     minutes = points[-1]["train_time_min"]
     return {
         "model": model,
@@ -58,9 +62,9 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
         "points": points,
         "best": max(points, key=lambda p: p["reward_mean"]),
         "last": points[-1],
-        "env_steps_per_s": points[-1]["env_steps"] / (minutes * 60) if minutes else None,
-        "last_third_change": change,
-        "flattened": abs(change) < FLAT,
+        "env_steps_per_s": steps / (minutes * 60) if minutes else None,
+        "last_third_gain": gain,
+        "flattened": gain < FLAT,
     }
 
 
@@ -111,17 +115,17 @@ def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | No
 
 def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     """The 'val' curve of a shipped policy, from the first source that holds the checkpoint it
-    ships: its run dir's val.jsonl, the file's metadata['val_curve'], or the curve of the
-    previous rl_curves.json (a checkout without the run dirs of earlier sessions)."""
+    ships: its campaign folder's or run dir's val.jsonl, the file's metadata['val_curve'], or
+    the curve of the previous rl_curves.json (a checkout without the run dirs of earlier
+    sessions)."""
     md = policy.metadata
     cfg = config_from_dict(md["config"])
     model, selection = md["name"], md.get("selection", {})
     run_dir = runs_dir / f"{model}-{cfg.schedule_name}-s{md['seed']}"
-    rel = run_dir.relative_to(REPO) if run_dir.is_relative_to(REPO) else run_dir
+    campaign_dir = CAMPAIGN_DIR / f"{model}-s{md['seed']}"
     sources = [
-        (f"{rel}/val.jsonl", read_jsonl(run_dir / "val.jsonl")),
-        ("policy file metadata['val_curve']", md.get("val_curve") or []),
-    ]
+        (f"{_shown(d)}/val.jsonl", read_jsonl(d / "val.jsonl")) for d in (campaign_dir, run_dir)
+    ] + [("policy file metadata['val_curve']", md.get("val_curve") or [])]
     for source, rows in sources:
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection):
@@ -132,13 +136,30 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     old = previous.get(model)
     if old and _holds_selection(old["points"], selection):
         # the source stays the one the curve was first read from (older files: its run_dir)
-        return {
-            **old,
-            "cfg": cfg,
-            "source": old.get("source") or f"{old['run_dir']}/val.jsonl",
-            "carried_over": True,
-        }
+        rows = [
+            {
+                "train_time_s": p["train_time_min"] * 60,
+                "env_steps": p["env_steps"],
+                "val_reward_mean": p["reward_mean"],
+                "val_failures": p["failures"],
+                "val_episodes": old["episodes"],
+            }
+            for p in old["points"]
+        ]
+        source = old.get("source") or f"{old['run_dir']}/val.jsonl"
+        return {**summarize_curve(model, cfg, rows, source), "carried_over": True}
     return None
+
+
+def _shown(path: Path) -> Path:
+    return path.relative_to(REPO) if path.is_relative_to(REPO) else path
+
+
+def curve_label(policy, curve: dict) -> str:
+    """The plot title of a curve: the shipped file's NAME and vehicle (a seed's copy differs
+    from the model it was trained as)."""
+    name = policy.path.stem if policy.path is not None else curve["model"].split("_")[0]
+    return f"{name} ({curve['cfg'].env.vehicle})"
 
 
 def plot(curves: list[dict], path: Path) -> None:
@@ -152,9 +173,12 @@ def plot(curves: list[dict], path: Path) -> None:
     rows = (n + cols - 1) // cols
     fig, axes = plt.subplots(rows, cols, figsize=(5 * cols, 3.4 * rows), squeeze=False)
     for ax, c in zip(axes.flat, curves, strict=False):
-        x = [p["train_time_min"] for p in c["points"]]
+        x = [p["env_steps"] / 1e6 for p in c["points"]]
         y = [p["reward_mean"] for p in c["points"]]
-        ax.plot(x, y, "o-", ms=3, color="C0", label="RL, 'val' (δ_p = 0.1)")
+        ax.axvspan(2 / 3 * x[-1], x[-1], color="0.9", label="last third")
+        if x[-1] >= RULE.min_env_steps / 1e6:
+            ax.axvline(RULE.min_env_steps / 1e6, color="0.5", ls=":", lw=1)
+        ax.plot(x, y, "o-", ms=3, color="C0", label=f"RL, {c['episodes']} 'val' (δ_p = 0.1)")
         gc = c.get("gc")
         if gc:
             ax.axhline(
@@ -164,11 +188,13 @@ def plot(curves: list[dict], path: Path) -> None:
                 label=f"{gc['gains']} ({gc['reward_mean']:.2f})",
             )
         ax.set_ylim(max(-20.0, min(y) - 1), 15)
-        steps = c["last"]["env_steps"] / 1e6
+        hours = c["last"]["train_time_min"] / 60
         ax.set_title(
-            f"{c['model']}\n{steps:.0f} M steps, {c['env_steps_per_s'] / 1e3:.1f} k/s", fontsize=9
+            f"{c.get('label', c['model'])}\n{hours:.1f} h, best {c['best']['reward_mean']:.3f}, "
+            f"gain over the last third {c['last_third_gain']:+.3f}",
+            fontsize=9,
         )
-        ax.set_xlabel("training minutes")
+        ax.set_xlabel("env-steps (M)")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, loc="lower right")
     for ax in list(axes.flat)[n:]:
@@ -203,6 +229,8 @@ def main(argv=None) -> int:
     curves = []
     for policy in load_all_policies():
         curve = shipped_curve(policy, args.runs_dir, previous)
+        if curve is not None:
+            curve["label"] = curve_label(policy, curve)
         if curve is None:
             print(
                 f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "
@@ -213,18 +241,22 @@ def main(argv=None) -> int:
             curves.append(curve)
     if not curves:
         ap.error("no shipped RL policy has a 'val' curve (train with training/train_all_rl.sh)")
+    scored = {}  # the seed copies share their GC set and episodes
     for c in curves:
-        vehicle = c["cfg"].env.vehicle
+        env = c["cfg"].env
+        key = (gc_counterpart(c["model"]), env.vehicle, env.task, env.dynamics, env.dr_level)
         try:
-            c["gc"] = gc_on_episodes(gc_counterpart(c["model"]), c["cfg"], c["episodes"])
+            if (key, c["episodes"]) not in scored:
+                scored[key, c["episodes"]] = gc_on_episodes(key[0], c["cfg"], c["episodes"])
+            c["gc"] = scored[key, c["episodes"]]
         except FileNotFoundError as exc:
             print(f"{c['model']}: no GC counterpart ({exc})")
         gap = c["best"]["reward_mean"] - c["gc"]["reward_mean"] if c.get("gc") else None
         print(
-            f"{c['model']:45s} {vehicle:18s} best {c['best']['reward_mean']:7.3f} at "
-            f"{c['best']['train_time_min']:5.1f} min, last {c['last']['reward_mean']:7.3f} "
-            f"at {c['last']['train_time_min']:5.1f} min, last-third change "
-            f"{c['last_third_change']:+.3f} ({'flat' if c['flattened'] else 'moving'}), "
+            f"{c['label']:45s} best {c['best']['reward_mean']:7.3f} at "
+            f"{c['best']['env_steps'] / 1e6:5.1f} M, last {c['last']['reward_mean']:7.3f} "
+            f"at {c['last']['env_steps'] / 1e6:5.1f} M, gain over the last third "
+            f"{c['last_third_gain']:+.3f} ({'flat' if c['flattened'] else 'rising'}), "
             f"{c['env_steps_per_s'] / 1e3:.1f} k steps/s"
             + (
                 f", GC {c['gc']['reward_mean']:.3f} (best − GC {gap:+.3f})"
