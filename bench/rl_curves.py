@@ -35,8 +35,8 @@ from training.train_config import config_from_dict
 
 REPO = Path(__file__).resolve().parents[1]
 FLAT = RULE.gain
-"""A curve whose best 'val' reward gained less than this over its last third (in env-steps) is
-flat: the campaign's plateau rule (training/plateau.py)."""
+"""A curve of at least the rule's 100 M env-steps whose best 'val' reward gained less than this
+over its last third (in env-steps) is flat: the campaign's plateau rule (training/plateau.py)."""
 
 
 def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
@@ -64,7 +64,7 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
         "last": points[-1],
         "env_steps_per_s": steps / (minutes * 60) if minutes else None,
         "last_third_gain": gain,
-        "flattened": gain < FLAT,
+        "flattened": gain < FLAT and steps >= RULE.min_env_steps,
     }
 
 
@@ -133,7 +133,7 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     rescored = rescored_curve(model, cfg, run_dir.name, selection)
     if rescored:
         return rescored
-    old = previous.get(model)
+    old = previous.get(curve_label(policy)) or previous.get(model)  # files before labels: model
     if old and _holds_selection(old["points"], selection):
         # the source stays the one the curve was first read from (older files: its run_dir)
         rows = [
@@ -155,11 +155,12 @@ def _shown(path: Path) -> Path:
     return path.relative_to(REPO) if path.is_relative_to(REPO) else path
 
 
-def curve_label(policy, curve: dict) -> str:
-    """The plot title of a curve: the shipped file's NAME and vehicle (a seed's copy differs
-    from the model it was trained as)."""
-    name = policy.path.stem if policy.path is not None else curve["model"].split("_")[0]
-    return f"{name} ({curve['cfg'].env.vehicle})"
+def curve_label(policy) -> str:
+    """A shipped policy's curve name: its file's NAME and vehicle (a seed's copy differs from
+    the model it was trained as, which names the shipped file too)."""
+    md = policy.metadata
+    name = policy.path.stem if policy.path is not None else md["name"].split("_")[0]
+    return f"{name} ({config_from_dict(md['config']).env.vehicle})"
 
 
 def plot(curves: list[dict], path: Path) -> None:
@@ -221,8 +222,8 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()
     json_path = args.out / "rl_curves.json"
-    previous = (
-        {c["model"]: c for c in json.loads(json_path.read_text())["curves"]}
+    previous = (  # by label: the seed copies share their model name with the shipped file
+        {c.get("label", c["model"]): c for c in json.loads(json_path.read_text())["curves"]}
         if json_path.is_file()
         else {}
     )
@@ -230,7 +231,7 @@ def main(argv=None) -> int:
     for policy in load_all_policies():
         curve = shipped_curve(policy, args.runs_dir, previous)
         if curve is not None:
-            curve["label"] = curve_label(policy, curve)
+            curve["label"] = curve_label(policy)
         if curve is None:
             print(
                 f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "

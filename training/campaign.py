@@ -226,6 +226,17 @@ def finish(run: Run, trainer: Trainer, command: str) -> dict:
     return result
 
 
+def restore_kept(run: Run) -> Path | None:
+    """Ship a finished run's policy.pt again as KEEP_AS when that file is missing (deleted, or
+    a run finished before it had keep_as); the path written, else None."""
+    source = run.run_dir / "policy.pt"
+    if run.kept_path is None or run.kept_path.is_file() or not source.is_file():
+        return None
+    policy = load_policy(source)
+    save_policy(run.kept_path, policy.network, policy.metadata)
+    return run.kept_path
+
+
 def train_run(
     run: Run, committer: Committer, commit: str, command: str, cfg: TrainConfig | None = None
 ) -> dict:
@@ -317,7 +328,12 @@ def main(argv=None) -> int:
     committer = Committer(args.commit_every_min * 60 if args.commit_every_min > 0 else None)
     for run in runs:
         if (run.run_dir / "result.json").is_file():
-            print(f"=== {run.name}: finished, skipped", flush=True)
+            restored = restore_kept(run)
+            print(
+                f"=== {run.name}: finished, skipped"
+                + (f"; restored {restored} from its policy.pt" if restored else ""),
+                flush=True,
+            )
             continue
         train_run(run, committer, commit, command, campaign_config(run.model, args.torch_compile))
     return 0

@@ -226,7 +226,8 @@ def render_campaign_section(results: dict | None = None) -> list[str]:
         "unchanged. *Failures*: diverged episodes of the chosen policy on "
         f"{campaign.FAILURE_EPISODES} `val` episodes. *Held-out*: 1000 `eval` episodes, "
         "reported only. *Shipped*: whether it replaced the shipped file (better on the same 1000 "
-        "`val` episodes).",
+        "`val` episodes); the headline's seeds also ship as RL-Opt-Liss-FF-s<seed> (the `seeds` "
+        "experiment).",
         "",
         "| run | env-steps | training time | verdict | best val (1000) | failures (5000 val) | "
         "held-out reward | shipped |",
@@ -242,9 +243,16 @@ def render_campaign_section(results: dict | None = None) -> list[str]:
         lines.append(
             f"| {run.name} | {r['env_steps'] / 1e6:.1f} M | {r['train_time_s'] / 3600:.2f} h | "
             f"{r['verdict']['summary']} | {r['best_val']['val_reward_mean']:.3f} | "
-            f"{r['val_failures']['failures']} | {held_out} | {'yes' if r['shipped'] else 'no'} |"
+            f"{r['val_failures']['failures']} | {held_out} | {_shipped(r)} |"
         )
     return lines
+
+
+def _shipped(result: dict) -> str:
+    """'yes' / 'no' (replaced the model's shipped file), and the seed copy it ships as."""
+    text = "yes" if result["shipped"] else "no"
+    kept = result.get("kept_as")
+    return f"{text}; as {kept}" if kept else text
 
 
 def main(argv=None) -> int:

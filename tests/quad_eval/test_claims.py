@@ -26,6 +26,8 @@ def test_check_verdicts_follow_the_prediction():
     assert claims.claim_verdict(["confirmed", "inconclusive"]) == "inconclusive"
     assert claims.claim_verdict(["confirmed", "confirmed"]) == "confirmed"
     assert claims.claim_verdict([]) == "not tested"
+    assert claims.claim_verdict(["confirmed", "not run"]) == "not run"
+    assert claims.claim_verdict(["not run", "refuted"]) == "refuted"  # a refutation stands
 
 
 def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
@@ -64,6 +66,11 @@ def test_rows_carry_each_comparisons_statistic_and_the_claims_verdict():
     seeds[2] = (seeds[2][0], "reward", _test("RL-s2", "GC", -0.3, -0.4, -0.2, 1e-5))
     rows = {r["number"]: r for r in claims.claim_rows([best, _result("seeds", seeds)])}
     assert rows[5]["verdict"] == "refuted" and rows[5]["statistic"][3].endswith("refuted")
+    # the aerial manipulator's check refuted while the seeds did not run: still refuted
+    am = _test("RL-Opt-Liss-FF", "GC-Opt-Liss-FF", 0.8, 0.7, 0.9, 1e-9)
+    best.tests[1] = (best.tests[1][0], "reward", am)
+    rows = {r["number"]: r for r in claims.claim_rows([best])}
+    assert rows[5]["verdict"] == "refuted" and rows[5]["statistic"][1] == "not run"
     assert rows[1]["verdict"] == "not run"  # the ablation did not run
     assert rows[6]["verdict"] == "not tested" and "figure" in rows[6]["tests"][0]
     assert table.count("\n") == 2 + len(claims.CLAIMS)

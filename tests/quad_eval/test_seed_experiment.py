@@ -15,7 +15,8 @@ TINY = ["--episodes", "8", "--steps", "40", "--no-progress"]
 @pytest.fixture
 def seed_copies(monkeypatch, tmp_path):
     """Every seed 'trained': a policy directory holding the shipped quadrotor RL-Opt-Liss-FF
-    under each seed's name, searched after the shipped policies."""
+    under each seed's name, searched before the shipped policies (whose own seed files, once
+    the campaign ships them, it shadows)."""
     import quad_rl.policy
 
     shipped = quad_rl.policy.resolve_policy_path("RL-Opt-Liss-FF", "quadrotor")
@@ -24,7 +25,7 @@ def seed_copies(monkeypatch, tmp_path):
     for k in SEEDS:
         shutil.copy(shipped, extra / "quadrotor" / f"RL-Opt-Liss-FF-s{k}.pt")
     dirs = quad_rl.policy.policy_search_dirs()
-    monkeypatch.setattr(quad_rl.policy, "policy_search_dirs", lambda: [*dirs, extra])
+    monkeypatch.setattr(quad_rl.policy, "policy_search_dirs", lambda: [extra, *dirs])
 
 
 def test_the_experiment_pairs_each_seed_with_the_same_gc_set():
@@ -42,14 +43,18 @@ def test_the_experiment_pairs_each_seed_with_the_same_gc_set():
 def test_a_missing_seed_names_its_campaign_run(tmp_path, capsys, monkeypatch):
     import quad_rl.policy
 
-    dirs = quad_rl.policy.policy_search_dirs()
-    monkeypatch.setattr(quad_rl.policy, "policy_search_dirs", lambda: dirs[-1:])
-    if all((dirs[-1] / "quadrotor" / f"RL-Opt-Liss-FF-s{k}.pt").is_file() for k in SEEDS):
-        pytest.skip("every seed is shipped")
+    empty = tmp_path / "no-policies"
+    empty.mkdir()
+    monkeypatch.setattr(quad_rl.policy, "policy_search_dirs", lambda: [empty])
     assert main(["--experiment", "seeds", "--out", str(tmp_path), *TINY]) == 2
-    err = capsys.readouterr().err
-    assert "missing model RL-s" in err
-    assert "python -m training.campaign --only RL-Opt-Liss-FF_quadrotor-s" in err
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == len(SEEDS)  # one line per missing seed; the GC set is shipped
+    for k, line in zip(SEEDS, err, strict=True):
+        assert f"missing model RL-s{k}: quadrotor policy 'RL-Opt-Liss-FF-s{k}'" in line
+        assert (
+            f"nice -n 19 python -m training.campaign --only RL-Opt-Liss-FF_quadrotor-s{k}" in line
+        )
+    assert not (tmp_path / "seeds").exists()
 
 
 def test_each_seed_gets_its_paired_test_and_the_forest_plot(seed_copies, tmp_path):

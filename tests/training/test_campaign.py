@@ -35,6 +35,17 @@ def test_the_campaign_config_is_the_cpu_recipe_without_a_clock():
     assert all(r.keep_as.endswith(f"-s{r.seed}") for r in headline)
 
 
+def test_the_seed_experiment_names_the_campaigns_seed_copies_and_runs():
+    from quad_eval.experiments.registry import seed_models
+
+    rl = [m for m in seed_models() if m.kind == "rl"]
+    runs = {r.keep_as: r for r in campaign.RUNS if r.keep_as}
+    assert sorted(m.name for m in rl) == sorted(runs)
+    for m in rl:
+        assert m.command.endswith(f"--only {runs[m.name].name}")
+        assert m.vehicle == runs[m.name].model.split("_", 1)[1]
+
+
 def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_path, monkeypatch):
     repo = tmp_path
     subprocess.run(["git", "init", "-q", str(repo)], check=True)
@@ -100,6 +111,18 @@ def test_a_tiny_run_reaches_its_cap_and_is_exported_shipped_and_committed(tmp_pa
     assert "rl.md" in tracked and "## The campaign" in (repo / "rl.md").read_text()
     assert campaign.status_line(run).split()[1] == "done"
 
+    # a seed that does not ship (ship=False) is still kept under its own name, and a finished
+    # run's missing copy is restored from its policy.pt
+    before = run.shipped_path.read_bytes()
+    other = campaign.Run(run.model, ship=False, keep_as="RL-Opt-Hover-None-s9")
+    again = campaign.train_run(other, campaign.Committer(None, repo), "abc123", "test", cfg=cfg)
+    assert not again["shipped"] and again["kept_as"] == "RL-Opt-Hover-None-s9"
+    assert run.shipped_path.read_bytes() == before and other.kept_path.is_file()
+    other.kept_path.unlink()
+    assert campaign.restore_kept(other) == other.kept_path
+    assert load_policy(other.kept_path).metadata["plateau"]["env_steps"] == 96
+    assert campaign.restore_kept(other) is None  # present: left alone
+
 
 def test_the_rl_table_shows_finished_runs_and_the_rule():
     run = campaign.RUNS[0]
@@ -124,4 +147,7 @@ def test_the_rl_table_shows_finished_runs_and_the_rule():
         "13.000, gain over the last third +0.010 | 13.000 | 3 | 12.900 (1 failures) "
         "| yes |"
     )
+    seed = {**result, "shipped": False, "kept_as": "RL-Opt-Liss-FF-s0"}
+    row = results_tables.render_campaign_section({run.name: seed})[-len(campaign.RUNS)]
+    assert row.endswith("| no; as RL-Opt-Liss-FF-s0 |")
     assert f"| {campaign.RUNS[1].name} | not finished |" in text

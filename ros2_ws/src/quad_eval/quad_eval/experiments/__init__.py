@@ -1,4 +1,5 @@
-"""The six experiments of SPEC.md as one entry point (`ros2 run quad_eval experiments`).
+"""The six experiments of SPEC.md, and the project's motor-lag and seed experiments, as one entry
+point (`ros2 run quad_eval experiments`).
 
 registry   the experiments: conditions, the models each needs, the comparisons it names
 models     a model reference -> its file, hash, and the command that makes it when missing

@@ -6,9 +6,10 @@ predicts: 'a' (a beats b), 'b' (b beats a), 'not a' (a does not beat b: b at lea
 'not b'. A check is *confirmed* when the comparison's verdict (stats.Test.verdict: Holm-adjusted
 Wilcoxon p < 0.05 and the bootstrap CI of the mean on one side) is what the claim predicts,
 *refuted* when it is the opposite significant verdict, *inconclusive* otherwise (not significant,
-or mixed). A claim is refuted when any of its checks is, confirmed when all are, inconclusive
-otherwise; 'not tested' when no paired test covers it (the note says what shows it instead),
-'not run' when its comparisons did not run (a missing model or experiment).
+or mixed). A claim is refuted when any of its checks is (even if others did not run), confirmed
+when all are, inconclusive otherwise; 'not tested' when no paired test covers it (the note says
+what shows it instead), 'not run' when a comparison did not run (a missing model or experiment)
+and none that ran refutes it.
 """
 
 from dataclasses import dataclass
@@ -131,10 +132,10 @@ def check_verdict(verdict: str, expect: str) -> str:
 def claim_verdict(check_verdicts: list[str]) -> str:
     if not check_verdicts:
         return "not tested"
+    if "refuted" in check_verdicts:  # a refutation stands whatever the checks not run say
+        return "refuted"
     if "not run" in check_verdicts:
         return "not run"
-    if "refuted" in check_verdicts:
-        return "refuted"
     return "confirmed" if all(v == "confirmed" for v in check_verdicts) else "inconclusive"
 
 

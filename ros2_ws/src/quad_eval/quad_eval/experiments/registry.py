@@ -1,5 +1,5 @@
-"""The six experiments of SPEC.md: what each evaluates, on which conditions, and which paired
-comparisons its report states.
+"""The six experiments of SPEC.md and the project's two (motor lag, training seeds): what each
+evaluates, on which conditions, and which paired comparisons its report states.
 
 A *cell* is (model, setting); every cell of an experiment runs on the same 'eval' episodes
 (seed, indices), so any two cells are paired episode by episode. Names follow SPEC.md:
