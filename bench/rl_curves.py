@@ -68,6 +68,20 @@ def summarize_curve(model: str, cfg, rows: list[dict], source: str) -> dict:
     }
 
 
+def rows_of_points(points: list[dict], episodes: int) -> list[dict]:
+    """val.jsonl rows back from a curve's points (summarize_curve's inverse)."""
+    return [
+        {
+            "train_time_s": p["train_time_min"] * 60,
+            "env_steps": p["env_steps"],
+            "val_reward_mean": p["reward_mean"],
+            "val_failures": p["failures"],
+            "val_episodes": episodes,
+        }
+        for p in points
+    ]
+
+
 def _holds_selection(points: list[dict], selection: dict, tolerance: float = 1e-9) -> bool:
     """Whether a curve passes through the checkpoint the policy file ships (same env-steps and
     'val' reward within TOLERANCE), i.e. is the curve of that training run and not of another."""
@@ -96,16 +110,7 @@ def rescored_curve(model: str, cfg, run_name: str, selection: dict) -> dict | No
         data = json.loads(path.read_text())
         if data.get("purpose") != "val" or Path(data.get("run_dir", "")).name != run_name:
             continue
-        rows = [
-            {
-                "train_time_s": p["train_time_min"] * 60,
-                "env_steps": p["env_steps"],
-                "val_reward_mean": p["reward_mean"],
-                "val_failures": p["failures"],
-                "val_episodes": data["episodes"],
-            }
-            for p in data["points"]
-        ]
+        rows = rows_of_points(data["points"], data["episodes"])
         source = f"{path.relative_to(REPO)} (checkpoints re-scored on 'val')"
         curve = summarize_curve(model, cfg, rows, source) if rows else None
         if curve and _holds_selection(curve["points"], selection, RESCORE_TOLERANCE):
@@ -136,16 +141,7 @@ def shipped_curve(policy, runs_dir: Path, previous: dict) -> dict | None:
     old = previous.get(curve_label(policy)) or previous.get(model)  # files before labels: model
     if old and _holds_selection(old["points"], selection):
         # the source stays the one the curve was first read from (older files: its run_dir)
-        rows = [
-            {
-                "train_time_s": p["train_time_min"] * 60,
-                "env_steps": p["env_steps"],
-                "val_reward_mean": p["reward_mean"],
-                "val_failures": p["failures"],
-                "val_episodes": old["episodes"],
-            }
-            for p in old["points"]
-        ]
+        rows = rows_of_points(old["points"], old["episodes"])
         source = old.get("source") or f"{old['run_dir']}/val.jsonl"
         return {**summarize_curve(model, cfg, rows, source), "carried_over": True}
     return None
