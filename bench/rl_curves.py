@@ -28,7 +28,7 @@ import torch
 from quad_sim.stats import percentiles
 from training.campaign import CAMPAIGN_DIR, RULE
 from training.plateau import best_up_to
-from training.results_tables import gc_counterpart, load_all_policies
+from training.results_tables import file_name, gc_counterpart, load_all_policies
 from training.runs import read_jsonl
 from training.scoring import gc_on_episodes
 from training.train_config import config_from_dict
@@ -154,9 +154,8 @@ def _shown(path: Path) -> Path:
 def curve_label(policy) -> str:
     """A shipped policy's curve name: its file's NAME and vehicle (a seed's copy differs from
     the model it was trained as, which names the shipped file too)."""
-    md = policy.metadata
-    name = policy.path.stem if policy.path is not None else md["name"].split("_")[0]
-    return f"{name} ({config_from_dict(md['config']).env.vehicle})"
+    vehicle = config_from_dict(policy.metadata["config"]).env.vehicle
+    return f"{file_name(policy)} ({vehicle})"
 
 
 def plot(curves: list[dict], path: Path) -> None:
@@ -226,8 +225,6 @@ def main(argv=None) -> int:
     curves = []
     for policy in load_all_policies():
         curve = shipped_curve(policy, args.runs_dir, previous)
-        if curve is not None:
-            curve["label"] = curve_label(policy)
         if curve is None:
             print(
                 f"{policy.metadata['name']}: no 'val' curve holds its shipped checkpoint "
@@ -235,7 +232,7 @@ def main(argv=None) -> int:
                 f"{json_path}); skipped"
             )
         else:
-            curves.append(curve)
+            curves.append({**curve, "label": curve_label(policy)})
     if not curves:
         ap.error("no shipped RL policy has a 'val' curve (train with training/train_all_rl.sh)")
     scored = {}  # the seed copies share their GC set and episodes

@@ -133,7 +133,7 @@ def gc_counterpart(rl_name: str) -> str:
     return name.replace("-EE", "").replace("-COM", "")
 
 
-def _file_name(policy) -> str:
+def file_name(policy) -> str:
     """The shipped NAME of a policy (its file stem; the metadata's name without the vehicle
     when it was built in memory)."""
     path = getattr(policy, "path", None)
@@ -143,7 +143,7 @@ def _file_name(policy) -> str:
 def _rl_row(policy, gc_sets: dict) -> str:
     md = policy.metadata
     vehicle = md["vehicle"]["name"]
-    name = _file_name(policy)
+    name = file_name(policy)
     tr, sel, ev = md.get("training", {}), md.get("selection", {}), md.get("eval")
     steps, seconds = tr.get("env_steps"), tr.get("train_time_s")
     training = (
