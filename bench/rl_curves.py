@@ -201,6 +201,23 @@ def plot(curves: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
+def merge_copies(curves: list[dict]) -> list[dict]:
+    """One curve per run: a seed's copy (RL-Opt-Liss-FF-s1) that is the shipped file of its
+    model too (RL-Opt-Liss-FF) shares its source and points, so the two labels share a panel,
+    'RL-Opt-Liss-FF = RL-Opt-Liss-FF-s1 (quadrotor)'; every label stays in 'labels'."""
+    merged: dict[tuple, dict] = {}
+    for c in curves:
+        key = (c["source"], json.dumps(c["points"]))
+        if key in merged:
+            merged[key]["labels"].append(c["label"])
+        else:
+            merged[key] = {**c, "labels": [c["label"]]}
+    for c in merged.values():
+        names = sorted(label.rsplit(" (", 1)[0] for label in c["labels"])
+        c["label"] = f"{' = '.join(names)} ({c['cfg'].env.vehicle})"
+    return list(merged.values())
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
@@ -217,11 +234,11 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     load_before = os.getloadavg()
     json_path = args.out / "rl_curves.json"
-    previous = (  # by label: the seed copies share their model name with the shipped file
-        {c.get("label", c["model"]): c for c in json.loads(json_path.read_text())["curves"]}
-        if json_path.is_file()
-        else {}
-    )
+    previous = {  # by label: the seed copies share their model name with the shipped file
+        label: c
+        for c in (json.loads(json_path.read_text())["curves"] if json_path.is_file() else [])
+        for label in c.get("labels") or [c.get("label", c["model"])]
+    }
     curves = []
     for policy in load_all_policies():
         curve = shipped_curve(policy, args.runs_dir, previous)
@@ -235,6 +252,7 @@ def main(argv=None) -> int:
             curves.append({**curve, "label": curve_label(policy)})
     if not curves:
         ap.error("no shipped RL policy has a 'val' curve (train with training/train_all_rl.sh)")
+    curves = merge_copies(curves)
     scored = {}  # the seed copies share their GC set and episodes
     for c in curves:
         env = c["cfg"].env

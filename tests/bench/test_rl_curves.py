@@ -83,3 +83,22 @@ def test_the_campaign_folder_is_the_first_source_that_holds_the_shipped_checkpoi
     old.pop("cfg")
     c = curves.shipped_curve(policy, tmp_path / "runs", {"RL-Opt-Liss-FF-s2 (quadrotor)": old})
     assert c["carried_over"] and c["source"] == "y" and c["last_third_gain"] > 0
+
+
+def test_a_seed_copy_of_the_shipped_file_shares_its_panel():
+    rows = _rows([12.0, 13.0, 13.5])
+    source = "campaign/RL-Opt-Liss-FF_quadrotor-s1/val.jsonl"
+    one = curves.summarize_curve("RL-Opt-Liss-FF_quadrotor", CFG, rows, source)
+    other = curves.summarize_curve("RL-Opt-Liss-FF_quadrotor", CFG, rows[:2], source)
+    merged = curves.merge_copies(
+        [
+            {**one, "label": "RL-Opt-Liss-FF-s1 (quadrotor)"},
+            {**one, "label": "RL-Opt-Liss-FF (quadrotor)"},
+            {**other, "label": "RL-Opt-Liss-FF-s0 (quadrotor)"},  # same folder, other points
+        ]
+    )
+    assert [c["label"] for c in merged] == [
+        "RL-Opt-Liss-FF = RL-Opt-Liss-FF-s1 (quadrotor)",
+        "RL-Opt-Liss-FF-s0 (quadrotor)",
+    ]
+    assert merged[0]["labels"] == ["RL-Opt-Liss-FF-s1 (quadrotor)", "RL-Opt-Liss-FF (quadrotor)"]
