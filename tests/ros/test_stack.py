@@ -171,7 +171,8 @@ def _rollout_metrics(spec, position_jitter_m: float = 0.0):
         episodes = dataclasses.replace(
             episodes, position_offset=episodes.position_offset + position_jitter_m
         )
-    return rollout(controller, episodes, RolloutConfig(QUADROTOR, steps=STEPS)).metrics
+    config = RolloutConfig(QUADROTOR, steps=STEPS, keep_history=True)
+    return rollout(controller, episodes, config).metrics
 
 
 PARITY_RTOL = 1e-6
@@ -183,13 +184,26 @@ an aggressive policy manoeuvre (turning the heading by tilting) turns 1e-16 diff
 CHAOTIC_RTOL = 1e-2
 """Bag vs rollout on such an episode: the same flight (a different implementation, e.g. a
 missing horizon point or a float32 path, moves the reward by far more on the others)."""
+HISTORY_ATOL = 1e-10
+"""Absolute floor (m, rad) of the per-step error comparison, for errors that pass through 0."""
+MIN_STRICT_STEPS = 10
+"""Control steps (0.2 s) from each episode's start that round-off cannot have moved yet: there
+the bag's per-step errors equal the rollout's to PARITY_RTOL, whatever the controller."""
+
+
+def _agree(a, b):
+    """(N, T) bool: per-step errors (N, T, 2) equal to PARITY_RTOL (NaN after a failure agrees
+    with NaN)."""
+    close = (a - b).abs() <= PARITY_RTOL * b.abs() + HISTORY_ATOL
+    return (close | (a.isnan() & b.isnan())).all(-1)
 
 
 def test_parity_with_batched_rollout(run):
     """Per episode, the bag equals the batched rollout to PARITY_RTOL — unless a
     ROUNDOFF_JITTER_M shift of the start already moves the rollout by more than that (a chaotic
-    episode), which is then held to CHAOTIC_RTOL; every controller keeps at least one episode
-    checked strictly."""
+    episode), which is then held to CHAOTIC_RTOL; and step by step, the bag's errors equal the
+    rollout's to PARITY_RTOL for as long as the jittered rollout does too (at least
+    MIN_STRICT_STEPS of every episode, so a chaotic controller is still checked strictly)."""
     from quad_eval.bag_metrics import analyze_bag
 
     result = analyze_bag(run["bag"], NS)
@@ -200,7 +214,19 @@ def test_parity_with_batched_rollout(run):
         jittered = _rollout_metrics(spec, ROUNDOFF_JITTER_M)
         scale = ref.reward.abs().clamp(min=1e-12)
         strict = (jittered.reward - ref.reward).abs() / scale <= PARITY_RTOL
-        assert strict.any(), f"{label}: every episode amplifies round-off; no strict check left"
+        # the steps before round-off is amplified past PARITY_RTOL: a prefix of each episode
+        predictable = _agree(jittered.error_history, ref.error_history).int().cummin(1).values
+        assert (predictable[:, :MIN_STRICT_STEPS] == 1).all(), (
+            f"{label}: round-off moves the errors within {MIN_STRICT_STEPS} steps "
+            f"(predictable steps {predictable.sum(1).tolist()})"
+        )
+        assert ros.error_history.shape == ref.error_history.shape
+        agree = _agree(ros.error_history, ref.error_history)
+        assert agree[predictable.bool()].all(), (
+            f"{label}: the bag's errors leave the rollout's at steps "
+            f"{(~agree & predictable.bool()).nonzero().tolist()} (predictable to "
+            f"{predictable.sum(1).tolist()})"
+        )
         tolerance = torch.where(strict, PARITY_RTOL, CHAOTIC_RTOL)
         for name in ("reward", "pos_rmse", "yaw_rmse"):
             a, b = getattr(ros, name), getattr(ref, name)
