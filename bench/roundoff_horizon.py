@@ -23,6 +23,7 @@ from pathlib import Path
 import torch
 
 from quad_eval.controllers import build_controller
+from quad_eval.metrics import agreeing_prefix
 from quad_eval.rollout import RolloutConfig, rollout
 from quad_eval.run_metadata import write_bench_record
 from quad_sim.episodes import make_episodes
@@ -44,8 +45,7 @@ def predictable_steps(kind: str, source: str, episodes: int, steps: int, jitter:
         ).metrics.error_history
         for e in (batch, shifted)
     )
-    agree = ((a - b).abs() <= RTOL * a.abs() + ATOL) | (a.isnan() & b.isnan())
-    return agree.all(-1).int().cummin(1).values.sum(1)
+    return agreeing_prefix(b, a, RTOL, ATOL)
 
 
 def main(argv=None) -> int:

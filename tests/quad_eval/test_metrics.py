@@ -187,3 +187,18 @@ def test_an_episode_failing_at_step_0_has_no_rmse_in_any_table(tmp_path):
     assert f"| {pos:.4f} ± 0.0000 | {pos:.4f} [{pos:.4f}, {pos:.4f}] |" in table
     csv_row = (tmp_path / "out" / "metrics.csv").read_text().splitlines()[1].split(",")
     assert csv_row[11:15] == ["-100.0", "", "", "True"]
+
+
+def test_the_agreeing_prefix_ends_at_the_first_step_that_differs():
+    from quad_eval.metrics import agreeing_prefix, histories_agree
+
+    b = torch.tensor([[[0.1, 0.2], [0.1, 0.0], [0.3, 0.4], [0.5, 0.5]]] * 2, dtype=torch.float64)
+    a = b.clone()
+    a[0, 2, 0] *= 1 + 1e-5  # episode 0 leaves at step 2 (relative 1e-5 > 1e-6) ...
+    a[0, 3] = b[0, 3]  # ... and agreeing again later does not extend the prefix
+    a[1, 1, 1] = 5e-11  # an error near 0: within the absolute floor
+    a[1, 3] = b[1, 3] = float("nan")  # both failed: NaN agrees with NaN
+    assert histories_agree(a, b, 1e-6).tolist() == [[True, True, False, True]] + [[True] * 4]
+    assert agreeing_prefix(a, b, 1e-6).tolist() == [2, 4]
+    a[1, 3, 0] = 0.5  # a NaN against a number does not agree
+    assert agreeing_prefix(a, b, 1e-6).tolist() == [2, 3]

@@ -191,13 +191,6 @@ MIN_STRICT_STEPS = 10
 the bag's per-step errors equal the rollout's to PARITY_RTOL, whatever the controller."""
 
 
-def _agree(a, b):
-    """(N, T) bool: per-step errors (N, T, 2) equal to PARITY_RTOL (NaN after a failure agrees
-    with NaN)."""
-    close = (a - b).abs() <= PARITY_RTOL * b.abs() + HISTORY_ATOL
-    return (close | (a.isnan() & b.isnan())).all(-1)
-
-
 def test_parity_with_batched_rollout(run):
     """Per episode, the bag equals the batched rollout to PARITY_RTOL — unless a
     ROUNDOFF_JITTER_M shift of the start already moves the rollout by more than that (a chaotic
@@ -205,6 +198,7 @@ def test_parity_with_batched_rollout(run):
     rollout's to PARITY_RTOL for as long as the jittered rollout does too (at least
     MIN_STRICT_STEPS of every episode, so a chaotic controller is still checked strictly)."""
     from quad_eval.bag_metrics import analyze_bag
+    from quad_eval.metrics import agreeing_prefix, histories_agree
 
     result = analyze_bag(run["bag"], NS)
     for spec in run["specs"]:
@@ -215,17 +209,19 @@ def test_parity_with_batched_rollout(run):
         scale = ref.reward.abs().clamp(min=1e-12)
         strict = (jittered.reward - ref.reward).abs() / scale <= PARITY_RTOL
         # the steps before round-off is amplified past PARITY_RTOL: a prefix of each episode
-        predictable = _agree(jittered.error_history, ref.error_history).int().cummin(1).values
-        assert (predictable[:, :MIN_STRICT_STEPS] == 1).all(), (
+        steps = agreeing_prefix(
+            jittered.error_history, ref.error_history, PARITY_RTOL, HISTORY_ATOL
+        )
+        assert (steps >= MIN_STRICT_STEPS).all(), (
             f"{label}: round-off moves the errors within {MIN_STRICT_STEPS} steps "
-            f"(predictable steps {predictable.sum(1).tolist()})"
+            f"(predictable steps {steps.tolist()})"
         )
         assert ros.error_history.shape == ref.error_history.shape
-        agree = _agree(ros.error_history, ref.error_history)
-        assert agree[predictable.bool()].all(), (
+        predictable = torch.arange(STEPS)[None, :] < steps[:, None]
+        agree = histories_agree(ros.error_history, ref.error_history, PARITY_RTOL, HISTORY_ATOL)
+        assert agree[predictable].all(), (
             f"{label}: the bag's errors leave the rollout's at steps "
-            f"{(~agree & predictable.bool()).nonzero().tolist()} (predictable to "
-            f"{predictable.sum(1).tolist()})"
+            f"{(~agree & predictable).nonzero().tolist()} (predictable to {steps.tolist()})"
         )
         tolerance = torch.where(strict, PARITY_RTOL, CHAOTIC_RTOL)
         for name in ("reward", "pos_rmse", "yaw_rmse"):

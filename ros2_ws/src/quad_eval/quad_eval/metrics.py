@@ -201,3 +201,20 @@ def summarize(metrics: EpisodeMetrics) -> dict:
     for d, reward in metrics.reward_at.items():
         out.setdefault("reward_mean_at", {})[f"{d:g}"] = float(reward.double().mean())
     return out
+
+
+def histories_agree(
+    a: torch.Tensor, b: torch.Tensor, rtol: float, atol: float = 1e-10
+) -> torch.Tensor:
+    """(N, T) bool: per-step error histories a, b (N, T, 2; m, rad) equal to rtol relative to
+    b plus atol (m, rad; for errors passing through 0); NaN (after a failure) agrees with NaN."""
+    close = (a - b).abs() <= rtol * b.abs() + atol
+    return (close | (a.isnan() & b.isnan())).all(-1)
+
+
+def agreeing_prefix(
+    a: torch.Tensor, b: torch.Tensor, rtol: float, atol: float = 1e-10
+) -> torch.Tensor:
+    """(N,) control steps from each episode's start over which histories a and b agree
+    (histories_agree) at every step."""
+    return histories_agree(a, b, rtol, atol).int().cummin(1).values.sum(1)
