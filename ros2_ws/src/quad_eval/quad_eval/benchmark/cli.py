@@ -8,7 +8,7 @@ into one bag and writes runs/<name>/: bag/, metrics.csv, summary.md, figures/, l
 it prints is computed from the bag (quad_eval.bag_metrics), like `analyze` would.
 
     ros2 run quad_eval benchmark                       # GC-Opt-Liss-FF vs RL-Opt-Liss-FF, 20 eps
-    ros2 run quad_eval benchmark --controllers gc:GC-Man-Liss-FF,gc,rl --episodes 5
+    ros2 run quad_eval benchmark --controllers gc:GC-Man,gc,rl --episodes 5
     ros2 run quad_eval benchmark --controllers factory:my_module:make   # any Controller
     ros2 run quad_eval benchmark --controllers factory:my_module:make=tuned.yaml,gc,rl
 """
